@@ -1,0 +1,12 @@
+# tofslam_frontend: depth to cloud, ICP, wheel odometry, AprilTags, calibration, colouring.
+# Links no Ceres (DESIGN.md layers).
+find_package(apriltag REQUIRED)
+find_package(nanoflann REQUIRED)
+file(GLOB TOFSLAM_FRONTEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+if(NOT TOFSLAM_FRONTEND_SOURCES)
+  return()
+endif()
+add_library(tofslam_frontend STATIC ${TOFSLAM_FRONTEND_SOURCES})
+target_link_libraries(tofslam_frontend PUBLIC tofslam_sensors PRIVATE ${OpenCV_LIBS}
+                      apriltag::apriltag nanoflann::nanoflann)
+tofslam_warnings(tofslam_frontend)

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the Debian packages tofslam needs (only when one is missing), then configures and builds.
+#   scripts/setup.sh [--sanitize]     build into build/ (or build-asan/ with --sanitize)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(cmake g++ make pkg-config libeigen3-dev libceres-dev libsuitesparse-dev libopencv-dev
+  libapriltag-dev liboctomap-dev libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+BUILD_DIR=build
+CMAKE_ARGS=()
+if [ "${1:-}" = "--sanitize" ]; then
+  BUILD_DIR=build-asan
+  CMAKE_ARGS+=(-DTOFSLAM_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo)
+fi
+JOBS=${TOFSLAM_JOBS:-2}
+if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
+  cmake -S . -B "$BUILD_DIR" "${CMAKE_ARGS[@]}" >&2
+fi
+cmake --build "$BUILD_DIR" -j"$JOBS" >&2

@@ -1,0 +1,69 @@
+#include "sensors/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace tofslam {
+
+namespace fs = std::filesystem;
+
+std::string TemporarySibling(const std::string& path) {
+  const fs::path p(path);
+  const std::string tmp_name =
+      "." + p.stem().string() + ".tmp-" + std::to_string(::getpid()) + p.extension().string();
+  return (p.parent_path() / tmp_name).string();
+}
+
+void WriteAtomicWith(const std::string& path,
+                     const std::function<bool(const std::string&)>& write) {
+  const std::string tmp = TemporarySibling(path);
+  bool ok = false;
+  try {
+    ok = write(tmp);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  std::error_code ec;
+  if (!ok) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write file");
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot rename temporary file into place: " + ec.message());
+  }
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+  WriteAtomicWith(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return false;
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    return static_cast<bool>(out);
+  });
+}
+
+void EnsureDirectory(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw std::runtime_error(dir + ": cannot create output directory" +
+                             (ec ? ": " + ec.message() : std::string()));
+  }
+  // Check that we can actually write there (permissions, read-only mounts).
+  const std::string probe = (fs::path(dir) / (".write-probe-" + std::to_string(::getpid()))).string();
+  std::ofstream out(probe);
+  if (!out) throw std::runtime_error(dir + ": output directory is not writable");
+  out.close();
+  fs::remove(probe, ec);
+}
+
+}  // namespace tofslam

@@ -1,0 +1,20 @@
+// Converts the Microsoft 7-Scenes layout (frame-NNNNNN.{color.jpg,depth.png,pose.txt}, depth in
+// millimetres with 0 and 65535 invalid, camera-to-world 4x4 poses) into a run directory.
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace tofslam {
+
+struct Import7ScenesOptions {
+  double rate_hz = 30.0;  // stamps are frame_number / rate_hz
+  // Called after each frame with (done, total), for a progress line.
+  std::function<void(size_t, size_t)> progress;
+};
+
+// Returns the number of frames imported. Throws InputError for invalid source files.
+size_t Import7Scenes(const std::string& src_dir, const std::string& dst_dir,
+                     const Import7ScenesOptions& options = {});
+
+}  // namespace tofslam

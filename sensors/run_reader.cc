@@ -1,0 +1,200 @@
+#include "sensors/run_reader.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "sensors/image_io.h"
+#include "sensors/input_error.h"
+#include "sensors/run_config_io.h"
+#include "sensors/text_table.h"
+
+namespace tofslam {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<ImageEntry> ReadImageList(const std::string& dir, const std::string& name,
+                                      bool check_exist) {
+  const std::string path = (fs::path(dir) / name).string();
+  std::vector<ImageEntry> out;
+  for (const TextRow& row : ReadTextTable(path)) {
+    RequireFieldCount(path, row, 2, 2, "stamp path");
+    ImageEntry e;
+    e.stamp = ParseDouble(path, row.line, "stamp", row.fields[0]);
+    e.path = (fs::path(dir) / row.fields[1]).string();
+    e.list_file = path;
+    e.line = row.line;
+    if (!out.empty() && e.stamp <= out.back().stamp) {
+      throw InputError(path, row.line,
+                       "stamp " + FormatStamp(e.stamp) + " does not increase (previous " +
+                           FormatStamp(out.back().stamp) + ")");
+    }
+    if (check_exist && !fs::is_regular_file(e.path)) {
+      throw InputError(path, row.line, "listed image '" + row.fields[1] + "' is missing");
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+std::vector<EncoderSample> ReadOdometry(const std::string& path) {
+  std::vector<EncoderSample> out;
+  for (const TextRow& row : ReadTextTable(path)) {
+    RequireFieldCount(path, row, 3, 4, "stamp left_ticks right_ticks [steering_rad]");
+    EncoderSample s;
+    s.stamp = ParseDouble(path, row.line, "stamp", row.fields[0]);
+    s.left_ticks = ParseInt(path, row.line, "left_ticks", row.fields[1]);
+    s.right_ticks = ParseInt(path, row.line, "right_ticks", row.fields[2]);
+    if (row.fields.size() == 4) {
+      s.has_steering = true;
+      s.steering_rad = ParseDouble(path, row.line, "steering_rad", row.fields[3]);
+    }
+    if (!out.empty() && s.stamp <= out.back().stamp) {
+      throw InputError(path, row.line,
+                       "stamp " + FormatStamp(s.stamp) + " does not increase (previous " +
+                           FormatStamp(out.back().stamp) + ")");
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+// Rethrows an image error with the list file and line that named the image.
+[[noreturn]] void RethrowWithList(const InputError& e, const ImageEntry& entry) {
+  throw InputError(entry.list_file, entry.line, e.what());
+}
+
+}  // namespace
+
+RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options) {
+  RunReader r;
+  r.dir_ = dir;
+  if (!fs::is_directory(dir)) throw InputError(dir, 0, "run directory does not exist");
+  const fs::path root(dir);
+  const std::string run_yaml = (root / "run.yaml").string();
+  if (fs::exists(run_yaml)) {
+    r.has_run_yaml_ = true;
+    r.config_ = LoadRunConfig(run_yaml);
+  } else {
+    // TUM RGB-D folder: depth in 1/5000 m, ground truth of the camera.
+    r.config_.name = root.filename().string();
+    r.config_.groundtruth_frame = GroundTruthFrame::kCamera;
+    r.config_.tof.intrinsics = options.intrinsics.value_or(CameraIntrinsics::KinectDefault());
+    r.config_.tof.depth_scale_per_m = options.tum_depth_scale_per_m;
+    r.config_.tof.min_range_m = 0.3;
+    r.config_.tof.max_range_m = 8.0;
+    r.config_.tof.rate_hz = 30.0;
+    r.config_.tof.modulation_frequency_hz = 1e6;  // structured light: no practical wrap
+    r.config_.has_rgb = fs::exists(root / "rgb.txt");
+    r.config_.rgb.intrinsics = r.config_.tof.intrinsics;
+    r.config_.rgb.rate_hz = 30.0;
+  }
+  if (!fs::exists(root / "depth.txt") && !fs::exists(root / "odometry.txt")) {
+    throw InputError((root / "depth.txt").string(), 0,
+                     "empty run: neither depth.txt nor odometry.txt exists");
+  }
+  if (fs::exists(root / "depth.txt")) {
+    r.depth_ = ReadImageList(dir, "depth.txt", options.check_images_exist);
+  }
+  if (fs::exists(root / "amplitude.txt")) {
+    const std::string path = (root / "amplitude.txt").string();
+    r.amplitude_ = ReadImageList(dir, "amplitude.txt", options.check_images_exist);
+    if (r.amplitude_.size() != r.depth_.size()) {
+      throw InputError(path, 0,
+                       "has " + std::to_string(r.amplitude_.size()) + " images but depth.txt has " +
+                           std::to_string(r.depth_.size()) + " (they must share stamps)");
+    }
+    for (size_t i = 0; i < r.depth_.size(); ++i) {
+      if (std::abs(r.amplitude_[i].stamp - r.depth_[i].stamp) > 1e-6) {
+        throw InputError(path, r.amplitude_[i].line,
+                         "stamp " + FormatStamp(r.amplitude_[i].stamp) +
+                             " differs from the depth frame's " + FormatStamp(r.depth_[i].stamp));
+      }
+    }
+  }
+  if (fs::exists(root / "rgb.txt")) {
+    r.rgb_ = ReadImageList(dir, "rgb.txt", options.check_images_exist);
+    if (!r.config_.has_rgb) {
+      throw InputError(run_yaml, 0, "rgb.txt exists but run.yaml has no 'rgb' section");
+    }
+  }
+  if (fs::exists(root / "odometry.txt")) {
+    r.encoders_ = ReadOdometry((root / "odometry.txt").string());
+    if (r.has_run_yaml_ && !r.config_.has_wheels && !r.encoders_.empty()) {
+      throw InputError(run_yaml, 0, "odometry.txt exists but run.yaml has no 'wheels' section");
+    }
+    if (r.config_.has_wheels && r.config_.wheels.model == WheelModelType::kAckermann) {
+      for (const EncoderSample& s : r.encoders_) {
+        if (!s.has_steering) {
+          throw InputError((root / "odometry.txt").string(), 0,
+                           "the ackermann wheel model needs a steering_rad column on every line");
+        }
+      }
+    }
+  }
+  if (fs::exists(root / "groundtruth.txt")) {
+    r.groundtruth_ = ReadTumFile((root / "groundtruth.txt").string());
+  }
+  if (fs::exists(root / "landmarks.yaml")) {
+    r.landmarks_ = LoadLandmarkMap((root / "landmarks.yaml").string());
+  }
+  if (r.depth_.empty() && r.encoders_.empty()) {
+    throw InputError((root / "depth.txt").string(), 0, "empty run: no depth frames and no odometry");
+  }
+
+  r.events_.reserve(r.encoders_.size() + r.depth_.size() + r.rgb_.size());
+  for (size_t i = 0; i < r.encoders_.size(); ++i) {
+    r.events_.push_back({EventType::kEncoder, r.encoders_[i].stamp, i});
+  }
+  for (size_t i = 0; i < r.depth_.size(); ++i) {
+    r.events_.push_back({EventType::kDepth, r.depth_[i].stamp, i});
+  }
+  for (size_t i = 0; i < r.rgb_.size(); ++i) {
+    r.events_.push_back({EventType::kColor, r.rgb_[i].stamp, i});
+  }
+  std::stable_sort(r.events_.begin(), r.events_.end(), [](const RunEvent& a, const RunEvent& b) {
+    if (a.stamp != b.stamp) return a.stamp < b.stamp;
+    return static_cast<int>(a.type) < static_cast<int>(b.type);
+  });
+  return r;
+}
+
+double RunReader::StartStamp() const { return events_.empty() ? 0.0 : events_.front().stamp; }
+double RunReader::EndStamp() const { return events_.empty() ? 0.0 : events_.back().stamp; }
+
+DepthFrame RunReader::LoadDepthFrame(size_t index) const {
+  const ImageEntry& e = depth_.at(index);
+  const CameraIntrinsics& k = config_.tof.intrinsics;
+  DepthFrame f;
+  f.stamp = e.stamp;
+  try {
+    f.depth = ReadDepthPng(e.path, k.width_px, k.height_px);
+  } catch (const InputError& err) {
+    RethrowWithList(err, e);
+  }
+  if (!amplitude_.empty()) {
+    const ImageEntry& a = amplitude_.at(index);
+    try {
+      f.amplitude = ReadGrayImage(a.path, k.width_px, k.height_px);
+    } catch (const InputError& err) {
+      RethrowWithList(err, a);
+    }
+  }
+  return f;
+}
+
+ColorImage RunReader::LoadColor(size_t index) const {
+  const ImageEntry& e = rgb_.at(index);
+  ColorImage c;
+  c.stamp = e.stamp;
+  try {
+    c.image = ReadColorImage(e.path, config_.rgb.intrinsics.width_px,
+                             config_.rgb.intrinsics.height_px);
+  } catch (const InputError& err) {
+    RethrowWithList(err, e);
+  }
+  return c;
+}
+
+}  // namespace tofslam

@@ -1,0 +1,23 @@
+# One test executable per test file: test/<folder>/<name>_test.cc -> <folder>_<name>_test, linked
+# with every tofslam library (static: only what a test uses is pulled in).
+# Tests find ../shared/data through TOFSLAM_SHARED_DATA and the bundled datasets through
+# TOFSLAM_DATASETS (compile definitions), and skip when shared data is absent.
+
+foreach(folder sensors frontend backend map apps)
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  foreach(src ${tests})
+    get_filename_component(name ${src} NAME_WE)
+    set(target ${folder}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE ${TOFSLAM_APP_LIBS} GTest::gtest_main
+                          ${OpenCV_LIBS})
+    target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR})
+    target_compile_definitions(${target} PRIVATE
+      TOFSLAM_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
+      TOFSLAM_DATASETS="${CMAKE_SOURCE_DIR}/datasets"
+      TOFSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+    set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+    tofslam_warnings(${target})
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endforeach()
+endforeach()
