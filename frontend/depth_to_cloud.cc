@@ -1,0 +1,305 @@
+// Depth image -> organized cloud. Steps: validity (depth, amplitude, range) per input pixel ->
+// block decimation (lower median of the valid depths, so no value between two surfaces is made
+// up) -> flying-pixel test on the output grid -> back-projection through a cached ray table ->
+// normals from neighbour differences on the grid.
+#include "frontend/depth_to_cloud.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+namespace tofslam::frontend {
+namespace {
+
+struct RayTable {
+  CameraIntrinsics intrinsics;
+  int decimation = 1;
+  bool radial = false;
+  int width = 0, height = 0;             // output grid
+  std::vector<Eigen::Vector3f> rays;     // z-depth: (x, y, 1); radial: unit vector
+  std::vector<uint8_t> valid;            // undistortion converged
+};
+
+bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px &&
+         a.fy_px == b.fy_px && a.cx_px == b.cx_px && a.cy_px == b.cy_px &&
+         a.distortion == b.distortion;
+}
+
+// Distorted normalized coordinates of undistorted (x, y), Brown-Conrady.
+Eigen::Vector2d Distort(const std::array<double, 5>& d, double x, double y) {
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
+  const double xd = x * radial + 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x);
+  const double yd = y * radial + d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y;
+  return {xd, yd};
+}
+
+// Inverts Distort by fixed-point iteration (as cv::undistortPoints does), checking the residual.
+bool Undistort(const std::array<double, 5>& d, double xd, double yd, double* x, double* y) {
+  double ux = xd, uy = yd;
+  for (int it = 0; it < 50; ++it) {
+    const double r2 = ux * ux + uy * uy;
+    const double radial = 1.0 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
+    const double dx = 2.0 * d[2] * ux * uy + d[3] * (r2 + 2.0 * ux * ux);
+    const double dy = d[2] * (r2 + 2.0 * uy * uy) + 2.0 * d[3] * ux * uy;
+    if (!(std::abs(radial) > 1e-6)) return false;
+    ux = (xd - dx) / radial;
+    uy = (yd - dy) / radial;
+  }
+  const Eigen::Vector2d back = Distort(d, ux, uy);
+  if (!std::isfinite(ux) || !std::isfinite(uy)) return false;
+  if ((back - Eigen::Vector2d(xd, yd)).norm() > 1e-6) return false;
+  *x = ux;
+  *y = uy;
+  return true;
+}
+
+std::shared_ptr<const RayTable> BuildRayTable(const CameraIntrinsics& K, int decimation,
+                                              bool radial) {
+  auto table = std::make_shared<RayTable>();
+  table->intrinsics = K;
+  table->decimation = decimation;
+  table->radial = radial;
+  table->width = K.width_px / decimation;
+  table->height = K.height_px / decimation;
+  const size_t n = static_cast<size_t>(table->width) * table->height;
+  table->rays.resize(n);
+  table->valid.assign(n, 0);
+  const bool distorted = K.HasDistortion();
+  const double half = 0.5 * (decimation - 1);
+  for (int v = 0; v < table->height; ++v) {
+    for (int u = 0; u < table->width; ++u) {
+      const double xd = (u * decimation + half - K.cx_px) / K.fx_px;
+      const double yd = (v * decimation + half - K.cy_px) / K.fy_px;
+      double x = xd, y = yd;
+      bool ok = true;
+      if (distorted) ok = Undistort(K.distortion, xd, yd, &x, &y);
+      const size_t i = static_cast<size_t>(v) * table->width + u;
+      if (!ok) continue;
+      Eigen::Vector3d ray(x, y, 1.0);
+      if (radial) ray.normalize();
+      table->rays[i] = ray.cast<float>();
+      table->valid[i] = 1;
+    }
+  }
+  return table;
+}
+
+// One cached table per thread (the last intrinsics used); rebuilding costs ~10 ms at 640x480.
+std::shared_ptr<const RayTable> GetRayTable(const CameraIntrinsics& K, int decimation,
+                                            bool radial) {
+  thread_local std::shared_ptr<const RayTable> cached;
+  if (!cached || cached->decimation != decimation || cached->radial != radial ||
+      !SameIntrinsics(cached->intrinsics, K)) {
+    cached = BuildRayTable(K, decimation, radial);
+  }
+  return cached;
+}
+
+}  // namespace
+
+std::string DepthToCloudConfig::Validate() const {
+  std::ostringstream e;
+  if (flying_pixel_window_px < 0 || flying_pixel_window_px > 5)
+    e << "flying_pixel_window_px must be in [0, 5]; ";
+  if (!(flying_pixel_max_jump_m > 0)) e << "flying_pixel_max_jump_m must be > 0; ";
+  if (!(flying_pixel_jump_per_m >= 0)) e << "flying_pixel_jump_per_m must be >= 0; ";
+  if (std::isnan(amplitude_threshold)) e << "amplitude_threshold is NaN; ";
+  if (std::isnan(min_range_m) || std::isnan(max_range_m)) e << "range is NaN; ";
+  if (min_range_m >= 0 && max_range_m >= 0 && max_range_m <= min_range_m)
+    e << "max_range_m must exceed min_range_m; ";
+  if (normal_step_px < 1 || normal_step_px > 5) e << "normal_step_px must be in [1, 5]; ";
+  if (decimation < 1 || decimation > 16) e << "decimation must be in [1, 16]; ";
+  return e.str();
+}
+
+CameraIntrinsics DecimatedIntrinsics(const CameraIntrinsics& K, int decimation) {
+  CameraIntrinsics out = K;
+  if (decimation <= 1) return out;
+  const double half = 0.5 * (decimation - 1);
+  out.width_px = K.width_px / decimation;
+  out.height_px = K.height_px / decimation;
+  out.fx_px = K.fx_px / decimation;
+  out.fy_px = K.fy_px / decimation;
+  out.cx_px = (K.cx_px - half) / decimation;
+  out.cy_px = (K.cy_px - half) / decimation;
+  return out;
+}
+
+Eigen::Vector2d ProjectNormalized(const CameraIntrinsics& K, double x, double y) {
+  const Eigen::Vector2d d = K.HasDistortion() ? Distort(K.distortion, x, y) : Eigen::Vector2d(x, y);
+  return {K.fx_px * d.x() + K.cx_px, K.fy_px * d.y() + K.cy_px};
+}
+
+PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
+                        const DepthToCloudConfig& config) {
+  return DepthToCloud(frame, tof, config, nullptr);
+}
+
+PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
+                        const DepthToCloudConfig& config, std::string* error) {
+  PointCloud cloud;
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return PointCloud();
+  };
+  if (error) error->clear();
+  const std::string config_error = config.Validate();
+  if (!config_error.empty()) return fail("invalid DepthToCloudConfig: " + config_error);
+  const CameraIntrinsics& K = tof.intrinsics;
+  if (!K.Validate().empty()) return fail("invalid intrinsics: " + K.Validate());
+  if (!(tof.depth_scale_per_m > 0) || !std::isfinite(tof.depth_scale_per_m))
+    return fail("depth_scale_per_m must be > 0");
+  const ImageU16& depth = frame.depth;
+  if (depth.width != K.width_px || depth.height != K.height_px ||
+      depth.data.size() != static_cast<size_t>(depth.width) * depth.height)
+    return fail("depth image size does not match the intrinsics");
+  const bool use_amplitude = !frame.amplitude.empty();
+  if (use_amplitude && (frame.amplitude.width != depth.width ||
+                        frame.amplitude.height != depth.height ||
+                        frame.amplitude.data.size() != depth.data.size()))
+    return fail("amplitude image size does not match the depth image");
+  const int d = config.decimation;
+  if (K.width_px < d || K.height_px < d) return fail("image smaller than the decimation block");
+
+  const double amp_threshold =
+      config.amplitude_threshold >= 0 ? config.amplitude_threshold : tof.amplitude_threshold;
+  const double min_m = config.min_range_m >= 0 ? config.min_range_m : tof.min_range_m;
+  const double max_m = config.max_range_m >= 0 ? config.max_range_m : tof.max_range_m;
+  const double scale = 1.0 / tof.depth_scale_per_m;
+  // Valid raw values are those in [lo, hi] (integers, so compare in PNG units).
+  const double lo = std::max(1.0, std::ceil(min_m * tof.depth_scale_per_m));
+  const double hi = std::floor(max_m * tof.depth_scale_per_m);
+
+  const auto table = GetRayTable(K, d, config.depth_is_radial);
+  const int W = table->width, H = table->height;
+  const size_t n = static_cast<size_t>(W) * H;
+
+  // 1. Validity and decimation: z (or range) in metres per output pixel, 0 = invalid.
+  std::vector<float> z(n, 0.0f);
+  auto pixel_ok = [&](size_t src) {
+    const double raw = depth.data[src];
+    if (raw < lo || raw > hi) return false;
+    if (use_amplitude && amp_threshold > 0 && frame.amplitude.data[src] < amp_threshold)
+      return false;
+    return true;
+  };
+  if (d == 1) {
+    for (size_t i = 0; i < n; ++i)
+      if (pixel_ok(i)) z[i] = static_cast<float>(depth.data[i] * scale);
+  } else {
+    std::vector<uint16_t> block;
+    block.reserve(static_cast<size_t>(d) * d);
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        block.clear();
+        for (int dy = 0; dy < d; ++dy) {
+          const size_t row = static_cast<size_t>(v * d + dy) * depth.width;
+          for (int dx = 0; dx < d; ++dx) {
+            const size_t src = row + u * d + dx;
+            if (pixel_ok(src)) block.push_back(depth.data[src]);
+          }
+        }
+        // At least half the block must be valid, else the block straddles a hole or an edge.
+        if (block.empty() || static_cast<int>(block.size()) * 2 < d * d) continue;
+        auto mid = block.begin() + (block.size() - 1) / 2;
+        std::nth_element(block.begin(), mid, block.end());
+        z[static_cast<size_t>(v) * W + u] = static_cast<float>(*mid * scale);
+      }
+    }
+  }
+  for (size_t i = 0; i < n; ++i)
+    if (!table->valid[i]) z[i] = 0.0f;
+
+  // 2. Flying pixels: a pixel with a depth jump to any valid neighbour lies on (or between)
+  // depth discontinuities, where ToF and structured-light sensors mix foreground and background.
+  auto jump_threshold = [&](float zi) {
+    return static_cast<float>(config.flying_pixel_max_jump_m + config.flying_pixel_jump_per_m * zi);
+  };
+  std::vector<uint8_t> keep(n, 0);
+  const int r = config.flying_pixel_window_px;
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const size_t i = static_cast<size_t>(v) * W + u;
+      const float zi = z[i];
+      if (zi <= 0.0f) continue;
+      const float t = jump_threshold(zi);
+      bool flying = false;
+      for (int dv = -r; dv <= r && !flying; ++dv) {
+        const int vv = v + dv;
+        if (vv < 0 || vv >= H) continue;
+        for (int du = -r; du <= r; ++du) {
+          const int uu = u + du;
+          if (uu < 0 || uu >= W) continue;
+          const float zn = z[static_cast<size_t>(vv) * W + uu];
+          if (zn > 0.0f && std::abs(zn - zi) > t) {
+            flying = true;
+            break;
+          }
+        }
+      }
+      keep[i] = flying ? 0 : 1;
+    }
+  }
+
+  // 3. Back-projection on the full grid (needed by the normal differences).
+  std::vector<Eigen::Vector3f> grid(n, Eigen::Vector3f::Zero());
+  for (size_t i = 0; i < n; ++i)
+    if (keep[i]) grid[i] = table->rays[i] * z[i];
+
+  // 4. Normals: cross product of the horizontal and vertical differences (central when both
+  // neighbours are on the same surface, one-sided otherwise), oriented towards the camera.
+  const int s = config.normal_step_px;
+  auto same_surface = [&](size_t i, int u, int v) -> bool {
+    if (u < 0 || u >= W || v < 0 || v >= H) return false;
+    const size_t j = static_cast<size_t>(v) * W + u;
+    return keep[j] && std::abs(z[j] - z[i]) <= jump_threshold(z[i]);
+  };
+  cloud.width = W;
+  cloud.height = H;
+  cloud.points.reserve(n);
+  cloud.pixel_index.reserve(n);
+  if (config.compute_normals) cloud.normals.reserve(n);
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const size_t i = static_cast<size_t>(v) * W + u;
+      if (!keep[i]) continue;
+      const Eigen::Vector3f& p = grid[i];
+      if (!p.allFinite()) continue;
+      Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+      if (config.compute_normals) {
+        const bool r_ok = same_surface(i, u + s, v), l_ok = same_surface(i, u - s, v);
+        const bool d_ok = same_surface(i, u, v + s), u_ok = same_surface(i, u, v - s);
+        bool ok = (r_ok || l_ok) && (d_ok || u_ok);
+        if (ok) {
+          const Eigen::Vector3f dx = (r_ok ? grid[i + s] : p) - (l_ok ? grid[i - s] : p);
+          const Eigen::Vector3f dy =
+              (d_ok ? grid[i + static_cast<size_t>(s) * W] : p) -
+              (u_ok ? grid[i - static_cast<size_t>(s) * W] : p);
+          normal = dx.cross(dy);
+          const float len = normal.norm();
+          ok = len > 1e-12f && std::isfinite(len);
+          if (ok) {
+            normal /= len;
+            if (normal.dot(p) > 0.0f) normal = -normal;
+          }
+        }
+        if (!ok) {
+          if (!config.keep_points_without_normal) continue;
+          normal = -p.normalized();
+          if (!normal.allFinite()) continue;
+        }
+      }
+      cloud.points.push_back(p);
+      cloud.pixel_index.push_back(static_cast<int>(i));
+      if (config.compute_normals) cloud.normals.push_back(normal);
+    }
+  }
+  if (cloud.points.empty() && error) *error = "no valid depth pixel";
+  return cloud;
+}
+
+}  // namespace tofslam::frontend

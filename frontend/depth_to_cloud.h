@@ -1,0 +1,54 @@
+// Depth image -> organized point cloud in the ToF camera's optical frame (z forward, x right,
+// y down), with the ToF validity model of run.yaml (depth scale, amplitude threshold, min/max
+// range), flying-pixel removal and normals from the organized pixel grid (no kd-tree).
+#pragma once
+
+#include <string>
+
+#include "sensors/calibration.h"
+#include "sensors/measurements.h"
+#include "sensors/point_cloud.h"
+
+namespace tofslam::frontend {
+
+struct DepthToCloudConfig {
+  int flying_pixel_window_px = 1;         // neighbourhood radius (output grid) for the jump test; 0: off
+  double flying_pixel_max_jump_m = 0.10;  // a neighbour further than this in depth marks a jump ...
+  double flying_pixel_jump_per_m = 0.02;  // ... plus this much per metre of depth
+  double amplitude_threshold = -1;        // < 0: use TofParameters::amplitude_threshold
+  double min_range_m = -1, max_range_m = -1;  // < 0: use TofParameters
+  bool compute_normals = true;
+  int normal_step_px = 1;                 // neighbour distance (output grid) for the normal differences
+  // When normals are computed, points whose normal cannot be computed (no valid neighbour along x
+  // or along y) are dropped, so that has_normals() holds; set this to keep them with a normal
+  // along the viewing ray instead (for colouring / mapping, not for ICP).
+  bool keep_points_without_normal = false;
+  int decimation = 1;                     // 1, 2, 4, ...: block-decimate (median of valid depths)
+  // Depth PNG values are the z coordinate (Kinect, TUM, 7-Scenes). Set for sensors that store the
+  // radial distance along the pixel ray (a raw PMD range image, eq. (1)).
+  bool depth_is_radial = false;
+
+  std::string Validate() const;
+};
+
+// Organized back-projection: one point per valid pixel, pixel_index = y*width+x of the
+// (decimated) image, width/height of the (decimated) grid; normals from the organized grid (cross
+// product of neighbour differences), oriented towards the camera. Undistorts with the intrinsics'
+// distortion through a per-pixel ray table that is computed once per intrinsics and cached (per
+// thread). NaN/inf never appear in the output. Bad input (size mismatch with the intrinsics,
+// invalid config) gives an empty cloud.
+PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
+                        const DepthToCloudConfig& config);
+// The same, and says why the cloud is empty when it is (empty string otherwise).
+PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
+                        const DepthToCloudConfig& config, std::string* error);
+
+// Pinhole intrinsics of the decimated grid (block centres), with the same distortion applied in
+// the normalized image plane: what projects a cloud point onto its (decimated) pixel.
+CameraIntrinsics DecimatedIntrinsics(const CameraIntrinsics& intrinsics, int decimation);
+
+// Normalized image coordinates (x/z, y/z) of an undistorted ray -> pixel (u, v) with the
+// intrinsics' distortion (OpenCV Brown-Conrady order k1 k2 p1 p2 k3).
+Eigen::Vector2d ProjectNormalized(const CameraIntrinsics& intrinsics, double x, double y);
+
+}  // namespace tofslam::frontend
