@@ -1,0 +1,175 @@
+#include "map/color_voxel_map.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "map/color_voxel_map_impl.h"
+
+namespace tofslam::map {
+
+std::string VoxelMapConfig::Validate() const {
+  if (!(resolution_m >= 1e-3 && resolution_m <= 10.0)) return "resolution_m must be in [0.001, 10]";
+  if (!(max_range_m > 0.0 && std::isfinite(max_range_m))) return "max_range_m must be > 0";
+  if (!(prob_hit > 0.5 && prob_hit < 1.0)) return "prob_hit must be in (0.5, 1)";
+  if (!(prob_miss > 0.0 && prob_miss < 0.5)) return "prob_miss must be in (0, 0.5)";
+  if (!(clamp_min > 0.0 && clamp_min < 0.5)) return "clamp_min must be in (0, 0.5)";
+  if (!(clamp_max > 0.5 && clamp_max < 1.0)) return "clamp_max must be in (0.5, 1)";
+  return {};
+}
+
+ColorVoxelMap::ColorVoxelMap(const VoxelMapConfig& config) {
+  const std::string error = config.Validate();
+  if (!error.empty()) throw std::invalid_argument("VoxelMapConfig: " + error);
+  impl_ = std::make_unique<Impl>(config);
+}
+
+ColorVoxelMap::~ColorVoxelMap() = default;
+ColorVoxelMap::ColorVoxelMap(ColorVoxelMap&&) noexcept = default;
+ColorVoxelMap& ColorVoxelMap::operator=(ColorVoxelMap&&) noexcept = default;
+
+const VoxelMapConfig& ColorVoxelMap::config() const { return impl_->config; }
+
+InsertResult ColorVoxelMap::Insert(const PointCloud& cloud_cam, const Eigen::Isometry3d& T_world_cam) {
+  InsertResult result;
+  octomap::ColorOcTree& tree = impl_->tree;
+  const double max_range = impl_->config.max_range_m;
+  const bool colored = cloud_cam.has_colors();
+  const Eigen::Vector3d origin_world = T_world_cam.translation();
+
+  octomap::Pointcloud scan_world;
+  scan_world.reserve(cloud_cam.size());
+  ColorTable cloud_colors;  // this cloud's colour sums per end voxel
+  for (size_t i = 0; i < cloud_cam.size(); ++i) {
+    const Eigen::Vector3d p_cam = cloud_cam.points[i].cast<double>();
+    if (!p_cam.allFinite() || p_cam.squaredNorm() == 0.0) {
+      ++result.points_invalid;
+      continue;
+    }
+    const Eigen::Vector3d p_world = T_world_cam * p_cam;
+    scan_world.push_back(static_cast<float>(p_world.x()), static_cast<float>(p_world.y()),
+                         static_cast<float>(p_world.z()));
+    ++result.points_used;
+    if (p_cam.norm() > max_range) {
+      ++result.points_beyond_range;
+      continue;
+    }
+    octomap::OcTreeKey key;
+    if (colored && tree.coordToKeyChecked(p_world.x(), p_world.y(), p_world.z(), key)) {
+      const auto& c = cloud_cam.colors[i];
+      cloud_colors[key].Add(c[0], c[1], c[2], 1);
+    }
+  }
+  if (scan_world.size() == 0) return result;
+
+  // Free space along every ray, the end voxel occupied; beyond max_range only free space up to
+  // max_range (OctoMap's computeUpdate). Not lazy: inner nodes stay consistent and prunable.
+  tree.insertPointCloud(scan_world, octomap::point3d(static_cast<float>(origin_world.x()),
+                                                     static_cast<float>(origin_world.y()),
+                                                     static_cast<float>(origin_world.z())),
+                        max_range, /*lazy_eval=*/false, impl_->config.discretize);
+
+  // Colour: fold this cloud's sums into the voxel's running mean. A voxel that OctoMap did not
+  // create (end point rounded beyond max_range by the discretization) keeps no colour.
+  for (const auto& [key, sum] : cloud_colors) {
+    octomap::ColorOcTreeNode* node = tree.search(key);
+    if (node == nullptr) continue;
+    ColorSum& total = impl_->colors[key];
+    total.Add(sum.r, sum.g, sum.b, sum.n);
+    node->setColor(total.Mean());
+    ++result.colored_voxels;
+  }
+  return result;
+}
+
+ColorVoxelMap::Occupancy ColorVoxelMap::Query(const Eigen::Vector3d& p_world) const {
+  const octomap::ColorOcTree& tree = impl_->tree;
+  octomap::OcTreeKey key;
+  if (!p_world.allFinite() || !tree.coordToKeyChecked(p_world.x(), p_world.y(), p_world.z(), key)) {
+    return Occupancy::kUnknown;
+  }
+  const octomap::ColorOcTreeNode* node = tree.search(key);
+  if (node == nullptr) return Occupancy::kUnknown;
+  return tree.isNodeOccupied(node) ? Occupancy::kOccupied : Occupancy::kFree;
+}
+
+namespace {
+
+// Calls f(leaf_key) for every leaf voxel covered by the node at `key` (its centre key) and depth.
+template <typename F>
+void ForEachLeafKey(const octomap::OcTreeKey& key, unsigned depth, unsigned tree_depth, F&& f) {
+  if (depth >= tree_depth) {
+    f(key);
+    return;
+  }
+  const unsigned m = 1u << (tree_depth - depth);  // leaves per side; the centre key is min + m/2
+  const unsigned x0 = key[0] - m / 2, y0 = key[1] - m / 2, z0 = key[2] - m / 2;
+  for (unsigned dz = 0; dz < m; ++dz) {
+    for (unsigned dy = 0; dy < m; ++dy) {
+      for (unsigned dx = 0; dx < m; ++dx) {
+        f(octomap::OcTreeKey(static_cast<octomap::key_type>(x0 + dx),
+                             static_cast<octomap::key_type>(y0 + dy),
+                             static_cast<octomap::key_type>(z0 + dz)));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<OccupiedVoxel> ColorVoxelMap::OccupiedVoxels() const {
+  const octomap::ColorOcTree& tree = impl_->tree;
+  const unsigned tree_depth = tree.getTreeDepth();
+  const double res = tree.getResolution();
+  std::vector<OccupiedVoxel> voxels;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    ForEachLeafKey(it.getKey(), it.getDepth(), tree_depth, [&](const octomap::OcTreeKey& key) {
+      OccupiedVoxel v;
+      // The double overload: point3d is float, which would put centres micrometres off.
+      v.center_m = Eigen::Vector3d(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]), tree.keyToCoord(key[2]));
+      v.size_m = res;
+      v.colored = impl_->LeafColor(key, *it, &v.rgb);
+      voxels.push_back(v);
+    });
+  }
+  return voxels;
+}
+
+void ColorVoxelMap::ForEachKnownNode(
+    const std::function<void(const Eigen::Vector3d& center_m, double size_m, bool occupied)>& f)
+    const {
+  const octomap::ColorOcTree& tree = impl_->tree;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    f(Eigen::Vector3d(it.getX(), it.getY(), it.getZ()), it.getSize(), tree.isNodeOccupied(*it));
+  }
+}
+
+MapStats ColorVoxelMap::Stats() const {
+  const octomap::ColorOcTree& tree = impl_->tree;
+  const unsigned tree_depth = tree.getTreeDepth();
+  const double res = tree.getResolution();
+  MapStats stats;
+  bool any = false;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const size_t leaves = size_t{1} << (3 * (tree_depth - it.getDepth()));
+    stats.known_voxels += leaves;
+    (tree.isNodeOccupied(*it) ? stats.occupied_voxels : stats.free_voxels) += leaves;
+    const double half = 0.5 * it.getSize();
+    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+    const Eigen::Vector3d lo = c.array() - half, hi = c.array() + half;
+    stats.min_m = any ? stats.min_m.cwiseMin(lo) : lo;
+    stats.max_m = any ? stats.max_m.cwiseMax(hi) : hi;
+    any = true;
+  }
+  stats.known_volume_m3 = static_cast<double>(stats.known_voxels) * res * res * res;
+  if (any) stats.volume_m3 = (stats.max_m - stats.min_m).prod();
+  // Nodes, plus the colour table: one entry (key + sums) and a bucket pointer per voxel, plus
+  // the hash node's next pointer and cached hash.
+  const ColorTable& colors = impl_->colors;
+  stats.memory_bytes = tree.memoryUsage() +
+                       colors.size() * (sizeof(ColorTable::value_type) + 2 * sizeof(void*)) +
+                       colors.bucket_count() * sizeof(void*);
+  return stats;
+}
+
+}  // namespace tofslam::map

@@ -1,0 +1,304 @@
+#include "map/map_render.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+
+#include "sensors/image_io.h"
+
+namespace tofslam::map {
+
+namespace {
+
+// A world -> image projection: image right = u_axis, image up = v_axis; of the voxels falling
+// into one pixel the one with the smallest depth (depth_axis · p) is shown.
+struct View {
+  Eigen::Vector3d u_axis, v_axis, depth_axis;
+  std::string description;
+  bool top_down = true;
+};
+
+// Page layout in pixels.
+constexpr int kLeft = 70, kRight = 20, kTop = 72, kBottom = 64;
+constexpr int kMinCanvasWidth = 900, kMinPlotHeight = 240;
+const cv::Scalar kBlack(0, 0, 0), kFree(222, 222, 222), kGrid(190, 190, 190), kWhite(255, 255, 255);
+
+// 1, 2 or 5 times a power of ten, not above x.
+double NiceStep(double x) {
+  if (!(x > 0.0)) return 1.0;
+  const double p = std::pow(10.0, std::floor(std::log10(x)));
+  for (double m : {5.0, 2.0, 1.0}) {
+    if (m * p <= x) return m * p;
+  }
+  return p;
+}
+
+std::string FormatMetres(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g m", m);
+  return buf;
+}
+
+// Colour for uncoloured voxels: a blue-green-yellow ramp over height t in [0, 1].
+cv::Scalar HeightColor(double t) {
+  static const double stops[5][3] = {
+      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  t = std::clamp(t, 0.0, 1.0) * 4.0;
+  const int i = std::min(3, static_cast<int>(t));
+  const double f = t - i;
+  return cv::Scalar(stops[i][0] + f * (stops[i + 1][0] - stops[i][0]),
+                    stops[i][1] + f * (stops[i + 1][1] - stops[i][1]),
+                    stops[i][2] + f * (stops[i + 1][2] - stops[i][2]));
+}
+
+cv::Scalar ToScalar(const std::array<uint8_t, 3>& rgb) { return cv::Scalar(rgb[0], rgb[1], rgb[2]); }
+
+ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
+                 const std::string& title, const MapRenderOptions& options, const View& view) {
+  std::vector<OccupiedVoxel> voxels = map.OccupiedVoxels();
+  voxels.erase(std::remove_if(voxels.begin(), voxels.end(),
+                              [&](const OccupiedVoxel& v) {
+                                return v.center_m.z() - 0.5 * v.size_m > options.z_max_m;
+                              }),
+               voxels.end());
+
+  // Extent of voxels and trajectories in (u, v).
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  double z_lo = 1e300, z_hi = -1e300;
+  auto grow = [&](const Eigen::Vector3d& p, double half) {
+    const Eigen::Vector2d q(view.u_axis.dot(p), view.v_axis.dot(p));
+    lo = lo.cwiseMin((q.array() - half).matrix());
+    hi = hi.cwiseMax((q.array() + half).matrix());
+  };
+  for (const OccupiedVoxel& v : voxels) {
+    grow(v.center_m, 0.5 * v.size_m);
+    z_lo = std::min(z_lo, v.center_m.z());
+    z_hi = std::max(z_hi, v.center_m.z());
+  }
+  for (const TrajectoryOverlay& t : trajectories) {
+    for (const Eigen::Vector3d& p : t.positions_m) {
+      if (p.allFinite()) grow(p, 0.0);
+    }
+  }
+  if (!(lo.x() <= hi.x() && lo.y() <= hi.y())) {
+    lo = Eigen::Vector2d(-1, -1);
+    hi = Eigen::Vector2d(1, 1);
+  }
+  const double pad = 0.03 * (hi - lo).maxCoeff() + 0.1;
+  lo.array() -= pad;
+  hi.array() += pad;
+
+  // Metres per pixel: from the target width, coarsened when the picture would get too tall.
+  const int target_plot_w = std::max(200, options.target_width_px - kLeft - kRight);
+  const int max_plot_h = std::max(kMinPlotHeight, options.max_height_px - kTop - kBottom);
+  double mpp = (hi.x() - lo.x()) / target_plot_w;
+  if ((hi.y() - lo.y()) / mpp > max_plot_h) mpp = (hi.y() - lo.y()) / max_plot_h;
+  if ((hi.y() - lo.y()) / mpp < kMinPlotHeight) {  // flat views (the side view) get some room
+    const double grow_v = 0.5 * (kMinPlotHeight * mpp - (hi.y() - lo.y()));
+    lo.y() -= grow_v;
+    hi.y() += grow_v;
+  }
+  const int plot_w = static_cast<int>(std::ceil((hi.x() - lo.x()) / mpp));
+  const int plot_h = static_cast<int>(std::ceil((hi.y() - lo.y()) / mpp));
+  const int width = std::max(kMinCanvasWidth, plot_w + kLeft + kRight);
+  const int height = plot_h + kTop + kBottom;
+  const int x_off = kLeft + (width - kLeft - kRight - plot_w) / 2;  // centre narrow plots
+
+  cv::Mat img(height, width, CV_8UC3, kWhite);  // RGB order throughout
+  auto to_px = [&](const Eigen::Vector3d& p) {
+    return cv::Point2d(x_off + (view.u_axis.dot(p) - lo.x()) / mpp,
+                       kTop + (hi.y() - view.v_axis.dot(p)) / mpp);
+  };
+  auto footprint = [&](const Eigen::Vector3d& c, double size) {
+    const cv::Point2d p = to_px(c);
+    const double half = 0.5 * size / mpp;
+    const int x0 = static_cast<int>(std::floor(p.x - half)), y0 = static_cast<int>(std::floor(p.y - half));
+    const int x1 = std::max(x0 + 1, static_cast<int>(std::ceil(p.x + half)));
+    const int y1 = std::max(y0 + 1, static_cast<int>(std::ceil(p.y + half)));
+    return cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(x_off, kTop, plot_w, plot_h);
+  };
+
+  // Known free space under everything else.
+  if (options.show_free_space) {
+    map.ForEachKnownNode([&](const Eigen::Vector3d& c, double size, bool occupied) {
+      if (occupied || c.z() - 0.5 * size > options.z_max_m) return;
+      const cv::Rect r = footprint(c, size);
+      if (r.area() > 0) img(r).setTo(kFree);
+    });
+  }
+  // Grid at a round step, labelled on the margins.
+  const double grid = NiceStep((hi.x() - lo.x()) / 6.0);
+  for (double u = std::ceil(lo.x() / grid) * grid; u <= hi.x(); u += grid) {
+    const int x = static_cast<int>(std::lround(x_off + (u - lo.x()) / mpp));
+    cv::line(img, {x, kTop}, {x, kTop + plot_h - 1}, kGrid, 1);
+    cv::putText(img, FormatMetres(std::abs(u) < 1e-9 ? 0.0 : u), {x - 14, kTop + plot_h + 16},
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, kBlack, 1, cv::LINE_AA);
+  }
+  for (double v = std::ceil(lo.y() / grid) * grid; v <= hi.y(); v += grid) {
+    const int y = static_cast<int>(std::lround(kTop + (hi.y() - v) / mpp));
+    cv::line(img, {x_off, y}, {x_off + plot_w - 1, y}, kGrid, 1);
+    cv::putText(img, FormatMetres(std::abs(v) < 1e-9 ? 0.0 : v), {std::max(2, x_off - 64), y + 4},
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, kBlack, 1, cv::LINE_AA);
+  }
+
+  // Occupied voxels: per pixel the nearest voxel (or the average of all).
+  std::vector<float> best(static_cast<size_t>(plot_w) * plot_h, std::numeric_limits<float>::infinity());
+  std::vector<std::array<uint32_t, 4>> sums(best.size(), {0, 0, 0, 0});
+  for (const OccupiedVoxel& v : voxels) {
+    const cv::Scalar c = v.colored ? ToScalar(v.rgb)
+                                   : HeightColor((v.center_m.z() - z_lo) / std::max(1e-6, z_hi - z_lo));
+    const float depth = static_cast<float>(view.depth_axis.dot(v.center_m));
+    const cv::Rect r = footprint(v.center_m, v.size_m);
+    for (int y = r.y; y < r.y + r.height; ++y) {
+      for (int x = r.x; x < r.x + r.width; ++x) {
+        const size_t i = static_cast<size_t>(y - kTop) * plot_w + (x - x_off);
+        if (options.average_column_color) {
+          sums[i][0] += static_cast<uint32_t>(c[0]);
+          sums[i][1] += static_cast<uint32_t>(c[1]);
+          sums[i][2] += static_cast<uint32_t>(c[2]);
+          ++sums[i][3];
+        } else if (depth < best[i]) {
+          best[i] = depth;
+          sums[i] = {static_cast<uint32_t>(c[0]), static_cast<uint32_t>(c[1]),
+                     static_cast<uint32_t>(c[2]), 1};
+        }
+      }
+    }
+  }
+  for (int y = 0; y < plot_h; ++y) {
+    for (int x = 0; x < plot_w; ++x) {
+      const auto& s = sums[static_cast<size_t>(y) * plot_w + x];
+      if (s[3] == 0) continue;
+      uint8_t* px = img.ptr<uint8_t>(y + kTop, x + x_off);
+      for (int k = 0; k < 3; ++k) px[k] = static_cast<uint8_t>(s[k] / s[3]);
+    }
+  }
+  cv::rectangle(img, cv::Rect(x_off, kTop, plot_w, plot_h), kBlack, 1);
+
+  // Trajectories, the first given drawn last (on top); a dot marks the start.
+  for (auto it = trajectories.rbegin(); it != trajectories.rend(); ++it) {
+    std::vector<cv::Point> line;
+    for (const Eigen::Vector3d& p : it->positions_m) {
+      if (!p.allFinite()) continue;
+      const cv::Point2d q = to_px(p);
+      line.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+    }
+    if (line.empty()) continue;
+    cv::polylines(img, line, false, ToScalar(it->rgb), 2, cv::LINE_AA);
+    cv::circle(img, line.front(), 6, ToScalar(it->rgb), cv::FILLED, cv::LINE_AA);
+    cv::circle(img, line.front(), 6, kBlack, 1, cv::LINE_AA);
+  }
+
+  // Legend, top right inside the plot.
+  std::vector<std::pair<std::string, cv::Scalar>> entries;
+  for (const TrajectoryOverlay& t : trajectories) entries.emplace_back(t.name + " (dot: start)", ToScalar(t.rgb));
+  if (options.show_free_space) entries.emplace_back("free space", kFree);
+  entries.emplace_back("occupied voxels: their colour", cv::Scalar(120, 60, 30));
+  if (!entries.empty()) {
+    int text_w = 0;
+    for (const auto& e : entries) {
+      int base = 0;
+      text_w = std::max(text_w, cv::getTextSize(e.first, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base).width);
+    }
+    const int box_w = text_w + 50, box_h = 22 * static_cast<int>(entries.size()) + 10;
+    const cv::Rect box(x_off + plot_w - box_w - 8, kTop + 8, box_w, box_h);
+    img(box & cv::Rect(0, 0, width, height)).setTo(kWhite);
+    cv::rectangle(img, box, kBlack, 1);
+    for (size_t i = 0; i < entries.size(); ++i) {
+      const int y = box.y + 18 + 22 * static_cast<int>(i);
+      if (i < trajectories.size()) {
+        cv::line(img, {box.x + 8, y - 5}, {box.x + 36, y - 5}, entries[i].second, 3, cv::LINE_AA);
+      } else {
+        cv::rectangle(img, cv::Rect(box.x + 14, y - 12, 14, 14), entries[i].second, cv::FILLED);
+        cv::rectangle(img, cv::Rect(box.x + 14, y - 12, 14, 14), kBlack, 1);
+      }
+      cv::putText(img, entries[i].first, {box.x + 44, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
+    }
+  }
+
+  // Scale bar, bottom left under the plot.
+  const double bar_m = NiceStep(0.2 * (hi.x() - lo.x()));
+  const int bar_px = static_cast<int>(std::lround(bar_m / mpp));
+  const int bar_y = height - 18;
+  cv::rectangle(img, cv::Rect(x_off, bar_y - 6, bar_px, 6), kBlack, cv::FILLED);
+  cv::line(img, {x_off, bar_y - 12}, {x_off, bar_y}, kBlack, 2);
+  cv::line(img, {x_off + bar_px, bar_y - 12}, {x_off + bar_px, bar_y}, kBlack, 2);
+  cv::putText(img, FormatMetres(bar_m), {x_off + bar_px + 10, bar_y}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+              kBlack, 2, cv::LINE_AA);
+
+  // Title and a line saying what the picture shows.
+  cv::putText(img, title, {12, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.85, kBlack, 2, cv::LINE_AA);
+  char sub[256];
+  std::snprintf(sub, sizeof(sub), "%s | %.0f mm voxels, %zu occupied | grid %g m | %.1f mm per pixel",
+                view.description.c_str(), 1000.0 * map.config().resolution_m, voxels.size(), grid,
+                1000.0 * mpp);
+  cv::putText(img, sub, {12, 56}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
+
+  ImageRgb8 out(width, height);
+  for (int y = 0; y < height; ++y) std::memcpy(out.px(0, y), img.ptr<uint8_t>(y), static_cast<size_t>(width) * 3);
+  return out;
+}
+
+View TopDownView() {
+  return {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitZ(),
+          "top-down view (x right, y up; top voxel per cell)", true};
+}
+
+// Side view across the principal horizontal axis of the occupied voxels, seen from its right-hand
+// side, so a long corridor fills the picture's width whatever its heading.
+View SideView(const ColorVoxelMap& map, bool average) {
+  const std::vector<OccupiedVoxel> voxels = map.OccupiedVoxels();
+  Eigen::Vector2d a = Eigen::Vector2d::UnitX();
+  if (voxels.size() >= 2) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const OccupiedVoxel& v : voxels) mean += v.center_m.head<2>();
+    mean /= static_cast<double>(voxels.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const OccupiedVoxel& v : voxels) {
+      const Eigen::Vector2d d = v.center_m.head<2>() - mean;
+      cov += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    // Near-isotropic footprints (a square loop) keep x, so the view does not flip with noise.
+    if (eig.eigenvalues()(1) > 1.2 * eig.eigenvalues()(0)) a = eig.eigenvectors().col(1);
+    if (a.x() < -1e-9 || (std::abs(a.x()) <= 1e-9 && a.y() < 0)) a = -a;
+  }
+  const Eigen::Vector3d u(a.x(), a.y(), 0.0);
+  // With right = u and up = z the viewer looks along z x u: the nearest voxel has the smallest
+  // coordinate along that axis.
+  const Eigen::Vector3d away = Eigen::Vector3d::UnitZ().cross(u);
+  char desc[160];
+  std::snprintf(desc, sizeof(desc), "side view (right = %.2f x %+.2f y, up = z; %s per cell)", a.x(),
+                a.y(), average ? "average" : "nearest voxel");
+  return {u, Eigen::Vector3d::UnitZ(), away, desc, false};
+}
+
+}  // namespace
+
+ImageRgb8 RenderTopDown(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
+                        const std::string& title, const MapRenderOptions& options) {
+  View view = TopDownView();
+  if (options.average_column_color) view.description = "top-down view (x right, y up; column average)";
+  return Render(map, trajectories, title, options, view);
+}
+
+ImageRgb8 RenderSide(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
+                     const std::string& title, const MapRenderOptions& options) {
+  return Render(map, trajectories, title, options, SideView(map, options.average_column_color));
+}
+
+void RenderTopDownPng(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
+                      const std::string& title, const std::string& path,
+                      const MapRenderOptions& options) {
+  WriteColorImage(path, RenderTopDown(map, trajectories, title, options));
+}
+
+void RenderSidePng(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
+                   const std::string& title, const std::string& path, const MapRenderOptions& options) {
+  WriteColorImage(path, RenderSide(map, trajectories, title, options));
+}
+
+}  // namespace tofslam::map
