@@ -33,6 +33,7 @@ struct TrajectoryErrorOptions {
 };
 
 struct TrajectoryErrors {
+  TrajectoryErrorOptions options;  // what these errors were computed with
   size_t pairs = 0;  // matched (gt, est) pairs; 0 when fewer than 3 could be matched
   // Absolute trajectory error after aligning the estimate onto the ground truth, metres.
   double ate_rmse_m = kNaN;
@@ -60,9 +61,9 @@ struct TrajectoryErrors {
   std::vector<StampedPose> aligned_estimate;  // the matched estimate poses after the alignment
 
   // "key value" lines, one per metric (what trajectory_eval prints): pairs, ate_rmse_m, ate_mean_m,
-  // ate_median_m, ate_max_m, scale, rpe_delta_s, rpe_pairs, rpe_trans_rmse_m, rpe_rot_rmse_deg,
+  // ate_median_m, ate_max_m, alignment (se3|sim3), scale, rpe_delta_s, rpe_pairs, rpe_trans_rmse_m, rpe_rot_rmse_deg,
   // rpe_delta_m, rpe_segments, rpe_trans_m_per_m, rpe_rot_deg_per_m, gt_length_m, duration_s.
-  std::string Summary(const TrajectoryErrorOptions& options = {}) const;
+  std::string Summary() const;
 
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 };
@@ -81,6 +82,13 @@ struct Alignment {
 // cross-covariance, with the reflection fix); scale fixed to 1 unless with_scale.
 Alignment AlignUmeyama(const std::vector<Eigen::Vector3d>& model,
                        const std::vector<Eigen::Vector3d>& data, bool with_scale);
+
+// Reads a TUM trajectory the way TUM's tools do (associate.py keys a dict by stamp): lines in any
+// order are sorted by stamp and, of several lines with the same stamp, the last one wins (the real
+// fr2/desk ground truth has such a pair). Field errors still throw InputError "file:line: ...".
+// `duplicates`, when given, receives the number of lines that were replaced.
+std::vector<StampedPose> ReadTumFileForEvaluation(const std::string& path,
+                                                  size_t* duplicates = nullptr);
 
 // All metrics above; never throws on bad data (too few pairs: pairs = 0 and NaN metrics).
 TrajectoryErrors EvaluateTrajectory(const std::vector<StampedPose>& gt,
