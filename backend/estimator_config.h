@@ -1,0 +1,63 @@
+// Configuration of the estimators (sliding-window smoother and the paper's Kalman filter). Plain
+// structs with defaults in code and units in the names; Validate() returns "" when valid, else the
+// first problem found ("window.window_size: must be >= 2").
+#pragma once
+
+#include <string>
+
+namespace tofslam::backend {
+
+// Robust loss applied to the whitened residual of a factor: "none", "huber" or "cauchy"; the scale
+// is in units of standard deviations (the whitened residual norm where the loss starts to bend).
+struct RobustLossConfig {
+  std::string type = "huber";
+  double scale_sigma = 2.0;
+  std::string Validate(const std::string& prefix) const;
+};
+
+struct WindowConfig {
+  int window_size = 10;              // keyframes kept as variables; older ones are marginalized
+  int max_iterations = 10;           // Levenberg-Marquardt iterations per update
+  double max_solve_time_s = 0.05;    // Ceres time budget per update
+  std::string linear_solver = "dense";  // "dense" (DENSE_NORMAL_CHOLESKY) or "sparse" (SuiteSparse)
+  RobustLossConfig icp_loss{"huber", 2.0};
+  RobustLossConfig landmark_loss{"cauchy", 2.0};
+  // chi2 gate of a landmark observation against the prediction (innovation covariance includes the
+  // window's marginal covariance of the pose): 6-dof tag poses and 2-dof range-bearing sightings.
+  double tag_gate_chi2 = 22.46;          // chi2(6) at 99.9 %
+  double range_bearing_gate_chi2 = 13.82;  // chi2(2) at 99.9 %
+  // No gate may lock the estimator out: after this many consecutive rejections the next
+  // observation is accepted anyway (robust loss still applies) and counted as "landmark_gate_reopened".
+  int gate_reopen_after = 4;
+  // Soft planar-motion prior on every keyframe (z, roll, pitch); off for 6-DoF platforms.
+  bool planar_prior = true;
+  double planar_sigma_z_m = 0.02;
+  double planar_sigma_tilt_rad = 0.01;
+  // Prior on the first keyframe (gauge), when the initial pose is given or defaults to identity.
+  double first_pose_sigma_m = 0.001;
+  double first_pose_sigma_rad = 0.001;
+  // Prior on the first keyframe when it was initialized from a landmark fix (the landmark anchors it).
+  double landmark_init_sigma_m = 1.0;
+  double landmark_init_sigma_rad = 1.0;
+  std::string Validate() const;
+};
+
+struct KalmanConfig {
+  // Mahalanobis gates (chi2 with 3 dof for the planar tag fix and the ICP displacement, 2 dof for
+  // range-bearing).
+  double tag_gate_chi2 = 16.27;            // chi2(3) at 99.9 %
+  double icp_gate_chi2 = 16.27;
+  double range_bearing_gate_chi2 = 13.82;  // chi2(2) at 99.9 %
+  // After this many consecutive rejections the next measurement is applied with its covariance
+  // inflated so that its chi2 equals the gate (counted as "*_gate_reopened"), so a drifted filter
+  // is pulled back instead of rejecting everything for good.
+  int gate_reopen_after = 4;
+  // Initial covariance when the start pose is given / defaults to identity.
+  double initial_sigma_m = 0.001;
+  double initial_sigma_rad = 0.001;
+  // Regularization of (possibly rank-deficient) information matrices before inversion.
+  double min_information_eigenvalue = 1e-9;
+  std::string Validate() const;
+};
+
+}  // namespace tofslam::backend

@@ -1,0 +1,192 @@
+#include "backend/kalman_filter.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "backend/dead_reckoning.h"
+#include "backend/measurement_models.h"
+
+namespace tofslam::backend {
+namespace {
+
+Eigen::Matrix3d PlanarRotation(double yaw) {
+  Eigen::Matrix3d G = Eigen::Matrix3d::Identity();
+  G.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+  return G;
+}
+
+// Planar covariance in the world frame of a quantity whose noise is given in the base tangent at
+// yaw (the right-perturbation covariance of sensors/geometry.h): x_true = x ⊕ δ.
+Eigen::Matrix3d WorldCovariance(const Eigen::Matrix3d& base_cov, double yaw) {
+  const Eigen::Matrix3d G = PlanarRotation(yaw);
+  return G * base_cov * G.transpose();
+}
+
+}  // namespace
+
+KalmanFilter::KalmanFilter(const EstimatorOptions& options) : options_(options) {}
+
+Eigen::Isometry3d KalmanFilter::LatestPose() const { return Se2ToSe3(x_); }
+
+template <int M>
+bool KalmanFilter::Update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, 6>& H,
+                          const Eigen::Matrix<double, M, M>& R, double gate_chi2, const std::string& kind) {
+  Eigen::Matrix<double, M, M> S = H * Pa_ * H.transpose() + R;
+  const double chi2 = y.dot(S.ldlt().solve(y));
+  int& run = consecutive_rejections_[kind];
+  if (!std::isfinite(chi2)) {
+    ++stats_.rejections[kind + "_invalid"];
+    return false;
+  }
+  if (chi2 > gate_chi2) {
+    if (run < options_.kf.gate_reopen_after) {
+      ++run;
+      ++stats_.rejections[kind + "_chi2"];
+      return false;
+    }
+    // Re-acceptance after a run of rejections: S is inflated to S * chi2 / gate, which is the same
+    // as a measurement noise R' = a R + (a - 1) H P H^T >= R, so the correction is a gentle pull.
+    S *= chi2 / gate_chi2;
+    ++stats_.rejections[kind + "_gate_reopened"];
+  }
+  run = 0;
+  // Standard EKF update (Joseph form for symmetry): K = P H^T S^-1.
+  const Eigen::Matrix<double, 6, M> K = Pa_ * H.transpose() * S.inverse();
+  xa_ += K * y;
+  xa_(2) = WrapAngle(xa_(2));
+  xa_(5) = WrapAngle(xa_(5));
+  const Matrix6 I_KH = Matrix6::Identity() - K * H;
+  const Eigen::Matrix<double, M, M> R_eff = S - H * Pa_ * H.transpose();
+  Pa_ = I_KH * Pa_ * I_KH.transpose() + K * R_eff * K.transpose();
+  Pa_ = 0.5 * (Pa_ + Pa_.transpose());
+  return true;
+}
+
+void KalmanFilter::CorrectWithTag(const LandmarkObservation& obs) {
+  const Landmark* tag = options_.landmarks.Find(obs.tag_id);
+  if (tag == nullptr) {
+    ++stats_.rejections["landmark_unknown_id"];  // the filter keeps no landmark states
+    return;
+  }
+  // Eq. (6): absolute base pose from the tag, T_world_base = T_world_tag (T_base_cam T_cam_tag)^-1,
+  // with its covariance propagated from the observation's information (base tangent), as a direct
+  // planar observation z = (x, y, yaw) of the current state.
+  const Eigen::Isometry3d T_world_base =
+      BasePoseFromTag(tag->T_world_tag, options_.T_base_cam, obs.T_cam_tag);
+  const Matrix6d cov_tag = CovarianceFromInformation(obs.information, options_.kf.min_information_eigenvalue);
+  const Eigen::Vector3d z = Se3ToSe2(T_world_base);
+  const Eigen::Matrix3d R =
+      WorldCovariance(PlanarBlock(BasePoseFromTagCovariance(options_.T_base_cam, obs.T_cam_tag, cov_tag)), z.z());
+  Eigen::Vector3d y = z - xa_.tail<3>();
+  y.z() = WrapAngle(y.z());
+  Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
+  H.rightCols<3>().setIdentity();
+  if (Update<3>(y, H, R, options_.kf.tag_gate_chi2, "landmark")) ++stats_.factors["landmark"];
+}
+
+void KalmanFilter::CorrectWithRangeBearing(const RangeBearingObservation& obs) {
+  auto it = options_.point_landmarks.find(obs.landmark_id);
+  if (it == options_.point_landmarks.end()) {
+    ++stats_.rejections["range_bearing_unknown_id"];
+    return;
+  }
+  // h(x) = [|l - p|, atan2(l_y - y, l_x - x) - yaw]: range and bearing in the base frame.
+  const double dx = it->second.x() - xa_(3), dy = it->second.y() - xa_(4);
+  const double q = dx * dx + dy * dy, r = std::sqrt(q);
+  if (r < 1e-6) {
+    ++stats_.rejections["range_bearing_invalid"];
+    return;
+  }
+  Eigen::Vector2d y(obs.range_m - r, WrapAngle(obs.bearing_rad - (std::atan2(dy, dx) - xa_(5))));
+  Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
+  H(0, 3) = -dx / r;
+  H(0, 4) = -dy / r;
+  H(1, 3) = dy / q;
+  H(1, 4) = -dx / q;
+  H(1, 5) = -1.0;
+  const Eigen::Matrix2d R =
+      Eigen::Vector2d(obs.sigma_range_m * obs.sigma_range_m, obs.sigma_bearing_rad * obs.sigma_bearing_rad)
+          .asDiagonal();
+  if (Update<2>(y, H, R, options_.kf.range_bearing_gate_chi2, "range_bearing")) ++stats_.factors["range_bearing"];
+}
+
+void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
+  const auto start = std::chrono::steady_clock::now();
+  const double min_eig = options_.kf.min_information_eigenvalue;
+  if (!initialized_) {
+    bool from_landmark = false;
+    x_ = Se3ToSe2(InitialPose(options_, m, &from_landmark));
+    const double sm = from_landmark ? 1.0 : options_.kf.initial_sigma_m;
+    const double sr = from_landmark ? 1.0 : options_.kf.initial_sigma_rad;
+    P_ = Eigen::Vector3d(sm * sm, sm * sm, sr * sr).asDiagonal();
+    initialized_ = true;
+  }
+  // 1. Delayed state: xa = [x_prev; x_curr] with x_curr = x_prev (fully correlated).
+  xa_ << x_, x_;
+  Pa_ << P_, P_, P_, P_;
+  // 2. Prediction x_curr = x_prev ⊕ u; the noise of u is in the current base tangent, so in the
+  //    world it is rotated by the predicted yaw: Q_w = G(yaw_curr) Q G^T. F = d(x ⊕ u)/dx.
+  const RelativePoseMeasurement* predict = nullptr;
+  if (m.has_odometry) {
+    predict = &m.odometry;
+    ++stats_.factors["odometry"];
+  } else if (m.has_icp) {
+    predict = &m.icp;
+    ++stats_.factors["icp"];
+  } else if (poses_.size() > 0) {
+    ++stats_.rejections["no_relative_measurement"];
+  }
+  if (predict != nullptr) {
+    const Eigen::Vector3d u = Se3ToSe2(predict->T_a_b);
+    const Eigen::Vector3d xp = xa_.head<3>();
+    const Eigen::Vector3d xc = PlanarCompose(xp, u);
+    Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+    const double c = std::cos(xp.z()), s = std::sin(xp.z());
+    F(0, 2) = -s * u.x() - c * u.y();
+    F(1, 2) = c * u.x() - s * u.y();
+    const Eigen::Matrix3d Q = WorldCovariance(PlanarBlock(CovarianceFromInformation(predict->information, min_eig)), xc.z());
+    xa_.tail<3>() = xc;
+    Pa_.bottomRightCorner<3, 3>() = F * P_ * F.transpose() + Q;
+    Pa_.topRightCorner<3, 3>() = P_ * F.transpose();
+    Pa_.bottomLeftCorner<3, 3>() = F * P_;
+  }
+  // 3. ICP displacement as a measurement of both states: h = x_prev ⊖ x_curr (in x_prev's frame).
+  if (predict == &m.odometry && m.has_icp) {
+    const Eigen::Vector3d z = Se3ToSe2(m.icp.T_a_b);
+    const Eigen::Vector3d xp = xa_.head<3>(), xc = xa_.tail<3>();
+    const Eigen::Vector3d h = PlanarBetween(xp, xc);
+    Eigen::Vector3d y = z - h;
+    y.z() = WrapAngle(y.z());
+    const double c = std::cos(xp.z()), s = std::sin(xp.z());
+    const Eigen::Vector2d d = xc.head<2>() - xp.head<2>();
+    Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
+    H.block<2, 2>(0, 0) << -c, -s, s, -c;
+    H(0, 2) = -s * d.x() + c * d.y();
+    H(1, 2) = -c * d.x() - s * d.y();
+    H(2, 2) = -1.0;
+    H.block<2, 2>(0, 3) << c, s, -s, c;
+    H(2, 5) = 1.0;
+    // The ICP noise is in the current base tangent; in x_prev's frame it is rotated by z's yaw.
+    const Eigen::Matrix3d R = WorldCovariance(PlanarBlock(CovarianceFromInformation(m.icp.information, min_eig)), z.z());
+    if (Update<3>(y, H, R, options_.kf.icp_gate_chi2, "icp")) ++stats_.factors["icp"];
+  }
+  // 4. Absolute corrections.
+  for (const LandmarkObservation& obs : m.landmarks) CorrectWithTag(obs);
+  for (const RangeBearingObservation& obs : m.range_bearing) CorrectWithRangeBearing(obs);
+  // 5. Marginalize the clone: keep the current block.
+  x_ = xa_.tail<3>();
+  P_ = Pa_.bottomRightCorner<3, 3>();
+  const Eigen::Isometry3d T = Se2ToSe3(x_);
+  poses_[m.keyframe_id] = T;
+  pending_.push_back({m.keyframe_id, m.stamp, T});
+  stats_.solve_ms.push_back(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+}
+
+std::vector<FinalizedKeyframe> KalmanFilter::TakeFinalized() {
+  std::vector<FinalizedKeyframe> out;
+  out.swap(pending_);
+  return out;
+}
+
+}  // namespace tofslam::backend

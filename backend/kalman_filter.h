@@ -1,0 +1,58 @@
+// The baseline of the paper (section 3.3): a planar extended Kalman filter over x = (x, y, yaw) of
+// the base. Per keyframe:
+//   1. clone the previous state (delayed state, so ICP's displacement between the previous and
+//      the current keyframe is a measurement of both, not of the current state alone);
+//   2. predict the current state with the encoder odometry (ICP when a robot has no odometry);
+//   3. correct with the ICP displacement (when odometry was the prediction);
+//   4. correct with absolute landmark fixes: known tags through eq. (6), point landmarks through
+//      range and bearing; every correction is gated by its Mahalanobis distance;
+//   5. drop the clone.
+// The filter never revises the past, so every keyframe is final when it is added.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "backend/estimator.h"
+
+namespace tofslam::backend {
+
+class KalmanFilter : public Estimator {
+ public:
+  explicit KalmanFilter(const EstimatorOptions& options);
+
+  std::string Name() const override { return "kf"; }
+  void AddKeyframe(const KeyframeMeasurements& m) override;
+  Eigen::Isometry3d LatestPose() const override;
+  std::map<int64_t, Eigen::Isometry3d> Poses() const override { return poses_; }
+  std::vector<FinalizedKeyframe> TakeFinalized() override;
+  void Finish() override {}
+  EstimatorStats Stats() const override { return stats_; }
+
+  // Current planar state and covariance (for tests).
+  const Eigen::Vector3d& state() const { return x_; }
+  const Eigen::Matrix3d& covariance() const { return P_; }
+
+ private:
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  // Gated EKF update of the augmented state xa = [x_prev; x_curr] with innovation y, Jacobian H
+  // (m x 6) and noise R; `kind` names the counters. Returns whether it was applied.
+  template <int M>
+  bool Update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, 6>& H,
+              const Eigen::Matrix<double, M, M>& R, double gate_chi2, const std::string& kind);
+  void CorrectWithTag(const LandmarkObservation& obs);
+  void CorrectWithRangeBearing(const RangeBearingObservation& obs);
+
+  EstimatorOptions options_;
+  bool initialized_ = false;
+  Eigen::Vector3d x_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d P_ = Eigen::Matrix3d::Identity();
+  Vector6 xa_ = Vector6::Zero();  // augmented state during one keyframe
+  Matrix6 Pa_ = Matrix6::Identity();
+  std::map<std::string, int> consecutive_rejections_;
+  std::map<int64_t, Eigen::Isometry3d> poses_;
+  std::vector<FinalizedKeyframe> pending_;
+  EstimatorStats stats_;
+};
+
+}  // namespace tofslam::backend

@@ -1,0 +1,38 @@
+// Measurement models shared by the estimators (no Ceres): the absolute pose fix of a tag
+// observation (paper eqs. (4)-(6)) with its covariance, planar projections of relative
+// measurements and regularized information-to-covariance conversion.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "sensors/geometry.h"
+#include "sensors/measurements.h"
+
+namespace tofslam::backend {
+
+// Covariance of an information matrix; eigenvalues below min_eigenvalue (unobservable directions,
+// e.g. ICP along a corridor) are raised to it, so the covariance there is large but finite.
+Matrix6d CovarianceFromInformation(const Matrix6d& information, double min_eigenvalue = 1e-9);
+
+// Square root L of a symmetric PSD information matrix (L^T L = information), through its eigen
+// decomposition so rank-deficient ICP information (degenerate geometry) is allowed.
+Matrix6d SqrtInformation(const Matrix6d& information);
+
+// Eq. (6): T_world_base = T_world_tag * (T_base_cam * T_cam_tag)^-1.
+Eigen::Isometry3d BasePoseFromTag(const Eigen::Isometry3d& T_world_tag, const Eigen::Isometry3d& T_base_cam,
+                                  const Eigen::Isometry3d& T_cam_tag);
+// Covariance of that fix in the base tangent (right perturbation of T_world_base), first order:
+// T_cam_tag·Exp(δ) gives T_world_base·Exp(-Ad(T_base_tag) δ).
+Matrix6d BasePoseFromTagCovariance(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag,
+                                   const Matrix6d& tag_covariance);
+
+// Planar part of a base-frame tangent covariance: rows/cols (δx, δy, δyaw) of the 6x6.
+Eigen::Matrix3d PlanarBlock(const Matrix6d& covariance);
+
+// Planar state helpers: x = (x, y, yaw). Compose(a, u) = a ⊕ u (u expressed in a's frame).
+Eigen::Vector3d PlanarCompose(const Eigen::Vector3d& a, const Eigen::Vector3d& u);
+// Relative planar pose of b in a's frame (a ⊖ b inverse of compose), yaw wrapped.
+Eigen::Vector3d PlanarBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+}  // namespace tofslam::backend

@@ -1,0 +1,360 @@
+#include "backend/sliding_window_smoother.h"
+
+#include <ceres/loss_function.h>
+#include <ceres/manifold.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include <chrono>
+#include <climits>
+#include <deque>
+
+#include "backend/dead_reckoning.h"
+#include "backend/landmark_factors.h"
+#include "backend/marginalization.h"
+#include "backend/measurement_models.h"
+#include "backend/pose_factors.h"
+
+namespace tofslam::backend {
+namespace {
+
+struct PoseVar {
+  int64_t id = 0;
+  double stamp = 0.0;
+  double t[3] = {0, 0, 0};
+  double q[4] = {0, 0, 0, 1};  // x y z w
+  void Set(const Eigen::Isometry3d& T) {
+    Eigen::Map<Eigen::Vector3d> tm(t);
+    tm = T.translation();
+    Eigen::Map<Eigen::Quaterniond> qm(q);
+    qm = Eigen::Quaterniond(T.linear()).normalized();
+  }
+  Eigen::Isometry3d Get() const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Map<const Eigen::Quaterniond>(q).normalized().toRotationMatrix();
+    T.translation() = Eigen::Map<const Eigen::Vector3d>(t);
+    return T;
+  }
+};
+
+ceres::LossFunction* MakeLoss(const RobustLossConfig& c) {
+  if (c.type == "huber") return new ceres::HuberLoss(c.scale_sigma);
+  if (c.type == "cauchy") return new ceres::CauchyLoss(c.scale_sigma);
+  return nullptr;
+}
+
+Matrix6d DiagonalInformation(double sigma_m, double sigma_rad) {
+  Vector6d d;
+  d << Eigen::Vector3d::Constant(1.0 / (sigma_m * sigma_m)), Eigen::Vector3d::Constant(1.0 / (sigma_rad * sigma_rad));
+  return d.asDiagonal();
+}
+
+ceres::Problem::Options ProblemOptions() {
+  ceres::Problem::Options o;
+  o.enable_fast_removal = true;
+  o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;  // one shared quaternion manifold
+  return o;
+}
+
+}  // namespace
+
+struct SlidingWindowSmoother::Impl {
+  explicit Impl(const EstimatorOptions& o) : options(o), problem(ProblemOptions()) {}
+
+  EstimatorOptions options;
+  ceres::EigenQuaternionManifold quaternion_manifold;
+  ceres::Problem problem;
+  std::deque<std::unique_ptr<PoseVar>> window;
+  std::map<int, std::unique_ptr<PoseVar>> tags;  // unknown tags: T_world_tag variables
+  std::map<int64_t, Eigen::Isometry3d> finalized;
+  std::map<int64_t, bool> reported;
+  std::vector<FinalizedKeyframe> pending;
+  EstimatorStats stats;
+  std::map<std::string, int> consecutive_rejections;
+  // Landmark residuals with their gate (for the batch's outlier removal).
+  std::vector<std::pair<ceres::ResidualBlockId, std::string>> landmark_residuals;
+
+  void AddPoseBlocks(PoseVar* v) {
+    problem.AddParameterBlock(v->t, 3);
+    problem.AddParameterBlock(v->q, 4, &quaternion_manifold);
+  }
+
+  // Innovation chi2 of a candidate factor at the current estimate: r is whitened, so the
+  // innovation covariance is I + J Σ Jᵀ with Σ the window's marginal covariance of the blocks
+  // (inverse of the window's Gauss-Newton Hessian).
+  struct GateContext {
+    bool ready = false;
+    LinearizedSystem system;
+    Eigen::MatrixXd covariance;
+  };
+  void PrepareGate(GateContext* g) {
+    if (g->ready) return;
+    std::vector<ceres::ResidualBlockId> all;
+    problem.GetResidualBlocks(&all);
+    g->system = Linearize(problem, all, {});
+    const int n = g->system.Dim();
+    g->covariance = (g->system.H + 1e-9 * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+    g->ready = true;
+  }
+  double InnovationChi2(GateContext* g, const ceres::CostFunction& cost, const std::vector<double*>& params) {
+    PrepareGate(g);
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    if (!TangentJacobian(problem, cost, params, g->system, &r, &J)) return std::numeric_limits<double>::infinity();
+    const Eigen::MatrixXd S = Eigen::MatrixXd::Identity(r.size(), r.size()) + J * g->covariance * J.transpose();
+    return r.dot(S.ldlt().solve(r));
+  }
+
+  // Gate decision with lock-out protection: after gate_reopen_after consecutive rejections of a
+  // kind, the next observation is accepted (its robust loss still bounds its pull).
+  bool Accept(double chi2, double gate, const std::string& kind) {
+    int& run = consecutive_rejections[kind];
+    if (chi2 <= gate) {
+      run = 0;
+      return true;
+    }
+    if (run >= options.window.gate_reopen_after && std::isfinite(chi2)) {
+      run = 0;
+      ++stats.rejections[kind + "_gate_reopened"];
+      return true;
+    }
+    ++run;
+    ++stats.rejections[kind + "_chi2"];
+    return false;
+  }
+
+  void AddLandmarks(const KeyframeMeasurements& m, PoseVar* pose, bool gate) {
+    GateContext g;
+    const WindowConfig& wc = options.window;
+    for (const LandmarkObservation& obs : m.landmarks) {
+      std::vector<double*> params = {pose->t, pose->q};
+      ceres::CostFunction* cost = nullptr;
+      if (const Landmark* tag = options.landmarks.Find(obs.tag_id)) {
+        cost = KnownTagFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information, tag->T_world_tag);
+      } else {
+        auto it = tags.find(obs.tag_id);
+        if (it == tags.end()) {
+          // First sighting of an unknown tag: a new landmark variable at the observed pose.
+          auto v = std::make_unique<PoseVar>();
+          v->id = obs.tag_id;
+          v->Set(Orthonormalized(pose->Get() * options.T_base_cam * obs.T_cam_tag));
+          AddPoseBlocks(v.get());
+          params.push_back(v->t);
+          params.push_back(v->q);
+          tags[obs.tag_id] = std::move(v);
+          landmark_residuals.push_back(
+              {problem.AddResidualBlock(TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information),
+                                        MakeLoss(wc.landmark_loss), params),
+               "landmark"});
+          ++stats.factors["landmark"];
+          ++stats.factors["landmark_new"];
+          continue;
+        }
+        params.push_back(it->second->t);
+        params.push_back(it->second->q);
+        cost = TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information);
+      }
+      if (gate && !Accept(InnovationChi2(&g, *cost, params), wc.tag_gate_chi2, "landmark")) {
+        delete cost;
+        continue;
+      }
+      landmark_residuals.push_back({problem.AddResidualBlock(cost, MakeLoss(wc.landmark_loss), params), "landmark"});
+      ++stats.factors["landmark"];
+    }
+    for (const RangeBearingObservation& obs : m.range_bearing) {
+      auto it = options.point_landmarks.find(obs.landmark_id);
+      if (it == options.point_landmarks.end()) {
+        ++stats.rejections["range_bearing_unknown_id"];
+        continue;
+      }
+      ceres::CostFunction* cost =
+          RangeBearingFactor::Create(it->second, obs.range_m, obs.bearing_rad, obs.sigma_range_m, obs.sigma_bearing_rad);
+      const std::vector<double*> params = {pose->t, pose->q};
+      if (gate && !Accept(InnovationChi2(&g, *cost, params), wc.range_bearing_gate_chi2, "range_bearing")) {
+        delete cost;
+        continue;
+      }
+      landmark_residuals.push_back(
+          {problem.AddResidualBlock(cost, MakeLoss(wc.landmark_loss), params), "range_bearing"});
+      ++stats.factors["range_bearing"];
+    }
+  }
+
+  void Add(const KeyframeMeasurements& m, const Eigen::Isometry3d* guess, bool gate) {
+    auto v = std::make_unique<PoseVar>();
+    v->id = m.keyframe_id;
+    v->stamp = m.stamp;
+    const WindowConfig& wc = options.window;
+    PoseVar* prev = window.empty() ? nullptr : window.back().get();
+    if (prev == nullptr && finalized.empty()) {
+      bool from_landmark = false;
+      const Eigen::Isometry3d T0 = InitialPose(options, m, &from_landmark);
+      v->Set(guess ? *guess : T0);
+      AddPoseBlocks(v.get());
+      const Matrix6d info = from_landmark ? DiagonalInformation(wc.landmark_init_sigma_m, wc.landmark_init_sigma_rad)
+                                          : DiagonalInformation(wc.first_pose_sigma_m, wc.first_pose_sigma_rad);
+      problem.AddResidualBlock(PosePriorFactor::Create(v->Get(), info), nullptr, v->t, v->q);
+      ++stats.factors["prior"];
+    } else {
+      Eigen::Isometry3d T = prev ? prev->Get() : Eigen::Isometry3d::Identity();
+      if (m.has_odometry) {
+        T = T * m.odometry.T_a_b;
+      } else if (m.has_icp) {
+        T = T * m.icp.T_a_b;
+      }
+      v->Set(guess ? *guess : Orthonormalized(T));
+      AddPoseBlocks(v.get());
+      if (prev != nullptr && m.has_odometry) {
+        problem.AddResidualBlock(RelativePoseFactor::Create(m.odometry.T_a_b, m.odometry.information), nullptr,
+                                 prev->t, prev->q, v->t, v->q);
+        ++stats.factors["odometry"];
+      }
+      if (prev != nullptr && m.has_icp) {
+        problem.AddResidualBlock(RelativePoseFactor::Create(m.icp.T_a_b, m.icp.information), MakeLoss(wc.icp_loss),
+                                 prev->t, prev->q, v->t, v->q);
+        ++stats.factors["icp"];
+      }
+      if (prev != nullptr && !m.has_odometry && !m.has_icp) {
+        // Nothing links this keyframe to the previous one: a weak identity motion keeps the
+        // problem well posed (counted, so reports show the gap).
+        problem.AddResidualBlock(RelativePoseFactor::Create(Eigen::Isometry3d::Identity(), DiagonalInformation(1.0, 1.0)),
+                                 nullptr, prev->t, prev->q, v->t, v->q);
+        ++stats.rejections["no_relative_measurement"];
+      }
+    }
+    if (wc.planar_prior) {
+      problem.AddResidualBlock(PlanarPriorFactor::Create(wc.planar_sigma_z_m, wc.planar_sigma_tilt_rad), nullptr, v->t,
+                               v->q);
+      ++stats.factors["planar"];
+    }
+    PoseVar* pose = v.get();
+    window.push_back(std::move(v));
+    AddLandmarks(m, pose, gate);
+  }
+
+  double Solve(int max_iterations, double max_time_s) {
+    ceres::Solver::Options so;
+    so.linear_solver_type =
+        options.window.linear_solver == "sparse" ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
+    so.max_num_iterations = max_iterations;
+    so.max_solver_time_in_seconds = max_time_s;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    for (auto& v : window) {
+      Eigen::Map<Eigen::Quaterniond> qm(v->q);
+      qm.normalize();
+    }
+    return summary.final_cost;
+  }
+
+  void Finalize(const PoseVar& v) {
+    finalized[v.id] = v.Get();
+    if (!reported[v.id]) {
+      reported[v.id] = true;
+      pending.push_back({v.id, v.stamp, v.Get()});
+    }
+  }
+
+  // Schur-complements the oldest keyframe into a prior on everything it was connected to.
+  void MarginalizeOldest() {
+    PoseVar* old = window.front().get();
+    std::vector<ceres::ResidualBlockId> residuals, more;
+    problem.GetResidualBlocksForParameterBlock(old->t, &residuals);
+    problem.GetResidualBlocksForParameterBlock(old->q, &more);
+    for (ceres::ResidualBlockId id : more)
+      if (std::find(residuals.begin(), residuals.end(), id) == residuals.end()) residuals.push_back(id);
+    const LinearizedSystem sys = Linearize(problem, residuals, {old->t, old->q});
+    MarginalizationPrior* prior = MarginalizeLeadingBlocks(sys, 2);
+    for (ceres::ResidualBlockId id : residuals) problem.RemoveResidualBlock(id);
+    landmark_residuals.erase(std::remove_if(landmark_residuals.begin(), landmark_residuals.end(),
+                                            [&](const auto& p) {
+                                              return std::find(residuals.begin(), residuals.end(), p.first) !=
+                                                     residuals.end();
+                                            }),
+                             landmark_residuals.end());
+    problem.RemoveParameterBlock(old->t);
+    problem.RemoveParameterBlock(old->q);
+    if (prior != nullptr) problem.AddResidualBlock(prior, nullptr, prior->blocks());
+    Finalize(*old);
+    window.pop_front();
+  }
+};
+
+SlidingWindowSmoother::SlidingWindowSmoother(const EstimatorOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+SlidingWindowSmoother::~SlidingWindowSmoother() = default;
+
+void SlidingWindowSmoother::AddKeyframe(const KeyframeMeasurements& m) {
+  const auto start = std::chrono::steady_clock::now();
+  impl_->Add(m, nullptr, true);
+  impl_->Solve(impl_->options.window.max_iterations, impl_->options.window.max_solve_time_s);
+  const int n = impl_->options.window.window_size;
+  while (n > 0 && static_cast<int>(impl_->window.size()) > n) impl_->MarginalizeOldest();
+  impl_->stats.solve_ms.push_back(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+}
+
+void SlidingWindowSmoother::AddKeyframeUnsolved(const KeyframeMeasurements& m, const Eigen::Isometry3d& guess) {
+  impl_->Add(m, &guess, false);
+}
+
+double SlidingWindowSmoother::Solve(int max_iterations, double max_time_s) {
+  return impl_->Solve(max_iterations, max_time_s);
+}
+
+int SlidingWindowSmoother::RemoveLandmarkOutliers() {
+  int removed = 0;
+  std::vector<std::pair<ceres::ResidualBlockId, std::string>> kept;
+  for (const auto& [id, kind] : impl_->landmark_residuals) {
+    std::vector<double*> params;
+    impl_->problem.GetParameterBlocksForResidualBlock(id, &params);
+    const ceres::CostFunction* cost = impl_->problem.GetCostFunctionForResidualBlock(id);
+    Eigen::VectorXd r(cost->num_residuals());
+    cost->Evaluate(params.data(), r.data(), nullptr);
+    const double gate = kind == "landmark" ? impl_->options.window.tag_gate_chi2 : impl_->options.window.range_bearing_gate_chi2;
+    if (!(r.squaredNorm() <= gate)) {
+      impl_->problem.RemoveResidualBlock(id);
+      ++impl_->stats.rejections[kind + "_chi2"];
+      --impl_->stats.factors[kind];
+      ++removed;
+    } else {
+      kept.push_back({id, kind});
+    }
+  }
+  impl_->landmark_residuals.swap(kept);
+  return removed;
+}
+
+Eigen::Isometry3d SlidingWindowSmoother::LatestPose() const {
+  if (!impl_->window.empty()) return impl_->window.back()->Get();
+  if (!impl_->finalized.empty()) return impl_->finalized.rbegin()->second;
+  return Eigen::Isometry3d::Identity();
+}
+
+std::map<int64_t, Eigen::Isometry3d> SlidingWindowSmoother::Poses() const {
+  std::map<int64_t, Eigen::Isometry3d> out = impl_->finalized;
+  for (const auto& v : impl_->window) out[v->id] = v->Get();
+  return out;
+}
+
+std::vector<FinalizedKeyframe> SlidingWindowSmoother::TakeFinalized() {
+  std::vector<FinalizedKeyframe> out;
+  out.swap(impl_->pending);
+  return out;
+}
+
+void SlidingWindowSmoother::Finish() {
+  for (const auto& v : impl_->window) impl_->Finalize(*v);
+}
+
+EstimatorStats SlidingWindowSmoother::Stats() const { return impl_->stats; }
+
+std::map<int, Eigen::Isometry3d> SlidingWindowSmoother::TagLandmarks() const {
+  std::map<int, Eigen::Isometry3d> out;
+  for (const auto& [id, v] : impl_->tags) out[id] = v->Get();
+  return out;
+}
+
+}  // namespace tofslam::backend
