@@ -1,6 +1,10 @@
 # tofslam_frontend: depth to cloud, ICP, wheel odometry, AprilTags, calibration, colouring.
 # Links no Ceres (DESIGN.md layers).
-find_package(apriltag REQUIRED)
+# apriltagConfig.cmake makes apriltag::apriltag GLOBAL but not apriltag::apriltag-utils, so a second
+# find_package after sensors/sim's fails ("some but not all targets defined"): find it only once.
+if(NOT TARGET apriltag::apriltag)
+  find_package(apriltag REQUIRED)
+endif()
 find_package(nanoflann REQUIRED)
 file(GLOB TOFSLAM_FRONTEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 if(NOT TOFSLAM_FRONTEND_SOURCES)

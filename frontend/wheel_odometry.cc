@@ -1,0 +1,194 @@
+#include "frontend/wheel_odometry.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tofslam::frontend {
+
+namespace {
+
+// sin(phi)/phi, (1-cos(phi))/phi and their derivatives, with series near 0.
+struct ArcTerms {
+  double s, ds, c, dc;
+};
+ArcTerms ArcTermsOf(double phi) {
+  ArcTerms a;
+  if (std::abs(phi) < 1e-4) {
+    const double p2 = phi * phi;
+    a.s = 1.0 - p2 / 6.0;
+    a.ds = -phi / 3.0;
+    a.c = phi / 2.0 - p2 * phi / 24.0;
+    a.dc = 0.5 - p2 / 8.0;
+  } else {
+    const double sn = std::sin(phi), cs = std::cos(phi);
+    a.s = sn / phi;
+    a.ds = (phi * cs - sn) / (phi * phi);
+    a.c = (1.0 - cs) / phi;
+    a.dc = (phi * sn - (1.0 - cs)) / (phi * phi);
+  }
+  return a;
+}
+
+}  // namespace
+
+std::string WheelOdometryConfig::Validate() const {
+  if (!(sigma_z_m > 0) || !(sigma_roll_pitch_rad > 0)) {
+    return "sigma_z_m and sigma_roll_pitch_rad must be positive";
+  }
+  if (!(sigma_floor_xy_m >= 0) || !(sigma_floor_yaw_rad >= 0)) return "floors must be >= 0";
+  return "";
+}
+
+WheelOdometry::WheelOdometry(const WheelParameters& params, const WheelOdometryConfig& config)
+    : params_(params), config_(config) {}
+
+void WheelOdometry::AddSample(const EncoderSample& sample) {
+  if (!std::isfinite(sample.stamp) || (!samples_.empty() && sample.stamp <= samples_.back().stamp)) {
+    ++rejected_samples_;
+    return;
+  }
+  samples_.push_back(sample);
+}
+
+bool WheelOdometry::CanIntegrate(double t0, double t1) const {
+  if (samples_.empty() || !std::isfinite(t0) || !std::isfinite(t1)) return false;
+  return samples_.front().stamp <= std::min(t0, t1) && samples_.back().stamp >= std::max(t0, t1);
+}
+
+WheelOdometry::State WheelOdometry::StateAt(size_t i, double t) const {
+  // Linear interpolation of the cumulative ticks inside [samples_[i], samples_[i+1]].
+  const EncoderSample& a = samples_[i];
+  const EncoderSample& b = samples_[std::min(i + 1, samples_.size() - 1)];
+  const double dt = b.stamp - a.stamp;
+  const double alpha = dt > 0 ? std::clamp((t - a.stamp) / dt, 0.0, 1.0) : 0.0;
+  State s;
+  const double left_ticks = a.left_ticks + alpha * static_cast<double>(b.left_ticks - a.left_ticks);
+  const double right_ticks =
+      a.right_ticks + alpha * static_cast<double>(b.right_ticks - a.right_ticks);
+  s.left_m = left_ticks * params_.MetresPerTickLeft();
+  s.right_m = right_ticks * params_.MetresPerTickRight();
+  return s;
+}
+
+WheelOdometry::Result WheelOdometry::Integrate(double t0, double t1) const {
+  if (t1 >= t0) return IntegrateForward(t0, t1);
+  // Inverse motion: (T Exp(d))^-1 = Exp(-d) T^-1 = T^-1 Exp(-Ad(T) d), so Sigma' = Ad Sigma Ad^T.
+  Result r = IntegrateForward(t1, t0);
+  if (!r.ok) return r;
+  const Matrix6d Ad = AdjointSE3(r.T_a_b);
+  r.covariance = Ad * r.covariance * Ad.transpose();
+  r.T_a_b = r.T_a_b.inverse();
+  return r;
+}
+
+WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) const {
+  Result r;
+  if (samples_.empty()) {
+    r.reason = "no encoder samples";
+    return r;
+  }
+  if (!std::isfinite(t0) || !std::isfinite(t1)) {
+    r.reason = "non-finite stamp";
+    return r;
+  }
+  if (t0 < samples_.front().stamp) {
+    r.reason = "t0 before the first encoder sample";
+    return r;
+  }
+  if (t1 > samples_.back().stamp) {
+    r.reason = "t1 after the last encoder sample";
+    return r;
+  }
+  const bool ackermann = params_.model == WheelModelType::kAckermann;
+  const double k2 = params_.noise_fraction * params_.noise_fraction;  // m^2 per m
+  const double b = params_.track_width_m;
+  const double L = params_.wheelbase_m;
+
+  // Index of the interval containing t0: last sample with stamp <= t0.
+  auto it = std::upper_bound(samples_.begin(), samples_.end(), t0,
+                             [](double t, const EncoderSample& s) { return t < s.stamp; });
+  size_t i = static_cast<size_t>(std::max<std::ptrdiff_t>(0, (it - samples_.begin()) - 1));
+
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Matrix6d P = Matrix6d::Zero();
+  double t = t0;
+  State s0 = StateAt(i, t0);
+  while (t < t1) {
+    const double t_end = (i + 1 < samples_.size()) ? std::min(samples_[i + 1].stamp, t1) : t1;
+    const State s1 = StateAt(i, t_end);
+    const double dl = s1.left_m - s0.left_m;
+    const double dr = s1.right_m - s0.right_m;
+    const double d = 0.5 * (dl + dr);
+    double phi = 0.0;
+    // Jacobian of (d, phi) w.r.t. the noise inputs (dl, dr, heading noise).
+    Eigen::Matrix<double, 2, 3> J_dphi_u = Eigen::Matrix<double, 2, 3>::Zero();
+    J_dphi_u(0, 0) = 0.5;
+    J_dphi_u(0, 1) = 0.5;
+    double var_heading = 0.0;
+    if (ackermann) {
+      // Rear-axle centre on an arc of radius L / tan(delta) (bicycle model, no slip).
+      // One steering angle per sample interval (the mean of its two samples), also for a part
+      // of an interval: the curvature is then constant per interval, so integrating a split
+      // interval composes exactly to the whole.
+      const EncoderSample& sa = samples_[i];
+      const EncoderSample& sb = samples_[std::min(i + 1, samples_.size() - 1)];
+      const double delta = 0.5 * (sa.steering_rad + sb.steering_rad);
+      const double tan_d = std::tan(delta);
+      phi = d * tan_d / L;
+      J_dphi_u(1, 0) = 0.5 * tan_d / L;
+      J_dphi_u(1, 1) = 0.5 * tan_d / L;
+      J_dphi_u(1, 2) = 1.0;
+      const double cos2 = std::cos(delta) * std::cos(delta);
+      const double sig = params_.steering_noise_rad / (L * cos2);
+      var_heading = sig * sig * std::abs(d);
+    } else {
+      phi = (dr - dl) / b;
+      J_dphi_u(1, 0) = -1.0 / b;
+      J_dphi_u(1, 1) = 1.0 / b;
+    }
+    const ArcTerms a = ArcTermsOf(phi);
+    const Eigen::Isometry3d dT = Se2ToSe3(d * a.s, d * a.c, phi);
+    // Planar increment (dx, dy, dphi) as a function of (d, phi), then rotated into the frame
+    // of the interval's end (right perturbation of dT).
+    Eigen::Matrix<double, 3, 2> J_inc_dphi;
+    J_inc_dphi << a.s, d * a.ds, a.c, d * a.dc, 0.0, 1.0;
+    Eigen::Matrix3d R_end_T = Eigen::Matrix3d::Identity();
+    R_end_T.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(phi).toRotationMatrix().transpose();
+    const Eigen::Matrix3d J = R_end_T * J_inc_dphi * J_dphi_u;  // rows: x, y, yaw (local)
+    Eigen::Matrix3d U = Eigen::Matrix3d::Zero();
+    U(0, 0) = k2 * std::abs(dl);
+    U(1, 1) = k2 * std::abs(dr);
+    U(2, 2) = var_heading;
+    const Eigen::Matrix3d Q3 = J * U * J.transpose();
+    Matrix6d Q = Matrix6d::Zero();
+    const int idx[3] = {0, 1, 5};  // x, y, yaw in [dp, dtheta]
+    for (int r_ = 0; r_ < 3; ++r_) {
+      for (int c_ = 0; c_ < 3; ++c_) Q(idx[r_], idx[c_]) = Q3(r_, c_);
+    }
+    const Matrix6d Ad = AdjointSE3(dT.inverse());
+    P = Ad * P * Ad.transpose() + Q;
+    T = T * dT;
+    r.distance_m += std::abs(d);
+    s0 = s1;
+    t = t_end;
+    if (i + 1 < samples_.size()) ++i;
+    if (i + 1 >= samples_.size() && t < t1) break;  // cannot happen: t1 <= last stamp
+  }
+  const double fxy = config_.sigma_floor_xy_m * config_.sigma_floor_xy_m;
+  const double fyaw = config_.sigma_floor_yaw_rad * config_.sigma_floor_yaw_rad;
+  P(0, 0) += fxy;
+  P(1, 1) += fxy;
+  P(5, 5) += fyaw;
+  P(2, 2) = config_.sigma_z_m * config_.sigma_z_m;
+  P(3, 3) = P(4, 4) = config_.sigma_roll_pitch_rad * config_.sigma_roll_pitch_rad;
+  r.T_a_b = T;
+  r.covariance = P;
+  r.ok = true;
+  return r;
+}
+
+void WheelOdometry::DropBefore(double t) {
+  while (samples_.size() >= 2 && samples_[1].stamp <= t) samples_.pop_front();
+}
+
+}  // namespace tofslam::frontend

@@ -1,0 +1,221 @@
+// AprilTag detection: the upstream reference photos (47 detections, corners within 0.5 px), the
+// tag-frame convention and pose accuracy on rendered tags (with distortion), amplitude-image
+// detection at 64x48 with upsampling, and bad inputs.
+#include "frontend/apriltag_detector.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sensors/geometry.h"
+#include "sensors/image_io.h"
+#include "tag_render.h"
+
+namespace tofslam::frontend {
+namespace {
+
+using testing::LookAt;
+using testing::RenderScene;
+using testing::Scene;
+
+std::vector<std::array<Eigen::Vector2d, 4>> ReadExpected(const std::string& path) {
+  std::vector<std::array<Eigen::Vector2d, 4>> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    for (char& c : line) {
+      if (c == ',' || c == '(' || c == ')') c = ' ';
+    }
+    std::istringstream ss(line);
+    int id;
+    std::array<Eigen::Vector2d, 4> c;
+    ss >> id;
+    // The references are in libapriltag's convention (pixel centres at +0.5); ours are at 0.
+    for (auto& p : c) {
+      ss >> p.x() >> p.y();
+      p -= Eigen::Vector2d(0.5, 0.5);
+    }
+    if (ss) out.push_back(c);
+  }
+  return out;
+}
+
+TEST(AprilTagDetector, UpstreamReferencePhotos) {
+  const std::string dir = std::string(TOFSLAM_SHARED_DATA) + "/apriltag_test_images";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+  TagDetectorConfig cfg;  // the settings the references were made with
+  cfg.decimate = 1.0;
+  cfg.refine_edges = false;
+  cfg.sigma_px = 0.0;
+  cfg.max_hamming = 2;
+  const AprilTagDetector detector(cfg);
+  size_t total_expected = 0, total_matched = 0;
+  double worst = 0.0;
+  for (const char* name : {"33369213973_9d9bb4cc96_c", "34085369442_304b6bafd9_c",
+                           "34139872896_defdb2f8d9_c"}) {
+    const auto expected = ReadExpected(dir + "/" + name + ".txt");
+    const ImageRgb8 img = ReadColorImage(dir + "/" + name + ".jpg");
+    const auto dets = detector.Detect(img);
+    EXPECT_EQ(dets.size(), expected.size()) << name;
+    total_expected += expected.size();
+    std::vector<bool> used(dets.size(), false);
+    for (const auto& e : expected) {
+      // Match by centre, then compare the four corners in the detector's order.
+      const Eigen::Vector2d ce = (e[0] + e[1] + e[2] + e[3]) / 4.0;
+      int best = -1;
+      double best_d = 1e9;
+      for (size_t j = 0; j < dets.size(); ++j) {
+        const Eigen::Vector2d cd =
+            (dets[j].corners_px[0] + dets[j].corners_px[1] + dets[j].corners_px[2] +
+             dets[j].corners_px[3]) / 4.0;
+        if (!used[j] && (cd - ce).norm() < best_d) {
+          best_d = (cd - ce).norm();
+          best = static_cast<int>(j);
+        }
+      }
+      ASSERT_GE(best, 0) << name;
+      used[best] = true;
+      EXPECT_EQ(dets[best].id, 0);
+      double err = 0.0;
+      for (int k = 0; k < 4; ++k) err = std::max(err, (dets[best].corners_px[k] - e[k]).norm());
+      worst = std::max(worst, err);
+      if (err < 0.5) ++total_matched;
+      EXPECT_LT(err, 0.5) << name;
+    }
+  }
+  EXPECT_EQ(total_expected, 47u);
+  EXPECT_EQ(total_matched, 47u);
+  std::printf("reference photos: %zu / %zu matched, worst corner difference %.3f px\n",
+              total_matched, total_expected, worst);
+}
+
+Scene OneTagScene(double size_m, const Eigen::Isometry3d& T_world_tag, const std::string& family = "tag36h11") {
+  Scene s;
+  s.wall_normal_world = T_world_tag.linear().col(2);
+  s.wall_offset_m = s.wall_normal_world.dot(T_world_tag.translation());
+  testing::RenderTag t;
+  t.id = 7;
+  t.size_m = size_m;
+  t.T_world_tag = T_world_tag;
+  t.family = family;
+  s.tags.push_back(t);
+  s.Prepare();
+  return s;
+}
+
+Eigen::Isometry3d TagPose(double x, double y, double z, double yaw_deg, double tilt_deg) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(tilt_deg * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
+TEST(AprilTagDetector, FrameConventionAndPoseAtTwoMetres) {
+  std::mt19937 rng(5);
+  for (const bool distorted : {false, true}) {
+    CameraIntrinsics k = testing::RgbIntrinsics();
+    if (distorted) k.distortion = {-0.25, 0.08, 0.001, -0.0005, 0.0};
+    const Eigen::Isometry3d T_world_tag = TagPose(0.3, -0.2, 2.0, 25, -15);
+    const Scene s = OneTagScene(0.16, T_world_tag);
+    std::vector<double> v, d;
+    RenderScene(s, k, Eigen::Isometry3d::Identity(), 3, &v, &d);
+    const ImageRgb8 img = testing::ToRgb(k, v, &rng);
+    const AprilTagDetector detector;
+    const auto dets = detector.Detect(img);
+    ASSERT_EQ(dets.size(), 1u);
+    EXPECT_EQ(dets[0].id, 7);
+    // Corner i of the detection is TagCornerInTag(i) seen through the camera.
+    for (int i = 0; i < 4; ++i) {
+      Eigen::Vector2d px;
+      ASSERT_TRUE(ProjectPoint(k, T_world_tag * TagCornerInTag(i, 0.16), &px));
+      EXPECT_LT((px - dets[0].corners_px[i]).norm(), 0.5) << "corner " << i << " diff "
+                                                          << (dets[0].corners_px[i] - px).transpose();
+    }
+    const TagPoseEstimate pose = EstimateTagPose(dets[0], k, 0.16);
+    ASSERT_TRUE(pose.ok) << pose.reason;
+    const double dt = (pose.T_cam_tag.translation() - T_world_tag.translation()).norm();
+    const double dr = RotationAngle(pose.T_cam_tag.inverse() * T_world_tag) * 180 / M_PI;
+    std::printf("colour 640x480 f=525 at 2.0 m, 25/-15 deg view (distortion %d): %.2f mm, %.3f deg\n",
+                distorted, dt * 1e3, dr);
+    EXPECT_LT(dt, 0.01);
+    EXPECT_LT(dr, 1.0);
+  }
+}
+
+TEST(AprilTagDetector, AmplitudeImageNeedsUpsampling) {
+  // 64x48 ToF amplitude (f = 88 px), tag of 0.20 m from 1.0 m (18 px) to 2.4 m (7 px): count
+  // detections over a few poses for each upsampling factor.
+  const TofParameters tof = testing::TofParams();
+  std::mt19937 rng(9);
+  int found[4] = {0, 0, 0, 0};
+  const int factors[4] = {1, 2, 4, 6};
+  const int n_poses = 8;
+  for (int p = 0; p < n_poses; ++p) {
+    const double dist = 1.0 + 0.2 * p;
+    const Eigen::Isometry3d T_world_tag =
+        TagPose(0.05 * (p % 3) - 0.05, 0.03 * (p % 2), dist, 12.0 * (p % 4) - 18, 8);
+    const Scene s = OneTagScene(0.20, T_world_tag);
+    std::vector<double> v, d;
+    RenderScene(s, tof.intrinsics, Eigen::Isometry3d::Identity(), 8, &v, &d);
+    ImageU16 amp, depth;
+    testing::ToTof(tof, v, d, &rng, 0.01, &amp, &depth);
+    for (int f = 0; f < 4; ++f) {
+      TagDetectorConfig cfg;
+      cfg.amplitude_upsample = factors[f];
+      const AprilTagDetector detector(cfg);
+      const auto dets = detector.Detect(amp);
+      if (dets.size() == 1 && dets[0].id == 7) {
+        ++found[f];
+        if (factors[f] == 4 && dist <= 1.6) {
+          for (int i = 0; i < 4; ++i) {
+            Eigen::Vector2d px;
+            ASSERT_TRUE(ProjectPoint(tof.intrinsics, T_world_tag * TagCornerInTag(i, 0.20), &px));
+            EXPECT_LT((px - dets[0].corners_px[i]).norm(), 0.5) << "corner " << i;
+          }
+        }
+      }
+    }
+  }
+  std::printf("amplitude 64x48, 0.20 m tag at 1.0..2.4 m: detected %d/%d %d/%d %d/%d %d/%d for upsample 1 2 4 6\n",
+              found[0], n_poses, found[1], n_poses, found[2], n_poses, found[3], n_poses);
+  EXPECT_GE(found[2], 4);  // at least up to ~1.6 m (11 px)
+  EXPECT_GE(found[2], found[0]);
+}
+
+TEST(AprilTagDetector, BadInputsNeverCrash) {
+  TagDetectorConfig bad;
+  bad.family = "tag99h99";
+  EXPECT_THROW(AprilTagDetector{bad}, std::invalid_argument);
+  EXPECT_FALSE(IsSupportedTagFamily("tag99h99"));
+  const AprilTagDetector detector;
+  EXPECT_TRUE(detector.Detect(ImageRgb8()).empty());
+  EXPECT_TRUE(detector.Detect(ImageU16()).empty());
+  ImageRgb8 wrong_size(10, 10);
+  wrong_size.data.resize(7);
+  EXPECT_TRUE(detector.Detect(wrong_size).empty());
+  // A tag of another family is not detected by a tag36h11 detector.
+  std::mt19937 rng(1);
+  const CameraIntrinsics k = testing::RgbIntrinsics();
+  const Scene s = OneTagScene(0.16, TagPose(0, 0, 1.0, 0, 0), "tag16h5");
+  std::vector<double> v, d;
+  RenderScene(s, k, Eigen::Isometry3d::Identity(), 1, &v, &d);
+  const ImageRgb8 img = testing::ToRgb(k, v, &rng);
+  EXPECT_TRUE(detector.Detect(img).empty());
+  TagDetectorConfig c16;
+  c16.family = "tag16h5";
+  c16.max_hamming = 0;  // tag16h5 has so few codes that error correction finds false positives
+  const auto d16 = AprilTagDetector(c16).Detect(img);
+  EXPECT_TRUE(std::any_of(d16.begin(), d16.end(), [](const TagDetection& d) { return d.id == 7; }));
+  // Pose estimation with bad arguments returns a reason.
+  TagDetection bogus;
+  EXPECT_FALSE(EstimateTagPose(bogus, k, 0.0).ok);
+}
+
+}  // namespace
+}  // namespace tofslam::frontend
