@@ -1,0 +1,105 @@
+// tofslam_simulate --scenario NAME|FILE.yaml --seed N --out DIR [--duration S] [faults...]
+// Writes a run directory with ground truth (truth.yaml) from a simulated scenario.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "sensors/sim/scenario.h"
+#include "sensors/sim/simulator.h"
+
+namespace {
+
+// "a,b,c" -> numbers; false when the count differs.
+bool ParseNumbers(const std::string& text, size_t count, std::vector<double>* out) {
+  out->clear();
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      out->push_back(std::stod(item, &used));
+      if (used != item.size()) return false;
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+  return out->size() == count;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Simulate a tofslam run (ToF depth + amplitude, colour, wheel encoders, tags)"};
+  std::string scenario_name, out_dir;
+  tofslam::sim::SimOptions opt;
+  std::vector<std::string> slips, gaps, moves, misids;
+  bool no_rgb = false, no_noise = false;
+  app.add_option("--scenario", scenario_name,
+                 "bundled scenario name (corridor_loop, calibration_floor, chessboard, room) or a "
+                 "scenario YAML file")
+      ->required();
+  app.add_option("--seed", opt.seed, "noise seed (the world does not depend on it)");
+  app.add_option("--out", out_dir, "output run directory")->required();
+  app.add_option("--duration", opt.duration_s, "stop after S seconds (default: whole scenario)");
+  app.add_option("--threads", opt.threads, "colour rendering threads (default 2)");
+  app.add_flag("--no-rgb", no_rgb, "do not render the colour camera");
+  app.add_flag("--no-noise", no_noise, "exact sensor readings (debugging)");
+  app.add_option("--slip-burst", slips, "wheel slip burst START_S,DURATION_S,FRACTION");
+  app.add_option("--depth-gap", gaps, "no depth frames in START_S,DURATION_S");
+  app.add_option("--move-landmark", moves,
+                 "move tag ID in the world by DX,DY,DZ metres (landmarks.yaml keeps the old pose): "
+                 "ID,DX,DY,DZ");
+  app.add_option("--misidentify", misids, "render tag ID with another id: ID,RENDERED_ID");
+  app.add_option("--survey-noise-m", opt.survey_noise_m,
+                 "perturb landmarks.yaml positions (sigma per axis, m)");
+  app.add_option("--survey-noise-deg", opt.survey_noise_deg,
+                 "perturb landmarks.yaml orientations (sigma per axis, degrees)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    std::vector<double> v;
+    for (const std::string& s : slips) {
+      if (!ParseNumbers(s, 3, &v)) throw std::invalid_argument("--slip-burst '" + s + "': need START,DURATION,FRACTION");
+      tofslam::sim::SlipBurst b;
+      b.start_s = v[0];
+      b.duration_s = v[1];
+      b.fraction = v[2];
+      opt.extra_faults.slip_bursts.push_back(b);
+    }
+    for (const std::string& s : gaps) {
+      if (!ParseNumbers(s, 2, &v)) throw std::invalid_argument("--depth-gap '" + s + "': need START,DURATION");
+      opt.extra_faults.depth_gaps.push_back({v[0], v[1]});
+    }
+    for (const std::string& s : moves) {
+      if (!ParseNumbers(s, 4, &v)) throw std::invalid_argument("--move-landmark '" + s + "': need ID,DX,DY,DZ");
+      opt.extra_faults.moved_landmarks.push_back(
+          {static_cast<int>(v[0]), Eigen::Vector3d(v[1], v[2], v[3])});
+    }
+    for (const std::string& s : misids) {
+      if (!ParseNumbers(s, 2, &v)) throw std::invalid_argument("--misidentify '" + s + "': need ID,RENDERED_ID");
+      opt.extra_faults.misidentified_tags.push_back({static_cast<int>(v[0]), static_cast<int>(v[1])});
+    }
+    const std::string path = tofslam::sim::ResolveScenarioPath(scenario_name);
+    if (path.empty()) {
+      throw std::invalid_argument("scenario '" + scenario_name + "' is neither a file nor a bundled scenario in " +
+                                  tofslam::sim::BundledScenarioDir());
+    }
+    const tofslam::sim::Scenario scenario = tofslam::sim::LoadScenario(path);
+    opt.out_dir = out_dir;
+    opt.write_rgb = !no_rgb;
+    opt.sensor_noise = !no_noise;
+    opt.progress = [](double fraction, const std::string& status) {
+      std::fprintf(stderr, "\rsimulating: %5.1f %%  %s   ", 100.0 * fraction, status.c_str());
+      std::fflush(stderr);
+    };
+    const tofslam::sim::SimResult r = tofslam::sim::Simulate(scenario, opt);
+    std::fprintf(stderr, "\n");
+    std::printf("wrote %s: %.1f s, %.1f m, %d encoder samples, %d depth frames, %d colour frames\n",
+                out_dir.c_str(), r.duration_s, r.path_length_m, r.encoder_samples, r.depth_frames,
+                r.color_frames);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "\ntofslam_simulate: " << e.what() << "\n";
+    return 1;
+  }
+}
