@@ -1,0 +1,178 @@
+#include "sensors/encoder_line_protocol.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace tofslam {
+
+namespace {
+
+constexpr const char* kLayout = "stamp left_ticks right_ticks [steering_rad]";
+
+std::string FormatSeconds(double s) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%.6f", s);
+  return buf;
+}
+
+bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+// Splits on spaces/tabs, after cutting a '#' comment.
+std::vector<std::string> SplitFields(std::string_view line) {
+  const size_t hash = line.find('#');
+  if (hash != std::string_view::npos) line = line.substr(0, hash);
+  std::vector<std::string> fields;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && IsSpace(line[i])) ++i;
+    const size_t begin = i;
+    while (i < line.size() && !IsSpace(line[i])) ++i;
+    if (i > begin) fields.emplace_back(line.substr(begin, i - begin));
+  }
+  return fields;
+}
+
+bool ParseFiniteDouble(const std::string& text, const char* name, double* v, std::string* error) {
+  errno = 0;
+  char* end = nullptr;
+  *v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || errno == ERANGE) {
+    *error = std::string("field ") + name + ": '" + text + "' is not a number";
+    return false;
+  }
+  if (!std::isfinite(*v)) {
+    *error = std::string("field ") + name + ": '" + text + "' is not finite";
+    return false;
+  }
+  return true;
+}
+
+bool ParseInt64(const std::string& text, const char* name, int64_t* v, std::string* error) {
+  errno = 0;
+  char* end = nullptr;
+  const long long parsed = std::strtoll(text.c_str(), &end, 10);
+  if (end == text.c_str() || *end != '\0' || errno == ERANGE) {
+    *error = std::string("field ") + name + ": '" + text + "' is not an integer";
+    return false;
+  }
+  *v = static_cast<int64_t>(parsed);
+  return true;
+}
+
+}  // namespace
+
+std::string EncoderProtocolOptions::Validate() const {
+  if (!std::isfinite(time_offset_s)) return "time_offset_s must be finite";
+  if (use_arrival_time && align_to_arrival) {
+    return "use_arrival_time and align_to_arrival exclude each other";
+  }
+  if (max_line_bytes < 16) return "max_line_bytes must be at least 16";
+  return "";
+}
+
+EncoderLineResult ParseEncoderLine(std::string_view line, const EncoderProtocolOptions& options,
+                                   double arrival_wall_s) {
+  EncoderLineResult r;
+  const std::vector<std::string> fields = SplitFields(line);
+  if (fields.empty()) return r;  // kEmpty
+  r.status = EncoderLineStatus::kError;
+  if (fields.size() < 3 || fields.size() > 4) {
+    r.error = std::string("expected '") + kLayout + "' but found " +
+              std::to_string(fields.size()) + " fields";
+    return r;
+  }
+  EncoderSample& s = r.sample;
+  double stamp = 0.0;
+  if (!ParseFiniteDouble(fields[0], "stamp", &stamp, &r.error)) return r;
+  if (!ParseInt64(fields[1], "left_ticks", &s.left_ticks, &r.error)) return r;
+  if (!ParseInt64(fields[2], "right_ticks", &s.right_ticks, &r.error)) return r;
+  if (fields.size() == 4) {
+    if (!ParseFiniteDouble(fields[3], "steering_rad", &s.steering_rad, &r.error)) return r;
+    s.has_steering = true;
+  }
+  s.stamp = (options.use_arrival_time ? arrival_wall_s : stamp) + options.time_offset_s;
+  r.status = EncoderLineStatus::kSample;
+  return r;
+}
+
+EncoderStreamDecoder::EncoderStreamDecoder(const EncoderProtocolOptions& options)
+    : options_(options) {}
+
+void EncoderStreamDecoder::Reject(EncoderLineResult* result, const std::string& why,
+                                  size_t* counter) {
+  result->status = EncoderLineStatus::kError;
+  result->error = why;
+  ++*counter;
+  stats_.last_error = why;
+}
+
+EncoderLineResult EncoderStreamDecoder::Accept(std::string_view line, double arrival_wall_s) {
+  EncoderLineResult r = ParseEncoderLine(line, options_, arrival_wall_s);
+  if (r.status == EncoderLineStatus::kEmpty) return r;
+  ++stats_.lines;
+  if (r.status == EncoderLineStatus::kError) {
+    const std::string why = r.error;
+    Reject(&r, why, &stats_.parse_errors);
+    return r;
+  }
+  double& stamp = r.sample.stamp;
+  if (options_.align_to_arrival) {
+    if (!have_alignment_) {
+      // The first reading defines the clock offset: its transport delay is folded into the
+      // offset, which is the best a one-way link without clock exchange can do.
+      alignment_s_ = arrival_wall_s - (stamp - options_.time_offset_s);
+      have_alignment_ = true;
+    }
+    stamp += alignment_s_;
+  }
+  if (have_last_ && stamp <= last_stamp_) {
+    if (options_.use_arrival_time) {
+      // Several readings in one read share the arrival time: keep them ordered and distinct.
+      stamp = last_stamp_ + 1e-6;
+    } else {
+      Reject(&r,
+             "stamp " + FormatSeconds(stamp) + " does not increase (previous " +
+                 FormatSeconds(last_stamp_) + ")",
+             &stats_.non_monotonic);
+      return r;
+    }
+  }
+  have_last_ = true;
+  last_stamp_ = stamp;
+  ++stats_.samples;
+  return r;
+}
+
+void EncoderStreamDecoder::Feed(std::string_view bytes, double arrival_wall_s,
+                                std::vector<EncoderSample>* out) {
+  for (const char c : bytes) {
+    if (c == '\n' || c == '\r') {
+      if (!discarding_ && !partial_.empty()) {
+        EncoderLineResult r = Accept(partial_, arrival_wall_s);
+        if (r.ok()) out->push_back(r.sample);
+      }
+      partial_.clear();
+      discarding_ = false;
+      continue;
+    }
+    if (discarding_) continue;
+    if (partial_.size() >= options_.max_line_bytes) {
+      ++stats_.lines;
+      ++stats_.parse_errors;
+      stats_.last_error = "line longer than " + std::to_string(options_.max_line_bytes) +
+                          " bytes (is the other end speaking this protocol at this baud rate?)";
+      partial_.clear();
+      discarding_ = true;
+      continue;
+    }
+    partial_.push_back(c);
+  }
+}
+
+void EncoderStreamDecoder::EndMessage(double arrival_wall_s, std::vector<EncoderSample>* out) {
+  Feed("\n", arrival_wall_s, out);
+}
+
+}  // namespace tofslam

@@ -1,0 +1,46 @@
+// The one interface behind which every event producer sits (DESIGN.md "Data flow", step 1): log
+// replay, the simulator and live devices all yield time-ordered SourceEvents. A runner owns one
+// acquisition thread per Source, calls Next() in a loop and Stop()s the sources on shutdown.
+//
+// Clocks: `stamp` is the sensor stamp in seconds. Replay keeps the run's stamps; live device sources
+// stamp on the steady clock (SteadyNowS(), CLOCK_MONOTONIC: seconds since boot on Linux) unless
+// configured otherwise, so that streams from different devices share one time base.
+// `arrival_wall_s` is always steady-clock seconds: the moment the event became available to the
+// program, so latency = (time the pose is output) - arrival_wall_s, or - stamp for live devices.
+#pragma once
+
+#include <string>
+
+#include "sensors/measurements.h"
+#include "sensors/run_reader.h"
+
+namespace tofslam {
+
+struct SourceEvent {
+  EventType type = EventType::kEncoder;
+  double stamp = 0.0;           // sensor stamp, seconds
+  double arrival_wall_s = 0.0;  // steady-clock seconds when the event became available
+  // Exactly the member matching `type` is filled (its own stamp equals `stamp`).
+  EncoderSample encoder;
+  DepthFrame depth;
+  ColorImage color;
+};
+
+class Source {
+ public:
+  virtual ~Source() = default;
+  virtual std::string Name() const = 0;
+  // Blocks until the next event (true), the end of the stream (false) or Stop() (false).
+  virtual bool Next(SourceEvent* event) = 0;
+  // Thread-safe; makes a blocked Next() return false promptly (<= 100 ms), and every later call too.
+  virtual void Stop() = 0;
+  // Which streams this source delivers (so a runner knows what to wait for).
+  virtual bool ProvidesEncoders() const = 0;
+  virtual bool ProvidesDepth() const = 0;
+  virtual bool ProvidesColor() const = 0;
+};
+
+// Steady (monotonic) clock in seconds: the clock of arrival_wall_s and of live device stamps.
+double SteadyNowS();
+
+}  // namespace tofslam
