@@ -22,7 +22,7 @@ struct View {
 };
 
 // Page layout in pixels.
-constexpr int kLeft = 70, kRight = 20, kTop = 72, kBottom = 64;
+constexpr int kLeft = 70, kRight = 20, kTitleBand = 90, kBottom = 64;
 constexpr int kMinCanvasWidth = 900, kMinPlotHeight = 240;
 const cv::Scalar kBlack(0, 0, 0), kFree(222, 222, 222), kGrid(190, 190, 190), kWhite(255, 255, 255);
 
@@ -91,9 +91,22 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   lo.array() -= pad;
   hi.array() += pad;
 
+  // Legend entries, drawn in the header band right of the title so they never hide the map.
+  std::vector<std::pair<std::string, cv::Scalar>> entries;
+  for (const TrajectoryOverlay& t : trajectories) entries.emplace_back(t.name + " (dot: start)", ToScalar(t.rgb));
+  if (options.show_free_space) entries.emplace_back("free space", kFree);
+  entries.emplace_back("occupied voxels: their colour", cv::Scalar(120, 60, 30));
+  int legend_text_w = 0, base = 0;
+  for (const auto& e : entries) {
+    legend_text_w = std::max(legend_text_w, cv::getTextSize(e.first, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base).width);
+  }
+  const int legend_w = legend_text_w + 52, legend_h = 22 * static_cast<int>(entries.size()) + 10;
+  const int top = std::max(kTitleBand, legend_h + 16);
+  const int title_w = cv::getTextSize(title, cv::FONT_HERSHEY_SIMPLEX, 0.85, 2, &base).width + 24;
+
   // Metres per pixel: from the target width, coarsened when the picture would get too tall.
   const int target_plot_w = std::max(200, options.target_width_px - kLeft - kRight);
-  const int max_plot_h = std::max(kMinPlotHeight, options.max_height_px - kTop - kBottom);
+  const int max_plot_h = std::max(kMinPlotHeight, options.max_height_px - top - kBottom);
   double mpp = (hi.x() - lo.x()) / target_plot_w;
   if ((hi.y() - lo.y()) / mpp > max_plot_h) mpp = (hi.y() - lo.y()) / max_plot_h;
   if ((hi.y() - lo.y()) / mpp < kMinPlotHeight) {  // flat views (the side view) get some room
@@ -103,14 +116,14 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   }
   const int plot_w = static_cast<int>(std::ceil((hi.x() - lo.x()) / mpp));
   const int plot_h = static_cast<int>(std::ceil((hi.y() - lo.y()) / mpp));
-  const int width = std::max(kMinCanvasWidth, plot_w + kLeft + kRight);
-  const int height = plot_h + kTop + kBottom;
+  const int width = std::max({kMinCanvasWidth, plot_w + kLeft + kRight, std::max(title_w, 460) + legend_w + kRight});
+  const int height = plot_h + top + kBottom;
   const int x_off = kLeft + (width - kLeft - kRight - plot_w) / 2;  // centre narrow plots
 
   cv::Mat img(height, width, CV_8UC3, kWhite);  // RGB order throughout
   auto to_px = [&](const Eigen::Vector3d& p) {
     return cv::Point2d(x_off + (view.u_axis.dot(p) - lo.x()) / mpp,
-                       kTop + (hi.y() - view.v_axis.dot(p)) / mpp);
+                       top + (hi.y() - view.v_axis.dot(p)) / mpp);
   };
   auto footprint = [&](const Eigen::Vector3d& c, double size) {
     const cv::Point2d p = to_px(c);
@@ -118,7 +131,7 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
     const int x0 = static_cast<int>(std::floor(p.x - half)), y0 = static_cast<int>(std::floor(p.y - half));
     const int x1 = std::max(x0 + 1, static_cast<int>(std::ceil(p.x + half)));
     const int y1 = std::max(y0 + 1, static_cast<int>(std::ceil(p.y + half)));
-    return cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(x_off, kTop, plot_w, plot_h);
+    return cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(x_off, top, plot_w, plot_h);
   };
 
   // Known free space under everything else.
@@ -133,12 +146,12 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   const double grid = NiceStep((hi.x() - lo.x()) / 6.0);
   for (double u = std::ceil(lo.x() / grid) * grid; u <= hi.x(); u += grid) {
     const int x = static_cast<int>(std::lround(x_off + (u - lo.x()) / mpp));
-    cv::line(img, {x, kTop}, {x, kTop + plot_h - 1}, kGrid, 1);
-    cv::putText(img, FormatMetres(std::abs(u) < 1e-9 ? 0.0 : u), {x - 14, kTop + plot_h + 16},
+    cv::line(img, {x, top}, {x, top + plot_h - 1}, kGrid, 1);
+    cv::putText(img, FormatMetres(std::abs(u) < 1e-9 ? 0.0 : u), {x - 14, top + plot_h + 16},
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, kBlack, 1, cv::LINE_AA);
   }
   for (double v = std::ceil(lo.y() / grid) * grid; v <= hi.y(); v += grid) {
-    const int y = static_cast<int>(std::lround(kTop + (hi.y() - v) / mpp));
+    const int y = static_cast<int>(std::lround(top + (hi.y() - v) / mpp));
     cv::line(img, {x_off, y}, {x_off + plot_w - 1, y}, kGrid, 1);
     cv::putText(img, FormatMetres(std::abs(v) < 1e-9 ? 0.0 : v), {std::max(2, x_off - 64), y + 4},
                 cv::FONT_HERSHEY_SIMPLEX, 0.4, kBlack, 1, cv::LINE_AA);
@@ -154,7 +167,7 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
     const cv::Rect r = footprint(v.center_m, v.size_m);
     for (int y = r.y; y < r.y + r.height; ++y) {
       for (int x = r.x; x < r.x + r.width; ++x) {
-        const size_t i = static_cast<size_t>(y - kTop) * plot_w + (x - x_off);
+        const size_t i = static_cast<size_t>(y - top) * plot_w + (x - x_off);
         if (options.average_column_color) {
           sums[i][0] += static_cast<uint32_t>(c[0]);
           sums[i][1] += static_cast<uint32_t>(c[1]);
@@ -172,11 +185,11 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
     for (int x = 0; x < plot_w; ++x) {
       const auto& s = sums[static_cast<size_t>(y) * plot_w + x];
       if (s[3] == 0) continue;
-      uint8_t* px = img.ptr<uint8_t>(y + kTop, x + x_off);
+      uint8_t* px = img.ptr<uint8_t>(y + top, x + x_off);
       for (int k = 0; k < 3; ++k) px[k] = static_cast<uint8_t>(s[k] / s[3]);
     }
   }
-  cv::rectangle(img, cv::Rect(x_off, kTop, plot_w, plot_h), kBlack, 1);
+  cv::rectangle(img, cv::Rect(x_off, top, plot_w, plot_h), kBlack, 1);
 
   // Trajectories, the first given drawn last (on top); a dot marks the start.
   for (auto it = trajectories.rbegin(); it != trajectories.rend(); ++it) {
@@ -192,31 +205,18 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
     cv::circle(img, line.front(), 6, kBlack, 1, cv::LINE_AA);
   }
 
-  // Legend, top right inside the plot.
-  std::vector<std::pair<std::string, cv::Scalar>> entries;
-  for (const TrajectoryOverlay& t : trajectories) entries.emplace_back(t.name + " (dot: start)", ToScalar(t.rgb));
-  if (options.show_free_space) entries.emplace_back("free space", kFree);
-  entries.emplace_back("occupied voxels: their colour", cv::Scalar(120, 60, 30));
-  if (!entries.empty()) {
-    int text_w = 0;
-    for (const auto& e : entries) {
-      int base = 0;
-      text_w = std::max(text_w, cv::getTextSize(e.first, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base).width);
+  // Legend, top right in the header band.
+  const cv::Rect box(width - kRight - legend_w, 8, legend_w, legend_h);
+  cv::rectangle(img, box, kBlack, 1);
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const int y = box.y + 18 + 22 * static_cast<int>(i);
+    if (i < trajectories.size()) {
+      cv::line(img, {box.x + 8, y - 5}, {box.x + 36, y - 5}, entries[i].second, 3, cv::LINE_AA);
+    } else {
+      cv::rectangle(img, cv::Rect(box.x + 14, y - 12, 14, 14), entries[i].second, cv::FILLED);
+      cv::rectangle(img, cv::Rect(box.x + 14, y - 12, 14, 14), kBlack, 1);
     }
-    const int box_w = text_w + 50, box_h = 22 * static_cast<int>(entries.size()) + 10;
-    const cv::Rect box(x_off + plot_w - box_w - 8, kTop + 8, box_w, box_h);
-    img(box & cv::Rect(0, 0, width, height)).setTo(kWhite);
-    cv::rectangle(img, box, kBlack, 1);
-    for (size_t i = 0; i < entries.size(); ++i) {
-      const int y = box.y + 18 + 22 * static_cast<int>(i);
-      if (i < trajectories.size()) {
-        cv::line(img, {box.x + 8, y - 5}, {box.x + 36, y - 5}, entries[i].second, 3, cv::LINE_AA);
-      } else {
-        cv::rectangle(img, cv::Rect(box.x + 14, y - 12, 14, 14), entries[i].second, cv::FILLED);
-        cv::rectangle(img, cv::Rect(box.x + 14, y - 12, 14, 14), kBlack, 1);
-      }
-      cv::putText(img, entries[i].first, {box.x + 44, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
-    }
+    cv::putText(img, entries[i].first, {box.x + 44, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
   }
 
   // Scale bar, bottom left under the plot.
@@ -231,11 +231,11 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
 
   // Title and a line saying what the picture shows.
   cv::putText(img, title, {12, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.85, kBlack, 2, cv::LINE_AA);
-  char sub[256];
-  std::snprintf(sub, sizeof(sub), "%s | %.0f mm voxels, %zu occupied | grid %g m | %.1f mm per pixel",
-                view.description.c_str(), 1000.0 * map.config().resolution_m, voxels.size(), grid,
-                1000.0 * mpp);
-  cv::putText(img, sub, {12, 56}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
+  char stats[160];
+  std::snprintf(stats, sizeof(stats), "%.0f mm voxels, %zu occupied | grid %g m | %.1f mm per pixel",
+                1000.0 * map.config().resolution_m, voxels.size(), grid, 1000.0 * mpp);
+  cv::putText(img, view.description, {12, 54}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
+  cv::putText(img, stats, {12, 76}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
 
   ImageRgb8 out(width, height);
   for (int y = 0; y < height; ++y) std::memcpy(out.px(0, y), img.ptr<uint8_t>(y), static_cast<size_t>(width) * 3);
@@ -265,6 +265,10 @@ View SideView(const ColorVoxelMap& map, bool average) {
     // Near-isotropic footprints (a square loop) keep x, so the view does not flip with noise.
     if (eig.eigenvalues()(1) > 1.2 * eig.eigenvalues()(0)) a = eig.eigenvectors().col(1);
     if (a.x() < -1e-9 || (std::abs(a.x()) <= 1e-9 && a.y() < 0)) a = -a;
+    // Within 10 degrees of a world axis (a corridor built along x or y): use the axis itself.
+    const double kSnap = std::cos(10.0 * M_PI / 180.0);
+    if (std::abs(a.x()) > kSnap) a = Eigen::Vector2d::UnitX();
+    if (std::abs(a.y()) > kSnap) a = Eigen::Vector2d::UnitY();
   }
   const Eigen::Vector3d u(a.x(), a.y(), 0.0);
   // With right = u and up = z the viewer looks along z x u: the nearest voxel has the smallest

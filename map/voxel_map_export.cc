@@ -43,8 +43,9 @@ void ColorVoxelMap::WriteBt(const std::string& path) const {
 
 void ColorVoxelMap::WriteOt(const std::string& path) const {
   // Not-lazy insertion keeps inner occupancies current but not inner colours (what viewers show
-  // at coarse depth): refresh them first.
-  impl_->tree.updateInnerOccupancy();
+  // at coarse depth): refresh them first. (ColorOcTree::updateInnerOccupancy dereferences the
+  // root without checking: an empty map would crash.)
+  if (impl_->tree.getRoot() != nullptr) impl_->tree.updateInnerOccupancy();
   WriteAtomicWith(path, [&](const std::string& tmp) {
     return WriteStream(tmp, [&](std::ostream& out) { return impl_->tree.write(out); });
   });
