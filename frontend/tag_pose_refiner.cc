@@ -35,7 +35,7 @@ std::string TagCovarianceConfig::Validate() const {
 std::string TagRefineConfig::Validate() const {
   const std::string e = ransac.Validate();
   if (!e.empty()) return "ransac: " + e;
-  if (!(region_scale > 0 && region_scale <= 1.5)) return "region_scale in (0, 1.5]";
+  if (!(region_scale > 0 && region_scale <= 4.0)) return "region_scale in (0, 4]";
   if (min_points < 3) return "min_points must be >= 3";
   if (!(depth_sigma_m > 0) || !(offset_floor_m >= 0) || !(tilt_floor_rad >= 0)) {
     return "sigmas must be positive";
@@ -54,7 +54,7 @@ Matrix6d ImageTagCovariance(const Eigen::Isometry3d& T_img_tag, double tag_size_
   const double s_lat = c.corner_sigma_px * d / focal_px;
   const double s_depth = unit * d / cos_view;
   const double s_roll = 2.0 * unit;
-  const double s_tilt = c.tilt_factor * unit / cos_view;
+  const double s_tilt = c.tilt_factor * unit * d / tag_size_m / cos_view;
   // Translation covariance in the camera frame (ray frame), then in the tag frame.
   Eigen::Vector3d a = ray.cross(Eigen::Vector3d::UnitX());
   if (a.norm() < 1e-6) a = ray.cross(Eigen::Vector3d::UnitY());
@@ -85,7 +85,7 @@ RefinedTagPose RefineTagPoseWithDepth(const Eigen::Isometry3d& T_img_tag,
     out.refine_reason = "no depth cloud";
     return out;
   }
-  // The quad shrunk about its centre, so that mixed pixels on the tag's edge stay out.
+  // The quad scaled about its centre (the tag, or the tag and the wall around it).
   std::array<Eigen::Vector2d, 4> quad = det.corners_px;
   for (auto& q : quad) q = det.center_px + config.region_scale * (q - det.center_px);
   std::vector<Eigen::Vector3d> pts;

@@ -9,7 +9,8 @@
 //   lateral  sigma = sigma_px d / f                   (perpendicular to the ray, both axes)
 //   depth    sigma = sigma_px d^2 / (f s) / cos a     (along the ray)
 //   in-plane rotation  sigma = 2 sigma_px d / (f s)
-//   tilt (about tag x, y)  sigma = tilt_factor sigma_px d / (f s) / cos a
+//   tilt (about tag x, y)  sigma = tilt_factor sigma_px d^2 / (f s^2) / cos a
+// (tilt is seen only through the foreshortening of the tag: second order, so d^2 / s^2).
 // so the information falls with distance and with the viewing angle.
 // Plane model: offset sigma = max(rms, depth_sigma) / sqrt(N), tilt sigma = offset sigma * sqrt(2)
 // / spread, each with a floor for the ToF's systematic errors.
@@ -28,14 +29,16 @@ namespace tofslam::frontend {
 
 struct TagCovarianceConfig {
   double corner_sigma_px = 0.5;
-  double tilt_factor = 4.0;
+  double tilt_factor = 0.25;
   double min_cos_view = 0.25;  // viewing angles beyond ~75 deg are treated as 75 deg
   std::string Validate() const;
 };
 
 struct TagRefineConfig {
   PlaneRansacConfig ransac;                // inlier threshold 2 cm by default
-  double region_scale = 0.9;               // use points inside the quad shrunk about its centre
+  // Points inside the tag quad scaled about its centre: > 1 also uses the wall around the tag (a
+  // tag on a wall is coplanar with it; RANSAC drops what is not on the plane).
+  double region_scale = 2.0;
   int min_points = 8;                      // fewer points on the tag: image pose only
   double depth_sigma_m = 0.01;             // ToF depth noise floor per point
   double offset_floor_m = 0.003;           // systematic floor of the plane offset

@@ -164,14 +164,15 @@ inline ImageRgb8 ToRgb(const CameraIntrinsics& k, const std::vector<double>& v, 
 
 // ToF amplitude ~ reflectance / d^2 (scaled into 16 bits) with noise, and depth in PNG units.
 inline void ToTof(const TofParameters& tof, const std::vector<double>& v, const std::vector<double>& d,
-                  std::mt19937* rng, double depth_noise_m, ImageU16* amplitude, ImageU16* depth) {
+                  std::mt19937* rng, double depth_noise_m, ImageU16* amplitude, ImageU16* depth,
+                  double amplitude_noise = 0.02) {
   const CameraIntrinsics& k = tof.intrinsics;
   *amplitude = ImageU16(k.width_px, k.height_px);
   *depth = ImageU16(k.width_px, k.height_px);
   std::normal_distribution<double> n(0.0, 1.0);
   for (size_t i = 0; i < v.size(); ++i) {
     if (!(d[i] > 0)) continue;
-    const double a = (v[i] + 10.0) * 40.0 / (d[i] * d[i]) * (1.0 + (rng ? 0.02 * n(*rng) : 0.0));
+    const double a = (v[i] + 10.0) * 40.0 / (d[i] * d[i]) * (1.0 + (rng ? amplitude_noise * n(*rng) : 0.0));
     amplitude->data[i] = static_cast<uint16_t>(std::clamp(a, 0.0, 65535.0));
     const double z = d[i] + (rng ? depth_noise_m * n(*rng) : 0.0);
     depth->data[i] = static_cast<uint16_t>(std::lround(z * tof.depth_scale_per_m));
