@@ -257,6 +257,7 @@ void ReadWheels(YamlObject& o, WheelParameters* w) {
 
 void ReadRobot(YamlObject r, Scenario* sc) {
   WheelParameters base;
+  base.wheelbase_m = 0.9;  // used only by the Ackermann model
   std::string model = "ackermann";
   r.Get("model", &model);
   if (!ParseWheelModelType(model, &base.model)) {
