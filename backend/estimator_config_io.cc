@@ -1,0 +1,58 @@
+#include "backend/estimator_config_io.h"
+
+#include "sensors/input_error.h"
+#include "sensors/yaml_fields.h"
+
+namespace tofslam::backend {
+
+void LoadEstimatorConfig(const std::string& yaml_path, EstimatorOptions* options) {
+  YamlObject root(LoadYamlFile(yaml_path), yaml_path);
+  if (root.Has("window")) {
+    YamlObject w = root.Child("window");
+    WindowConfig& c = options->window;
+    w.Get("window_size", &c.window_size);
+    w.Get("max_iterations", &c.max_iterations);
+    w.Get("max_solve_time_s", &c.max_solve_time_s);
+    w.Get("linear_solver", &c.linear_solver);
+    if (w.Has("icp_loss")) {
+      YamlObject o = w.Child("icp_loss");
+      o.Get("type", &c.icp_loss.type);
+      o.Get("scale_sigma", &c.icp_loss.scale_sigma);
+      o.Finish();
+    }
+    if (w.Has("landmark_loss")) {
+      YamlObject o = w.Child("landmark_loss");
+      o.Get("type", &c.landmark_loss.type);
+      o.Get("scale_sigma", &c.landmark_loss.scale_sigma);
+      o.Finish();
+    }
+    w.Get("tag_gate_chi2", &c.tag_gate_chi2);
+    w.Get("range_bearing_gate_chi2", &c.range_bearing_gate_chi2);
+    w.Get("gate_reopen_after", &c.gate_reopen_after);
+    w.Get("planar_prior", &c.planar_prior);
+    w.Get("planar_sigma_z_m", &c.planar_sigma_z_m);
+    w.Get("planar_sigma_tilt_rad", &c.planar_sigma_tilt_rad);
+    w.Get("first_pose_sigma_m", &c.first_pose_sigma_m);
+    w.Get("first_pose_sigma_rad", &c.first_pose_sigma_rad);
+    w.Get("landmark_init_sigma_m", &c.landmark_init_sigma_m);
+    w.Get("landmark_init_sigma_rad", &c.landmark_init_sigma_rad);
+    w.Finish();
+    if (auto e = c.Validate(); !e.empty()) throw InputError(yaml_path, root.LineOf("window"), e);
+  }
+  if (root.Has("kf")) {
+    YamlObject k = root.Child("kf");
+    KalmanConfig& c = options->kf;
+    k.Get("tag_gate_chi2", &c.tag_gate_chi2);
+    k.Get("icp_gate_chi2", &c.icp_gate_chi2);
+    k.Get("range_bearing_gate_chi2", &c.range_bearing_gate_chi2);
+    k.Get("gate_reopen_after", &c.gate_reopen_after);
+    k.Get("initial_sigma_m", &c.initial_sigma_m);
+    k.Get("initial_sigma_rad", &c.initial_sigma_rad);
+    k.Get("min_information_eigenvalue", &c.min_information_eigenvalue);
+    k.Finish();
+    if (auto e = c.Validate(); !e.empty()) throw InputError(yaml_path, root.LineOf("kf"), e);
+  }
+  root.Finish();
+}
+
+}  // namespace tofslam::backend
