@@ -223,16 +223,31 @@ TrajectoryErrors EvaluateTrajectory(const std::vector<StampedPose>& gt,
   const auto& P = r.aligned_estimate;
   const size_t n = Q.size();
 
-  // RPE at a fixed time offset: for each i the matched pose whose stamp is closest to t_i + Δ
-  // (evaluate_rpe.py --fixed_delta), skipping starts whose t_i + Δ lies past the last stamp.
+  // RPE at a fixed time offset, as evaluate_rpe.py --fixed_delta: for each start i the estimate
+  // pose (of ALL estimate stamps) closest to t_i + Δ; the pair counts only when that pose has a
+  // ground-truth match, so a gap in the ground truth drops pairs instead of stretching them
+  // across the gap. Like evaluate_rpe.py, a closest pose that is the last estimate is skipped
+  // (t_i + Δ runs past the end).
+  std::vector<double> est_stamps;
+  for (size_t k : StampOrder(est)) est_stamps.push_back(est[k].stamp);
+  // matched index by estimate stamp (matches are in gt-stamp order, so sort separately)
+  std::vector<std::pair<double, size_t>> matched_by_stamp;
+  for (size_t k = 0; k < n; ++k) matched_by_stamp.emplace_back(r.stamps[k], k);
+  std::sort(matched_by_stamp.begin(), matched_by_stamp.end());
   std::vector<double> trans_err, rot_err;
   for (size_t i = 0; i < n; ++i) {
     const double target = r.stamps[i] + options.rpe_delta_s;
-    if (target > r.stamps.back()) break;
-    size_t j = static_cast<size_t>(
-        std::lower_bound(r.stamps.begin(), r.stamps.end(), target) - r.stamps.begin());
-    if (j > 0 && (j == n || target - r.stamps[j - 1] < r.stamps[j] - target)) --j;
-    if (j <= i) continue;
+    size_t c = static_cast<size_t>(
+        std::lower_bound(est_stamps.begin(), est_stamps.end(), target) - est_stamps.begin());
+    if (c > 0 && (c == est_stamps.size() || target - est_stamps[c - 1] < est_stamps[c] - target)) {
+      --c;
+    }
+    if (c + 1 >= est_stamps.size()) continue;
+    const auto it = std::lower_bound(matched_by_stamp.begin(), matched_by_stamp.end(),
+                                     std::make_pair(est_stamps[c], size_t{0}));
+    if (it == matched_by_stamp.end() || it->first != est_stamps[c]) continue;  // no gt there
+    const size_t j = it->second;
+    if (r.stamps[j] <= r.stamps[i]) continue;
     const Eigen::Isometry3d E = RelativeError(Q[i].pose, Q[j].pose, P[i].pose, P[j].pose);
     trans_err.push_back(TranslationNorm(E));
     rot_err.push_back(RotationAngle(E) * kRadToDeg);

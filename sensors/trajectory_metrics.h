@@ -43,7 +43,8 @@ struct TrajectoryErrors {
   // The alignment: p_gt ≈ scale * R * p_est + t, with (R, t) = T_gt_est.
   double scale = 1.0;
   Eigen::Isometry3d T_gt_est = Eigen::Isometry3d::Identity();
-  // RPE over pairs of matched poses rpe_delta_s apart in time.
+  // RPE over pairs of matched poses rpe_delta_s apart in time (the end pose is the estimate pose
+  // closest to t + Δ, used only when it has a ground-truth match; evaluate_rpe.py --fixed_delta).
   double rpe_trans_rmse_m = kNaN;
   double rpe_rot_rmse_deg = kNaN;
   size_t rpe_pairs = 0;

@@ -135,7 +135,9 @@ void Polyline(cv::Mat& img, const std::vector<std::array<double, 2>>& pts, const
 }
 
 void DrawTitleAndFrame(cv::Mat& img, const std::string& title, const cv::Rect& area) {
-  PutCentred(img, title, img.cols / 2, 46, 0.95, kText, 1, kTitleFont);
+  double scale = 0.95;  // shrink long titles to the page width
+  while (scale > 0.5 && TextSize(title, scale, 1, kTitleFont).width > img.cols - 40) scale -= 0.05;
+  PutCentred(img, title, img.cols / 2, 46, scale, kText, 1, kTitleFont);
   cv::rectangle(img, area, kAxis, 1, cv::LINE_8);
 }
 
@@ -365,20 +367,49 @@ void BarChartPng(const std::string& path, const std::string& title, const std::s
   DrawYAxis(img, L);
   const double slot_px = static_cast<double>(area.width) / n_groups;
   const double bar_px = 0.8 * slot_px / n_bars;
-  // Group labels: shrink the font until the longest fits its slot.
+  // Group labels: shrink the font until the longest fits its slot; when even the smallest font is
+  // too wide, stagger them on two rows (each label then has two slots), and cut what still is.
   double label_scale = 0.6;
   for (const std::string& g : groups) {
-    while (label_scale > 0.35 && TextSize(g, label_scale).width > slot_px - 6) label_scale -= 0.05;
+    while (label_scale > 0.4 && TextSize(g, label_scale).width > slot_px - 6) label_scale -= 0.05;
   }
+  bool stagger = false;
+  for (const std::string& g : groups) stagger |= TextSize(g, label_scale).width > slot_px - 6;
+  // Cut in the middle: run names differ at the end ("..._seed3") as often as at the start.
+  auto fitted = [&](const std::string& text) {
+    const double room = (stagger ? 2.0 : 1.0) * slot_px - 8;
+    if (TextSize(text, label_scale).width <= room) return text;
+    for (size_t keep = text.size(); keep > 2; --keep) {
+      const std::string cut = text.substr(0, (keep + 1) / 2) + ".." +
+                              text.substr(text.size() - keep / 2);
+      if (TextSize(cut, label_scale).width <= room) return cut;
+    }
+    return text.substr(0, 1);
+  };
+  // Value labels above the bars only when every one of them fits its bar.
   const double value_scale = std::clamp(bar_px / 70.0, 0.35, 0.5);
+  bool value_labels = true;
+  for (const Series& s : bars) {
+    for (size_t g = 0; g < groups.size(); ++g) {
+      char buf[32];
+      std::snprintf(buf, sizeof(buf), "%.3g", s.y[g]);
+      value_labels &= TextSize(buf, value_scale).width <= bar_px + 4;
+    }
+  }
   const double zero_row = L.ToPixel(0.0, 0.0)[1];
   std::vector<std::array<double, 2>> occupied;  // bar and label pixels, to place the legend
   for (size_t g = 0; g < groups.size(); ++g) {
     const double slot_x = area.x + g * slot_px;
     for (size_t b = 0; b < bars.size(); ++b) {
       const double v = bars[b].y[g];
-      if (!std::isfinite(v)) continue;
       const double x0 = slot_x + 0.1 * slot_px + b * bar_px;
+      if (!std::isfinite(v)) {  // a missing value is marked, not silently absent
+        if (value_labels) {
+          PutCentred(img, "n/a", static_cast<int>(std::lround(x0 + bar_px / 2)),
+                     static_cast<int>(std::lround(zero_row)) - 6, value_scale, kAxis);
+        }
+        continue;
+      }
       const double row = L.ToPixel(0.0, v)[1];
       const cv::Rect r(static_cast<int>(std::lround(x0 + 1)),
                        static_cast<int>(std::lround(std::min(row, zero_row))),
@@ -391,14 +422,21 @@ void BarChartPng(const std::string& path, const std::string& title, const std::s
       char buf[32];
       std::snprintf(buf, sizeof(buf), "%.3g", v);
       const int text_y = v >= 0.0 ? r.y - 6 : r.y + r.height + 16;
-      PutCentred(img, buf, r.x + r.width / 2, text_y, value_scale, kText);
+      if (value_labels) {
+        PutCentred(img, buf, r.x + r.width / 2, text_y, value_scale, kText);
+      }
     }
     if (g > 0) {
       const int x = static_cast<int>(std::lround(slot_x));
       cv::line(img, {x, area.y + area.height}, {x, area.y + area.height + 6}, kAxis, 1);
     }
-    PutCentred(img, groups[g], static_cast<int>(std::lround(slot_x + slot_px / 2)),
-               area.y + area.height + 28, label_scale, kText);
+    // Centred under the group, but kept inside the page.
+    const std::string label = fitted(groups[g]);
+    const int half_w = TextSize(label, label_scale).width / 2;
+    const int x_centre = std::clamp(static_cast<int>(std::lround(slot_x + slot_px / 2)),
+                                    half_w + 4, kPlotWidthPx - half_w - 4);
+    PutCentred(img, label, x_centre,
+               area.y + area.height + 28 + (stagger && g % 2 == 1 ? 24 : 0), label_scale, kText);
   }
   if (L.y_min < 0.0) {
     const int y = static_cast<int>(std::lround(zero_row));

@@ -141,6 +141,22 @@ TEST(PlotPng, BarChartHasOneBarPerSeriesAndGroup) {
   EXPECT_THROW(BarChartPng(path, "", "", groups, bars), std::invalid_argument);
 }
 
+TEST(PlotPng, ManyGroupsWithLongNamesStillRender) {
+  const std::string dir = TempDir("many");
+  std::vector<std::string> groups;
+  std::vector<Series> bars;
+  for (int m = 0; m < 4; ++m) bars.push_back({"mode " + std::to_string(m), PaletteColor(m), {}, {}, false});
+  for (int g = 0; g < 12; ++g) {
+    groups.push_back("corridor_loop_wheel_slip_seed" + std::to_string(g));
+    for (int m = 0; m < 4; ++m) bars[m].y.push_back(m == 3 && g == 4 ? NAN : 0.05 * (g + 1) / (m + 1));
+  }
+  BarChartPng(dir + "/many.png", "ATE per mode and run", "ATE RMSE [m]", groups, bars);
+  const cv::Mat img = cv::imread(dir + "/many.png");
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, kPlotWidthPx);
+  for (int m = 0; m < 4; ++m) EXPECT_GT(CountColour(img, bars[m].rgb), 200u) << m;
+}
+
 TEST(PlotPng, TrajectoryPlotsWriteBothFiles) {
   const std::string dir = TempDir("traj");
   std::vector<StampedPose> gt, est;
