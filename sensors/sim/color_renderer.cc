@@ -8,10 +8,25 @@
 
 namespace tofslam::sim {
 
+namespace {
+
+// 4096 standard-normal samples drawn once from a fixed stream; per pixel, 12-bit indices from one
+// 64-bit draw of the frame's stream pick three of them (much cheaper than Box-Muller per channel).
+const std::vector<float>& GaussTable() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(4096);
+    Rng rng(0x5EED, 0, 0);
+    for (float& v : t) v = static_cast<float>(rng.Gauss());
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
 std::string ColorSimConfig::Validate() const {
   if (!(noise_sigma >= 0)) return "noise_sigma must be >= 0";
   if (!(ambient >= 0 && ambient <= 1)) return "ambient must be in [0, 1]";
-  if (jpeg_quality < 1 || jpeg_quality > 100) return "jpeg_quality must be in [1, 100]";
   return "";
 }
 
@@ -36,6 +51,8 @@ ImageRgb8 ColorRenderer::Render(const std::vector<Quad>& quads,
   Rng rng(seed, kStreamRgb, frame_index);
   ImageRgb8 img(gb.width, gb.height);
   const double diffuse = 1.0 - config_.ambient;
+  const std::vector<float>& gauss = GaussTable();
+  const float sigma = static_cast<float>(config_.noise_sigma);
   for (size_t idx = 0; idx < gb.size(); ++idx) {
     float rgb[3] = {0.08f, 0.08f, 0.09f};  // nothing hit: dark
     const int qi = gb.quad[idx];
@@ -52,10 +69,11 @@ ImageRgb8 ColorRenderer::Render(const std::vector<Quad>& quads,
       for (int c = 0; c < 3; ++c) rgb[c] = tex.rgb[c] * light;
     }
     uint8_t* px = &img.data[idx * 3];
+    const uint64_t bits = config_.noise ? rng.Next() : 0;
     for (int c = 0; c < 3; ++c) {
-      double value = 255.0 * rgb[c];
-      if (config_.noise) value += rng.Gauss(config_.noise_sigma);
-      px[c] = static_cast<uint8_t>(std::clamp(std::lround(value), 0l, 255l));
+      float value = 255.0f * rgb[c] + 0.5f;
+      if (config_.noise) value += sigma * gauss[(bits >> (12 * c)) & 4095];
+      px[c] = static_cast<uint8_t>(std::clamp(value, 0.0f, 255.0f));
     }
   }
   return img;

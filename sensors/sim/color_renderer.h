@@ -18,7 +18,6 @@ struct ColorSimConfig {
   double noise_sigma = 2.0;  // grey levels (0..255)
   double ambient = 0.55;     // share of light independent of the incidence angle
   bool noise = true;
-  int jpeg_quality = 92;
   std::string Validate() const;
 };
 

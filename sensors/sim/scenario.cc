@@ -416,7 +416,6 @@ Scenario LoadScenario(const std::string& path) {
     ReadCamera(c, &sc.rgb.intrinsics, &sc.rgb.rate_hz, 60.0);
     c.Get("noise_sigma", &sc.rgb_sim.noise_sigma);
     c.Get("ambient", &sc.rgb_sim.ambient);
-    c.Get("jpeg_quality", &sc.rgb_sim.jpeg_quality);
     for (const std::string& e : {sc.rgb.Validate(), sc.rgb_sim.Validate()}) {
       if (!e.empty()) c.Fail("rate_hz", e);
     }
