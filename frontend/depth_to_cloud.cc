@@ -4,6 +4,7 @@
 // normals from neighbour differences on the grid.
 #include "frontend/depth_to_cloud.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -99,6 +100,37 @@ std::shared_ptr<const RayTable> GetRayTable(const CameraIntrinsics& K, int decim
   return cached;
 }
 
+// Least-squares plane through the same-surface neighbours of (u, v): the eigenvector of the
+// smallest eigenvalue of their covariance. Zero vector when there are too few or they are on a line.
+Eigen::Vector3f PlaneFitNormal(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint8_t>& keep,
+                               const std::vector<float>& z, int W, int H, int u, int v, int r,
+                               float jump) {
+  const size_t i = static_cast<size_t>(v) * W + u;
+  const Eigen::Vector3f c = grid[i];  // centre the sums on the point for precision
+  Eigen::Vector3f s = Eigen::Vector3f::Zero();
+  Eigen::Matrix3f ss = Eigen::Matrix3f::Zero();
+  int n = 0;
+  for (int y = std::max(0, v - r); y <= std::min(H - 1, v + r); ++y) {
+    for (int x = std::max(0, u - r); x <= std::min(W - 1, u + r); ++x) {
+      const size_t j = static_cast<size_t>(y) * W + x;
+      if (!keep[j] || std::abs(z[j] - z[i]) > jump) continue;
+      const Eigen::Vector3f d = grid[j] - c;
+      s += d;
+      ss.noalias() += d * d.transpose();
+      ++n;
+    }
+  }
+  if (n < 5) return Eigen::Vector3f::Zero();
+  const Eigen::Vector3f mean = s / static_cast<float>(n);
+  const Eigen::Matrix3f cov = ss / static_cast<float>(n) - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
+  es.computeDirect(cov);
+  const Eigen::Vector3f ev = es.eigenvalues();
+  // The middle eigenvalue must be clearly non-zero: the neighbours span a surface, not a line.
+  if (!(ev(1) > 1e-10f) || !(ev(1) > 4.0f * ev(0))) return Eigen::Vector3f::Zero();
+  return es.eigenvectors().col(0).normalized();
+}
+
 }  // namespace
 
 std::string DepthToCloudConfig::Validate() const {
@@ -112,6 +144,7 @@ std::string DepthToCloudConfig::Validate() const {
   if (min_range_m >= 0 && max_range_m >= 0 && max_range_m <= min_range_m)
     e << "max_range_m must exceed min_range_m; ";
   if (normal_step_px < 1 || normal_step_px > 5) e << "normal_step_px must be in [1, 5]; ";
+  if (normal_window_px < 0 || normal_window_px > 5) e << "normal_window_px must be in [0, 5]; ";
   if (decimation < 1 || decimation > 16) e << "decimation must be in [1, 16]; ";
   return e.str();
 }
@@ -270,7 +303,15 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
       const Eigen::Vector3f& p = grid[i];
       if (!p.allFinite()) continue;
       Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-      if (config.compute_normals) {
+      if (config.compute_normals && config.normal_window_px > 0) {
+        normal = PlaneFitNormal(grid, keep, z, W, H, u, v, config.normal_window_px, jump_threshold(z[i]));
+        if (normal.dot(p) > 0.0f) normal = -normal;
+        if (!normal.allFinite() || normal.squaredNorm() < 0.5f) {
+          if (!config.keep_points_without_normal) continue;
+          normal = -p.normalized();
+          if (!normal.allFinite()) continue;
+        }
+      } else if (config.compute_normals) {
         const bool r_ok = same_surface(i, u + s, v), l_ok = same_surface(i, u - s, v);
         const bool d_ok = same_surface(i, u, v + s), u_ok = same_surface(i, u, v - s);
         bool ok = (r_ok || l_ok) && (d_ok || u_ok);

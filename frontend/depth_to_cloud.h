@@ -18,7 +18,11 @@ struct DepthToCloudConfig {
   double amplitude_threshold = -1;        // < 0: use TofParameters::amplitude_threshold
   double min_range_m = -1, max_range_m = -1;  // < 0: use TofParameters
   bool compute_normals = true;
-  int normal_step_px = 1;                 // neighbour distance (output grid) for the normal differences
+  // Normals: plane fit (PCA) over the (2r+1)^2 same-surface neighbours when normal_window_px = r
+  // > 0 (robust to ToF noise at 64x48, where 1-pixel differences are mostly noise); with 0, the
+  // cross product of the neighbour differences at distance normal_step_px.
+  int normal_window_px = 3;
+  int normal_step_px = 1;
   // When normals are computed, points whose normal cannot be computed (no valid neighbour along x
   // or along y) are dropped, so that has_normals() holds; set this to keep them with a normal
   // along the viewing ray instead (for colouring / mapping, not for ICP).

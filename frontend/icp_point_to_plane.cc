@@ -1,0 +1,160 @@
+// Point-to-plane ICP by Gauss-Newton with a robust kernel (iteratively reweighted least squares).
+//   residual    r_i = n_j . (T p_i - q_j)      (n_j, q_j: associated target normal and point)
+//   perturbation T = T̂ Exp(δ), δ = [δp, δθ]   =>  J_i = [a^T, (p_i x a)^T],  a = R̂^T n_j
+//   step        δ = -(Σ w J^T J)^+ Σ w J^T r, restricted to the observable eigen-directions
+// The kernel width follows the residuals (MAD) unless fixed, so it is wide while the clouds are
+// far apart and tightens to the sensor noise as they meet.
+#include <algorithm>
+#include <cmath>
+
+#include "frontend/icp_hessian.h"
+#include "frontend/icp_variants.h"
+
+namespace tofslam::frontend {
+namespace {
+
+struct Correspondence {
+  int source = 0;
+  int target = 0;
+  double residual = 0.0;
+};
+
+double Weight(RobustKernel kernel, double r, double c) {
+  const double a = std::abs(r);
+  switch (kernel) {
+    case RobustKernel::kNone:
+      return 1.0;
+    case RobustKernel::kHuber:
+      return a <= c ? 1.0 : c / a;
+    case RobustKernel::kTukey: {
+      if (a >= c) return 0.0;
+      const double u = 1.0 - (r / c) * (r / c);
+      return u * u;
+    }
+  }
+  return 1.0;
+}
+
+}  // namespace
+
+IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess) {
+  const IcpConfig& cfg = *pb.config;
+  const PointCloud& src = *pb.source;
+  const PointCloud& tgt = pb.target->cloud();
+  const bool use_normal_test = src.has_normals() && cfg.max_normal_angle_deg < 180.0;
+  const float cos_max = static_cast<float>(std::cos(cfg.max_normal_angle_deg * M_PI / 180.0));
+  const float max_d2 = static_cast<float>(cfg.max_correspondence_m * cfg.max_correspondence_m);
+  const double kernel_factor = cfg.kernel == RobustKernel::kHuber ? 1.345 : 4.685;
+
+  IcpResult res;
+  res.T_target_source = guess;
+  Eigen::Isometry3d T = guess;
+  std::vector<Correspondence> corr;
+  corr.reserve(pb.selected.size());
+  std::vector<double> abs_r;
+  abs_r.reserve(pb.selected.size());
+  double prev_rmse = -1.0, prev2_rmse = -1.0;
+  Matrix6d H = Matrix6d::Zero();
+  double sum_w = 0, sum_wr2 = 0;
+  double last_step_t = 1e9, last_step_r = 1e9;
+
+  for (int it = 0; it < cfg.max_iterations; ++it) {
+    res.iterations = it + 1;
+    const Eigen::Matrix3f R = T.linear().cast<float>();
+    const Eigen::Vector3f t = T.translation().cast<float>();
+    corr.clear();
+    for (int i : pb.selected) {
+      const Eigen::Vector3f q = R * src.points[i] + t;
+      float d2 = 0;
+      const int j = pb.Associate(q, &d2);
+      if (j < 0 || d2 > max_d2) continue;
+      const Eigen::Vector3f& n = tgt.normals[j];
+      if (use_normal_test && n.dot(R * src.normals[i]) < cos_max) continue;
+      corr.push_back({i, j, static_cast<double>(n.dot(q - tgt.points[j]))});
+    }
+    if (static_cast<int>(corr.size()) < cfg.min_correspondences) {
+      res.converged = false;
+      res.reason = "too few correspondences: " + std::to_string(corr.size()) + " < " +
+                   std::to_string(cfg.min_correspondences);
+      res.T_target_source = T;
+      res.num_inliers = static_cast<int>(corr.size());
+      return res;
+    }
+    // Kernel width: fixed, or 4.685 (Tukey) / 1.345 (Huber) robust sigmas, sigma = 1.4826 MAD.
+    double c = cfg.kernel_scale_m;
+    if (!(c > 0)) {
+      abs_r.clear();
+      for (const auto& k : corr) abs_r.push_back(std::abs(k.residual));
+      auto mid = abs_r.begin() + abs_r.size() / 2;
+      std::nth_element(abs_r.begin(), mid, abs_r.end());
+      c = kernel_factor * std::max(cfg.min_sigma_m, 1.4826 * *mid);
+    }
+    H.setZero();
+    Vector6d b = Vector6d::Zero();
+    sum_w = 0;
+    sum_wr2 = 0;
+    double sum_r2_in = 0;
+    int inliers = 0;
+    const Eigen::Matrix3d Rt = T.linear().transpose();
+    for (const auto& k : corr) {
+      const double w = Weight(cfg.kernel, k.residual, c);
+      if (w <= 0) continue;
+      const Eigen::Vector3d a = Rt * tgt.normals[k.target].cast<double>();
+      const Eigen::Vector3d p = src.points[k.source].cast<double>();
+      Vector6d J;
+      J << a, p.cross(a);
+      H.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
+      b += w * k.residual * J;
+      sum_w += w;
+      sum_wr2 += w * k.residual * k.residual;
+      sum_r2_in += k.residual * k.residual;
+      ++inliers;
+    }
+    H = H.selfadjointView<Eigen::Upper>();
+    res.num_inliers = inliers;
+    if (inliers < cfg.min_correspondences) {
+      res.converged = false;
+      res.reason = "too few inliers after the robust kernel: " + std::to_string(inliers);
+      res.T_target_source = T;
+      return res;
+    }
+    const double rmse = std::sqrt(sum_r2_in / inliers);
+    res.rmse_m = rmse;
+    const HessianAnalysis a =
+        AnalyzeHessian(H, sum_w, pb.length_scale_m, cfg.degenerate_eigenvalue_threshold);
+    const Vector6d delta = SolveObservable(a, b, cfg.solve_eigenvalue_threshold);
+    if (!delta.allFinite()) {
+      res.converged = false;
+      res.reason = "non-finite Gauss-Newton step";
+      res.T_target_source = T;
+      return res;
+    }
+    T = T * ExpSE3(delta);
+    last_step_t = delta.head<3>().norm();
+    last_step_r = delta.tail<3>().norm();
+    const bool small_step = delta.head<3>().norm() < cfg.min_step_translation_m &&
+                            delta.tail<3>().norm() < cfg.min_step_rotation_rad;
+    const bool small_change = prev_rmse >= 0 && (std::abs(prev_rmse - rmse) < cfg.min_error_change_m ||
+                                                  std::abs(prev_rmse - rmse) < cfg.min_relative_error_change * rmse);
+    // Projective association can settle into a 2-cycle between two pixel assignments.
+    const bool cycle = prev2_rmse >= 0 && std::abs(prev2_rmse - rmse) < cfg.min_relative_error_change * rmse;
+    prev2_rmse = prev_rmse;
+    prev_rmse = rmse;
+    if (small_step || small_change || cycle) {
+      res.converged = true;
+      res.reason = small_step ? "small step" : small_change ? "small error change" : "2-cycle";
+      break;
+    }
+  }
+  if (!res.converged) {
+    // IRLS on noisy data can keep stepping by a fraction of a millimetre: accept that, but not a
+    // solution that is still moving.
+    res.converged = last_step_t < 1e-3 && last_step_r < 1e-3;
+    res.reason = "maximum iterations reached, last step " + std::to_string(last_step_t * 1000) + " mm";
+  }
+  res.T_target_source = Orthonormalized(T);
+  FillInformation(cfg, H, sum_w, sum_wr2, pb.length_scale_m, 1.0, &res);
+  return res;
+}
+
+}  // namespace tofslam::frontend

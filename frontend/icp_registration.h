@@ -1,0 +1,98 @@
+// ICP between two depth clouds (the original's relative localization, section 3.2):
+// point-to-plane Gauss-Newton with a robust kernel (default) or the original point-to-point SVD
+// (eqs. 7-13, reference mode), kd-tree or projective association, and an information matrix from
+// the final Hessian that exposes the directions the geometry does not constrain.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "frontend/icp_target.h"
+#include "frontend/point_selection.h"
+#include "sensors/geometry.h"
+#include "sensors/point_cloud.h"
+
+namespace tofslam::frontend {
+
+enum class IcpMethod { kPointToPlane, kPointToPointSvd };
+enum class IcpAssociation { kKdTree, kProjective };
+enum class RobustKernel { kNone, kHuber, kTukey };
+
+struct IcpConfig {
+  IcpMethod method = IcpMethod::kPointToPlane;
+  // Projective needs an organized target with grid intrinsics (IcpTarget); without them the
+  // kd-tree is used (IcpResult::association says which). Projective won the benchmarks (faster at
+  // equal accuracy, see bench/icp_bench.cc).
+  IcpAssociation association = IcpAssociation::kProjective;
+  int projective_window_px = 1;          // search radius around the projected pixel
+  RobustKernel kernel = RobustKernel::kTukey;
+  double kernel_scale_m = 0.0;           // > 0: fixed kernel width; 0: adaptive from the residuals' MAD
+  double min_sigma_m = 0.003;            // floor of the adaptive residual sigma (sensor noise)
+  double max_correspondence_m = 0.25;    // pairs further apart are not associated
+  double max_normal_angle_deg = 45.0;    // pairs whose normals differ more are not associated
+  int max_iterations = 30;
+  // Stop when the step is below both (the GN increment) or the RMSE changes less than this.
+  double min_step_translation_m = 1e-4;
+  double min_step_rotation_rad = 1e-4;
+  double min_error_change_m = 1e-5;
+  double min_relative_error_change = 1e-3;  // |ΔRMSE| / RMSE (projective association can 2-cycle)
+  bool select_points = true;             // normal-space sampling of the source (point_selection.h)
+  PointSelectionConfig selection;
+  int min_correspondences = 30;
+  double min_inlier_fraction = 0.25;     // inliers / selected source points at the end
+  // Directions whose eigenvalue of the normalized Hessian (per point, rotation scaled by the
+  // source's RMS range so both parts are in metres) is below this are reported as degenerate in
+  // IcpResult::degenerate_directions; below solve_eigenvalue_threshold they are also not updated
+  // by the Gauss-Newton step (they stay at the guess instead of following noise).
+  double degenerate_eigenvalue_threshold = 0.002;
+  double solve_eigenvalue_threshold = 0.002;
+  double min_residual_sigma_m = 0.001;   // floor of the residual sigma used for the information
+
+  std::string Validate() const;
+};
+
+struct IcpResult {
+  Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
+  bool converged = false;
+  std::string reason;                 // why it stopped / why it failed
+  int iterations = 0;
+  int num_selected = 0;               // source points used
+  int num_inliers = 0;                // correspondences with non-zero robust weight at the end
+  double rmse_m = 0.0;                // of the inlier residuals at the end
+  // H / sigma^2 at the end, tangent order [δp, δθ] (sensors/geometry.h), right perturbation of
+  // T_target_source (T = T̂ Exp(δ)); sigma^2 the weighted residual variance. Note: ICP residuals
+  // are correlated, so this is optimistic; the estimator may scale it.
+  Matrix6d information = Matrix6d::Zero();
+  // Unit 6-vectors (same tangent order) along which the geometry gives (almost) no constraint.
+  std::vector<Vector6d> degenerate_directions;
+  Vector6d hessian_eigenvalues = Vector6d::Zero();  // of the normalized Hessian, ascending
+  std::string association;            // "kdtree" or "projective"
+};
+
+class IcpRegistration {
+ public:
+  explicit IcpRegistration(const IcpConfig& config);
+  const IcpConfig& config() const { return config_; }
+
+  // Prepares a target once (kd-tree when the association may need it; pixel lookup when
+  // grid_intrinsics are given and the cloud is organized), reusable for several sources.
+  IcpTarget PrepareTarget(const PointCloud& target,
+                          const std::optional<CameraIntrinsics>& grid_intrinsics = std::nullopt) const;
+
+  // T_target_source maps source points into the target frame; the guess comes from the caller
+  // (odometry). Never throws on bad data: converged = false with a reason.
+  IcpResult Align(const PointCloud& source, const IcpTarget& target,
+                  const Eigen::Isometry3d& T_target_source_guess) const;
+  IcpResult Align(const PointCloud& source, const PointCloud& target,
+                  const Eigen::Isometry3d& T_target_source_guess) const;
+
+ private:
+  IcpConfig config_;
+};
+
+std::string ToString(IcpMethod m);
+std::string ToString(IcpAssociation a);
+std::string ToString(RobustKernel k);
+
+}  // namespace tofslam::frontend

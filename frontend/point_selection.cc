@@ -1,0 +1,119 @@
+// Normal-space sampling and voxel downsampling.
+#include "frontend/point_selection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <tuple>
+#include <unordered_map>
+
+namespace tofslam::frontend {
+namespace {
+
+bool FinitePoint(const PointCloud& c, size_t i) {
+  if (!c.points[i].allFinite()) return false;
+  if (c.has_normals() && !c.normals[i].allFinite()) return false;
+  return true;
+}
+
+}  // namespace
+
+std::string PointSelectionConfig::Validate() const {
+  std::ostringstream e;
+  if (budget < 1) e << "budget must be >= 1; ";
+  if (bins_per_axis < 1 || bins_per_axis > 32) e << "bins_per_axis must be in [1, 32]; ";
+  return e.str();
+}
+
+std::vector<int> NormalSpaceSample(const PointCloud& cloud, const PointSelectionConfig& config) {
+  std::vector<int> out;
+  if (!config.Validate().empty() || cloud.empty()) return out;
+  std::mt19937 rng(config.seed);
+  const int B = config.bins_per_axis;
+  const bool normals = cloud.has_normals();
+  std::vector<std::vector<int>> buckets(normals ? static_cast<size_t>(B) * B * B : 1);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    if (!FinitePoint(cloud, i)) continue;
+    size_t b = 0;
+    if (normals) {
+      const Eigen::Vector3f& n = cloud.normals[i];
+      auto bin = [B](float c) { return std::clamp(static_cast<int>((c + 1.0f) * 0.5f * B), 0, B - 1); };
+      b = static_cast<size_t>(bin(n.x()) + B * (bin(n.y()) + B * bin(n.z())));
+    }
+    buckets[b].push_back(static_cast<int>(i));
+  }
+  size_t total = 0;
+  for (const auto& b : buckets) total += b.size();
+  if (total <= static_cast<size_t>(config.budget)) {
+    for (const auto& b : buckets) out.insert(out.end(), b.begin(), b.end());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  // Partial shuffles: each bucket only needs as many random picks as it can contribute.
+  std::vector<size_t> taken(buckets.size(), 0);
+  out.reserve(config.budget);
+  while (out.size() < static_cast<size_t>(config.budget)) {
+    for (size_t b = 0; b < buckets.size() && out.size() < static_cast<size_t>(config.budget); ++b) {
+      auto& bucket = buckets[b];
+      size_t& k = taken[b];
+      if (k >= bucket.size()) continue;
+      std::uniform_int_distribution<size_t> pick(k, bucket.size() - 1);
+      std::swap(bucket[k], bucket[pick(rng)]);
+      out.push_back(bucket[k]);
+      ++k;
+    }
+  }
+  std::sort(out.begin(), out.end());  // memory order for the association loop
+  return out;
+}
+
+PointCloud SubsetCloud(const PointCloud& cloud, const std::vector<int>& indices) {
+  PointCloud out;
+  out.width = cloud.width;
+  out.height = cloud.height;
+  const bool normals = cloud.has_normals(), colors = cloud.has_colors();
+  const bool organized = cloud.pixel_index.size() == cloud.points.size();
+  out.points.reserve(indices.size());
+  for (int i : indices) {
+    if (i < 0 || static_cast<size_t>(i) >= cloud.size()) continue;
+    out.points.push_back(cloud.points[i]);
+    if (normals) out.normals.push_back(cloud.normals[i]);
+    if (colors) out.colors.push_back(cloud.colors[i]);
+    if (organized) out.pixel_index.push_back(cloud.pixel_index[i]);
+  }
+  return out;
+}
+
+PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_m) {
+  PointCloud out;
+  if (!(voxel_m > 0) || !std::isfinite(voxel_m)) return out;
+  struct Acc {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+  };
+  std::unordered_map<uint64_t, Acc> voxels;
+  voxels.reserve(cloud.size());
+  const double inv = 1.0 / voxel_m;
+  for (const auto& p : cloud.points) {
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3d q = p.cast<double>() * inv;
+    if (q.cwiseAbs().maxCoeff() > 1e6) continue;
+    // 21 bits per axis, offset to positive.
+    auto key = [](double c) { return static_cast<uint64_t>(static_cast<int64_t>(std::floor(c)) + (1 << 20)) & 0x1FFFFF; };
+    const uint64_t k = key(q.x()) | (key(q.y()) << 21) | (key(q.z()) << 42);
+    Acc& a = voxels[k];
+    a.sum += p.cast<double>();
+    ++a.n;
+  }
+  out.points.reserve(voxels.size());
+  for (const auto& kv : voxels) out.points.push_back((kv.second.sum / kv.second.n).cast<float>());
+  // unordered_map order is implementation-defined; sort for reproducible output.
+  std::sort(out.points.begin(), out.points.end(), [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
+  });
+  return out;
+}
+
+}  // namespace tofslam::frontend

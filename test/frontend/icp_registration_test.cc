@@ -1,0 +1,196 @@
+// IcpRegistration on synthetic 64x48 ToF pairs with known relative pose, on degenerate and
+// well-constrained geometry, and on bad input.
+#include "frontend/icp_registration.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+
+#include <cmath>
+#include <limits>
+
+#include "frontend/depth_to_cloud.h"
+#include "test/frontend/icp_synthetic_scene.h"
+
+namespace tofslam::frontend {
+namespace {
+
+using testing::Box;
+using testing::SyntheticScene;
+
+struct Pair {
+  PointCloud source, target;
+  Eigen::Isometry3d T_target_source;
+};
+
+Pair MakePair(const SyntheticScene& scene, const Eigen::Isometry3d& T_world_target,
+              const Eigen::Isometry3d& T_target_source, uint32_t seed,
+              const testing::ToFNoise& noise = {}) {
+  const TofParameters tof = testing::SyntheticTof64x48();
+  Pair p;
+  p.T_target_source = T_target_source;
+  p.target = DepthToCloud(testing::RenderDepth(scene, tof, T_world_target, noise, seed), tof, {});
+  p.source = DepthToCloud(
+      testing::RenderDepth(scene, tof, T_world_target * T_target_source, noise, seed + 1000), tof, {});
+  return p;
+}
+
+void ExpectNear(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t_m, double r_rad) {
+  const Eigen::Isometry3d d = a.inverse() * b;
+  EXPECT_LT(TranslationNorm(d), t_m);
+  EXPECT_LT(RotationAngle(d), r_rad);
+}
+
+IcpTarget Prepare(const IcpRegistration& reg, const PointCloud& target) {
+  return reg.PrepareTarget(target, testing::SyntheticTof64x48().intrinsics);
+}
+
+TEST(IcpRegistration, CorridorPairsConvergeWithBothAssociations) {
+  for (IcpAssociation assoc : {IcpAssociation::kProjective, IcpAssociation::kKdTree}) {
+    IcpConfig cfg;
+    cfg.association = assoc;
+    const IcpRegistration reg(cfg);
+    std::mt19937 rng(42);
+    for (uint32_t seed = 1; seed <= 8; ++seed) {
+      const Eigen::Isometry3d offset = testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
+      const Pair p = MakePair(testing::MakeCorridor(seed), testing::CorridorCameraPose(seed), offset, seed);
+      const IcpResult r = reg.Align(p.source, Prepare(reg, p.target), Eigen::Isometry3d::Identity());
+      SCOPED_TRACE("seed " + std::to_string(seed) + " " + ToString(assoc) + ": " + r.reason);
+      EXPECT_TRUE(r.converged);
+      EXPECT_EQ(r.association, ToString(assoc));
+      ExpectNear(r.T_target_source, p.T_target_source, 0.02, 1.0 * M_PI / 180.0);
+      EXPECT_GT(r.num_inliers, 100);
+      EXPECT_LT(r.rmse_m, 0.03);
+      EXPECT_TRUE(r.information.allFinite());
+    }
+  }
+}
+
+// Eqs. (7)-(13): when the source is an exactly moved copy of the target, the closed-form SVD
+// step recovers the motion.
+TEST(IcpRegistration, PointToPointSvdRecoversExactCopy) {
+  IcpConfig cfg;
+  cfg.method = IcpMethod::kPointToPointSvd;
+  cfg.association = IcpAssociation::kKdTree;
+  cfg.select_points = false;
+  const IcpRegistration reg(cfg);
+  const Pair p = MakePair(testing::MakeCorridor(3), testing::CorridorCameraPose(3), Eigen::Isometry3d::Identity(), 3);
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+  offset.translation() << 0.004, -0.003, 0.002;
+  offset.linear() = Eigen::AngleAxisd(0.004, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  PointCloud source = p.target;
+  for (auto& q : source.points) q = (offset.inverse() * q.cast<double>()).cast<float>();
+  const IcpResult r = reg.Align(source, p.target, Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(r.converged) << r.reason;
+  EXPECT_GT(r.iterations, 1);
+  ExpectNear(r.T_target_source, offset, 0.001, 0.001);
+  EXPECT_LT(r.rmse_m, 0.002);
+}
+
+// Camera straight in front of an (infinite for the camera) flat wall: motion along the wall and
+// rotation about its normal are unobservable.
+TEST(IcpRegistration, FlatWallExposesInPlaneTranslation) {
+  SyntheticScene wall;
+  wall.boxes.push_back({{-50, -50, 2.0}, {50, 50, 2.2}});  // plane z = 2 in the world = camera frame
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+  offset.translation() << 0.0, 0.0, 0.03;
+  const Pair p = MakePair(wall, Eigen::Isometry3d::Identity(), offset, 5);
+  const IcpRegistration reg{IcpConfig()};
+  const IcpResult r = reg.Align(p.source, Prepare(reg, p.target), Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(r.converged) << r.reason;
+  EXPECT_NEAR(r.T_target_source.translation().z(), 0.03, 0.005);  // the observable direction
+  ASSERT_GE(r.degenerate_directions.size(), 3u);
+  // x and y translation lie (almost) entirely in the degenerate subspace ...
+  // Orthonormal basis of the degenerate subspace (Gram-Schmidt).
+  std::vector<Vector6d> basis;
+  for (Vector6d d : r.degenerate_directions) {
+    for (const auto& q : basis) d -= q.dot(d) * q;
+    if (d.norm() > 1e-6) basis.push_back(d.normalized());
+  }
+  auto in_subspace = [&](const Vector6d& e) {
+    double s2 = 0;
+    for (const auto& q : basis) s2 += q.dot(e) * q.dot(e);
+    return std::sqrt(s2);
+  };
+  for (int axis : {0, 1, 5}) {
+    Vector6d e = Vector6d::Zero();
+    e(axis) = 1;
+    EXPECT_GT(in_subspace(e), 0.95) << "axis " << axis;
+  }
+  // ... and z translation does not.
+  Vector6d ez = Vector6d::Zero();
+  ez(2) = 1;
+  EXPECT_LT(in_subspace(ez), 0.1);
+  // The information says the same: x translation carries far less than z translation.
+  EXPECT_LT(r.information(0, 0), 1e-2 * r.information(2, 2));
+  EXPECT_LT(r.information(1, 1), 1e-2 * r.information(2, 2));
+}
+
+// Three orthogonal planes (looking into a box corner): every direction is constrained.
+TEST(IcpRegistration, BoxCornerIsFullyObservable) {
+  SyntheticScene corner;
+  corner.boxes.push_back({{-5, -5, 2.5}, {5, 5, 2.7}});    // back wall
+  corner.boxes.push_back({{0.3, -5, -5}, {0.5, 5, 5}});    // right wall
+  corner.boxes.push_back({{-5, 0.3, -5}, {5, 0.5, 5}});    // floor (y down)
+  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
+  T_world_cam.linear() = (Eigen::AngleAxisd(0.25, Eigen::Vector3d::UnitY()) *
+                          Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+  offset.translation() << 0.03, -0.02, 0.02;
+  offset.linear() = Eigen::AngleAxisd(0.03, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Pair p = MakePair(corner, T_world_cam, offset, 6);
+  const IcpRegistration reg{IcpConfig()};
+  const IcpResult r = reg.Align(p.source, Prepare(reg, p.target), Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(r.converged) << r.reason;
+  EXPECT_TRUE(r.degenerate_directions.empty());
+  EXPECT_GT(r.hessian_eigenvalues.minCoeff(), IcpConfig().degenerate_eigenvalue_threshold);
+  ExpectNear(r.T_target_source, offset, 0.01, 0.5 * M_PI / 180.0);
+  EXPECT_EQ(r.information.llt().info(), Eigen::Success);  // positive definite
+}
+
+TEST(IcpRegistration, BadInputFailsWithReason) {
+  const IcpRegistration reg{IcpConfig()};
+  const Pair p = MakePair(testing::MakeCorridor(2), testing::CorridorCameraPose(2),
+                          Eigen::Isometry3d::Identity(), 2);
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  auto expect_fail = [](const IcpResult& r, const std::string& what) {
+    EXPECT_FALSE(r.converged) << what;
+    EXPECT_FALSE(r.reason.empty()) << what;
+    EXPECT_TRUE(r.T_target_source.matrix().allFinite()) << what;
+  };
+  expect_fail(reg.Align(PointCloud(), p.target, I), "empty source");
+  expect_fail(reg.Align(p.source, PointCloud(), I), "empty target");
+  // All-invalid depth gives an empty cloud.
+  DepthFrame zeros;
+  zeros.depth = ImageU16(64, 48, 0);
+  const PointCloud none = DepthToCloud(zeros, testing::SyntheticTof64x48(), {});
+  expect_fail(reg.Align(none, p.target, I), "all-invalid depth");
+  // NaN points: all NaN fails; a few NaN are ignored.
+  PointCloud nan_cloud = p.source;
+  for (auto& q : nan_cloud.points) q.x() = std::numeric_limits<float>::quiet_NaN();
+  expect_fail(reg.Align(nan_cloud, p.target, I), "all NaN");
+  PointCloud some_nan = p.source;
+  for (size_t i = 0; i < some_nan.size(); i += 7) some_nan.points[i].z() = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 3; i < some_nan.size(); i += 11) some_nan.normals[i].y() = std::numeric_limits<float>::infinity();
+  const IcpResult ok = reg.Align(some_nan, p.target, I);
+  EXPECT_TRUE(ok.converged) << ok.reason;
+  ExpectNear(ok.T_target_source, I, 0.02, 0.02);
+  PointCloud nan_target = p.target;
+  for (size_t i = 0; i < nan_target.size(); i += 5) nan_target.points[i].y() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_TRUE(reg.Align(p.source, nan_target, I).converged);
+  // A guess 5 m off, with both associations.
+  Eigen::Isometry3d far = I;
+  far.translation() << 5.0, 0.0, 0.0;
+  expect_fail(reg.Align(p.source, p.target, far), "5 m off (kd-tree)");
+  expect_fail(reg.Align(p.source, Prepare(reg, p.target), far), "5 m off (projective)");
+  Eigen::Isometry3d nan_guess = I;
+  nan_guess.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  expect_fail(reg.Align(p.source, p.target, nan_guess), "NaN guess");
+  IcpConfig bad;
+  bad.max_iterations = 0;
+  EXPECT_FALSE(bad.Validate().empty());
+  expect_fail(IcpRegistration(bad).Align(p.source, p.target, I), "bad config");
+}
+
+}  // namespace
+}  // namespace tofslam::frontend
