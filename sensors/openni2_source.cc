@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
 
 #include "sensors/device_clock.h"
@@ -100,11 +101,26 @@ CameraIntrinsics FromFov(const openni::VideoStream& s) {
   return k;
 }
 
+// OpenNI2 is initialized once per process and never shut down: shutdown() unloads the drivers
+// (PS1080, PSLink, OniFile), which leak their allocations (thousands, reported by LeakSanitizer as
+// unattributable), and initializing again costs ~0.3 s per source. Devices and streams are still
+// closed per source.
+bool InitializeOpenNIOnce(std::string* error) {
+  static std::once_flag once;
+  static bool ok = false;
+  static std::string message;
+  std::call_once(once, [] {
+    ok = openni::OpenNI::initialize() == openni::STATUS_OK;
+    if (!ok) message = ExtendedError();
+  });
+  *error = message;
+  return ok;
+}
+
 }  // namespace
 
 struct OpenNI2Source::Impl {
   OpenNI2Options options;
-  bool initialized = false;
   openni::Device device;
   openni::VideoStream depth, color;
   bool has_color = false;
@@ -122,7 +138,6 @@ struct OpenNI2Source::Impl {
       depth.destroy();
     }
     if (device.isValid()) device.close();
-    if (initialized) openni::OpenNI::shutdown();
   }
 };
 
@@ -131,10 +146,10 @@ OpenNI2Source::OpenNI2Source(const OpenNI2Options& options) : impl_(std::make_un
   if (!invalid.empty()) throw std::invalid_argument("openni2 options: " + invalid);
   Impl& s = *impl_;
   s.options = options;
-  if (openni::OpenNI::initialize() != openni::STATUS_OK) {
-    throw std::runtime_error("openni2: initialization failed (" + ExtendedError() + ")");
+  std::string init_error;
+  if (!InitializeOpenNIOnce(&init_error)) {
+    throw std::runtime_error("openni2: initialization failed (" + init_error + ")");
   }
-  s.initialized = true;
   if (options.uri.empty()) {
     openni::Array<openni::DeviceInfo> devices;
     openni::OpenNI::enumerateDevices(&devices);

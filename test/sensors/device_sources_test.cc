@@ -7,6 +7,7 @@
 #include "sensors/device_clock.h"
 #include "sensors/openni2_source.h"
 #include "sensors/v4l2_color_source.h"
+#include "test/sensors/openni2_lsan_suppressions.h"
 
 namespace tofslam {
 namespace {

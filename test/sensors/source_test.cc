@@ -10,6 +10,7 @@
 #include "sensors/replay_source.h"
 #include "sensors/source_factory.h"
 #include "sensors/udp_encoder_source.h"
+#include "test/sensors/openni2_lsan_suppressions.h"
 #include "test/sensors/test_run_fixture.h"
 
 namespace tofslam {
