@@ -61,6 +61,8 @@ struct InsertResult {
   size_t colored_voxels = 0;     // voxels whose colour this cloud updated
 };
 
+// Not thread-safe: one thread inserts and exports (WriteOt refreshes inner-node colours, so even
+// the const methods must not run concurrently with it).
 class ColorVoxelMap {
  public:
   // Throws std::invalid_argument with config.Validate()'s message when the config is invalid.
