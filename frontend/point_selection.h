@@ -14,7 +14,7 @@
 namespace tofslam::frontend {
 
 struct PointSelectionConfig {
-  int budget = 400;             // number of points kept (all finite points when the cloud is smaller)
+  int budget = 800;             // number of points kept (all finite points when the cloud is smaller)
   int bins_per_axis = 4;        // normal-space buckets: bins_per_axis^3 cells over (nx, ny, nz)
   uint32_t seed = 1;            // deterministic sampling
   std::string Validate() const;

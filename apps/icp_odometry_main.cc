@@ -1,0 +1,105 @@
+// icp_odometry RUN --out TRAJ.tum: ToF/depth-only odometry (frontend/icp_odometry.h) over a run.
+// One camera pose per depth frame; the first pose is the run's ground-truth camera pose at the
+// first depth stamp when there is ground truth, else identity.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "frontend/icp_odometry.h"
+#include "sensors/input_error.h"
+#include "sensors/run_reader.h"
+#include "sensors/tum_io.h"
+
+namespace {
+
+struct Options {
+  std::string run_dir, out;
+  std::string mode = "keyframe";
+  std::string association = "projective";
+  int decimation = 0;
+  int budget = -1;
+  double kf_m = -1, kf_rad = -1;
+  int normal_window = -1;
+};
+
+// Ground-truth camera pose at stamp t (interpolated), if the run has ground truth around t.
+bool GroundTruthCameraAt(const tofslam::RunReader& run, double t, Eigen::Isometry3d* T_world_cam) {
+  const auto& gt = run.groundtruth();
+  if (gt.empty()) return false;
+  size_t k = 0;
+  while (k + 1 < gt.size() && gt[k + 1].stamp < t) ++k;
+  Eigen::Isometry3d T = gt[k].pose;
+  if (k + 1 < gt.size()) T = tofslam::InterpolatePoseAt(gt[k].stamp, gt[k].pose, gt[k + 1].stamp, gt[k + 1].pose, t);
+  if (run.config().groundtruth_frame == tofslam::GroundTruthFrame::kBase) T = T * run.config().T_base_cam;
+  *T_world_cam = T;
+  return true;
+}
+
+int Run(const Options& o) {
+  using namespace tofslam;
+  const RunReader run = RunReader::Open(o.run_dir);
+  if (run.depth().empty()) throw std::runtime_error(o.run_dir + ": the run has no depth frames");
+  frontend::IcpOdometryConfig cfg;
+  if (o.mode == "frame") cfg.mode = frontend::IcpOdometryMode::kFrameToFrame;
+  else if (o.mode != "keyframe") throw std::runtime_error("--mode must be keyframe or frame");
+  if (o.association == "kdtree") cfg.icp.association = frontend::IcpAssociation::kKdTree;
+  else if (o.association != "projective") throw std::runtime_error("--association must be projective or kdtree");
+  cfg.cloud.decimation = o.decimation;
+  if (o.budget > 0) cfg.icp.selection.budget = o.budget;
+  if (o.kf_m >= 0) cfg.keyframe_max_translation_m = o.kf_m;
+  if (o.kf_rad >= 0) cfg.keyframe_max_rotation_rad = o.kf_rad;
+  if (o.normal_window >= 0) cfg.cloud.normal_window_px = o.normal_window;
+  const std::string err = cfg.Validate();
+  if (!err.empty()) throw std::runtime_error("invalid configuration: " + err);
+
+  Eigen::Isometry3d T0 = Eigen::Isometry3d::Identity();
+  const bool has_gt = GroundTruthCameraAt(run, run.depth().front().stamp, &T0);
+  frontend::IcpOdometry odo(cfg, run.config().tof, T0);
+  std::vector<StampedPose> traj;
+  traj.reserve(run.depth().size());
+  int failed = 0, keyframes = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (size_t i = 0; i < run.depth().size(); ++i) {
+    const DepthFrame frame = run.LoadDepthFrame(i);
+    const frontend::IcpOdometryFrame r = odo.Process(frame);
+    if (i > 0 && !r.registered) ++failed;
+    keyframes += r.new_keyframe;
+    traj.push_back({run.depth()[i].stamp, r.T_world_cam});
+    if (i % 50 == 0 || i + 1 == run.depth().size()) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "\ricp_odometry: frame %zu/%zu  %.1f frames/s  failed %d  keyframes %d", i + 1,
+                   run.depth().size(), (i + 1) / std::max(s, 1e-9), failed, keyframes);
+    }
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr, "\n");
+  WriteTumFile(o.out, traj, "icp_odometry " + o.run_dir + " (camera poses, mode " + o.mode + ")");
+  std::printf("frames %zu  time %.2f s  %.1f frames/s  registration failures %d  keyframes %d  decimation %d  start %s\n",
+              traj.size(), secs, traj.size() / std::max(secs, 1e-9), failed, keyframes, odo.grid_decimation(),
+              has_gt ? "ground truth" : "identity");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ICP odometry over a run's depth frames; writes the camera trajectory (TUM)"};
+  Options o;
+  app.add_option("RUN", o.run_dir, "run directory")->required();
+  app.add_option("--out", o.out, "output trajectory (TUM)")->required();
+  app.add_option("--mode", o.mode, "keyframe (register against the last keyframe) or frame (previous frame)");
+  app.add_option("--association", o.association, "projective or kdtree");
+  app.add_option("--decimation", o.decimation, "block decimation of the depth image (0: auto, grid <= 160 px wide)");
+  app.add_option("--budget", o.budget, "source points per registration (normal-space sampling)");
+  app.add_option("--keyframe-m", o.kf_m, "new keyframe after this much translation (m)");
+  app.add_option("--keyframe-rad", o.kf_rad, "new keyframe after this much rotation (rad)");
+  app.add_option("--normal-window", o.normal_window, "plane-fit normal window radius on the grid (px; 0: cross product)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return Run(o);
+  } catch (const std::exception& e) {
+    std::cerr << "icp_odometry: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,394 @@
+// ICP bench: (a) simulated 64x48 corridor pairs at offsets up to 10 cm / 5 deg, (b) real 7-Scenes
+// pairs at 640x480 and 160x120, (c) the real LiDAR pair, (d) ICP odometry over the 700 7-Scenes
+// frames (ATE after SE(3) alignment, own Umeyama until sensors/trajectory_metrics.h lands).
+// Prints ms per registration and the error against ground truth. --export DIR writes the same
+// pairs (clouds with normals, ground truth, our figures) for scripts/bench_icp_peers.sh.
+//   build/bin/icp_bench [--pairs 200] [--export DIR] [--skip-odometry] [--only sim|7scenes|lidar|odometry]
+#include <Eigen/SVD>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bench/icp_ply_reader.h"
+#include "frontend/depth_to_cloud.h"
+#include "frontend/icp_normals.h"
+#include "frontend/icp_odometry.h"
+#include "frontend/icp_registration.h"
+#include "frontend/point_selection.h"
+#include "sensors/atomic_file.h"
+#include "sensors/image_io.h"
+#include "test/frontend/icp_synthetic_scene.h"
+
+using namespace tofslam;
+using namespace tofslam::frontend;
+
+namespace {
+
+double Now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * v.size()))];
+}
+
+struct Case {
+  std::string name, group;
+  PointCloud source, target;
+  std::optional<CameraIntrinsics> grid;  // for projective association
+  Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
+  double max_corr_m = 0.25;
+};
+
+struct Outcome {
+  double ms = 0, t_err = 0, r_err = 0;
+  bool converged = false;
+};
+
+Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
+  const IcpRegistration reg(cfg);
+  Outcome o;
+  IcpResult r;
+  const double t0 = Now();
+  for (int k = 0; k < repeats; ++k) {
+    const IcpTarget target = reg.PrepareTarget(c.target, c.grid);  // counted: part of every call
+    r = reg.Align(c.source, target, c.guess);
+  }
+  o.ms = (Now() - t0) * 1000.0 / repeats;
+  const Eigen::Isometry3d d = r.T_target_source.inverse() * c.T_target_source;
+  o.t_err = TranslationNorm(d);
+  o.r_err = RotationAngle(d);
+  o.converged = r.converged;
+  return o;
+}
+
+struct Variant {
+  std::string name;
+  IcpConfig cfg;
+};
+
+void PrintTable(const std::string& title, const std::vector<Case>& cases, const std::vector<Variant>& variants,
+                int repeats, double ok_t, double ok_r, std::map<std::string, std::vector<Outcome>>* keep) {
+  std::printf("\n## %s (%zu pairs)\n", title.c_str(), cases.size());
+  std::printf("| variant | median ms | p90 ms | within %.0f mm / %.1f deg | converged | median t err mm | median r err deg | p99 t err mm |\n",
+              ok_t * 1000, ok_r * 180 / M_PI);
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const auto& v : variants) {
+    std::vector<double> ms, te, re;
+    int ok = 0, conv = 0;
+    std::vector<Outcome> outs;
+    for (const auto& c : cases) {
+      IcpConfig cfg = v.cfg;
+      cfg.max_correspondence_m = c.max_corr_m;
+      const Outcome o = RunCase(cfg, c, repeats);
+      outs.push_back(o);
+      ms.push_back(o.ms);
+      te.push_back(o.t_err * 1000);
+      re.push_back(o.r_err * 180 / M_PI);
+      ok += o.t_err <= ok_t && o.r_err <= ok_r;
+      conv += o.converged;
+    }
+    if (keep) (*keep)[v.name] = outs;
+    std::printf("| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f |\n", v.name.c_str(), Median(ms),
+                Percentile(ms, 0.9), 100.0 * ok / cases.size(), conv, cases.size(), Median(te), Median(re),
+                Percentile(te, 0.99));
+  }
+  std::fflush(stdout);
+}
+
+std::vector<Case> SimCases(int n) {
+  const TofParameters tof = testing::SyntheticTof64x48();
+  std::mt19937 rng(2024);
+  std::vector<Case> cases;
+  std::vector<double> d2c_ms;
+  for (int i = 0; i < n; ++i) {
+    const uint32_t seed = 100 + i;
+    Case c;
+    c.name = "sim_" + std::to_string(i);
+    c.group = "sim64x48";
+    c.T_target_source = testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
+    const auto scene = testing::MakeCorridor(seed);
+    const Eigen::Isometry3d T_wt = testing::CorridorCameraPose(seed);
+    const DepthFrame ft = testing::RenderDepth(scene, tof, T_wt, {}, seed);
+    const DepthFrame fs = testing::RenderDepth(scene, tof, T_wt * c.T_target_source, {}, seed + 5000);
+    const double t0 = Now();
+    c.target = DepthToCloud(ft, tof, {});
+    d2c_ms.push_back((Now() - t0) * 1000);
+    c.source = DepthToCloud(fs, tof, {});
+    c.grid = tof.intrinsics;
+    cases.push_back(std::move(c));
+  }
+  std::printf("DepthToCloud 64x48 (with normals): median %.3f ms\n", Median(d2c_ms));
+  return cases;
+}
+
+const std::string k7Scenes = std::string(TOFSLAM_SHARED_DATA) + "/7scenes_redkitchen_seq01";
+
+TofParameters Tof7Scenes() {
+  TofParameters tof;
+  tof.intrinsics.width_px = 640;
+  tof.intrinsics.height_px = 480;
+  tof.intrinsics.fx_px = tof.intrinsics.fy_px = 585.0;
+  tof.intrinsics.cx_px = 320.0;
+  tof.intrinsics.cy_px = 240.0;
+  tof.depth_scale_per_m = 1000.0;
+  tof.min_range_m = 0.2;
+  tof.max_range_m = 6.0;
+  return tof;
+}
+
+std::string FramePath(int i, const char* suffix) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "/frame-%06d.%s", i, suffix);
+  return k7Scenes + buf;
+}
+
+Eigen::Isometry3d ReadPose7Scenes(int i) {
+  std::ifstream in(FramePath(i, "pose.txt"));
+  Eigen::Matrix4d M;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) in >> M(r, c);
+  if (!in) throw std::runtime_error(FramePath(i, "pose.txt") + ": cannot read 4x4 pose");
+  return Orthonormalized(Eigen::Isometry3d(M));
+}
+
+bool Have7Scenes() { return std::ifstream(FramePath(0, "depth.png")).good(); }
+
+std::vector<Case> SevenScenesCases(int decimation, int step, int count) {
+  std::vector<Case> cases;
+  const TofParameters tof = Tof7Scenes();
+  DepthToCloudConfig dc;
+  dc.decimation = decimation;
+  std::vector<double> d2c_ms;
+  for (int k = 0; k < count; ++k) {
+    const int i = k * (690 / count);
+    Case c;
+    c.name = "7s_d" + std::to_string(decimation) + "_" + std::to_string(i);
+    c.group = decimation == 1 ? "7scenes640x480" : "7scenes160x120";
+    DepthFrame ft, fs;
+    ft.depth = ReadDepthPng(FramePath(i, "depth.png"));
+    fs.depth = ReadDepthPng(FramePath(i + step, "depth.png"));
+    const double t0 = Now();
+    c.target = DepthToCloud(ft, tof, dc);
+    d2c_ms.push_back((Now() - t0) * 1000);
+    c.source = DepthToCloud(fs, tof, dc);
+    c.grid = DecimatedIntrinsics(tof.intrinsics, decimation);
+    c.T_target_source = ReadPose7Scenes(i).inverse() * ReadPose7Scenes(i + step);
+    c.max_corr_m = 0.15;
+    cases.push_back(std::move(c));
+  }
+  std::printf("DepthToCloud 640x480 decimation %d: median %.2f ms, %zu points\n", decimation, Median(d2c_ms),
+              cases.empty() ? size_t{0} : cases[0].target.size());
+  return cases;
+}
+
+const std::string kLidar = std::string(TOFSLAM_SHARED_DATA) + "/small_gicp_lidar_pair";
+
+std::vector<Case> LidarCases() {
+  Case c;
+  c.name = "lidar";
+  c.group = "lidar";
+  PointCloud s, t;
+  s.points = bench::ReadPlyVertices(kLidar + "/source.ply");
+  t.points = bench::ReadPlyVertices(kLidar + "/target.ply");
+  const double t0 = Now();
+  c.source = VoxelDownsample(s, 0.25);
+  c.target = VoxelDownsample(t, 0.25);
+  EstimateNormalsKnn(&c.source, 10);
+  EstimateNormalsKnn(&c.target, 10);
+  std::printf("LiDAR: %zu / %zu points -> voxel 0.25 m + normals: %zu / %zu points in %.1f ms\n", s.size(), t.size(),
+              c.source.size(), c.target.size(), (Now() - t0) * 1000);
+  std::ifstream in(kLidar + "/T_target_source.txt");
+  Eigen::Matrix4d M;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) in >> M(r, k);
+  if (!in) throw std::runtime_error(kLidar + "/T_target_source.txt: cannot read");
+  c.T_target_source = Orthonormalized(Eigen::Isometry3d(M));
+  c.max_corr_m = 1.0;
+  return {c};
+}
+
+// Umeyama SE(3) alignment (no scale) of est onto gt; returns the RMSE of the aligned positions.
+double AlignedAte(const std::vector<Eigen::Vector3d>& gt, const std::vector<Eigen::Vector3d>& est) {
+  const size_t n = gt.size();
+  Eigen::Vector3d mg = Eigen::Vector3d::Zero(), me = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < n; ++i) { mg += gt[i]; me += est[i]; }
+  mg /= n;
+  me /= n;
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < n; ++i) S += (gt[i] - mg) * (est[i] - me).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
+  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
+  double sum = 0;
+  for (size_t i = 0; i < n; ++i) sum += (gt[i] - (R * (est[i] - me) + mg)).squaredNorm();
+  return std::sqrt(sum / n);
+}
+
+void Odometry() {
+  const TofParameters tof = Tof7Scenes();
+  std::vector<DepthFrame> frames;
+  std::vector<Eigen::Vector3d> gt;
+  Eigen::Isometry3d T0 = ReadPose7Scenes(0);
+  for (int i = 0; i < 700; ++i) {
+    DepthFrame f;
+    f.depth = ReadDepthPng(FramePath(i, "depth.png"));
+    frames.push_back(std::move(f));
+    gt.push_back(ReadPose7Scenes(i).translation());
+  }
+  std::printf("\n## ICP odometry, 7-Scenes redkitchen, 700 frames from 640x480 (PNG decoding excluded; the app includes it)\n");
+  std::printf("| mode | association | grid | budget | ATE RMSE cm | frames/s | failures | keyframes |\n|---|---|---|---|---|---|---|---|\n");
+  struct Setup { IcpOdometryMode mode; IcpAssociation assoc; int decimation; int budget; };
+  const std::vector<Setup> setups = {
+      {IcpOdometryMode::kFrameToKeyframe, IcpAssociation::kProjective, 4, 400},
+      {IcpOdometryMode::kFrameToFrame, IcpAssociation::kProjective, 4, 400},
+      {IcpOdometryMode::kFrameToKeyframe, IcpAssociation::kKdTree, 4, 400},
+      {IcpOdometryMode::kFrameToKeyframe, IcpAssociation::kProjective, 4, 1000},
+      {IcpOdometryMode::kFrameToKeyframe, IcpAssociation::kProjective, 2, 1000},
+  };
+  for (const auto& s : setups) {
+    IcpOdometryConfig cfg;
+    cfg.mode = s.mode;
+    cfg.icp.association = s.assoc;
+    cfg.cloud.decimation = s.decimation;
+    cfg.icp.selection.budget = s.budget;
+    cfg.icp.max_correspondence_m = 0.15;
+    IcpOdometry odo(cfg, tof, T0);
+    std::vector<Eigen::Vector3d> est;
+    int failures = 0, kfs = 0;
+    const double t0 = Now();
+    for (const auto& f : frames) {
+      const IcpOdometryFrame r = odo.Process(f);
+      est.push_back(r.T_world_cam.translation());
+      failures += !r.registered;
+      kfs += r.new_keyframe;
+    }
+    const double secs = Now() - t0;
+    std::printf("| %s | %s | %dx%d | %d | %.2f | %.1f | %d | %d |\n",
+                s.mode == IcpOdometryMode::kFrameToKeyframe ? "keyframe" : "frame", ToString(s.assoc).c_str(),
+                640 / s.decimation, 480 / s.decimation, s.budget, AlignedAte(gt, est) * 100, frames.size() / secs,
+                failures - 1, kfs);
+    std::fflush(stdout);
+  }
+}
+
+void Export(const std::string& dir, const std::vector<Case>& cases, const std::vector<Outcome>& ours) {
+  EnsureDirectory(dir);
+  static std::string manifest = "# name group max_corr_m gt(3x4 row-major) ours_ms ours_t_err_m ours_r_err_rad\n";
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    auto write = [&](const PointCloud& pc, const std::string& file) {
+      std::string s;
+      s.reserve(pc.size() * 60);
+      char buf[160];
+      for (size_t i = 0; i < pc.size(); ++i) {
+        const auto& p = pc.points[i];
+        const auto& n = pc.normals[i];
+        std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.5f %.5f %.5f\n", p.x(), p.y(), p.z(), n.x(), n.y(), n.z());
+        s += buf;
+      }
+      WriteFileAtomic(dir + "/" + file, s);
+    };
+    write(c.source, c.name + "_src.xyzn");
+    write(c.target, c.name + "_tgt.xyzn");
+    char buf[512];
+    const Eigen::Matrix4d M = c.T_target_source.matrix();
+    std::snprintf(buf, sizeof buf, "%s %s %.3f", c.name.c_str(), c.group.c_str(), c.max_corr_m);
+    manifest += buf;
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 4; ++q) {
+        std::snprintf(buf, sizeof buf, " %.9f", M(r, q));
+        manifest += buf;
+      }
+    std::snprintf(buf, sizeof buf, " %.5f %.6f %.6f\n", ours[k].ms, ours[k].t_err, ours[k].r_err);
+    manifest += buf;
+  }
+  WriteFileAtomic(dir + "/manifest.txt", manifest);  // rewritten with every group added
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int pairs = 200;
+  std::string export_dir, only;
+  bool odometry = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--pairs" && i + 1 < argc) pairs = std::atoi(argv[++i]);
+    else if (a == "--export" && i + 1 < argc) export_dir = argv[++i];
+    else if (a == "--only" && i + 1 < argc) only = argv[++i];
+    else if (a == "--skip-odometry") odometry = false;
+    else {
+      std::fprintf(stderr, "usage: icp_bench [--pairs N] [--export DIR] [--only sim|7scenes|lidar|odometry] [--skip-odometry]\n");
+      return 2;
+    }
+  }
+  try {
+    if (!export_dir.empty()) {
+      EnsureDirectory(export_dir);
+    }
+    IcpConfig plane_proj;
+    IcpConfig plane_kd;
+    plane_kd.association = IcpAssociation::kKdTree;
+    IcpConfig p2p;
+    p2p.method = IcpMethod::kPointToPointSvd;
+    p2p.association = IcpAssociation::kKdTree;
+    IcpConfig plane_huber = plane_proj;
+    plane_huber.kernel = RobustKernel::kHuber;
+    const std::vector<Variant> all = {{"point-to-plane tukey, projective (default)", plane_proj},
+                                      {"point-to-plane tukey, kd-tree", plane_kd},
+                                      {"point-to-plane huber, projective", plane_huber},
+                                      {"point-to-point SVD (paper eqs. 7-13), kd-tree", p2p}};
+    std::map<std::string, std::vector<Outcome>> kept;
+    if (only.empty() || only == "sim") {
+      const auto cases = SimCases(pairs);
+      PrintTable("(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity", cases, all, 5,
+                 0.02, M_PI / 180, &kept);
+      if (!export_dir.empty()) Export(export_dir, cases, kept[all[0].name]);
+    }
+    if ((only.empty() || only == "7scenes") && Have7Scenes()) {
+      for (int dec : {4, 1}) {
+        const auto cases = SevenScenesCases(dec, 5, dec == 1 ? 6 : 14);
+        IcpConfig big = plane_proj;
+        big.selection.budget = dec == 1 ? 2000 : 600;
+        IcpConfig big_kd = big;
+        big_kd.association = IcpAssociation::kKdTree;
+        const std::vector<Variant> v = {{"point-to-plane tukey, projective (default)", big},
+                                        {"point-to-plane tukey, kd-tree", big_kd}};
+        PrintTable(std::string("(b) 7-Scenes pairs (i, i+5), ") + (dec == 1 ? "640x480" : "160x120") +
+                       ", guess = identity, error vs the KinectFusion reference",
+                   cases, v, dec == 1 ? 1 : 5, 0.02, M_PI / 180, &kept);
+        if (!export_dir.empty()) Export(export_dir, cases, kept[v[0].name]);
+      }
+    }
+    if ((only.empty() || only == "lidar") && std::ifstream(kLidar + "/source.ply").good()) {
+      const auto cases = LidarCases();
+      IcpConfig lidar = plane_kd;
+      lidar.selection.budget = 5000;
+      lidar.min_sigma_m = 0.02;
+      const std::vector<Variant> v = {{"point-to-plane tukey, kd-tree", lidar}};
+      PrintTable("(c) LiDAR pair (small_gicp), voxel 0.25 m, guess = identity; tolerance 5 cm / 0.05 rad", cases, v,
+                 3, 0.05, 0.05, &kept);
+      if (!export_dir.empty()) Export(export_dir, cases, kept[v[0].name]);
+    }
+    if (odometry && (only.empty() || only == "odometry") && Have7Scenes()) Odometry();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "icp_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
