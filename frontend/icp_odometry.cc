@@ -6,7 +6,11 @@
 
 namespace tofslam::frontend {
 
-IcpOdometryConfig::IcpOdometryConfig() { cloud.decimation = 0; }
+// Tukey: 4.1 cm ATE on the 7-Scenes frames vs 5.0 cm with Huber (bench/report).
+IcpOdometryConfig::IcpOdometryConfig() {
+  cloud.decimation = 0;
+  icp.kernel = RobustKernel::kTukey;
+}
 
 std::string IcpOdometryConfig::Validate() const {
   std::ostringstream e;
