@@ -1,0 +1,316 @@
+#include "apps/pipeline/benchmark.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "apps/pipeline/plot_png.h"
+#include "sensors/atomic_file.h"
+#include "sensors/run_reader.h"
+#include "sensors/trajectory_metrics.h"
+#include "sensors/tum_io.h"
+
+namespace tofslam::pipeline {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::vector<std::string> SplitCommaList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+namespace {
+
+std::string SelfDir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : exe.parent_path().string();
+}
+
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+double Get(const json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+}
+
+std::string Fmt(double v, const char* f = "%.3f") {
+  if (!std::isfinite(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), f, v);
+  return buf;
+}
+
+struct Cell {
+  std::string run, mode;
+  bool ok = false;
+  std::string error;
+  json report;
+  std::vector<StampedPose> trajectory;
+};
+
+}  // namespace
+
+int RunBenchmark(const BenchmarkOptions& options) {
+  EnsureDirectory(options.out_dir);
+  const std::string slam_offline =
+      options.slam_offline.empty() ? SelfDir() + "/slam_offline" : options.slam_offline;
+  if (!fs::exists(slam_offline)) throw std::runtime_error(slam_offline + ": not found");
+
+  std::vector<BenchmarkRun> runs;
+  for (const std::string& r : options.runs) {
+    BenchmarkRun br;
+    const size_t eq = r.find('=');
+    br.name = eq != std::string::npos ? r.substr(0, eq) : fs::path(r).filename().string();
+    br.dir = eq != std::string::npos ? r.substr(eq + 1) : r;
+    runs.push_back(br);
+  }
+  if (!options.suite_path.empty()) {
+    for (BenchmarkRun& br : PrepareSuite(options.suite_path, options.runs_dir, SelfDir())) {
+      runs.push_back(std::move(br));
+    }
+  }
+  size_t total = 0;
+  for (const BenchmarkRun& br : runs) total += br.modes.empty() ? options.modes.size() : br.modes.size();
+
+  std::vector<Cell> cells;
+  int failures = 0;
+  size_t k = 0;
+  for (const BenchmarkRun& br : runs) {
+    const std::string& name = br.name;
+    if (!br.mrclam_dir.empty()) {
+      // Planar range-bearing robot: the backend's own benchmark app prints "MODE ate_rmse_m V".
+      ++k;
+      std::fprintf(stderr, "slam_benchmark: [%zu/%zu] %s (mrclam_benchmark)\n", k, total,
+                   name.c_str());
+      const std::string out = (fs::path(options.out_dir) / name).string();
+      EnsureDirectory(out);
+      const std::string cmd = ShellQuote(SelfDir() + "/mrclam_benchmark") + " " +
+                              ShellQuote(br.mrclam_dir) + " --robot " +
+                              std::to_string(br.mrclam_robot) + " > " +
+                              ShellQuote(out + "/stdout.txt") + " 2> " +
+                              ShellQuote(out + "/stderr.txt");
+      const int rc = std::system(cmd.c_str());
+      std::ifstream in(out + "/stdout.txt");
+      std::string mode, key;
+      double v = 0;
+      std::string line;
+      bool any = false;
+      while (std::getline(in, line)) {
+        std::istringstream ls(line);
+        if (ls >> mode >> key >> v && key == "ate_rmse_m") {
+          Cell c;
+          c.run = name;
+          c.mode = mode;
+          c.ok = true;
+          c.report = {{"ate_rmse_m", v}};
+          cells.push_back(c);
+          any = true;
+        }
+      }
+      if (rc != 0 || !any) {
+        ++failures;
+        std::fprintf(stderr, "slam_benchmark: %s failed (see %s/stderr.txt)\n", name.c_str(),
+                     out.c_str());
+      }
+      continue;
+    }
+    const std::vector<std::string>& modes = br.modes.empty() ? options.modes : br.modes;
+    for (const std::string& mode : modes) {
+      ++k;
+      std::fprintf(stderr, "slam_benchmark: [%zu/%zu] %s %s\n", k, total, name.c_str(),
+                   mode.c_str());
+      Cell c;
+      c.run = name;
+      c.mode = mode;
+      const std::string out = (fs::path(options.out_dir) / name / mode).string();
+      EnsureDirectory(out);
+      std::string cmd = ShellQuote(slam_offline) + " " + ShellQuote(br.dir) + " --mode " + mode +
+                        " --out " + ShellQuote(out) + " --no-progress";
+      if (!options.with_map) cmd += " --no-map";
+      if (!options.config_path.empty()) cmd += " --config " + ShellQuote(options.config_path);
+      cmd += " > " + ShellQuote(out + "/stdout.txt") + " 2> " + ShellQuote(out + "/stderr.txt");
+      const int rc = std::system(cmd.c_str());
+      if (rc != 0) {
+        std::ifstream err(out + "/stderr.txt");
+        std::stringstream ss;
+        ss << err.rdbuf();
+        c.error = ss.str();
+        std::fprintf(stderr, "slam_benchmark: %s %s failed: %s\n", name.c_str(), mode.c_str(),
+                     c.error.c_str());
+        ++failures;
+      } else {
+        std::ifstream in(out + "/report.json");
+        c.report = json::parse(in, nullptr, false);
+        c.ok = !c.report.is_discarded();
+        if (c.ok) c.trajectory = ReadTumFile(out + "/trajectory.tum");
+      }
+      cells.push_back(std::move(c));
+    }
+  }
+
+  // Table: Markdown + CSV.
+  std::ostringstream md, csv;
+  md << "# tofslam benchmark\n\n"
+     << "Every mode runs the same frontend on the same run: `kf` and `window` receive identical "
+        "keyframe measurements and noise models (checked: `measurements_digest` in each "
+        "report.json).\n\n"
+     << "| run | mode | ATE RMSE (m) | max error (m) | RPE (m/m) | RPE (deg/m) | RPE 1 s (m) | "
+        "frame ms median | frame ms p95 | solve ms median | peak MB | landmark rejections |\n"
+     << "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  csv << "run,mode,ate_rmse_m,ate_max_m,rpe_trans_m_per_m,rpe_rot_deg_per_m,rpe_trans_rmse_m,"
+         "frame_ms_median,frame_ms_p95,solve_ms_median,peak_rss_mb,keyframes,"
+         "landmark_rejections,measurements_digest\n";
+  std::map<std::string, std::map<std::string, std::string>> digests;
+  for (const Cell& c : cells) {
+    if (!c.ok) {
+      md << "| " << c.run << " | " << c.mode << " | failed | | | | | | | | | |\n";
+      csv << c.run << "," << c.mode << ",,,,,,,,,,,,\n";
+      continue;
+    }
+    const json& r = c.report;
+    int64_t lm_rej = 0;
+    if (r.contains("rejections")) {
+      for (const auto& [key, v] : r["rejections"].items()) {
+        if (key.find("landmark") != std::string::npos && v.is_number()) lm_rej += v.get<int64_t>();
+      }
+    }
+    const std::string digest = r.value("measurements_digest", std::string());
+    digests[c.run][c.mode] = digest;
+    md << "| " << c.run << " | " << c.mode << " | " << Fmt(Get(r, "ate_rmse_m"), "%.4f") << " | "
+       << Fmt(Get(r, "ate_max_m")) << " | " << Fmt(Get(r, "rpe_trans_m_per_m"), "%.4f") << " | "
+       << Fmt(Get(r, "rpe_rot_deg_per_m")) << " | " << Fmt(Get(r, "rpe_trans_rmse_m"), "%.4f")
+       << " | " << Fmt(Get(r, "frame_ms_median"), "%.2f") << " | "
+       << Fmt(Get(r, "frame_ms_p95"), "%.2f") << " | " << Fmt(Get(r, "solve_ms_median"), "%.2f")
+       << " | " << Fmt(Get(r, "peak_rss_mb"), "%.0f") << " | " << lm_rej << " |\n";
+    csv << c.run << "," << c.mode << "," << Fmt(Get(r, "ate_rmse_m"), "%.6f") << ","
+        << Fmt(Get(r, "ate_max_m"), "%.6f") << "," << Fmt(Get(r, "rpe_trans_m_per_m"), "%.6f")
+        << "," << Fmt(Get(r, "rpe_rot_deg_per_m"), "%.6f") << ","
+        << Fmt(Get(r, "rpe_trans_rmse_m"), "%.6f") << "," << Fmt(Get(r, "frame_ms_median"), "%.4f")
+        << "," << Fmt(Get(r, "frame_ms_p95"), "%.4f") << ","
+        << Fmt(Get(r, "solve_ms_median"), "%.4f") << "," << Fmt(Get(r, "peak_rss_mb"), "%.1f")
+        << "," << r.value("keyframes", 0) << "," << lm_rej << "," << digest << "\n";
+  }
+  md << "\n";
+  for (const auto& [run, by_mode] : digests) {
+    if (by_mode.count("kf") && by_mode.count("window")) {
+      md << "- " << run << ": kf and window measurements "
+         << (by_mode.at("kf") == by_mode.at("window") ? "identical" : "DIFFER") << "\n";
+    }
+  }
+  if (!options.config_path.empty()) md << "\nConfiguration: `" << options.config_path << "`\n";
+  if (!cells.empty() && cells.front().ok && cells.front().report.contains("config")) {
+    md << "\nPipeline configuration used (defaults unless a config file is named):\n\n```json\n"
+       << cells.front().report["config"].dump(2) << "\n```\n";
+  }
+  WriteFileAtomic((fs::path(options.out_dir) / "results.md").string(), md.str());
+  WriteFileAtomic((fs::path(options.out_dir) / "results.csv").string(), csv.str());
+
+  // Plots: per run, top-down trajectories of every mode against the ground truth and the error
+  // over time; for all runs, a bar chart of ATE per mode.
+  std::vector<plot::Series> bars;
+  std::vector<std::string> groups;
+  for (const BenchmarkRun& r : runs) groups.push_back(r.name);
+  for (size_t m = 0; m < options.modes.size(); ++m) {
+    plot::Series s;
+    s.name = options.modes[m];
+    s.rgb = plot::PaletteColor(m + 1);
+    s.y.assign(groups.size(), NAN);
+    s.x.assign(groups.size(), 0.0);
+    bars.push_back(s);
+  }
+  for (size_t g = 0; g < runs.size(); ++g) {
+    const std::string& name = runs[g].name;
+    const std::string& dir = runs[g].dir;
+    std::vector<StampedPose> gt;
+    if (dir.empty()) {
+      for (size_t m = 0; m < options.modes.size(); ++m) {
+        for (const Cell& c : cells) {
+          if (c.run == name && c.mode == options.modes[m]) bars[m].y[g] = Get(c.report, "ate_rmse_m");
+        }
+      }
+      continue;
+    }
+    try {
+      RunOpenOptions ro;
+      ro.check_images_exist = false;
+      gt = RunReader::Open(dir, ro).groundtruth();
+    } catch (const std::exception&) {
+    }
+    std::vector<plot::Series> top, err;
+    if (!gt.empty()) {
+      plot::Series s;
+      s.name = "ground truth";
+      s.rgb = {0, 0, 0};
+      for (const StampedPose& p : gt) {
+        s.x.push_back(p.pose.translation().x());
+        s.y.push_back(p.pose.translation().y());
+      }
+      top.push_back(s);
+    }
+    for (size_t m = 0; m < options.modes.size(); ++m) {
+      for (const Cell& c : cells) {
+        if (c.run != name || c.mode != options.modes[m] || !c.ok) continue;
+        bars[m].y[g] = Get(c.report, "ate_rmse_m");
+        plot::Series s;
+        s.name = c.mode;
+        s.rgb = plot::PaletteColor(m + 1);
+        if (!gt.empty()) {
+          const eval::TrajectoryErrors e = eval::EvaluateTrajectory(gt, c.trajectory, {});
+          for (const StampedPose& p : e.aligned_estimate) {
+            s.x.push_back(p.pose.translation().x());
+            s.y.push_back(p.pose.translation().y());
+          }
+          plot::Series es;
+          es.name = c.mode;
+          es.rgb = s.rgb;
+          for (size_t i = 0; i < e.stamps.size(); ++i) {
+            es.x.push_back(e.stamps[i] - e.stamps.front());
+            es.y.push_back(e.ate_errors_m[i]);
+          }
+          err.push_back(es);
+        } else {
+          for (const StampedPose& p : c.trajectory) {
+            s.x.push_back(p.pose.translation().x());
+            s.y.push_back(p.pose.translation().y());
+          }
+        }
+        top.push_back(s);
+      }
+    }
+    const fs::path dirp = fs::path(options.out_dir) / name;
+    EnsureDirectory(dirp.string());
+    if (!top.empty()) {
+      plot::LinePlotPng((dirp / "trajectories.png").string(), name + ": trajectories (aligned)",
+                        "x (m)", "y (m)", top, true);
+    }
+    if (!err.empty()) {
+      plot::LinePlotPng((dirp / "error_over_time.png").string(), name + ": position error",
+                        "time (s)", "error after alignment (m)", err, false);
+    }
+  }
+  plot::BarChartPng((fs::path(options.out_dir) / "ate_per_mode.png").string(),
+                    "ATE RMSE per mode", "ATE RMSE (m)", groups, bars);
+  std::cout << md.str();
+  std::fprintf(stderr, "slam_benchmark: wrote %s/results.md, results.csv and plots\n",
+               options.out_dir.c_str());
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace tofslam::pipeline

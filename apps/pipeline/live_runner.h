@@ -1,0 +1,45 @@
+// slam_live's runtime: one acquisition thread per source -> a bounded input queue ordered by
+// sensor stamps -> the pipeline (frontend + estimator) on the calling thread -> a mapping thread.
+// When processing falls behind, depth frames (never encoder samples) are dropped and counted, so
+// memory stays bounded however long the run. SIGINT/SIGTERM (via `stop`) drains the queues,
+// finalizes the window and writes the same outputs as slam_offline plus live_stats.json.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sensors/calibration.h"
+#include "sensors/landmark_map.h"
+#include "sensors/source.h"
+#include "sensors/tum_io.h"
+
+namespace tofslam::pipeline {
+
+struct LiveOptions {
+  std::vector<std::unique_ptr<Source>> sources;  // already opened
+  RunConfig run_config;                           // calibration of the sensors
+  std::optional<LandmarkMap> landmarks;
+  std::vector<StampedPose> groundtruth;           // for the report, when known (replay)
+  std::string run_name = "live";
+  std::string out_dir = "out_live";
+  std::string config_path;  // pipeline YAML
+  std::string mode;         // overrides the config's mode
+  size_t depth_queue_capacity = 4;   // depth frames waiting for the pipeline; older ones are dropped
+  size_t color_queue_capacity = 4;
+  size_t map_queue_capacity = 8;     // keyframe clouds waiting for the mapping thread
+  double snapshot_every_s = 0.0;     // map snapshots (wall seconds); 0: only at the end
+  bool poses_to_stdout = false;      // TUM lines of the current pose
+  std::string pose_udp;              // "HOST:PORT" (loopback or the operator's machine)
+  std::string record_dir;            // write everything received as a run directory
+  double slow_mapping_ms = 0.0;      // test hook: extra time per map insertion
+  bool status_line = true;           // status on stderr every second
+  double reorder_wait_s = 0.05;      // how long an event waits for earlier ones of other sources
+};
+
+// Returns the exit status. `stop` is polled; set it from a signal handler to shut down cleanly.
+int RunLive(LiveOptions options, std::atomic<bool>* stop);
+
+}  // namespace tofslam::pipeline

@@ -1,0 +1,161 @@
+#include "apps/pipeline/offline_runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "apps/pipeline/slam_outputs.h"
+#include "apps/pipeline/slam_pipeline.h"
+#include "backend/keyframe_graph_batch.h"
+#include "sensors/atomic_file.h"
+#include "sensors/geometry.h"
+
+namespace tofslam::pipeline {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+// Ground truth of the frame the trajectory describes, interpolated at a stamp.
+bool InterpolateGroundTruth(const std::vector<StampedPose>& gt, double t, Eigen::Isometry3d* T) {
+  if (gt.empty() || t < gt.front().stamp - 0.05 || t > gt.back().stamp + 0.05) return false;
+  auto it = std::lower_bound(gt.begin(), gt.end(), t,
+                             [](const StampedPose& p, double s) { return p.stamp < s; });
+  if (it == gt.begin()) {
+    *T = it->pose;
+  } else if (it == gt.end()) {
+    *T = gt.back().pose;
+  } else {
+    const StampedPose& b = *it;
+    const StampedPose& a = *(it - 1);
+    *T = InterpolatePoseAt(a.stamp, a.pose, b.stamp, b.pose, t);
+  }
+  return true;
+}
+
+class Progress {
+ public:
+  Progress(bool enabled, std::string label, double run_duration)
+      : enabled_(enabled), label_(std::move(label)), duration_(run_duration),
+        start_(std::chrono::steady_clock::now()) {}
+  void Update(double run_time, size_t frames, bool force = false) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_ < std::chrono::milliseconds(500)) return;
+    last_ = now;
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    const double rtf = wall > 0 ? run_time / wall : 0.0;
+    const double eta = rtf > 0 ? (duration_ - run_time) / rtf : 0.0;
+    std::fprintf(stderr, "\r%s: %5.1f%%  %zu frames  %.1fx real time  ETA %.0f s   ",
+                 label_.c_str(), duration_ > 0 ? 100.0 * run_time / duration_ : 100.0, frames, rtf,
+                 std::max(0.0, eta));
+  }
+  void Done() {
+    if (enabled_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  std::string label_;
+  double duration_;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+}  // namespace
+
+OfflineResult RunOffline(const OfflineOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  // Fail early (before any work) when the output folder cannot be written.
+  EnsureDirectory(options.out_dir);
+  const RunReader run = RunReader::Open(options.run_dir, options.open);
+
+  PipelineConfig config;
+  if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
+  if (!options.mode.empty()) config.mode = options.mode;
+  if (options.final_batch) config.final_batch = true;
+  if (!options.build_map) config.build_map = false;
+  const std::vector<StampedPose>& gt = run.groundtruth();
+  const double t0 = run.StartStamp();
+  if (config.initial_pose_from_groundtruth && !gt.empty() && !config.estimator.has_initial_pose) {
+    Eigen::Isometry3d T_world_gt;
+    if (InterpolateGroundTruth(gt, run.depth().empty() ? t0 : run.depth().front().stamp,
+                               &T_world_gt)) {
+      config.estimator.has_initial_pose = true;
+      const Eigen::Isometry3d T_gt_base =
+          run.config().groundtruth_frame == GroundTruthFrame::kCamera
+              ? run.config().T_base_cam.inverse()
+              : Eigen::Isometry3d::Identity();
+      config.estimator.T_world_base_initial = T_world_gt * T_gt_base;
+    }
+  }
+  SlamPipeline pipeline(run.config(), run.landmarks(), config);
+
+  StageTimes io_times;
+  std::vector<double> frame_ms;
+  Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);
+  size_t frames = 0;
+  for (const RunEvent& e : run.events()) {
+    switch (e.type) {
+      case EventType::kEncoder:
+        pipeline.OnEncoder(run.encoders()[e.index]);
+        break;
+      case EventType::kDepth: {
+        ScopedStage whole(nullptr, "");
+        DepthFrame f;
+        {
+          ScopedStage s(&io_times, "load_depth");
+          f = run.LoadDepthFrame(e.index);
+        }
+        pipeline.OnDepth(std::move(f));
+        frame_ms.push_back(whole.ElapsedMs());
+        ++frames;
+        break;
+      }
+      case EventType::kColor: {
+        ColorImage c;
+        {
+          ScopedStage s(&io_times, "load_rgb");
+          c = run.LoadColor(e.index);
+        }
+        pipeline.OnColor(std::move(c));
+        break;
+      }
+    }
+    progress.Update(e.stamp - t0, frames);
+  }
+  pipeline.Finish();
+  progress.Update(run.EndStamp() - t0, frames, true);
+  progress.Done();
+
+  json batch_report = nullptr;
+  if (config.final_batch) {
+    ScopedStage s(nullptr, "");
+    const backend::BatchResult br = backend::OptimizeKeyframeGraph(
+        pipeline.measurements(), pipeline.estimator().Poses(), pipeline.estimator_options());
+    pipeline.ReplaceKeyframePoses(br.T_world_base);
+    batch_report = {{"solve_ms", s.ElapsedMs()}, {"final_cost", br.final_cost},
+                    {"factors", br.stats.factors}, {"rejections", br.stats.rejections}};
+  }
+
+  OfflineResult result;
+  result.trajectory = pipeline.FrameTrajectory();
+  result.groundtruth = gt;
+  ReportInputs in;
+  in.run = options.run_dir;
+  in.duration_s = run.EndStamp() - t0;
+  in.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  in.frame_ms = frame_ms;
+  in.extra_times = &io_times;
+  in.groundtruth = &gt;
+  in.batch = batch_report;
+  result.report = BuildReport(pipeline, pipeline.voxel_map(), in);
+  OutputOptions oo;
+  oo.write_map_files = options.write_map_files;
+  oo.write_pngs = options.write_pngs;
+  WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(), gt, result.report, oo);
+  return result;
+}
+
+}  // namespace tofslam::pipeline

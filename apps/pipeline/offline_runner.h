@@ -1,0 +1,43 @@
+// slam_offline's job, callable from every app (slam_benchmark runs it once per run and mode):
+// read a run, feed its events through the SlamPipeline, write trajectory, keyframes, map exports,
+// PNG renderings and report.json into an output folder -- every file atomically, and none at all
+// when the run turns out to be invalid halfway.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/pipeline/pipeline_config.h"
+#include "sensors/measurements.h"
+#include "sensors/run_reader.h"
+#include "sensors/tum_io.h"
+
+namespace tofslam::pipeline {
+
+struct OfflineOptions {
+  std::string run_dir;
+  std::string out_dir = "out";
+  std::string mode;         // overrides the config's mode when not empty
+  std::string config_path;  // optional YAML (pipeline_config.h)
+  bool final_batch = false;
+  RunOpenOptions open;
+  bool progress = true;  // progress line on stderr
+  std::string progress_label = "slam_offline";
+  bool build_map = true;  // false: no voxel map (benchmarks)
+  bool write_map_files = true;
+  bool write_pngs = true;
+};
+
+struct OfflineResult {
+  nlohmann::json report;
+  std::vector<StampedPose> trajectory;
+  std::vector<StampedPose> groundtruth;
+};
+
+// Throws InputError / std::runtime_error with a clear message on bad input or unwritable output.
+OfflineResult RunOffline(const OfflineOptions& options);
+
+
+}  // namespace tofslam::pipeline

@@ -1,0 +1,179 @@
+#include "apps/pipeline/pipeline_config.h"
+
+#include "sensors/input_error.h"
+#include "sensors/yaml_fields.h"
+
+namespace tofslam::pipeline {
+
+std::string KeyframePolicy::Validate() const {
+  if (!(min_translation_m > 0)) return "keyframes.min_translation_m must be positive";
+  if (!(min_rotation_deg > 0)) return "keyframes.min_rotation_deg must be positive";
+  if (!(max_interval_s > 0)) return "keyframes.max_interval_s must be positive";
+  return "";
+}
+
+std::string PipelineConfig::Validate() const {
+  if (mode != "window" && mode != "kf" && mode != "odometry" && mode != "icp") {
+    return "mode must be window, kf, odometry or icp (got '" + mode + "')";
+  }
+  std::string e = keyframes.Validate();
+  if (!e.empty()) return e;
+  if (icp_max_width_px < 16 || map_max_width_px < 16) return "*_max_width_px must be >= 16";
+  if (!(icp_information_scale > 0)) return "icp_information_scale must be positive";
+  if (!(icp_min_inlier_fraction >= 0 && icp_min_inlier_fraction <= 1)) {
+    return "icp_min_inlier_fraction must be in [0, 1]";
+  }
+  e = icp.Validate();
+  if (!e.empty()) return "icp: " + e;
+  e = icp_cloud.Validate();
+  if (!e.empty()) return "icp_cloud: " + e;
+  e = map.Validate();
+  if (!e.empty()) return "map: " + e;
+  e = estimator.window.Validate();
+  if (!e.empty()) return e;
+  e = estimator.kf.Validate();
+  if (!e.empty()) return e;
+  return "";
+}
+
+namespace {
+
+template <typename Enum>
+void GetEnum(YamlObject& o, const std::string& key, Enum* value,
+             const std::vector<std::pair<std::string, Enum>>& names) {
+  if (!o.Has(key)) {
+    o.MarkUsed(key);
+    return;
+  }
+  std::string s;
+  o.Get(key, &s);
+  std::string known;
+  for (const auto& [n, v] : names) {
+    if (n == s) {
+      *value = v;
+      return;
+    }
+    known += (known.empty() ? "" : ", ") + n;
+  }
+  o.Fail(key, "expected one of " + known + ", got '" + s + "'");
+}
+
+void ReadLoss(YamlObject o, backend::RobustLossConfig* l) {
+  o.Get("type", &l->type);
+  o.Get("scale_sigma", &l->scale_sigma);
+  o.Finish();
+}
+
+}  // namespace
+
+void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
+  YamlObject root(LoadYamlFile(path), path);
+  root.Get("mode", &c->mode);
+  {
+    YamlObject k = root.Child("keyframes");
+    k.Get("min_translation_m", &c->keyframes.min_translation_m);
+    k.Get("min_rotation_deg", &c->keyframes.min_rotation_deg);
+    k.Get("max_interval_s", &c->keyframes.max_interval_s);
+    k.Finish();
+  }
+  root.Get("use_odometry", &c->use_odometry);
+  root.Get("use_icp", &c->use_icp);
+  root.Get("use_landmarks", &c->use_landmarks);
+  root.Get("icp_max_width_px", &c->icp_max_width_px);
+  root.Get("icp_min_inlier_fraction", &c->icp_min_inlier_fraction);
+  root.Get("icp_information_scale", &c->icp_information_scale);
+  root.Get("icp_max_deviation_m", &c->icp_max_deviation_m);
+  root.Get("icp_min_sigma_m", &c->icp_min_sigma_m);
+  root.Get("icp_min_sigma_rad", &c->icp_min_sigma_rad);
+  root.Get("landmark_extrinsic_sigma_rad", &c->landmark_extrinsic_sigma_rad);
+  root.Get("landmark_extrinsic_sigma_m", &c->landmark_extrinsic_sigma_m);
+  root.Get("icp_max_deviation_deg", &c->icp_max_deviation_deg);
+  root.Get("build_map", &c->build_map);
+  root.Get("colorize", &c->colorize);
+  root.Get("map_max_width_px", &c->map_max_width_px);
+  root.Get("initial_pose_from_groundtruth", &c->initial_pose_from_groundtruth);
+  root.Get("final_batch", &c->final_batch);
+  {
+    YamlObject d = root.Child("icp_cloud");
+    frontend::DepthToCloudConfig& q = c->icp_cloud;
+    d.Get("flying_pixel_window_px", &q.flying_pixel_window_px);
+    d.Get("flying_pixel_max_jump_m", &q.flying_pixel_max_jump_m);
+    d.Get("flying_pixel_jump_per_m", &q.flying_pixel_jump_per_m);
+    d.Get("amplitude_threshold", &q.amplitude_threshold);
+    d.Get("min_range_m", &q.min_range_m);
+    d.Get("max_range_m", &q.max_range_m);
+    d.Get("normal_step_px", &q.normal_step_px);
+    d.Get("decimation", &q.decimation);
+    d.Get("depth_is_radial", &q.depth_is_radial);
+    d.Finish();
+  }
+  {
+    YamlObject i = root.Child("icp");
+    frontend::IcpConfig& q = c->icp;
+    GetEnum(i, "method", &q.method,
+            {{"point_to_plane", frontend::IcpMethod::kPointToPlane},
+             {"point_to_point_svd", frontend::IcpMethod::kPointToPointSvd}});
+    GetEnum(i, "association", &q.association,
+            {{"projective", frontend::IcpAssociation::kProjective},
+             {"kdtree", frontend::IcpAssociation::kKdTree}});
+    GetEnum(i, "kernel", &q.kernel,
+            {{"none", frontend::RobustKernel::kNone},
+             {"huber", frontend::RobustKernel::kHuber},
+             {"tukey", frontend::RobustKernel::kTukey}});
+    i.Get("projective_window_px", &q.projective_window_px);
+    i.Get("kernel_scale_m", &q.kernel_scale_m);
+    i.Get("min_sigma_m", &q.min_sigma_m);
+    i.Get("max_correspondence_m", &q.max_correspondence_m);
+    i.Get("max_normal_angle_deg", &q.max_normal_angle_deg);
+    i.Get("max_iterations", &q.max_iterations);
+    i.Get("min_error_change_m", &q.min_error_change_m);
+    i.Get("select_points", &q.select_points);
+    i.Get("min_correspondences", &q.min_correspondences);
+    i.Get("min_inlier_fraction", &q.min_inlier_fraction);
+    i.Get("degenerate_eigenvalue_threshold", &q.degenerate_eigenvalue_threshold);
+    i.Finish();
+  }
+  {
+    YamlObject m = root.Child("map");
+    map::VoxelMapConfig& q = c->map;
+    m.Get("resolution_m", &q.resolution_m);
+    m.Get("max_range_m", &q.max_range_m);
+    m.Get("prob_hit", &q.prob_hit);
+    m.Get("prob_miss", &q.prob_miss);
+    m.Get("clamp_min", &q.clamp_min);
+    m.Get("clamp_max", &q.clamp_max);
+    m.Get("discretize", &q.discretize);
+    m.Finish();
+  }
+  {
+    YamlObject w = root.Child("window");
+    backend::WindowConfig& q = c->estimator.window;
+    w.Get("window_size", &q.window_size);
+    w.Get("max_iterations", &q.max_iterations);
+    w.Get("max_solve_time_s", &q.max_solve_time_s);
+    w.Get("linear_solver", &q.linear_solver);
+    ReadLoss(w.Child("icp_loss"), &q.icp_loss);
+    ReadLoss(w.Child("landmark_loss"), &q.landmark_loss);
+    w.Get("tag_gate_chi2", &q.tag_gate_chi2);
+    w.Get("range_bearing_gate_chi2", &q.range_bearing_gate_chi2);
+    w.Get("gate_reopen_after", &q.gate_reopen_after);
+    w.Get("planar_prior", &q.planar_prior);
+    w.Get("planar_sigma_z_m", &q.planar_sigma_z_m);
+    w.Get("planar_sigma_tilt_rad", &q.planar_sigma_tilt_rad);
+    w.Finish();
+  }
+  {
+    YamlObject k = root.Child("kf");
+    backend::KalmanConfig& q = c->estimator.kf;
+    k.Get("tag_gate_chi2", &q.tag_gate_chi2);
+    k.Get("icp_gate_chi2", &q.icp_gate_chi2);
+    k.Get("range_bearing_gate_chi2", &q.range_bearing_gate_chi2);
+    k.Get("gate_reopen_after", &q.gate_reopen_after);
+    k.Finish();
+  }
+  root.Finish();
+  const std::string err = c->Validate();
+  if (!err.empty()) throw InputError(path, 0, err);
+}
+
+}  // namespace tofslam::pipeline

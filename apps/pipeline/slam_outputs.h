@@ -1,0 +1,48 @@
+// What slam_offline and slam_live write: trajectory.tum, keyframes.tum, map.{bt,ot,ply},
+// map_top.png, map_side.png and report.json -- each atomically (temporary name, then rename).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "apps/pipeline/slam_pipeline.h"
+#include "apps/pipeline/stage_timer.h"
+#include "map/map_render.h"
+#include "sensors/tum_io.h"
+
+namespace tofslam::pipeline {
+
+struct ReportInputs {
+  std::string run;              // where the data came from
+  double duration_s = 0.0;      // sensor time covered
+  double wall_s = 0.0;          // processing wall time
+  std::vector<double> frame_ms; // wall time per depth frame (load + process)
+  const StageTimes* extra_times = nullptr;  // e.g. image loading
+  const std::vector<StampedPose>* groundtruth = nullptr;
+  nlohmann::json batch = nullptr;  // --final-batch summary
+};
+
+// report.json: per-stage times (median, p95), factor counts, rejections with reasons, ATE/RPE
+// when there is ground truth, map statistics, peak memory, real-time factor, configuration.
+nlohmann::json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
+                           const ReportInputs& inputs);
+
+struct OutputOptions {
+  bool write_map_files = true;
+  bool write_pngs = true;
+};
+
+// Writes every output into out_dir (which must exist).
+void WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
+                      const map::ColorVoxelMap* map, const std::vector<StampedPose>& groundtruth,
+                      const nlohmann::json& report, const OutputOptions& options);
+
+// Map snapshot for the operator: map.bt, map.ot and map_top.png.
+void WriteMapSnapshot(const std::string& out_dir, const map::ColorVoxelMap& map,
+                      const std::vector<map::TrajectoryOverlay>& overlays, const std::string& title);
+
+std::string MeasurementsDigest(const std::vector<KeyframeMeasurements>& measurements);
+double PeakRssMb();
+
+}  // namespace tofslam::pipeline

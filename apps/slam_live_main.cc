@@ -1,0 +1,103 @@
+// slam_live --source SPEC [--source SPEC ...] [--rate R] [--out DIR] ...
+// The slam_offline pipeline in real time on sensors that arrive when they arrive.
+//   replay:RUN            a logged run at --rate R times sensor time (1 = real time)
+//   sim:SCENARIO          the simulator (run generated first, then replayed at sensor rate)
+//   openni2[:URI]         an OpenNI2 depth camera (Kinect, Xtion, Orbbec)
+//   v4l2:/dev/videoN      a colour camera through OpenCV's V4L2 capture
+//   udp:[HOST:]PORT       wheel encoders, lines "stamp left_ticks right_ticks [steering_rad]"
+//   serial:/dev/ttyX[@B]  the same line protocol over a serial port
+// SIGINT / SIGTERM drain the queues, finalize the window, write map and trajectory, exit 0.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+
+#include "apps/pipeline/live_runner.h"
+#include "sensors/replay_source.h"
+#include "sensors/run_config_io.h"
+#include "sensors/run_reader.h"
+#include "sensors/source_factory.h"
+#include "apps/pipeline/sim_live.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tofslam in real time: replay, simulator or devices"};
+  std::vector<std::string> specs;
+  double rate = 1.0;
+  std::string calibration, landmarks_path;
+  tofslam::pipeline::LiveOptions o;
+  int seed = 1;
+  app.add_option("--source", specs, "source spec (repeatable), see --help header")->required();
+  app.add_option("--rate", rate, "replay speed (1 = sensor time, 0 = as fast as possible)")
+      ->capture_default_str();
+  app.add_option("--out", o.out_dir, "output directory")->capture_default_str();
+  app.add_option("--mode", o.mode, "window, kf, odometry or icp")
+      ->check(CLI::IsMember({"window", "kf", "odometry", "icp"}));
+  app.add_option("--config", o.config_path, "pipeline configuration YAML")->check(CLI::ExistingFile);
+  app.add_option("--calibration", calibration, "run.yaml with the device calibration")
+      ->check(CLI::ExistingFile);
+  app.add_option("--landmarks", landmarks_path, "landmarks.yaml for device sources")
+      ->check(CLI::ExistingFile);
+  app.add_option("--seed", seed, "simulator seed for sim:SCENARIO")->capture_default_str();
+  app.add_option("--snapshot-every", o.snapshot_every_s, "map snapshot period (s), 0 = end only");
+  app.add_flag("--pose-stdout", o.poses_to_stdout, "print the current pose as TUM lines");
+  app.add_option("--pose-udp", o.pose_udp, "send TUM pose lines to HOST:PORT");
+  app.add_option("--record", o.record_dir, "write everything received as a run directory");
+  app.add_option("--depth-queue", o.depth_queue_capacity, "depth frames that may wait")
+      ->capture_default_str();
+  app.add_option("--slow-mapping-ms", o.slow_mapping_ms, "test: extra ms per map insertion");
+  app.add_flag("!--no-status", o.status_line, "no status line on stderr");
+  CLI11_PARSE(app, argc, argv);
+
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  try {
+    bool have_config = false;
+    if (!calibration.empty()) {
+      o.run_config = tofslam::LoadRunConfig(calibration);
+      have_config = true;
+    }
+    if (!landmarks_path.empty()) o.landmarks = tofslam::LoadLandmarkMap(landmarks_path);
+    std::vector<std::shared_ptr<tofslam::RunReader>> runs;
+    tofslam::SourceOptions so;
+    so.rate = rate;
+    for (const std::string& spec : specs) {
+      std::string run_dir;
+      if (spec.rfind("replay:", 0) == 0) {
+        run_dir = spec.substr(7);
+      } else if (spec.rfind("sim:", 0) == 0) {
+        run_dir = tofslam::pipeline::SimulateForLive(spec.substr(4), seed, o.out_dir);
+      }
+      if (!run_dir.empty()) {
+        auto run = std::make_shared<tofslam::RunReader>(tofslam::RunReader::Open(run_dir));
+        if (!have_config) {
+          o.run_config = run->config();
+          have_config = true;
+        }
+        if (!o.landmarks) o.landmarks = run->landmarks();
+        o.groundtruth = run->groundtruth();
+        o.run_name = run->config().name;
+        runs.push_back(run);  // the replay source reads from it until the end
+        o.sources.push_back(std::make_unique<tofslam::ReplaySource>(*run, rate));
+      } else {
+        o.sources.push_back(tofslam::OpenSource(spec, so));
+      }
+    }
+    if (!have_config) {
+      throw std::invalid_argument("device sources need --calibration run.yaml");
+    }
+    return tofslam::pipeline::RunLive(std::move(o), &g_stop);
+  } catch (const std::exception& e) {
+    std::cerr << "slam_live: " << e.what() << "\n";
+    return 1;
+  }
+}

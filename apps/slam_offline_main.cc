@@ -1,0 +1,49 @@
+// slam_offline RUN [--mode window|kf|odometry|icp] [--config FILE] [--out DIR] [--final-batch]
+// Runs the SLAM pipeline on a logged run and writes trajectory, keyframes, map and report.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "apps/pipeline/offline_runner.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"tofslam on a logged run: trajectory.tum, keyframes.tum, map.{bt,ot,ply}, "
+               "map_top.png, map_side.png, report.json"};
+  tofslam::pipeline::OfflineOptions o;
+  double fx = 0;
+  app.add_option("RUN", o.run_dir, "run directory (or TUM / imported 7-Scenes folder)")->required();
+  app.add_option("--mode", o.mode, "estimator: window (default), kf, odometry, icp")
+      ->check(CLI::IsMember({"window", "kf", "odometry", "icp"}));
+  app.add_option("--config", o.config_path, "pipeline configuration YAML")->check(CLI::ExistingFile);
+  app.add_option("--out", o.out_dir, "output directory")->capture_default_str();
+  app.add_flag("--final-batch", o.final_batch,
+               "re-optimize every keyframe in one batch at the end and map from those poses");
+  app.add_flag("!--no-progress", o.progress, "no progress line on stderr");
+  app.add_flag("!--no-map", o.build_map, "do not build the voxel map (trajectory and report only)");
+  app.add_option("--fx", fx, "focal length (px) for TUM folders without run.yaml");
+  CLI11_PARSE(app, argc, argv);
+  if (fx > 0) {
+    tofslam::CameraIntrinsics k = tofslam::CameraIntrinsics::KinectDefault();
+    k.fx_px = k.fy_px = fx;
+    o.open.intrinsics = k;
+  }
+  try {
+    const tofslam::pipeline::OfflineResult r = tofslam::pipeline::RunOffline(o);
+    const auto& rep = r.report;
+    std::printf("frames %lld  keyframes %lld  real-time factor %.1fx  peak memory %.0f MB\n",
+                static_cast<long long>(rep["frames"].get<int64_t>()),
+                static_cast<long long>(rep["keyframes"].get<int64_t>()),
+                rep["realtime_factor"].get<double>(), rep["peak_rss_mb"].get<double>());
+    if (!rep["ate_rmse_m"].is_null()) {
+      std::printf("ate_rmse_m %.4f\n", rep["ate_rmse_m"].get<double>());
+    }
+    std::printf("outputs in %s: trajectory.tum keyframes.tum map.bt map.ot map.ply map_top.png "
+                "map_side.png report.json\n",
+                o.out_dir.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "\nslam_offline: " << e.what() << "\n";
+    return 1;
+  }
+}
