@@ -48,7 +48,8 @@ RunConfig MakeRun() {
   run.rgb.intrinsics = testing::RgbIntrinsics();
   run.T_cam_rgb = Eigen::Isometry3d::Identity();
   run.T_cam_rgb.translation() = Eigen::Vector3d(0.06, -0.02, 0.01);
-  if (!getenv("NO_RGB_ROT")) run.T_cam_rgb.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  run.T_cam_rgb.linear() =
+      Eigen::AngleAxisd(0.02, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
   return run;
 }
 
@@ -146,11 +147,6 @@ TEST(TagPose, DepthRefinementImprovesAmplitudeOrientation) {
                                                     Eigen::Isometry3d::Identity(), &cloud,
                                                     TagRefineConfig{});
     ASSERT_TRUE(r.depth_refined) << r.refine_reason;
-    if (getenv("TAG_DEBUG")) {
-      const Vector6d ei = LogSE3(T.inverse() * pe.T_cam_tag), er = LogSE3(T.inverse() * r.T_cam_tag);
-      std::printf("img rot %.2f %.2f %.2f  ref rot %.2f %.2f %.2f deg  pts %d rms %.4f\n", ei(3) * 57.3,
-                  ei(4) * 57.3, ei(5) * 57.3, er(3) * 57.3, er(4) * 57.3, er(5) * 57.3, r.plane_inliers, r.plane_rms_m);
-    }
     sum_img += AngleDeg(pe.T_cam_tag, T);
     sum_ref += AngleDeg(r.T_cam_tag, T);
     sum_img_t += (pe.T_cam_tag.translation() - T.translation()).norm();
@@ -183,13 +179,6 @@ TEST(LandmarkObserver, ColourTagAtTwoMetresInToFFrame) {
     LandmarkObserver obs(run, MapWith(3, 0.16, T), TagDetectorConfig{}, oc);
     const auto o = obs.Observe(f.depth, nullptr, &f.rgb, Eigen::Isometry3d::Identity());
     ASSERT_EQ(o.size(), 1u) << i;
-    if (getenv("TAG_DEBUG")) {
-      const AprilTagDetector dd;
-      const auto ds = dd.Detect(f.rgb.image);
-      const TagPoseEstimate pe = EstimateTagPose(ds[0], run.rgb.intrinsics, 0.16);
-      std::printf("rgb image-only %.3f deg, fused %.3f deg\n", AngleDeg(run.T_cam_rgb * pe.T_cam_tag, T),
-                  AngleDeg(o[0].T_cam_tag, T));
-    }
     EXPECT_EQ(o[0].source, "rgb");
     worst_t = std::max(worst_t, (o[0].T_cam_tag.translation() - T.translation()).norm());
     worst_r = std::max(worst_r, AngleDeg(o[0].T_cam_tag, T));
