@@ -154,11 +154,29 @@ struct SlidingWindowSmoother::Impl {
         params.push_back(it->second->q);
         cost = TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information);
       }
-      if (gate && !Accept(InnovationChi2(&g, *cost, params), wc.tag_gate_chi2, "landmark")) {
-        delete cost;
-        continue;
+      double chi2 = 0.0;
+      if (gate) {
+        chi2 = InnovationChi2(&g, *cost, params);
+        if (!Accept(chi2, wc.tag_gate_chi2, "landmark")) {
+          delete cost;
+          continue;
+        }
       }
-      landmark_residuals.push_back({problem.AddResidualBlock(cost, MakeLoss(wc.landmark_loss), params), "landmark"});
+      ceres::LossFunction* loss = MakeLoss(wc.landmark_loss);
+      if (gate && chi2 > wc.tag_gate_chi2) {
+        // The gate reopened: the estimate has drifted beyond its own covariance, so this
+        // observation is accepted as an inlier with its covariance inflated until its chi2 equals
+        // the gate (as the Kalman filter does), without the robust loss that would otherwise
+        // reduce its pull to nothing.
+        delete cost;
+        const Matrix6d inflated = obs.information * (wc.tag_gate_chi2 / chi2);
+        const Landmark* tag = options.landmarks.Find(obs.tag_id);
+        cost = tag ? KnownTagFactor::Create(options.T_base_cam, obs.T_cam_tag, inflated, tag->T_world_tag)
+                   : TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, inflated);
+        delete loss;
+        loss = nullptr;
+      }
+      landmark_residuals.push_back({problem.AddResidualBlock(cost, loss, params), "landmark"});
       ++stats.factors["landmark"];
     }
     for (const RangeBearingObservation& obs : m.range_bearing) {

@@ -114,12 +114,8 @@ OfflineResult RunOffline(const OfflineOptions& options) {
         break;
       }
       case EventType::kColor: {
-        ColorImage c;
-        {
-          ScopedStage s(&io_times, "load_rgb");
-          c = run.LoadColor(e.index);
-        }
-        pipeline.OnColor(std::move(c));
+        const size_t index = e.index;
+        pipeline.OnColorLazy(e.stamp, [&run, index] { return run.LoadColor(index); });
         break;
       }
     }

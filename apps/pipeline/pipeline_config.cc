@@ -16,6 +16,9 @@ std::string PipelineConfig::Validate() const {
   if (mode != "window" && mode != "kf" && mode != "odometry" && mode != "icp") {
     return "mode must be window, kf, odometry or icp (got '" + mode + "')";
   }
+  if (tag_detection != "predicted" && tag_detection != "always") {
+    return "tag_detection must be predicted or always";
+  }
   std::string e = keyframes.Validate();
   if (!e.empty()) return e;
   if (icp_max_width_px < 16 || map_max_width_px < 16) return "*_max_width_px must be >= 16";
@@ -93,6 +96,18 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
   root.Get("map_max_width_px", &c->map_max_width_px);
   root.Get("initial_pose_from_groundtruth", &c->initial_pose_from_groundtruth);
   root.Get("final_batch", &c->final_batch);
+  root.Get("tag_detection", &c->tag_detection);
+  root.Get("tag_blind_interval_s", &c->tag_blind_interval_s);
+  root.Get("tag_view_margin", &c->tag_view_margin);
+  root.Get("tag_max_range_m", &c->tag_max_range_m);
+  {
+    YamlObject t = root.Child("tags");
+    t.Get("family", &c->tags.family);
+    t.Get("decimate", &c->tags.decimate);
+    t.Get("sigma_px", &c->tags.sigma_px);
+    t.Get("refine_edges", &c->tags.refine_edges);
+    t.Finish();
+  }
   {
     YamlObject d = root.Child("icp_cloud");
     frontend::DepthToCloudConfig& q = c->icp_cloud;

@@ -21,6 +21,14 @@ struct KeyframePolicy {
   std::string Validate() const;
 };
 
+// Tag detection in the pipeline: quad detection on a 2x decimated image (edges are refined at
+// full resolution), about 4x faster than full resolution on 640x480 at equal corner accuracy.
+inline frontend::TagDetectorConfig DefaultTagConfig() {
+  frontend::TagDetectorConfig c;
+  c.decimate = 2.0;
+  return c;
+}
+
 struct PipelineConfig {
   std::string mode = "window";  // window | kf | odometry | icp
   KeyframePolicy keyframes;
@@ -35,7 +43,7 @@ struct PipelineConfig {
   double icp_min_inlier_fraction = 0.3;
   // ICP information is the Hessian over the residual variance, which assumes independent
   // residuals; neighbouring ToF pixels are correlated, so it is scaled down by this factor.
-  double icp_information_scale = 0.05;
+  double icp_information_scale = 0.25;
   // The ICP motion reaches the base through T_base_cam: an extrinsic rotation error of
   // landmark_extrinsic_sigma_rad tilts a translation t by |t| * sigma (a 0.3 deg error makes a
   // 20 cm step 1 mm off sideways, far more than ICP's own millimetre-level precision), so that
@@ -45,7 +53,14 @@ struct PipelineConfig {
   // Largest disagreement accepted between ICP and the odometry guess (beyond: ICP rejected).
   double icp_max_deviation_m = 0.25;
   double icp_max_deviation_deg = 10.0;
-  frontend::TagDetectorConfig tags;
+  frontend::TagDetectorConfig tags = DefaultTagConfig();
+  // "predicted": detect tags only in keyframes where a known tag is predicted in view of a
+  // camera, plus a blind detection every tag_blind_interval_s for tags not in the map;
+  // "always": in every keyframe.
+  std::string tag_detection = "predicted";
+  double tag_blind_interval_s = 2.0;
+  double tag_view_margin = 0.3;   // fraction of the image size added around it
+  double tag_max_range_m = 6.0;
   frontend::LandmarkObserverConfig landmark_observer;
   // Uncertainty of the robot-camera calibration T_base_cam, added to every tag observation's
   // covariance: a landmark factor measures the tag through T_base_cam, so a 0.3 deg calibration

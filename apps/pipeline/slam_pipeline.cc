@@ -78,6 +78,7 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
   }
   icp_ = std::make_unique<frontend::IcpRegistration>(config_.icp);
   const LandmarkMap lm = landmarks.value_or(LandmarkMap{});
+  landmarks_ = lm;
   if (config_.use_landmarks) {
     observer_ = std::make_unique<frontend::LandmarkObserver>(run_, lm, config_.tags,
                                                              config_.landmark_observer);
@@ -114,8 +115,21 @@ void SlamPipeline::OnEncoder(const EncoderSample& sample) {
 }
 
 void SlamPipeline::OnColor(ColorImage image) {
-  colors_.push_back(std::move(image));
+  PendingColor c;
+  c.stamp = image.stamp;
+  c.image = std::make_shared<ColorImage>(std::move(image));
+  colors_.push_back(std::move(c));
   // Keep about two seconds of colour images (bounded memory).
+  while (colors_.size() > 2 && colors_.back().stamp - colors_.front().stamp > 2.0) {
+    colors_.pop_front();
+  }
+}
+
+void SlamPipeline::OnColorLazy(double stamp, std::function<ColorImage()> load) {
+  PendingColor c;
+  c.stamp = stamp;
+  c.load = std::move(load);
+  colors_.push_back(std::move(c));
   while (colors_.size() > 2 && colors_.back().stamp - colors_.front().stamp > 2.0) {
     colors_.pop_front();
   }
@@ -137,10 +151,10 @@ void SlamPipeline::ProcessReadyFrames(bool flush) {
   }
 }
 
-const ColorImage* SlamPipeline::NearestColor(double stamp) const {
-  const ColorImage* best = nullptr;
+const ColorImage* SlamPipeline::NearestColor(double stamp) {
+  PendingColor* best = nullptr;
   double best_dt = 1e300;
-  for (const ColorImage& c : colors_) {
+  for (PendingColor& c : colors_) {
     const double dt = std::abs(c.stamp - stamp);
     if (dt < best_dt) {
       best_dt = dt;
@@ -149,7 +163,38 @@ const ColorImage* SlamPipeline::NearestColor(double stamp) const {
   }
   // Further than one colour period away: no partner.
   const double max_dt = run_.has_rgb ? 1.0 / run_.rgb.rate_hz : 0.1;
-  return best_dt <= max_dt ? best : nullptr;
+  if (!best || best_dt > max_dt) return nullptr;
+  if (!best->image) {
+    ScopedStage s(&times_, "load_rgb");
+    best->image = std::make_shared<ColorImage>(best->load());
+    best->load = nullptr;
+  }
+  return best->image.get();
+}
+
+bool SlamPipeline::TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam) {
+  if (config_.tag_detection == "always") return true;
+  if (stamp - last_blind_tag_detection_ >= config_.tag_blind_interval_s) {
+    last_blind_tag_detection_ = stamp;
+    return true;
+  }
+  // Known tags: is the tag centre in front of the ToF or colour camera, within range, and inside
+  // the image widened by a margin (the estimate may be off by a few degrees)?
+  const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
+  auto in_view = [&](const CameraIntrinsics& k, const Eigen::Vector3d& p) {
+    if (p.z() < 0.1 || p.z() > config_.tag_max_range_m) return false;
+    const double u = k.fx_px * p.x() / p.z() + k.cx_px;
+    const double v = k.fy_px * p.y() / p.z() + k.cy_px;
+    const double mu = config_.tag_view_margin * k.width_px;
+    const double mv = config_.tag_view_margin * k.height_px;
+    return u > -mu && u < k.width_px + mu && v > -mv && v < k.height_px + mv;
+  };
+  for (const auto& [id, tag] : landmarks_.tags) {
+    const Eigen::Vector3d p_cam = T_cam_world * tag.T_world_tag.translation();
+    if (in_view(run_.tof.intrinsics, p_cam)) return true;
+    if (run_.has_rgb && in_view(run_.rgb.intrinsics, run_.T_cam_rgb.inverse() * p_cam)) return true;
+  }
+  return false;
 }
 
 void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
@@ -264,7 +309,12 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
     const frontend::WheelOdometry::Result r = wheels_->Integrate(t, rgb->stamp);
     if (r.ok) T_camdepth_camrgb = T_cam_base_ * r.T_a_b * T_base_cam_;
   }
-  if (observer_) {
+  // Predicted pose of this keyframe (for the tag-visibility test).
+  const Eigen::Isometry3d T_world_cam_pred =
+      (counters_.keyframes == 0 ? estimator_options_.T_world_base_initial
+                                : estimator_->LatestPose() * T_kf_frame) *
+      T_base_cam_;
+  if (observer_ && TagDetectionWorthwhile(t, T_world_cam_pred)) {
     ScopedStage s(&times_, "landmarks");
     m.landmarks = observer_->Observe(frame, &kf.icp_cloud, rgb, T_camdepth_camrgb);
     for (LandmarkObservation& o : m.landmarks) {

@@ -52,6 +52,8 @@ class SlamPipeline {
   void OnEncoder(const EncoderSample& sample);
   void OnDepth(DepthFrame frame);
   void OnColor(ColorImage image);
+  // A colour image that is decoded only if a keyframe uses it (offline runs: most are not).
+  void OnColorLazy(double stamp, std::function<ColorImage()> load);
   // Processes what is pending, finalizes every keyframe and inserts the rest into the map.
   void Finish();
   // --final-batch: replaces keyframe poses by a batch solution (after Finish()) and builds the
@@ -101,7 +103,10 @@ class SlamPipeline {
   void ProcessReadyFrames(bool flush);
   void ProcessDepth(const DepthFrame& frame);
   void InsertFinalized();
-  const ColorImage* NearestColor(double stamp) const;
+  const ColorImage* NearestColor(double stamp);
+  // Whether a known tag may be in view of either camera at T_world_cam (predicted from the
+  // estimate), or the blind-detection interval has passed (for tags not in the map).
+  bool TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam);
   Eigen::Isometry3d GtFrameOffset() const;  // T_base_gtframe
 
   RunConfig run_;
@@ -118,7 +123,14 @@ class SlamPipeline {
   bool map_clouds_ = false;  // compute coloured map clouds (own map or sink)
 
   std::deque<DepthFrame> pending_depth_;
-  std::deque<ColorImage> colors_;
+  struct PendingColor {
+    double stamp = 0.0;
+    std::function<ColorImage()> load;  // empty once loaded
+    std::shared_ptr<ColorImage> image;
+  };
+  std::deque<PendingColor> colors_;
+  LandmarkMap landmarks_;
+  double last_blind_tag_detection_ = -1e300;
   double last_encoder_stamp_ = -1e300;
 
   std::optional<Keyframe> last_keyframe_;

@@ -109,7 +109,7 @@ robot:
   ticks_per_revolution: 4096
   rate_hz: 100
   noise_fraction: 0.02
-  steering_noise_rad: 0.002
+  steering_noise_rad: 0.006
   steering_bias_rad: 0.005
   slip_noise_m_per_sqrt_m: 0.001
   nominal: {left_wheel_radius_m: 0.15, right_wheel_radius_m: 0.15, track_width_m: 0.56, wheelbase_m: 0.95}
@@ -127,8 +127,9 @@ rgb: {enabled: true, width_px: 640, height_px: 480, hfov_deg: 60, rate_hz: 10}
 mount:
   # ToF camera on the left side of the scooter, 1 m high, looking left, tilted 2 degrees down.
   T_base_cam: {xyz_m: [0.35, 0.25, 1.0], look_yaw_deg: 90, pitch_down_deg: 2.0, roll_deg: 0}
-  # What run.yaml says: about as good as the robot-camera calibration recovers.
-  T_base_cam_nominal: {xyz_m: [0.354, 0.246, 1.004], look_yaw_deg: 90.3, pitch_down_deg: 1.8, roll_deg: 0.2}
+  # What run.yaml says: about as good as the robot-camera calibration recovers
+  # (calibrate_robot_camera: 0.004 deg on calibration_floor; here about 0.04 deg, 2 mm).
+  T_base_cam_nominal: {xyz_m: [0.352, 0.248, 1.002], look_yaw_deg: 90.03, pitch_down_deg: 1.97, roll_deg: 0.02}
   # Colour camera in the ToF frame: the paper's measured offset (mm and degrees).
   T_cam_rgb: {xyz_m: [0.01432, 0.06397, 0.07084], rpy_deg: [0.05058, 0.07940, -0.01120]}
 landmarks: {survey_noise_m: 0.0, survey_noise_deg: 0.0}

@@ -64,5 +64,5 @@ tof: {width_px: 64, height_px: 48, hfov_deg: 40, rate_hz: 20, amplitude_threshol
 rgb: {enabled: true, width_px: 640, height_px: 480, hfov_deg: 60, rate_hz: 10}
 mount:
   T_base_cam: {xyz_m: [0.3, 0.0, 0.9], look_yaw_deg: 0, pitch_down_deg: 5.0, roll_deg: 0}
-  T_base_cam_nominal: {xyz_m: [0.303, 0.003, 0.898], look_yaw_deg: 0.3, pitch_down_deg: 5.2, roll_deg: -0.2}
+  T_base_cam_nominal: {xyz_m: [0.302, 0.002, 0.898], look_yaw_deg: 0.03, pitch_down_deg: 5.02, roll_deg: -0.02}
   T_cam_rgb: {xyz_m: [0.01432, 0.06397, 0.07084], rpy_deg: [0.05058, 0.07940, -0.01120]}
