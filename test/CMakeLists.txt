@@ -3,6 +3,7 @@
 # Tests find ../shared/data through TOFSLAM_SHARED_DATA and the bundled datasets through
 # TOFSLAM_DATASETS (compile definitions), and skip when shared data is absent.
 
+find_package(octomap REQUIRED)  # end-to-end tests read the maps back with OctoMap's readers
 foreach(folder sensors frontend backend map apps)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
   foreach(src ${tests})
@@ -10,7 +11,7 @@ foreach(folder sensors frontend backend map apps)
     set(target ${folder}_${name})
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE ${TOFSLAM_APP_LIBS} GTest::gtest_main
-                          ${OpenCV_LIBS})
+                          ${OpenCV_LIBS} octomap octomath)
     target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR})
     target_compile_definitions(${target} PRIVATE
       TOFSLAM_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"

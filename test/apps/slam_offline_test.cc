@@ -1,0 +1,182 @@
+// End to end: a short simulated run through slam_offline's RunOffline: trajectory near the
+// ground truth, map files that OctoMap's own readers load, occupied walls and a free interior,
+// a parsable PLY, a complete report -- and bad input that ends with a clear error and no output.
+#include <gtest/gtest.h>
+#include <octomap/ColorOcTree.h>
+#include <octomap/OcTree.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "apps/pipeline/offline_runner.h"
+#include "sensors/input_error.h"
+#include "sensors/sim/simulator.h"
+#include "sensors/tum_io.h"
+
+namespace tofslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& tag) {
+  std::string t = (fs::temp_directory_path() / ("tofslam-e2e-" + tag + "-XXXXXX")).string();
+  return ::mkdtemp(t.data());
+}
+
+// One short corridor run shared by the tests of this file (simulated once).
+const std::string& CorridorRun() {
+  static const std::string dir = [] {
+    const std::string d = TempDir("run") + "/corridor";
+    sim::SimOptions o;
+    o.seed = 3;
+    o.out_dir = d;
+    o.duration_s = 12.0;
+    sim::Simulate(sim::LoadScenario(sim::ResolveScenarioPath("corridor_loop")), o);
+    return d;
+  }();
+  return dir;
+}
+
+TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
+  const std::string out = TempDir("out");
+  pipeline::OfflineOptions o;
+  o.run_dir = CorridorRun();
+  o.out_dir = out;
+  o.mode = "window";
+  o.progress = false;
+  const pipeline::OfflineResult r = pipeline::RunOffline(o);
+
+  // Trajectory: one pose per depth frame, close to the ground truth.
+  const std::vector<StampedPose> traj = ReadTumFile(out + "/trajectory.tum");
+  EXPECT_EQ(traj.size(), r.report["frames"].get<size_t>());
+  EXPECT_GT(traj.size(), 200u);
+  ASSERT_TRUE(r.report["ate_rmse_m"].is_number());
+  EXPECT_LT(r.report["ate_rmse_m"].get<double>(), 0.10);
+  for (const char* key : {"ate_rmse_m", "realtime_factor", "peak_rss_mb", "keyframes", "frames",
+                          "stages", "factors", "rejections", "map", "measurements_digest"}) {
+    EXPECT_TRUE(r.report.contains(key)) << key;
+  }
+  std::ifstream rep(out + "/report.json");
+  EXPECT_FALSE(nlohmann::json::parse(rep, nullptr, false).is_discarded());
+
+  // .bt loads in OctoMap's OcTree reader, .ot as a ColorOcTree.
+  octomap::OcTree bt(0.1);
+  ASSERT_TRUE(bt.readBinary(out + "/map.bt"));
+  EXPECT_GT(bt.size(), 1000u);
+  std::unique_ptr<octomap::AbstractOcTree> ot(octomap::AbstractOcTree::read(out + "/map.ot"));
+  ASSERT_TRUE(ot);
+  auto* color_tree = dynamic_cast<octomap::ColorOcTree*>(ot.get());
+  ASSERT_NE(color_tree, nullptr);
+
+  // The camera looks at the inner wall: along each true viewing ray the voxel at the wall is
+  // occupied and the voxel half way is free (the simulator's own ray caster gives the wall).
+  sim::Scenario sc = sim::LoadScenario(sim::ResolveScenarioPath("corridor_loop"));
+  const sim::Scene scene = sim::PrepareScene(sc, sc.faults, 3, 0.0, 0.0);
+  const std::vector<StampedPose> gt = ReadTumFile(CorridorRun() + "/groundtruth.txt");
+  int occupied = 0, free = 0, tested = 0;
+  for (size_t i = 100; i < gt.size(); i += 100) {
+    const Eigen::Isometry3d T_world_cam = gt[i].pose * sc.T_base_cam;
+    const Eigen::Vector3d origin = T_world_cam.translation();
+    const Eigen::Vector3d dir = T_world_cam.linear().col(2).normalized();
+    const sim::RayHit hit = sim::Raycast(scene.quads, origin, dir);
+    if (!hit.hit || hit.range_m > 3.0) continue;
+    ++tested;
+    const Eigen::Vector3d wall = origin + dir * (hit.range_m + 0.02);
+    const Eigen::Vector3d mid = origin + dir * (0.5 * hit.range_m);
+    const octomap::OcTreeNode* nw = bt.search(wall.x(), wall.y(), wall.z());
+    const octomap::OcTreeNode* nm = bt.search(mid.x(), mid.y(), mid.z());
+    if (nw && bt.isNodeOccupied(nw)) ++occupied;
+    if (nm && !bt.isNodeOccupied(nm)) ++free;
+  }
+  ASSERT_GE(tested, 5);
+  EXPECT_GE(occupied, tested * 8 / 10) << occupied << "/" << tested;
+  EXPECT_GE(free, tested * 9 / 10) << free << "/" << tested;
+
+  // PLY: header vertex count matches the payload (binary little endian, 15 bytes per vertex).
+  std::ifstream ply(out + "/map.ply", std::ios::binary);
+  std::string line;
+  size_t vertices = 0, header_bytes = 0;
+  while (std::getline(ply, line)) {
+    header_bytes += line.size() + 1;
+    if (line.rfind("element vertex ", 0) == 0) vertices = std::stoul(line.substr(15));
+    if (line == "end_header") break;
+  }
+  EXPECT_EQ(vertices, r.report["map"]["occupied_voxels"].get<size_t>());
+  EXPECT_EQ(fs::file_size(out + "/map.ply"), header_bytes + vertices * 15);
+  for (const char* f : {"keyframes.tum", "map_top.png", "map_side.png"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  }
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+}
+
+size_t FileCount(const std::string& dir) {
+  size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) (void)e, ++n;
+  return n;
+}
+
+TEST(SlamOffline, ImageCorruptHalfwayGivesErrorAndNoOutput) {
+  const std::string run = TempDir("bad") + "/run";
+  fs::copy(CorridorRun(), run, fs::copy_options::recursive);
+  // Corrupt a depth image in the middle of the run.
+  std::vector<fs::path> pngs;
+  for (const auto& e : fs::directory_iterator(run + "/depth")) pngs.push_back(e.path());
+  std::sort(pngs.begin(), pngs.end());
+  const fs::path victim = pngs[pngs.size() / 2];
+  std::ofstream(victim, std::ios::binary | std::ios::trunc) << "\x89PNG\r\n\x1a\n garbage";
+  const std::string out = TempDir("badout");
+  pipeline::OfflineOptions o;
+  o.run_dir = run;
+  o.out_dir = out;
+  o.progress = false;
+  try {
+    pipeline::RunOffline(o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("depth.txt:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(victim.filename().string()), std::string::npos);
+  }
+  EXPECT_EQ(FileCount(out), 0u);
+}
+
+TEST(SlamOffline, MissingCalibrationKeyAndUnwritableOutputAreClearErrors) {
+  const std::string run = TempDir("nokey") + "/run";
+  fs::create_directories(run);
+  fs::copy(CorridorRun() + "/run.yaml", run + "/run.yaml");
+  fs::copy(CorridorRun() + "/depth.txt", run + "/depth.txt");
+  {
+    // Remove the intrinsics' focal length fx_px... by renaming the required 'intrinsics' key.
+    std::ifstream in(run + "/run.yaml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string y = ss.str();
+    const size_t p = y.find("intrinsics:");
+    ASSERT_NE(p, std::string::npos);
+    y.replace(p, 11, "intrinsix:");
+    std::ofstream(run + "/run.yaml", std::ios::trunc) << y;
+  }
+  pipeline::OfflineOptions o;
+  o.run_dir = run;
+  o.out_dir = TempDir("nokeyout");
+  o.progress = false;
+  try {
+    pipeline::RunOffline(o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.yaml:"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(FileCount(o.out_dir), 0u);
+
+  o.run_dir = CorridorRun();
+  const std::string file = TempDir("notadir") + "/file";
+  std::ofstream(file) << "x";
+  o.out_dir = file + "/out";  // below a regular file: cannot be created
+  EXPECT_THROW(pipeline::RunOffline(o), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace tofslam
