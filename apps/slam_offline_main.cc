@@ -38,9 +38,8 @@ int main(int argc, char** argv) {
     if (!rep["ate_rmse_m"].is_null()) {
       std::printf("ate_rmse_m %.4f\n", rep["ate_rmse_m"].get<double>());
     }
-    std::printf("outputs in %s: trajectory.tum keyframes.tum map.bt map.ot map.ply map_top.png "
-                "map_side.png report.json\n",
-                o.out_dir.c_str());
+    std::printf("outputs in %s: trajectory.tum keyframes.tum %sreport.json\n", o.out_dir.c_str(),
+                o.build_map ? "map.bt map.ot map.ply map_top.png map_side.png " : "");
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "\nslam_offline: " << e.what() << "\n";

@@ -86,6 +86,9 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
   icp_grid_intrinsics_ =
       frontend::DecimatedIntrinsics(run_.tof.intrinsics, config_.icp_cloud.decimation);
   estimator_options_ = config_.estimator;
+  // The planar-motion prior holds for wheeled robots; a run without wheel encoders (hand-held
+  // RGB-D, 7-Scenes) moves in 6 DoF.
+  if (!run_.has_wheels) estimator_options_.window.planar_prior = false;
   estimator_options_.T_base_cam = T_base_cam_;
   estimator_options_.landmarks = lm;
   estimator_ = backend::CreateEstimator(config_.mode, estimator_options_);
