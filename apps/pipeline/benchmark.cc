@@ -168,9 +168,9 @@ int RunBenchmark(const BenchmarkOptions& options) {
   // Table: Markdown + CSV.
   std::ostringstream md, csv;
   md << "# tofslam benchmark\n\n"
-     << "Every mode runs the same frontend on the same run: `kf` and `window` receive identical "
-        "keyframe measurements and noise models (checked: `measurements_digest` in each "
-        "report.json).\n\n"
+     << "Every mode runs the same frontend and noise models on the same run. Whether `kf` and "
+        "`window` received identical keyframe measurements is checked below (the "
+        "`measurements_digest` of each report.json).\n\n"
      << "| run | mode | ATE RMSE (m) | max error (m) | RPE (m/m) | RPE (deg/m) | RPE 1 s (m) | "
         "frame ms median | frame ms p95 | solve ms median | peak MB | landmark rejections |\n"
      << "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
@@ -209,7 +209,7 @@ int RunBenchmark(const BenchmarkOptions& options) {
   }
   md << "\n";
   for (const auto& [run, by_mode] : digests) {
-    if (by_mode.count("kf") && by_mode.count("window")) {
+    if (by_mode.count("kf") && by_mode.count("window") && !by_mode.at("kf").empty()) {
       md << "- " << run << ": kf and window measurements "
          << (by_mode.at("kf") == by_mode.at("window") ? "identical" : "DIFFER") << "\n";
     }
