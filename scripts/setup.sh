@@ -23,7 +23,10 @@ BUILD_DIR=build
 CMAKE_ARGS=()
 if [ "${1:-}" = "--sanitize" ]; then
   BUILD_DIR=build-asan
-  CMAKE_ARGS+=(-DTOFSLAM_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo)
+  # -O1 -g1: sanitizer reports with file:line, at about half the compile time of -O2 -g; the
+  # benchmarks measure speed, which a sanitizer build cannot, so they are not built here.
+  CMAKE_ARGS+=(-DTOFSLAM_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" -DTOFSLAM_BUILD_BENCHMARKS=OFF)
 fi
 JOBS=${TOFSLAM_JOBS:-2}
 if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then

@@ -92,6 +92,8 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
   estimator_options_.T_base_cam = T_base_cam_;
   estimator_options_.landmarks = lm;
   estimator_ = backend::CreateEstimator(config_.mode, estimator_options_);
+  tracker_ = std::make_unique<FrontendPoseTracker>(estimator_options_.T_world_base_initial,
+                                                   T_base_cam_);
   if (config_.build_map) map_ = std::make_unique<map::ColorVoxelMap>(config_.map);
   map_clouds_ = config_.build_map;
 }
@@ -220,7 +222,6 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
 
   KeyframeMeasurements m;
   Eigen::Isometry3d T_kf_frame = Eigen::Isometry3d::Identity();  // base frames
-  bool icp_ok = false;
   frontend::IcpResult icp_result;
   if (last_keyframe_) {
     // Initial guess: odometry, else a constant-velocity model from the previous frames.
@@ -252,7 +253,6 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
                             RotationAngle(dev) > config_.icp_max_deviation_deg * M_PI / 180.0)) {
         ++counters_.rejections["icp_disagrees_with_odometry"];
       } else {
-        icp_ok = true;
         ++counters_.icp_converged;
         T_kf_frame = T_base;
         m.has_icp = true;
@@ -304,7 +304,6 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
     m.odometry.T_a_b = odo.T_a_b;
     m.odometry.information = SafeInverse(odo.covariance);
   }
-  (void)icp_ok;
 
   const ColorImage* rgb = run_.has_rgb ? NearestColor(t) : nullptr;
   Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
@@ -312,11 +311,9 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
     const frontend::WheelOdometry::Result r = wheels_->Integrate(t, rgb->stamp);
     if (r.ok) T_camdepth_camrgb = T_cam_base_ * r.T_a_b * T_base_cam_;
   }
-  // Predicted pose of this keyframe (for the tag-visibility test).
-  const Eigen::Isometry3d T_world_cam_pred =
-      (counters_.keyframes == 0 ? estimator_options_.T_world_base_initial
-                                : estimator_->LatestPose() * T_kf_frame) *
-      T_base_cam_;
+  // Predicted pose of this keyframe (for the tag-visibility test), from the frontend's own
+  // tracker: never from the estimator, so every mode receives the same measurements.
+  const Eigen::Isometry3d T_world_cam_pred = tracker_->Predict(T_kf_frame) * T_base_cam_;
   if (observer_ && TagDetectionWorthwhile(t, T_world_cam_pred)) {
     ScopedStage s(&times_, "landmarks");
     m.landmarks = observer_->Observe(frame, &kf.icp_cloud, rgb, T_camdepth_camrgb);
@@ -339,6 +336,7 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
       counters_.colored_points += cs.colored;
     }
   }
+  tracker_->AddKeyframe(T_kf_frame, m.landmarks, landmarks_);
   {
     ScopedStage s(&times_, "estimator");
     estimator_->AddKeyframe(m);

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/pipeline/frontend_pose_tracker.h"
 #include "apps/pipeline/pipeline_config.h"
 #include "apps/pipeline/stage_timer.h"
 #include "backend/estimator.h"
@@ -104,8 +105,8 @@ class SlamPipeline {
   void ProcessDepth(const DepthFrame& frame);
   void InsertFinalized();
   const ColorImage* NearestColor(double stamp);
-  // Whether a known tag may be in view of either camera at T_world_cam (predicted from the
-  // estimate), or the blind-detection interval has passed (for tags not in the map).
+  // Whether a known tag may be in view of either camera at T_world_cam (predicted by the
+  // frontend's tracker, independent of the estimator), or the blind-detection interval has passed (for tags not in the map).
   bool TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam);
   Eigen::Isometry3d GtFrameOffset() const;  // T_base_gtframe
 
@@ -117,6 +118,7 @@ class SlamPipeline {
   std::unique_ptr<frontend::LandmarkObserver> observer_;
   backend::EstimatorOptions estimator_options_;
   std::unique_ptr<backend::Estimator> estimator_;
+  std::unique_ptr<FrontendPoseTracker> tracker_;  // for the tag-visibility test only
   CameraIntrinsics icp_grid_intrinsics_;
   std::unique_ptr<map::ColorVoxelMap> map_;
   MapSink map_sink_;
