@@ -92,9 +92,12 @@ double Mean(const std::vector<double>& v, size_t from, size_t to) {
   return std::accumulate(v.begin() + from, v.begin() + to, 0.0) / std::max<size_t>(1, to - from);
 }
 
+// Argument 0: DENSE_NORMAL_CHOLESKY (the default), 1: SuiteSparse SPARSE_NORMAL_CHOLESKY.
 void BM_WindowUpdate(benchmark::State& state) {
   const int n_short = 200;
-  const Run run = MakeRun(10 * n_short, 7);
+  Run run = MakeRun(10 * n_short, 7);
+  run.options.window.linear_solver = state.range(0) == 0 ? "dense" : "sparse";
+  state.SetLabel(run.options.window.linear_solver);
   for (auto _ : state) {
     (void)_;
     auto est = backend::CreateEstimator("window", run.options);
@@ -124,7 +127,7 @@ void BM_WindowUpdate(benchmark::State& state) {
     state.counters["landmark_factors"] = static_cast<double>(stats.factors.count("landmark") ? stats.factors.at("landmark") : 0);
   }
 }
-BENCHMARK(BM_WindowUpdate)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WindowUpdate)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_KalmanUpdate(benchmark::State& state) {
   const Run run = MakeRun(2000, 7);

@@ -56,7 +56,12 @@ struct Case {
 struct Outcome {
   double ms = 0, t_err = 0, r_err = 0;
   bool converged = false;
+  int iterations = 0;
+  size_t degenerate = 0;
+  std::string reason;
 };
+
+bool g_list_failures = false;  // --list-failures: print every pair outside the tolerance
 
 Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
   const IcpRegistration reg(cfg);
@@ -72,6 +77,9 @@ Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
   o.t_err = TranslationNorm(d);
   o.r_err = RotationAngle(d);
   o.converged = r.converged;
+  o.iterations = r.iterations;
+  o.degenerate = r.degenerate_directions.size();
+  o.reason = r.reason;
   return o;
 }
 
@@ -98,8 +106,15 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
       ms.push_back(o.ms);
       te.push_back(o.t_err * 1000);
       re.push_back(o.r_err * 180 / M_PI);
-      ok += o.t_err <= ok_t && o.r_err <= ok_r;
+      const bool within = o.t_err <= ok_t && o.r_err <= ok_r;
+      ok += within;
       conv += o.converged;
+      if (g_list_failures && !within) {
+        std::printf("  outside: %s [%s] offset %.1f mm / %.2f deg -> error %.1f mm / %.2f deg, %s, %d it, %zu degenerate (%s)\n",
+                    c.name.c_str(), v.name.c_str(), TranslationNorm(c.T_target_source) * 1000,
+                    RotationAngle(c.T_target_source) * 180 / M_PI, o.t_err * 1000, o.r_err * 180 / M_PI,
+                    o.converged ? "converged" : "not converged", o.iterations, o.degenerate, o.reason.c_str());
+      }
     }
     if (keep) (*keep)[v.name] = outs;
     std::printf("| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f |\n", v.name.c_str(), Median(ms),
@@ -329,11 +344,12 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--pairs" && i + 1 < argc) pairs = std::atoi(argv[++i]);
+    else if (a == "--list-failures") g_list_failures = true;
     else if (a == "--export" && i + 1 < argc) export_dir = argv[++i];
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else if (a == "--skip-odometry") odometry = false;
     else {
-      std::fprintf(stderr, "usage: icp_bench [--pairs N] [--export DIR] [--only sim|7scenes|lidar|odometry] [--skip-odometry]\n");
+      std::fprintf(stderr, "usage: icp_bench [--pairs N] [--export DIR] [--only sim|7scenes|lidar|odometry] [--skip-odometry] [--list-failures]\n");
       return 2;
     }
   }
@@ -341,17 +357,17 @@ int main(int argc, char** argv) {
     if (!export_dir.empty()) {
       EnsureDirectory(export_dir);
     }
-    IcpConfig plane_proj;
+    IcpConfig plane_proj;  // the default: point-to-plane, Huber, projective association
     IcpConfig plane_kd;
     plane_kd.association = IcpAssociation::kKdTree;
     IcpConfig p2p;
     p2p.method = IcpMethod::kPointToPointSvd;
     p2p.association = IcpAssociation::kKdTree;
-    IcpConfig plane_huber = plane_proj;
-    plane_huber.kernel = RobustKernel::kHuber;
-    const std::vector<Variant> all = {{"point-to-plane tukey, projective (default)", plane_proj},
-                                      {"point-to-plane tukey, kd-tree", plane_kd},
-                                      {"point-to-plane huber, projective", plane_huber},
+    IcpConfig plane_tukey = plane_proj;
+    plane_tukey.kernel = RobustKernel::kTukey;
+    const std::vector<Variant> all = {{"point-to-plane huber, projective (default)", plane_proj},
+                                      {"point-to-plane huber, kd-tree", plane_kd},
+                                      {"point-to-plane tukey, projective", plane_tukey},
                                       {"point-to-point SVD (paper eqs. 7-13), kd-tree", p2p}};
     std::map<std::string, std::vector<Outcome>> kept;
     if (only.empty() || only == "sim") {
@@ -367,8 +383,8 @@ int main(int argc, char** argv) {
         big.selection.budget = dec == 1 ? 2000 : 600;
         IcpConfig big_kd = big;
         big_kd.association = IcpAssociation::kKdTree;
-        const std::vector<Variant> v = {{"point-to-plane tukey, projective (default)", big},
-                                        {"point-to-plane tukey, kd-tree", big_kd}};
+        const std::vector<Variant> v = {{"point-to-plane huber, projective (default)", big},
+                                        {"point-to-plane huber, kd-tree", big_kd}};
         PrintTable(std::string("(b) 7-Scenes pairs (i, i+5), ") + (dec == 1 ? "640x480" : "160x120") +
                        ", guess = identity, error vs the KinectFusion reference",
                    cases, v, dec == 1 ? 1 : 5, 0.02, M_PI / 180, &kept);
@@ -380,7 +396,7 @@ int main(int argc, char** argv) {
       IcpConfig lidar = plane_kd;
       lidar.selection.budget = 5000;
       lidar.min_sigma_m = 0.02;
-      const std::vector<Variant> v = {{"point-to-plane tukey, kd-tree", lidar}};
+      const std::vector<Variant> v = {{"point-to-plane huber, kd-tree", lidar}};
       PrintTable("(c) LiDAR pair (small_gicp), voxel 0.25 m, guess = identity; tolerance 5 cm / 0.05 rad", cases, v,
                  3, 0.05, 0.05, &kept);
       if (!export_dir.empty()) Export(export_dir, cases, kept[v[0].name]);
