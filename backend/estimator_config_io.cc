@@ -1,12 +1,21 @@
 #include "backend/estimator_config_io.h"
 
 #include "sensors/input_error.h"
-#include "sensors/yaml_fields.h"
 
 namespace tofslam::backend {
+namespace {
 
-void LoadEstimatorConfig(const std::string& yaml_path, EstimatorOptions* options) {
-  YamlObject root(LoadYamlFile(yaml_path), yaml_path);
+void ReadLoss(YamlObject& parent, const std::string& key, RobustLossConfig* loss) {
+  if (!parent.Has(key)) return;
+  YamlObject o = parent.Child(key);
+  o.Get("type", &loss->type);
+  o.Get("scale_sigma", &loss->scale_sigma);
+  o.Finish();
+}
+
+}  // namespace
+
+void ReadEstimatorSections(YamlObject& root, EstimatorOptions* options) {
   if (root.Has("window")) {
     YamlObject w = root.Child("window");
     WindowConfig& c = options->window;
@@ -14,18 +23,8 @@ void LoadEstimatorConfig(const std::string& yaml_path, EstimatorOptions* options
     w.Get("max_iterations", &c.max_iterations);
     w.Get("max_solve_time_s", &c.max_solve_time_s);
     w.Get("linear_solver", &c.linear_solver);
-    if (w.Has("icp_loss")) {
-      YamlObject o = w.Child("icp_loss");
-      o.Get("type", &c.icp_loss.type);
-      o.Get("scale_sigma", &c.icp_loss.scale_sigma);
-      o.Finish();
-    }
-    if (w.Has("landmark_loss")) {
-      YamlObject o = w.Child("landmark_loss");
-      o.Get("type", &c.landmark_loss.type);
-      o.Get("scale_sigma", &c.landmark_loss.scale_sigma);
-      o.Finish();
-    }
+    ReadLoss(w, "icp_loss", &c.icp_loss);
+    ReadLoss(w, "landmark_loss", &c.landmark_loss);
     w.Get("tag_gate_chi2", &c.tag_gate_chi2);
     w.Get("range_bearing_gate_chi2", &c.range_bearing_gate_chi2);
     w.Get("gate_reopen_after", &c.gate_reopen_after);
@@ -37,7 +36,7 @@ void LoadEstimatorConfig(const std::string& yaml_path, EstimatorOptions* options
     w.Get("landmark_init_sigma_m", &c.landmark_init_sigma_m);
     w.Get("landmark_init_sigma_rad", &c.landmark_init_sigma_rad);
     w.Finish();
-    if (auto e = c.Validate(); !e.empty()) throw InputError(yaml_path, root.LineOf("window"), e);
+    if (auto e = c.Validate(); !e.empty()) throw InputError(root.file(), root.LineOf("window"), e);
   }
   if (root.Has("kf")) {
     YamlObject k = root.Child("kf");
@@ -50,8 +49,13 @@ void LoadEstimatorConfig(const std::string& yaml_path, EstimatorOptions* options
     k.Get("initial_sigma_rad", &c.initial_sigma_rad);
     k.Get("min_information_eigenvalue", &c.min_information_eigenvalue);
     k.Finish();
-    if (auto e = c.Validate(); !e.empty()) throw InputError(yaml_path, root.LineOf("kf"), e);
+    if (auto e = c.Validate(); !e.empty()) throw InputError(root.file(), root.LineOf("kf"), e);
   }
+}
+
+void LoadEstimatorConfig(const std::string& yaml_path, EstimatorOptions* options) {
+  YamlObject root(LoadYamlFile(yaml_path), yaml_path);
+  ReadEstimatorSections(root, options);
   root.Finish();
 }
 

@@ -36,6 +36,9 @@ std::string WheelOdometryConfig::Validate() const {
     return "sigma_z_m and sigma_roll_pitch_rad must be positive";
   }
   if (!(sigma_floor_xy_m >= 0) || !(sigma_floor_yaw_rad >= 0)) return "floors must be >= 0";
+  if (!(steering_offset_sigma_rad >= 0) || !(scale_sigma >= 0) || !(differential_scale_sigma >= 0)) {
+    return "steering_offset_sigma_rad, scale_sigma and differential_scale_sigma must be >= 0";
+  }
   return "";
 }
 
@@ -111,6 +114,9 @@ WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) cons
 
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   Matrix6d P = Matrix6d::Zero();
+  // Sensitivity of the pose (right perturbation at the current end) to the systematic offsets
+  // (steering offset, scale, differential scale), propagated like the noise: G <- Ad G + J.
+  Eigen::Matrix<double, 6, 3> G = Eigen::Matrix<double, 6, 3>::Zero();
   double t = t0;
   State s0 = StateAt(i, t0);
   while (t < t1) {
@@ -125,6 +131,8 @@ WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) cons
     J_dphi_u(0, 0) = 0.5;
     J_dphi_u(0, 1) = 0.5;
     double var_heading = 0.0;
+    // Jacobian of (d, phi) w.r.t. the systematic offsets (steering, scale, differential).
+    Eigen::Matrix<double, 2, 3> J_dphi_bias = Eigen::Matrix<double, 2, 3>::Zero();
     if (ackermann) {
       // Rear-axle centre on an arc of radius L / tan(delta) (bicycle model, no slip).
       // One steering angle per sample interval (the mean of its two samples), also for a part
@@ -141,11 +149,17 @@ WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) cons
       const double cos2 = std::cos(delta) * std::cos(delta);
       const double sig = params_.steering_noise_rad / (L * cos2);
       var_heading = sig * sig * std::abs(d);
+      J_dphi_bias(1, 0) = d / (L * cos2);  // d phi / d steering offset
     } else {
       phi = (dr - dl) / b;
       J_dphi_u(1, 0) = -1.0 / b;
       J_dphi_u(1, 1) = 1.0 / b;
+      // Right radius (1 + e/2), left (1 - e/2): d grows by e (dr - dl) / 4, phi by e d / b.
+      J_dphi_bias(0, 2) = 0.25 * (dr - dl);
+      J_dphi_bias(1, 2) = d / b;
     }
+    J_dphi_bias(0, 1) = d;  // both radii scaled by (1 + s)
+    J_dphi_bias(1, 1) = phi;
     const ArcTerms a = ArcTermsOf(phi);
     const Eigen::Isometry3d dT = Se2ToSe3(d * a.s, d * a.c, phi);
     // Planar increment (dx, dy, dphi) as a function of (d, phi), then rotated into the frame
@@ -167,6 +181,9 @@ WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) cons
     }
     const Matrix6d Ad = AdjointSE3(dT.inverse());
     P = Ad * P * Ad.transpose() + Q;
+    const Eigen::Matrix3d Jb = R_end_T * J_inc_dphi * J_dphi_bias;
+    G = Ad * G;
+    for (int r_ = 0; r_ < 3; ++r_) G.row(idx[r_]) += Jb.row(r_);
     T = T * dT;
     r.distance_m += std::abs(d);
     s0 = s1;
@@ -174,6 +191,10 @@ WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) cons
     if (i + 1 < samples_.size()) ++i;
     if (i + 1 >= samples_.size() && t < t1) break;  // cannot happen: t1 <= last stamp
   }
+  const Eigen::Vector3d bias_var(config_.steering_offset_sigma_rad * config_.steering_offset_sigma_rad,
+                                 config_.scale_sigma * config_.scale_sigma,
+                                 config_.differential_scale_sigma * config_.differential_scale_sigma);
+  P += G * bias_var.asDiagonal() * G.transpose();
   const double fxy = config_.sigma_floor_xy_m * config_.sigma_floor_xy_m;
   const double fyaw = config_.sigma_floor_yaw_rad * config_.sigma_floor_yaw_rad;
   P(0, 0) += fxy;

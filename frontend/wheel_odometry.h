@@ -36,6 +36,17 @@ struct WheelOdometryConfig {
   // Floors added to x, y, yaw so that a standing robot still has a finite information matrix.
   double sigma_floor_xy_m = 1e-4;
   double sigma_floor_yaw_rad = 1e-4;
+  // Systematic calibration errors (constant over a run, unlike the random walks above): the
+  // steering angle's zero offset (Ackermann), the common wheel-radius scale (both models) and
+  // the right/left radius ratio (differential drive). Their effect on the integrated motion is
+  // propagated to first order (the accumulated Jacobian G of the pose w.r.t. each offset,
+  // covariance += G diag(sigma^2) G^T), so it grows with distance itself, not with its square
+  // root: a long stretch without ICP (dropped depth frames) is then weighted as weakly as it
+  // should be. Being correlated along the path, these terms do not compose over split intervals;
+  // with all three at 0 (the default here) integration over [t0, t2] equals [t0, t1] + [t1, t2].
+  double steering_offset_sigma_rad = 0.0;
+  double scale_sigma = 0.0;               // relative, e.g. 0.01 = 1 % of the distance
+  double differential_scale_sigma = 0.0;  // relative difference of the right and left radii
   std::string Validate() const;
 };
 

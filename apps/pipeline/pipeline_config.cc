@@ -1,5 +1,6 @@
 #include "apps/pipeline/pipeline_config.h"
 
+#include "backend/estimator_config_io.h"
 #include "sensors/input_error.h"
 #include "sensors/yaml_fields.h"
 
@@ -26,6 +27,8 @@ std::string PipelineConfig::Validate() const {
   if (!(icp_min_inlier_fraction >= 0 && icp_min_inlier_fraction <= 1)) {
     return "icp_min_inlier_fraction must be in [0, 1]";
   }
+  e = wheel_odometry.Validate();
+  if (!e.empty()) return "wheel_odometry: " + e;
   e = icp.Validate();
   if (!e.empty()) return "icp: " + e;
   e = icp_cloud.Validate();
@@ -61,12 +64,6 @@ void GetEnum(YamlObject& o, const std::string& key, Enum* value,
   o.Fail(key, "expected one of " + known + ", got '" + s + "'");
 }
 
-void ReadLoss(YamlObject o, backend::RobustLossConfig* l) {
-  o.Get("type", &l->type);
-  o.Get("scale_sigma", &l->scale_sigma);
-  o.Finish();
-}
-
 }  // namespace
 
 void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
@@ -100,6 +97,16 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
   root.Get("tag_blind_interval_s", &c->tag_blind_interval_s);
   root.Get("tag_view_margin", &c->tag_view_margin);
   root.Get("tag_max_range_m", &c->tag_max_range_m);
+  {
+    YamlObject w = root.Child("wheel_odometry");
+    frontend::WheelOdometryConfig& q = c->wheel_odometry;
+    w.Get("steering_offset_sigma_rad", &q.steering_offset_sigma_rad);
+    w.Get("scale_sigma", &q.scale_sigma);
+    w.Get("differential_scale_sigma", &q.differential_scale_sigma);
+    w.Get("sigma_z_m", &q.sigma_z_m);
+    w.Get("sigma_roll_pitch_rad", &q.sigma_roll_pitch_rad);
+    w.Finish();
+  }
   {
     YamlObject t = root.Child("tags");
     t.Get("family", &c->tags.family);
@@ -160,32 +167,7 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     m.Get("discretize", &q.discretize);
     m.Finish();
   }
-  {
-    YamlObject w = root.Child("window");
-    backend::WindowConfig& q = c->estimator.window;
-    w.Get("window_size", &q.window_size);
-    w.Get("max_iterations", &q.max_iterations);
-    w.Get("max_solve_time_s", &q.max_solve_time_s);
-    w.Get("linear_solver", &q.linear_solver);
-    ReadLoss(w.Child("icp_loss"), &q.icp_loss);
-    ReadLoss(w.Child("landmark_loss"), &q.landmark_loss);
-    w.Get("tag_gate_chi2", &q.tag_gate_chi2);
-    w.Get("range_bearing_gate_chi2", &q.range_bearing_gate_chi2);
-    w.Get("gate_reopen_after", &q.gate_reopen_after);
-    w.Get("planar_prior", &q.planar_prior);
-    w.Get("planar_sigma_z_m", &q.planar_sigma_z_m);
-    w.Get("planar_sigma_tilt_rad", &q.planar_sigma_tilt_rad);
-    w.Finish();
-  }
-  {
-    YamlObject k = root.Child("kf");
-    backend::KalmanConfig& q = c->estimator.kf;
-    k.Get("tag_gate_chi2", &q.tag_gate_chi2);
-    k.Get("icp_gate_chi2", &q.icp_gate_chi2);
-    k.Get("range_bearing_gate_chi2", &q.range_bearing_gate_chi2);
-    k.Get("gate_reopen_after", &q.gate_reopen_after);
-    k.Finish();
-  }
+  backend::ReadEstimatorSections(root, &c->estimator);
   root.Finish();
   const std::string err = c->Validate();
   if (!err.empty()) throw InputError(path, 0, err);

@@ -1,14 +1,16 @@
 // Configuration of the whole pipeline: plain structs with defaults in code; `--config FILE`
 // (YAML) overrides any of them, and an unknown key is an error naming file and line. The
-// defaults are what every app uses; datasets/config/default.yaml lists every key.
+// defaults are what every app uses; report.json prints the configuration a run used.
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include "backend/estimator.h"
 #include "frontend/depth_to_cloud.h"
 #include "frontend/icp_registration.h"
 #include "frontend/landmark_observer.h"
+#include "frontend/wheel_odometry.h"
 #include "map/color_voxel_map.h"
 
 namespace tofslam::pipeline {
@@ -35,6 +37,16 @@ struct PipelineConfig {
   bool use_odometry = true;   // wheel encoders, when the run has them
   bool use_icp = true;        // ICP between keyframes
   bool use_landmarks = true;  // AprilTag observations
+  // Wheel odometry covariance: besides the random walks of run.yaml (noise_fraction,
+  // steering_noise_rad), the residual calibration uncertainty of a robot measured by hand: a
+  // steering zero known to 0.3 deg, wheel radii to 2 % (common) and 0.5 % (right vs left).
+  frontend::WheelOdometryConfig wheel_odometry = [] {
+    frontend::WheelOdometryConfig w;
+    w.steering_offset_sigma_rad = 0.3 * M_PI / 180.0;
+    w.scale_sigma = 0.02;
+    w.differential_scale_sigma = 0.005;
+    return w;
+  }();
   // ICP input: decimate large depth images to at most this width (64x48 PMD frames stay as is).
   int icp_max_width_px = 160;
   frontend::DepthToCloudConfig icp_cloud;

@@ -28,6 +28,12 @@ Matrix6d SafeInverse(const Matrix6d& cov) {
   return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
 }
 
+Matrix6d DiagonalCovariance(double sigma_m, double sigma_rad) {
+  Vector6d d;
+  d << Eigen::Vector3d::Constant(sigma_m * sigma_m), Eigen::Vector3d::Constant(sigma_rad * sigma_rad);
+  return d.asDiagonal();
+}
+
 // Adds the extrinsic calibration uncertainty to a tag observation (tag-frame tangent [δp, δθ]).
 Matrix6d InflateTagInformation(const Matrix6d& info, double distance_m, double sigma_m,
                                double sigma_rad) {
@@ -70,7 +76,7 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
   T_base_cam_ = run_.T_base_cam;
   T_cam_base_ = T_base_cam_.inverse();
   if (run_.has_wheels && config_.use_odometry) {
-    wheels_ = std::make_unique<frontend::WheelOdometry>(run_.wheels);
+    wheels_ = std::make_unique<frontend::WheelOdometry>(run_.wheels, config_.wheel_odometry);
   }
   if (config_.icp_cloud.decimation <= 1) {
     config_.icp_cloud.decimation =
@@ -184,14 +190,19 @@ bool SlamPipeline::TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d&
     return true;
   }
   // Known tags: is the tag centre in front of the ToF or colour camera, within range, and inside
-  // the image widened by a margin (the estimate may be off by a few degrees)?
+  // the image widened by a margin: a fixed one plus three sigma of the tracker's own
+  // uncertainty (heading, and position seen from the tag's distance), so a tracker that has
+  // drifted since its last tag fix looks wider instead of missing the tags that would correct it.
   const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
+  const double sigma_xy = tracker_->position_sigma_m();
+  const double sigma_yaw = tracker_->heading_sigma_rad();
   auto in_view = [&](const CameraIntrinsics& k, const Eigen::Vector3d& p) {
-    if (p.z() < 0.1 || p.z() > config_.tag_max_range_m) return false;
+    if (p.z() < 0.1 || p.z() > config_.tag_max_range_m + 3 * sigma_xy) return false;
+    const double angle = std::min(1.2, 3.0 * (sigma_yaw + sigma_xy / std::max(0.5, p.norm())));
     const double u = k.fx_px * p.x() / p.z() + k.cx_px;
     const double v = k.fy_px * p.y() / p.z() + k.cy_px;
-    const double mu = config_.tag_view_margin * k.width_px;
-    const double mv = config_.tag_view_margin * k.height_px;
+    const double mu = config_.tag_view_margin * k.width_px + k.fx_px * std::tan(angle);
+    const double mv = config_.tag_view_margin * k.height_px + k.fy_px * std::tan(angle);
     return u > -mu && u < k.width_px + mu && v > -mv && v < k.height_px + mv;
   };
   for (const auto& [id, tag] : landmarks_.tags) {
@@ -336,7 +347,13 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
       counters_.colored_points += cs.colored;
     }
   }
-  tracker_->AddKeyframe(T_kf_frame, m.landmarks, landmarks_);
+  // The tracker's motion covariance: ICP's when ICP gave the motion, else the odometry's, else
+  // (constant-velocity guess) large enough to make the visibility test look everywhere.
+  const Matrix6d motion_covariance =
+      m.has_icp ? SafeInverse(m.icp.information)
+                : (m.has_odometry ? odo.covariance
+                                  : DiagonalCovariance(1.0, 0.5));
+  tracker_->AddKeyframe(T_kf_frame, motion_covariance, m.landmarks, landmarks_);
   {
     ScopedStage s(&times_, "estimator");
     estimator_->AddKeyframe(m);

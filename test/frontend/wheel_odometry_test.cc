@@ -211,6 +211,70 @@ TEST(WheelOdometry, CovarianceMatchesMonteCarlo) {
   }
 }
 
+// The systematic terms: a constant steering offset, wheel-radius scale and right/left ratio,
+// each drawn once per trial, spread the integrated pose as the propagated G diag(sigma^2) G^T.
+TEST(WheelOdometry, SystematicCalibrationTermsMatchMonteCarlo) {
+  for (const bool ackermann : {false, true}) {
+    WheelParameters p = ackermann ? AckParams() : DiffParams();
+    p.ticks_per_revolution = 2.0 * M_PI * 1e7;
+    p.noise_fraction = 0.0;  // only the systematic terms
+    p.steering_noise_rad = 0.0;
+    WheelOdometryConfig cfg;
+    cfg.steering_offset_sigma_rad = ackermann ? 0.01 : 0.0;
+    cfg.scale_sigma = 0.02;
+    cfg.differential_scale_sigma = ackermann ? 0.0 : 0.01;
+    const int n = 60;
+    const double dl = 0.02, dr = 0.023, delta = 0.2;
+    auto run = [&](double b, double sc, double e) {
+      WheelOdometry odo(p, cfg);
+      for (int k = 0; k <= n; ++k) {
+        EncoderSample s;
+        s.stamp = k * 0.1;
+        s.left_ticks = std::llround(k * dl * (1 + sc - 0.5 * e) / p.MetresPerTickLeft());
+        s.right_ticks = std::llround(k * dr * (1 + sc + 0.5 * e) / p.MetresPerTickRight());
+        s.has_steering = ackermann;
+        s.steering_rad = delta + b;
+        odo.AddSample(s);
+      }
+      return odo.Integrate(0.0, n * 0.1);
+    };
+    const auto nominal = run(0, 0, 0);
+    ASSERT_TRUE(nominal.ok);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> z(0.0, 1.0);
+    const int trials = 3000;
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < trials; ++i) {
+      const auto r = run(z(rng) * cfg.steering_offset_sigma_rad, z(rng) * cfg.scale_sigma,
+                         z(rng) * cfg.differential_scale_sigma);
+      const Vector6d d = LogSE3(nominal.T_a_b.inverse() * r.T_a_b);
+      const Eigen::Vector3d d3(d(0), d(1), d(5));
+      S += d3 * d3.transpose() / trials;
+    }
+    const int idx[3] = {0, 1, 5};
+    for (int a = 0; a < 3; ++a) {
+      // Minus the floors (1e-4 m and 1e-4 rad, squared) that keep a standing robot finite.
+      const double P = nominal.covariance(idx[a], idx[a]) - 1e-8;
+      EXPECT_NEAR(S(a, a) / P, 1.0, 0.12) << "ackermann " << ackermann << " axis " << a;
+    }
+    // Linear growth of the heading sigma with distance (not sqrt): twice the stretch, twice
+    // the sigma, when only the systematic heading terms act.
+    WheelOdometry odo(p, cfg);
+    for (int k = 0; k <= 2 * n; ++k) {
+      EncoderSample s;
+      s.stamp = k * 0.1;
+      s.left_ticks = std::llround(k * dl / p.MetresPerTickLeft());
+      s.right_ticks = std::llround(k * dr / p.MetresPerTickRight());
+      s.has_steering = ackermann;
+      s.steering_rad = delta;
+      odo.AddSample(s);
+    }
+    const double s1 = std::sqrt(odo.Integrate(0.0, n * 0.1).covariance(5, 5) - 1e-8);
+    const double s2 = std::sqrt(odo.Integrate(0.0, 2 * n * 0.1).covariance(5, 5) - 1e-8);
+    EXPECT_NEAR(s2 / s1, 2.0, 0.02) << "ackermann " << ackermann;
+  }
+}
+
 TEST(WheelOdometry, BadInputGivesReasonsNotCrashes) {
   WheelOdometry empty(DiffParams());
   EXPECT_FALSE(empty.Integrate(0, 1).ok);
