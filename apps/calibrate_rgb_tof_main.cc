@@ -39,6 +39,7 @@ struct Options {
   double max_still_motion_px = frontend::RgbTofCalibrationConfig{}.max_still_motion_px;
   bool stereo_fix_intrinsics = false;
   bool fix_principal_point = false;
+  bool select_models = true;
 };
 
 void EmitIntrinsics(YAML::Emitter& out, const CameraIntrinsics& k) {
@@ -106,6 +107,7 @@ int Run(const Options& o) {
   cfg.max_still_motion_px = o.max_still_motion_px;
   cfg.stereo_refine_intrinsics = !o.stereo_fix_intrinsics;
   cfg.fix_principal_point = o.fix_principal_point;
+  cfg.select_models = o.select_models;
   if (!frontend::ParseDistortionModel(o.tof_distortion, &cfg.tof_distortion) ||
       !frontend::ParseDistortionModel(o.rgb_distortion, &cfg.rgb_distortion)) {
     std::fprintf(stderr, "calibrate_rgb_tof: distortion models: none, k1, k1k2, k1k2p1p2, full\n");
@@ -130,6 +132,7 @@ int Run(const Options& o) {
   }
   std::printf("tof_rms_px %.4f\nrgb_rms_px %.4f\nstereo_rms_px %.4f\n", r.tof_rms_px, r.rgb_rms_px,
               r.stereo_rms_px);
+  std::printf("tof_model %s\nrgb_model %s\n", r.tof_model.c_str(), r.rgb_model.c_str());
   std::printf("change_from_nominal_deg %.4f\nchange_from_nominal_m %.5f\n",
               RotationAngle(run.config().T_cam_rgb.inverse() * r.T_cam_rgb) * 180.0 / M_PI,
               (run.config().T_cam_rgb.translation() - r.T_cam_rgb.translation()).norm());
@@ -196,6 +199,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--stereo-fix-intrinsics", o.stereo_fix_intrinsics,
                "stereoCalibrate keeps the per-camera intrinsics (default: joint refinement)");
+  app.add_flag("!--no-model-selection", o.select_models,
+               "fit exactly the given distortion models (default: the lowest-BIC model up to them)");
   app.add_flag("--fix-principal-point", o.fix_principal_point,
                "keep run.yaml's principal points (weak view sets)");
   CLI11_PARSE(app, argc, argv);

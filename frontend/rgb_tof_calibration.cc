@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
@@ -59,10 +60,10 @@ std::string RgbTofCalibrationConfig::Validate() const {
 
 namespace {
 
-int CalibrationFlags(DistortionModel m, const RgbTofCalibrationConfig& c) {
+int CalibrationFlags(DistortionModel m, bool fix_principal_point, const RgbTofCalibrationConfig& c) {
   int f = cv::CALIB_USE_INTRINSIC_GUESS;
   if (c.fix_aspect_ratio) f |= cv::CALIB_FIX_ASPECT_RATIO;
-  if (c.fix_principal_point) f |= cv::CALIB_FIX_PRINCIPAL_POINT;
+  if (fix_principal_point) f |= cv::CALIB_FIX_PRINCIPAL_POINT;
   switch (m) {
     case DistortionModel::kNone:
       f |= cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
@@ -79,11 +80,72 @@ int CalibrationFlags(DistortionModel m, const RgbTofCalibrationConfig& c) {
 
 // cv::stereoCalibrate's distortion flags are shared by both cameras (and ZERO_TANGENT_DIST
 // would zero an estimated term), so the joint refinement fixes only what both models fix.
-int StereoFlags(const RgbTofCalibrationConfig& c) {
+struct CameraModel {
+  DistortionModel distortion = DistortionModel::kNone;
+  bool fix_principal_point = false;
+  std::string ToString() const {
+    return frontend::ToString(distortion) +
+           (fix_principal_point ? ", principal point kept" : ", principal point free");
+  }
+};
+
+int StereoFlags(const CameraModel& tof, const CameraModel& rgb, const RgbTofCalibrationConfig& c) {
   if (!c.stereo_refine_intrinsics) return cv::CALIB_FIX_INTRINSIC;
-  const int a = CalibrationFlags(c.tof_distortion, c);
-  const int b = CalibrationFlags(c.rgb_distortion, c);
+  const int a = CalibrationFlags(tof.distortion, tof.fix_principal_point, c);
+  const int b = CalibrationFlags(rgb.distortion, rgb.fix_principal_point, c);
   return a & b;
+}
+
+int DistortionParameters(DistortionModel m) {
+  switch (m) {
+    case DistortionModel::kNone: return 0;
+    case DistortionModel::kK1: return 1;
+    case DistortionModel::kK1K2: return 2;
+    case DistortionModel::kK1K2P1P2: return 4;
+    case DistortionModel::kFull: return 5;
+  }
+  return 5;
+}
+
+// cv::calibrateCamera of one camera for every candidate model (see select_models); K, D, rvecs
+// and tvecs of the winner are returned, with its RMS.
+double CalibrateCameraSelected(const std::vector<std::vector<cv::Point3f>>& obj,
+                               const std::vector<std::vector<cv::Point2f>>& pts, cv::Size size,
+                               DistortionModel max_model, const RgbTofCalibrationConfig& c,
+                               const cv::TermCriteria& crit, cv::Mat* K, cv::Mat* D,
+                               CameraModel* chosen) {
+  std::vector<CameraModel> candidates;
+  for (int m = 0; m <= static_cast<int>(max_model); ++m) {
+    if (!c.select_models && m != static_cast<int>(max_model)) continue;
+    for (const bool fix_pp : {false, true}) {
+      if (fix_pp != c.fix_principal_point && (c.fix_principal_point || !c.select_models)) continue;
+      candidates.push_back({static_cast<DistortionModel>(m), fix_pp});
+    }
+  }
+  size_t points = 0;
+  for (const auto& v : pts) points += v.size();
+  const double n = 2.0 * static_cast<double>(points);  // residuals
+  const cv::Mat K0 = K->clone();
+  double best_bic = std::numeric_limits<double>::infinity(), best_rms = 0.0;
+  for (const CameraModel& cand : candidates) {
+    cv::Mat Kc = K0.clone(), Dc = cv::Mat::zeros(1, 5, CV_64F);
+    std::vector<cv::Mat> rv, tv;
+    const double rms = cv::calibrateCamera(obj, pts, size, Kc, Dc, rv, tv,
+                                           CalibrationFlags(cand.distortion, cand.fix_principal_point, c),
+                                           crit);
+    const int k = (c.fix_aspect_ratio ? 1 : 2) + (cand.fix_principal_point ? 0 : 2) +
+                  DistortionParameters(cand.distortion);
+    const double rss = std::max(rms * rms * static_cast<double>(points), 1e-300);
+    const double bic = n * std::log(rss / n) + k * std::log(n);
+    if (std::isfinite(rms) && bic < best_bic) {
+      best_bic = bic;
+      best_rms = rms;
+      *K = Kc;
+      *D = Dc;
+      *chosen = cand;
+    }
+  }
+  return best_rms;
 }
 
 cv::Matx33d CameraMatrix(const CameraIntrinsics& k) {
@@ -220,23 +282,19 @@ RgbTofCalibrationResult CalibrateRgbTofFromViews(const std::vector<ChessboardVie
   const cv::TermCriteria crit(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-12);
   cv::Mat K_tof(CameraMatrix(tof_guess)), K_rgb(CameraMatrix(rgb_guess));
   cv::Mat D_tof = cv::Mat::zeros(1, 5, CV_64F), D_rgb = cv::Mat::zeros(1, 5, CV_64F);
-  std::vector<cv::Mat> rv, tv;
+  CameraModel tof_model, rgb_model;
   try {
-    r.tof_rms_px = cv::calibrateCamera(obj, tof_pts,
-                                       cv::Size(tof_guess.width_px, tof_guess.height_px), K_tof,
-                                       D_tof, rv, tv,
-                                       CalibrationFlags(config.tof_distortion, config),
-                                       crit);
-    r.rgb_rms_px = cv::calibrateCamera(obj, rgb_pts,
-                                       cv::Size(rgb_guess.width_px, rgb_guess.height_px), K_rgb,
-                                       D_rgb, rv, tv,
-                                       CalibrationFlags(config.rgb_distortion, config),
-                                       crit);
+    r.tof_rms_px = CalibrateCameraSelected(obj, tof_pts, cv::Size(tof_guess.width_px, tof_guess.height_px),
+                                           config.tof_distortion, config, crit, &K_tof, &D_tof, &tof_model);
+    r.rgb_rms_px = CalibrateCameraSelected(obj, rgb_pts, cv::Size(rgb_guess.width_px, rgb_guess.height_px),
+                                           config.rgb_distortion, config, crit, &K_rgb, &D_rgb, &rgb_model);
+    r.tof_model = tof_model.ToString();
+    r.rgb_model = rgb_model.ToString();
     cv::Mat R, T, E, F;
     // x_rgb = R x_tof + T (camera 1 = ToF, camera 2 = colour).
     r.stereo_rms_px = cv::stereoCalibrate(obj, tof_pts, rgb_pts, K_tof, D_tof, K_rgb, D_rgb,
                                           cv::Size(tof_guess.width_px, tof_guess.height_px), R, T,
-                                          E, F, StereoFlags(config), crit);
+                                          E, F, StereoFlags(tof_model, rgb_model, config), crit);
     Eigen::Matrix3d R_rgb_cam;
     Eigen::Vector3d t_rgb_cam;
     cv::cv2eigen(R, R_rgb_cam);

@@ -56,6 +56,13 @@ struct RgbTofCalibrationConfig {
   DistortionModel rgb_distortion = DistortionModel::kK1K2;
   bool fix_aspect_ratio = false;          // fx = fy
   bool fix_principal_point = false;       // keep cx, cy of the run's intrinsics
+  // Model selection per camera: every distortion model from none up to the one above, with the
+  // principal point free or kept (unless fix_principal_point forces it), is fitted and the one
+  // with the lowest BIC (N ln(RSS/N) + k ln N over the N corner residuals, k free intrinsics)
+  // kept. A parameter the views cannot determine (the principal point of a 64x48 camera from
+  // boards at one distance, k1 of an ideal lens) then stays at its nominal value instead of
+  // absorbing noise that biases the extrinsic. false: exactly the models above.
+  bool select_models = true;
   // stereoCalibrate refines both intrinsics together with the extrinsic (the colour camera's
   // precise board poses then constrain the 64x48 camera); false: intrinsics fixed.
   bool stereo_refine_intrinsics = true;
@@ -82,6 +89,9 @@ struct RgbTofCalibrationResult {
   double tof_rms_px = 0.0;     // calibrateCamera RMS reprojection error, ToF
   double rgb_rms_px = 0.0;     // the same, colour
   double stereo_rms_px = 0.0;  // stereoCalibrate RMS over both cameras
+  // The intrinsic models used (after model selection), e.g. "k1, principal point free".
+  std::string tof_model;
+  std::string rgb_model;
   // Counts of the run pass (0 for CalibrateRgbTofFromViews).
   int pairs = 0;               // colour images with a ToF partner
   int rgb_detected = 0;

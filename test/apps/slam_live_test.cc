@@ -145,11 +145,13 @@ pipeline::OfflineResult Offline(const std::string& run, const std::string& out) 
 TEST(SlamLive, ReplayAtSensorRateMatchesOfflineAndRecordingReplaysToTheSameTrajectory) {
   const std::string out = TempDir("replay");
   const std::string rec = out + "/recorded";
-  // A deep depth queue: a loaded test machine must not turn a correctness test into a timing
-  // one (drops at the default queue depth are measured by the overload test and the note).
+  // A depth queue longer than the run: a loaded machine or the sanitizer build (several times
+  // slower than real time) must not turn this correctness test into a timing one. Zero drops at
+  // the default queue depth on the Release build is a measured figure (README / issue note);
+  // the overload test checks that drops happen and are counted.
   const pid_t pid = StartLive({"--source", "replay:" + CorridorRun(), "--rate", "1", "--out",
                                out + "/live", "--record", rec, "--no-status", "--depth-queue",
-                               "64"},
+                               "100000"},
                               out + "/log.txt");
   ASSERT_EQ(WaitLive(pid, 240.0), 0) << ReadAll(out + "/log.txt");
   ExpectCompleteOutputs(out + "/live");
