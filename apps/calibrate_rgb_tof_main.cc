@@ -42,19 +42,6 @@ struct Options {
   bool select_models = true;
 };
 
-void EmitIntrinsics(YAML::Emitter& out, const CameraIntrinsics& k) {
-  out << YAML::BeginMap;
-  out << YAML::Key << "width_px" << YAML::Value << k.width_px;
-  out << YAML::Key << "height_px" << YAML::Value << k.height_px;
-  out << YAML::Key << "fx_px" << YAML::Value << k.fx_px;
-  out << YAML::Key << "fy_px" << YAML::Value << k.fy_px;
-  out << YAML::Key << "cx_px" << YAML::Value << k.cx_px;
-  out << YAML::Key << "cy_px" << YAML::Value << k.cy_px;
-  out << YAML::Key << "distortion_k1_k2_p1_p2_k3" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (double d : k.distortion) out << d;
-  out << YAML::EndSeq << YAML::EndMap;
-}
-
 // Largest pixel displacement over a grid of the image between two camera models (distortion
 // included): how wrong a pixel's ray is under `est` when `truth` is right.
 double MaxPixelError(const CameraIntrinsics& truth, const CameraIntrinsics& est) {

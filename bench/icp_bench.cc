@@ -58,6 +58,7 @@ struct Outcome {
   bool converged = false;
   int iterations = 0;
   size_t degenerate = 0;
+  double min_eigenvalue = 0.0;  // of the normalized Hessian
   std::string reason;
 };
 
@@ -79,6 +80,7 @@ Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
   o.converged = r.converged;
   o.iterations = r.iterations;
   o.degenerate = r.degenerate_directions.size();
+  o.min_eigenvalue = r.hessian_eigenvalues(0);
   o.reason = r.reason;
   return o;
 }
@@ -110,10 +112,11 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
       ok += within;
       conv += o.converged;
       if (g_list_failures && !within) {
-        std::printf("  outside: %s [%s] offset %.1f mm / %.2f deg -> error %.1f mm / %.2f deg, %s, %d it, %zu degenerate (%s)\n",
+        std::printf("  outside: %s [%s] offset %.1f mm / %.2f deg -> error %.1f mm / %.2f deg, %s, %d it, %zu degenerate, min eigenvalue %.4f (%s)\n",
                     c.name.c_str(), v.name.c_str(), TranslationNorm(c.T_target_source) * 1000,
                     RotationAngle(c.T_target_source) * 180 / M_PI, o.t_err * 1000, o.r_err * 180 / M_PI,
-                    o.converged ? "converged" : "not converged", o.iterations, o.degenerate, o.reason.c_str());
+                    o.converged ? "converged" : "not converged", o.iterations, o.degenerate, o.min_eigenvalue,
+                    o.reason.c_str());
       }
     }
     if (keep) (*keep)[v.name] = outs;

@@ -37,6 +37,7 @@ std::string TagRefineConfig::Validate() const {
   if (!e.empty()) return "ransac: " + e;
   if (!(region_scale > 0 && region_scale <= 4.0)) return "region_scale in (0, 4]";
   if (min_points < 3) return "min_points must be >= 3";
+  if (!(max_innovation_chi2 > 0)) return "max_innovation_chi2 must be > 0";
   if (!(depth_sigma_m > 0) || !(offset_floor_m >= 0) || !(tilt_floor_rad >= 0)) {
     return "sigmas must be positive";
   }
@@ -152,6 +153,13 @@ RefinedTagPose RefineTagPoseWithDepth(const Eigen::Isometry3d& T_img_tag,
   const Eigen::Matrix3d Rm = Eigen::Vector3d(s_off * s_off, s_tilt * s_tilt, s_tilt * s_tilt).asDiagonal();
   const Matrix6d& P = image_covariance;
   const Eigen::Matrix3d S = H * P * H.transpose() + Rm;
+  const double chi2 = zm.dot(S.ldlt().solve(zm));
+  out.innovation_chi2 = chi2;
+  if (!(chi2 <= config.max_innovation_chi2)) {
+    out.refine_reason = "depth plane inconsistent with the image pose (chi2 " +
+                        std::to_string(static_cast<int>(std::min(chi2, 1e9))) + ")";
+    return out;
+  }
   const Eigen::Matrix<double, 6, 3> K = P * H.transpose() * S.inverse();
   const Vector6d dx = K * zm;
   out.T_cam_tag = Orthonormalized(out.T_cam_tag * ExpSE3(dx));

@@ -44,6 +44,10 @@ struct TagRefineConfig {
   double offset_floor_m = 0.003;           // systematic floor of the plane offset
   double tilt_floor_rad = 0.005;           // systematic floor of the plane tilt
   double max_normal_change_deg = 30.0;     // plane disagreeing more with the image: not used
+  // Consistency of the plane with the image pose: the innovation (offset and two tilts) against
+  // its covariance (image + plane) must pass this chi2 (3 dof, 99.9 %); otherwise the plane is a
+  // different surface (the wall behind a small tag, a person in front) and is not used.
+  double max_innovation_chi2 = 16.27;
   std::string Validate() const;
 };
 
@@ -59,6 +63,7 @@ struct RefinedTagPose {
   int plane_points = 0;       // points inside the tag region
   int plane_inliers = 0;
   double plane_rms_m = 0.0;
+  double innovation_chi2 = 0.0;  // of the plane against the image pose (when a plane was fitted)
 };
 
 // Refines the image pose T_img_tag (camera `img`: the colour camera or the ToF camera itself)

@@ -19,6 +19,9 @@ void ReadIntrinsics(YamlObject obj, CameraIntrinsics* k) {
   obj.Finish();
 }
 
+
+}  // namespace
+
 void EmitIntrinsics(YAML::Emitter& out, const CameraIntrinsics& k) {
   out << YAML::BeginMap;
   out << YAML::Key << "width_px" << YAML::Value << k.width_px;
@@ -31,8 +34,6 @@ void EmitIntrinsics(YAML::Emitter& out, const CameraIntrinsics& k) {
   for (double d : k.distortion) out << d;
   out << YAML::EndSeq << YAML::EndMap;
 }
-
-}  // namespace
 
 RunConfig LoadRunConfig(const std::string& path) {
   RunConfig c;

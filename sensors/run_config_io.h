@@ -5,6 +5,10 @@
 
 #include "sensors/calibration.h"
 
+namespace YAML {
+class Emitter;
+}
+
 namespace tofslam {
 
 // Reads and validates run.yaml. Throws InputError("run.yaml:LINE: key: what is wrong").
@@ -13,5 +17,7 @@ RunConfig LoadRunConfig(const std::string& path);
 std::string RunConfigToYaml(const RunConfig& config);
 // Writes atomically.
 void SaveRunConfig(const std::string& path, const RunConfig& config);
+// Emits intrinsics as the map run.yaml's `intrinsics:` keys read (calibration tools' output).
+void EmitIntrinsics(YAML::Emitter& out, const CameraIntrinsics& k);
 
 }  // namespace tofslam

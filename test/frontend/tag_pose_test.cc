@@ -166,6 +166,36 @@ TEST(TagPose, DepthRefinementImprovesAmplitudeOrientation) {
   }
 }
 
+// A plane that is not the tag's (every depth point 0.4 m further along its ray: the wall behind,
+// seen through a hole) fails the consistency test: the image pose is kept, with the reason.
+TEST(TagPose, DepthPlaneInconsistentWithImageIsNotUsed) {
+  const RunConfig run = MakeRun();
+  const CameraIntrinsics& k = run.tof.intrinsics;
+  std::mt19937 rng(6);
+  const AprilTagDetector det{TagDetectorConfig{}};
+  const Eigen::Isometry3d T = TagPose({0.0, 0.0, 1.3}, 8.0, 5.0, 0.1);
+  const Frames f = RenderFrames(WallWithTag(T, 0.25), run, &rng, -1.0, 0.0, 0.02);
+  const auto dets = det.Detect(f.depth.amplitude);
+  ASSERT_EQ(dets.size(), 1u);
+  const TagPoseEstimate pe = EstimateTagPose(dets[0], k, 0.25);
+  ASSERT_TRUE(pe.ok);
+  const Matrix6d P = ImageTagCovariance(pe.T_cam_tag, 0.25, k.fx_px, TagCovarianceConfig{});
+  PointCloud cloud = DepthToCloud(f.depth, run.tof, DepthToCloudConfig{});
+  const RefinedTagPose good = RefineTagPoseWithDepth(pe.T_cam_tag, P, dets[0], k,
+                                                     Eigen::Isometry3d::Identity(), &cloud,
+                                                     TagRefineConfig{});
+  ASSERT_TRUE(good.depth_refined) << good.refine_reason;
+  EXPECT_LT(good.innovation_chi2, 16.27);
+  for (Eigen::Vector3f& p : cloud.points) p *= 1.0f + 0.4f / p.norm();
+  const RefinedTagPose bad = RefineTagPoseWithDepth(pe.T_cam_tag, P, dets[0], k,
+                                                    Eigen::Isometry3d::Identity(), &cloud,
+                                                    TagRefineConfig{});
+  EXPECT_FALSE(bad.depth_refined);
+  EXPECT_NE(bad.refine_reason.find("inconsistent"), std::string::npos) << bad.refine_reason;
+  EXPECT_GT(bad.innovation_chi2, 100.0);
+  EXPECT_TRUE(bad.T_cam_tag.isApprox(pe.T_cam_tag));  // the image pose, unchanged
+}
+
 TEST(LandmarkObserver, ColourTagAtTwoMetresInToFFrame) {
   const RunConfig run = MakeRun();
   std::mt19937 rng(8);
