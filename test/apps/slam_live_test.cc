@@ -24,29 +24,16 @@
 #include "apps/pipeline/offline_runner.h"
 #include "sensors/sim/simulator.h"
 #include "sensors/tum_io.h"
+#include "test/apps/simulated_corridor.h"
 
 namespace tofslam {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& tag) {
-  std::string t = (fs::temp_directory_path() / ("tofslam-live-" + tag + "-XXXXXX")).string();
-  return ::mkdtemp(t.data());
-}
+std::string TempDir(const std::string& tag) { return testing::MakeTempDir("live-" + tag); }
 
-const std::string& CorridorRun() {
-  static const std::string dir = [] {
-    const std::string d = TempDir("run") + "/corridor";
-    sim::SimOptions o;
-    o.seed = 4;
-    o.out_dir = d;
-    o.duration_s = 8.0;
-    sim::Simulate(sim::LoadScenario(sim::ResolveScenarioPath("corridor_loop")), o);
-    return d;
-  }();
-  return dir;
-}
+const std::string& CorridorRun() { return testing::SimulatedCorridor(4, 8.0); }
 
 // Depth frames in the run (lines of depth.txt that are not comments).
 int DepthFrameCount() {

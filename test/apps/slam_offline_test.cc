@@ -14,30 +14,16 @@
 #include "sensors/input_error.h"
 #include "sensors/sim/simulator.h"
 #include "sensors/tum_io.h"
+#include "test/apps/simulated_corridor.h"
 
 namespace tofslam {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& tag) {
-  std::string t = (fs::temp_directory_path() / ("tofslam-e2e-" + tag + "-XXXXXX")).string();
-  return ::mkdtemp(t.data());
-}
+std::string TempDir(const std::string& tag) { return testing::MakeTempDir("e2e-" + tag); }
 
-// One short corridor run shared by the tests of this file (simulated once).
-const std::string& CorridorRun() {
-  static const std::string dir = [] {
-    const std::string d = TempDir("run") + "/corridor";
-    sim::SimOptions o;
-    o.seed = 3;
-    o.out_dir = d;
-    o.duration_s = 12.0;
-    sim::Simulate(sim::LoadScenario(sim::ResolveScenarioPath("corridor_loop")), o);
-    return d;
-  }();
-  return dir;
-}
+const std::string& CorridorRun() { return testing::SimulatedCorridor(3, 12.0); }
 
 TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   const std::string out = TempDir("out");
