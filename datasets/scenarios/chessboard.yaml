@@ -2,6 +2,9 @@
 # 8 cm squares, 4 cm white margin: 0.56 m x 0.48 m) is held at 18 distinct poses 1.05-1.35 m in
 # front of the cameras, each held still for 0.6 s (period 1 s), so that both the 64x48 amplitude
 # image and the colour image see the whole board (for cv::calibrateCamera / stereoCalibrate).
+# The board turns up to 36 deg about its vertical axis and tilts up to 33 deg (as a calibration
+# protocol asks: with tilts of only ~18 deg the principal points and the focal lengths are
+# weakly determined, and the extrinsic rotation absorbs their errors).
 # The board frame: origin at the board's top-left outer corner, x right, y down, z into the board;
 # inner corner (i, j) is at (margin + (i + 1) * square, margin + (j + 1) * square, 0), row-major.
 # run.yaml holds a rough nominal T_cam_rgb; truth.yaml the real one.
@@ -21,24 +24,24 @@ world:
     period_s: 1.0
     hold_s: 0.6
     poses:
-      - {center_m: [1.421, -0.079, 0.988], facing_deg: 164.8, tilt_deg: -17.3, roll_deg: -3.0}
-      - {center_m: [1.625, 0.060, 1.032], facing_deg: 167.8, tilt_deg: 1.5, roll_deg: -6.7}
-      - {center_m: [1.402, -0.079, 0.966], facing_deg: 198.8, tilt_deg: 13.2, roll_deg: 9.2}
-      - {center_m: [1.590, -0.061, 0.977], facing_deg: 185.6, tilt_deg: 9.3, roll_deg: 10.6}
-      - {center_m: [1.614, -0.083, 1.013], facing_deg: 187.6, tilt_deg: 0.2, roll_deg: -9.7}
-      - {center_m: [1.492, -0.082, 1.052], facing_deg: 196.1, tilt_deg: 1.9, roll_deg: -6.0}
-      - {center_m: [1.623, 0.014, 1.046], facing_deg: 195.3, tilt_deg: 0.3, roll_deg: -2.6}
-      - {center_m: [1.530, -0.014, 0.959], facing_deg: 171.4, tilt_deg: 12.5, roll_deg: -13.7}
-      - {center_m: [1.364, 0.025, 0.974], facing_deg: 181.5, tilt_deg: -1.2, roll_deg: -4.7}
-      - {center_m: [1.649, -0.061, 0.990], facing_deg: 166.9, tilt_deg: 5.3, roll_deg: -6.7}
-      - {center_m: [1.457, 0.049, 0.978], facing_deg: 182.6, tilt_deg: 16.2, roll_deg: -12.0}
-      - {center_m: [1.368, -0.054, 1.032], facing_deg: 185.1, tilt_deg: -10.5, roll_deg: -5.1}
-      - {center_m: [1.403, -0.008, 0.945], facing_deg: 188.7, tilt_deg: 15.8, roll_deg: 13.6}
-      - {center_m: [1.570, 0.092, 0.942], facing_deg: 170.7, tilt_deg: 18.6, roll_deg: 8.3}
-      - {center_m: [1.473, 0.089, 1.014], facing_deg: 194.0, tilt_deg: -8.3, roll_deg: -9.3}
-      - {center_m: [1.483, -0.073, 0.986], facing_deg: 200.3, tilt_deg: -6.7, roll_deg: -14.7}
-      - {center_m: [1.363, -0.066, 1.034], facing_deg: 174.0, tilt_deg: -8.4, roll_deg: -12.1}
-      - {center_m: [1.645, -0.015, 0.965], facing_deg: 160.6, tilt_deg: -17.8, roll_deg: -9.9}
+      - {center_m: [1.421, -0.079, 0.988], facing_deg: 152.6, tilt_deg: -31.1, roll_deg: -3.0}
+      - {center_m: [1.625, 0.060, 1.032], facing_deg: 158.0, tilt_deg: 2.7, roll_deg: -6.7}
+      - {center_m: [1.402, -0.079, 0.966], facing_deg: 213.8, tilt_deg: 23.8, roll_deg: 9.2}
+      - {center_m: [1.590, -0.061, 0.977], facing_deg: 190.1, tilt_deg: 16.7, roll_deg: 10.6}
+      - {center_m: [1.614, -0.083, 1.013], facing_deg: 193.7, tilt_deg: 0.4, roll_deg: -9.7}
+      - {center_m: [1.492, -0.082, 1.052], facing_deg: 209.0, tilt_deg: 3.4, roll_deg: -6.0}
+      - {center_m: [1.623, 0.014, 1.046], facing_deg: 207.5, tilt_deg: 0.5, roll_deg: -2.6}
+      - {center_m: [1.530, -0.014, 0.959], facing_deg: 164.5, tilt_deg: 22.5, roll_deg: -13.7}
+      - {center_m: [1.364, 0.025, 0.974], facing_deg: 182.7, tilt_deg: -2.2, roll_deg: -4.7}
+      - {center_m: [1.649, -0.061, 0.990], facing_deg: 156.4, tilt_deg: 9.5, roll_deg: -6.7}
+      - {center_m: [1.457, 0.049, 0.978], facing_deg: 184.7, tilt_deg: 29.2, roll_deg: -12.0}
+      - {center_m: [1.368, -0.054, 1.032], facing_deg: 189.2, tilt_deg: -18.9, roll_deg: -5.1}
+      - {center_m: [1.403, -0.008, 0.945], facing_deg: 195.7, tilt_deg: 28.4, roll_deg: 13.6}
+      - {center_m: [1.570, 0.092, 0.942], facing_deg: 163.3, tilt_deg: 33.5, roll_deg: 8.3}
+      - {center_m: [1.473, 0.089, 1.014], facing_deg: 205.2, tilt_deg: -14.9, roll_deg: -9.3}
+      - {center_m: [1.483, -0.073, 0.986], facing_deg: 216.5, tilt_deg: -12.1, roll_deg: -14.7}
+      - {center_m: [1.363, -0.066, 1.034], facing_deg: 169.2, tilt_deg: -15.1, roll_deg: -12.1}
+      - {center_m: [1.645, -0.015, 0.965], facing_deg: 145.1, tilt_deg: -32.0, roll_deg: -9.9}
 path:
   waypoints_m: [[0, 0]]
   yaw_deg: 0

@@ -223,7 +223,7 @@ TEST(RgbTofCalibration, SimulatedChessboardRunRecoversTrueExtrinsic) {
   sim::SimOptions opt;
   opt.seed = 1;
   opt.out_dir = dir;
-  opt.duration_s = 8.9;
+  opt.duration_s = 18.9;  // all 18 board poses
   sim::Simulate(sc, opt);
   const RunReader run = RunReader::Open(dir);
   const sim::SimTruth truth = sim::LoadSimTruth(dir + "/truth.yaml");
@@ -231,28 +231,20 @@ TEST(RgbTofCalibration, SimulatedChessboardRunRecoversTrueExtrinsic) {
   cfg.board.inner_cols = truth.chessboard_inner_cols;
   cfg.board.inner_rows = truth.chessboard_inner_rows;
   cfg.board.square_m = truth.chessboard_square_m;
-  // The scenario's board poses (tilts <= 18 deg at 1.05-1.35 m, centred) leave the principal
-  // points unobservable to ~2 px, i.e. ~0.25 deg of extrinsic rotation; the simulator's are the
-  // image centres and lenses are ideal, which these two settings state.
-  cfg.fix_principal_point = true;
-  cfg.tof_distortion = DistortionModel::kNone;
-  cfg.rgb_distortion = DistortionModel::kNone;
+  // Default models (selected by BIC per camera); every second colour image.
   cfg.frame_step = 2;
   const RgbTofCalibrationResult r = CalibrateRgbTof(run, cfg);
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(r.ok) << r.reason;
   const double rot_deg = RotationAngle(truth.T_cam_rgb.inverse() * r.T_cam_rgb) / kDeg;
   const double trans_m = (r.T_cam_rgb.translation() - truth.T_cam_rgb.translation()).norm();
-  std::printf("simulated chessboard (9 poses, %d views): rotation error %.3f deg, translation %.2f mm, "
+  std::printf("simulated chessboard (18 poses, %d views): rotation error %.3f deg, translation %.2f mm, "
               "rms tof %.3f rgb %.3f stereo %.3f px\n",
               r.views, rot_deg, 1e3 * trans_m, r.tof_rms_px, r.rgb_rms_px, r.stereo_rms_px);
   EXPECT_GT(r.moving_rejected, 0);  // the board moves between its poses
   EXPECT_LT(rot_deg, 0.2);
-  // This shortened run measures ~5.7 mm (the 5 mm is met on the whole run with these
-  // settings): the 64x48 corners carry a ~0.14 px systematic bias that biases the ToF focal
-  // length, and with all poses near one distance focal length and distance trade off.
+  EXPECT_LT(trans_m, 0.005);
   const double nominal_m = (run.config().T_cam_rgb.translation() - truth.T_cam_rgb.translation()).norm();
-  EXPECT_LT(trans_m, 0.008);
   EXPECT_LT(trans_m, 0.7 * nominal_m);
 }
 
