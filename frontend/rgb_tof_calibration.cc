@@ -78,8 +78,7 @@ int CalibrationFlags(DistortionModel m, bool fix_principal_point, const RgbTofCa
   return f;
 }
 
-// cv::stereoCalibrate's distortion flags are shared by both cameras (and ZERO_TANGENT_DIST
-// would zero an estimated term), so the joint refinement fixes only what both models fix.
+// One camera's intrinsic model: which distortion terms are estimated, whether cx, cy are.
 struct CameraModel {
   DistortionModel distortion = DistortionModel::kNone;
   bool fix_principal_point = false;
@@ -89,6 +88,8 @@ struct CameraModel {
   }
 };
 
+// cv::stereoCalibrate's distortion flags are shared by both cameras (and ZERO_TANGENT_DIST
+// would zero an estimated term), so the joint refinement fixes only what both models fix.
 int StereoFlags(const CameraModel& tof, const CameraModel& rgb, const RgbTofCalibrationConfig& c) {
   if (!c.stereo_refine_intrinsics) return cv::CALIB_FIX_INTRINSIC;
   const int a = CalibrationFlags(tof.distortion, tof.fix_principal_point, c);
@@ -107,8 +108,8 @@ int DistortionParameters(DistortionModel m) {
   return 5;
 }
 
-// cv::calibrateCamera of one camera for every candidate model (see select_models); K, D, rvecs
-// and tvecs of the winner are returned, with its RMS.
+// cv::calibrateCamera of one camera for every candidate model (see select_models); K and D of
+// the lowest-BIC candidate are returned with its RMS, and the candidate in *chosen.
 double CalibrateCameraSelected(const std::vector<std::vector<cv::Point3f>>& obj,
                                const std::vector<std::vector<cv::Point2f>>& pts, cv::Size size,
                                DistortionModel max_model, const RgbTofCalibrationConfig& c,
