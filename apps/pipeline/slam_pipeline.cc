@@ -198,7 +198,11 @@ bool SlamPipeline::TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d&
   const double sigma_yaw = tracker_->heading_sigma_rad();
   auto in_view = [&](const CameraIntrinsics& k, const Eigen::Vector3d& p) {
     if (p.z() < 0.1 || p.z() > config_.tag_max_range_m + 3 * sigma_xy) return false;
-    const double angle = std::min(1.2, 3.0 * (sigma_yaw + sigma_xy / std::max(0.5, p.norm())));
+    // At most one field of view on each side: beyond that the tracker is lost, and the blind
+    // detection every tag_blind_interval_s takes over.
+    const double half_fov = std::atan(0.5 * k.width_px / k.fx_px);
+    const double angle =
+        std::min(half_fov, 3.0 * (sigma_yaw + sigma_xy / std::max(0.5, p.norm())));
     const double u = k.fx_px * p.x() / p.z() + k.cx_px;
     const double v = k.fy_px * p.y() / p.z() + k.cy_px;
     const double mu = config_.tag_view_margin * k.width_px + k.fx_px * std::tan(angle);
