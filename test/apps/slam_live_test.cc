@@ -105,16 +105,21 @@ double MaxPositionDifference(const std::vector<StampedPose>& a, const std::vecto
 }
 
 // The outputs every run must leave complete: a loadable .bt and .ot, a parsable trajectory with
-// poses, report.json and live_stats.json, and no temporary file.
+// one pose per processed depth frame, report.json and live_stats.json, and no temporary file.
 void ExpectCompleteOutputs(const std::string& out) {
   octomap::OcTree bt(0.1);
   EXPECT_TRUE(bt.readBinary(out + "/map.bt")) << out;
   EXPECT_GT(bt.size(), 100u);
   std::unique_ptr<octomap::AbstractOcTree> ot(octomap::AbstractOcTree::read(out + "/map.ot"));
   EXPECT_TRUE(ot && dynamic_cast<octomap::ColorOcTree*>(ot.get()));
-  EXPECT_GT(ReadTumFile(out + "/trajectory.tum").size(), 10u);
+  const nlohmann::json stats = ReadJson(out + "/live_stats.json");
+  ASSERT_FALSE(stats.is_discarded());
+  // How many frames are processed depends on the machine's speed (the sanitizer build is slow
+  // enough to drop most of them at 20x); every processed one has its pose.
+  const size_t processed = stats["depth_frames_processed"].get<size_t>();
+  EXPECT_GE(processed, 2u);
+  EXPECT_EQ(ReadTumFile(out + "/trajectory.tum").size(), processed);
   EXPECT_FALSE(ReadJson(out + "/report.json").is_discarded());
-  EXPECT_FALSE(ReadJson(out + "/live_stats.json").is_discarded());
   for (const auto& e : fs::directory_iterator(out)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   }

@@ -1,5 +1,6 @@
 // trajectory_eval as a program: the "key value" lines, --plot files, and file:line errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -47,9 +48,10 @@ class TrajectoryEvalApp : public ::testing::Test {
     if (!fs::exists(std::string(TOFSLAM_BIN_DIR) + "/trajectory_eval")) {
       GTEST_SKIP() << "trajectory_eval is not built in " << TOFSLAM_BIN_DIR;
     }
-    dir_ = (fs::temp_directory_path() / "tofslam_trajectory_eval_test").string();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    // One folder per test process: ctest runs the tests of this fixture in parallel.
+    std::string t = (fs::temp_directory_path() / "tofslam-trajectory-eval-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(t.data()), nullptr);
+    dir_ = t;
     std::vector<StampedPose> gt, est;
     for (int k = 0; k < 400; ++k) {
       StampedPose p;

@@ -4,6 +4,7 @@
 #include "sensors/trajectory_metrics.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -268,7 +269,9 @@ TEST(TrajectoryMetrics, TooFewPairsGivesNaNNotACrash) {
 
 TEST(TrajectoryMetrics, EvaluationReaderKeepsTheLastOfEqualStampsLikeTum) {
   const std::string path =
-      (std::filesystem::temp_directory_path() / "tofslam_eval_reader_test.tum").string();
+      (std::filesystem::temp_directory_path() /
+       ("tofslam_eval_reader_test-" + std::to_string(::getpid()) + ".tum"))
+          .string();
   {
     std::ofstream f(path);
     f << "# comment\n2.0 2 0 0 0 0 0 1\n1.0 1 0 0 0 0 0 1\n2.0 3 0 0 0 0 0 1\n3.0 4 0 0 0 0 0 1\n";
