@@ -56,10 +56,10 @@ struct PipelineConfig {
   // ICP information is the Hessian over the residual variance, which assumes independent
   // residuals; neighbouring ToF pixels are correlated and part of the error is systematic (depth
   // bias, calibration), repeated at every keyframe rather than averaging out, so it is scaled
-  // down by this factor. Measured on the simulated corridor: ICP alone drifts 0.23 deg/m, which
-  // the unscaled Hessian claims to be about ten times smaller; with 0.25 the window's landmark
-  // gate still rejected correct tags after a long tag-less stretch (seed 2: 0.130 m ATE), with
-  // 0.1 it does not (0.027 m), and on the other seeds the ATE is unchanged (within 1 mm).
+  // down by this factor. Measured on the simulated corridor (slam_offline reports): ICP alone
+  // drifts 0.23 deg/m (RPE of --mode icp); with 0.25 the window's landmark gate still rejected
+  // correct tags after a long tag-less stretch (seed 2: 0.130 m ATE), with 0.1 it does not
+  // (0.027 m), and on the other seeds the ATE is unchanged (within 1 mm).
   double icp_information_scale = 0.1;
   // The ICP motion reaches the base through T_base_cam: an extrinsic rotation error of
   // landmark_extrinsic_sigma_rad tilts a translation t by |t| * sigma (a 0.3 deg error makes a
