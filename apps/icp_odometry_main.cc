@@ -21,6 +21,7 @@ struct Options {
   int budget = -1;
   double kf_m = -1, kf_rad = -1;
   int normal_window = -1;
+  bool local_planes = false;
 };
 
 // Ground-truth camera pose at stamp t (interpolated), if the run has ground truth around t.
@@ -50,6 +51,7 @@ int Run(const Options& o) {
   if (o.kf_m >= 0) cfg.keyframe_max_translation_m = o.kf_m;
   if (o.kf_rad >= 0) cfg.keyframe_max_rotation_rad = o.kf_rad;
   if (o.normal_window >= 0) cfg.cloud.normal_window_px = o.normal_window;
+  if (o.local_planes) cfg.cloud.project_to_local_plane = true;
   const std::string err = cfg.Validate();
   if (!err.empty()) throw std::runtime_error("invalid configuration: " + err);
 
@@ -95,6 +97,7 @@ int main(int argc, char** argv) {
   app.add_option("--keyframe-m", o.kf_m, "new keyframe after this much translation (m)");
   app.add_option("--keyframe-rad", o.kf_rad, "new keyframe after this much rotation (rad)");
   app.add_option("--normal-window", o.normal_window, "plane-fit normal window radius on the grid (px; 0: cross product)");
+  app.add_flag("--local-planes", o.local_planes, "move the points onto their local planes (DepthToCloudConfig::project_to_local_plane)");
   CLI11_PARSE(app, argc, argv);
   try {
     return Run(o);

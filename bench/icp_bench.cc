@@ -4,10 +4,13 @@
 // Prints ms per registration and the error against ground truth. --export DIR writes the same
 // pairs (clouds with normals, ground truth, our figures) for scripts/bench_icp_peers.sh.
 //   build/bin/icp_bench [--pairs 200] [--export DIR] [--skip-odometry] [--only sim|7scenes|lidar|odometry]
+//                       [--list-failures] [--set key=value]... [--sim-seed N] [--local-planes]
+//   --set: the default against a variant with these IcpConfig fields; --sim-seed: other pairs.
 #include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -24,6 +27,7 @@
 #include "frontend/point_selection.h"
 #include "sensors/atomic_file.h"
 #include "sensors/image_io.h"
+#include "sensors/run_reader.h"
 #include "test/frontend/icp_synthetic_scene.h"
 
 using namespace tofslam;
@@ -63,6 +67,44 @@ struct Outcome {
 };
 
 bool g_list_failures = false;  // --list-failures: print every pair outside the tolerance
+
+// --set key=value: a field of IcpConfig by name (the bench then runs the default and this variant).
+bool SetIcpField(IcpConfig* c, const std::string& kv) {
+  const size_t eq = kv.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  const bool num = end && *end == '\0' && !v.empty();
+  if (k == "kernel") {
+    if (v == "none") c->kernel = RobustKernel::kNone;
+    else if (v == "huber") c->kernel = RobustKernel::kHuber;
+    else if (v == "tukey") c->kernel = RobustKernel::kTukey;
+    else return false;
+    return true;
+  }
+  if (k == "association") {
+    if (v == "kdtree") c->association = IcpAssociation::kKdTree;
+    else if (v == "projective") c->association = IcpAssociation::kProjective;
+    else return false;
+    return true;
+  }
+  if (!num) return false;
+  if (k == "solve_eigenvalue_threshold") c->solve_eigenvalue_threshold = x;
+  else if (k == "degenerate_eigenvalue_threshold") c->degenerate_eigenvalue_threshold = x;
+  else if (k == "kernel_scale_m") c->kernel_scale_m = x;
+  else if (k == "min_sigma_m") c->min_sigma_m = x;
+  else if (k == "max_normal_angle_deg") c->max_normal_angle_deg = x;
+  else if (k == "max_iterations") c->max_iterations = static_cast<int>(x);
+  else if (k == "projective_window_px") c->projective_window_px = static_cast<int>(x);
+  else if (k == "budget") c->selection.budget = static_cast<int>(x);
+  else if (k == "bins_per_axis") c->selection.bins_per_axis = static_cast<int>(x);
+  else if (k == "select_points") c->select_points = x != 0;
+  else if (k == "min_relative_error_change") c->min_relative_error_change = x;
+  else if (k == "min_error_change_m") c->min_error_change_m = x;
+  else return false;
+  return true;
+}
 
 Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
   const IcpRegistration reg(cfg);
@@ -127,13 +169,21 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
   std::fflush(stdout);
 }
 
-std::vector<Case> SimCases(int n) {
+// --sim-seed: another set of simulated pairs (scenes, camera poses, offsets and noise).
+constexpr uint32_t kDefaultSimSeed = 2024;
+uint32_t g_sim_seed = kDefaultSimSeed;
+// --local-planes: 7-Scenes pairs and odometry with DepthToCloudConfig::project_to_local_plane.
+bool g_project_to_local_plane = false;
+
+// cloud: the DepthToCloud settings (the default, or with the plane projection for comparison).
+std::vector<Case> SimCases(int n, const DepthToCloudConfig& cloud) {
   const TofParameters tof = testing::SyntheticTof64x48();
-  std::mt19937 rng(2024);
+  std::mt19937 rng(g_sim_seed);
+  const uint32_t first_scene = g_sim_seed == kDefaultSimSeed ? 100u : g_sim_seed * 1000u;
   std::vector<Case> cases;
   std::vector<double> d2c_ms;
   for (int i = 0; i < n; ++i) {
-    const uint32_t seed = 100 + i;
+    const uint32_t seed = first_scene + i;
     Case c;
     c.name = "sim_" + std::to_string(i);
     c.group = "sim64x48";
@@ -143,13 +193,54 @@ std::vector<Case> SimCases(int n) {
     const DepthFrame ft = testing::RenderDepth(scene, tof, T_wt, {}, seed);
     const DepthFrame fs = testing::RenderDepth(scene, tof, T_wt * c.T_target_source, {}, seed + 5000);
     const double t0 = Now();
-    c.target = DepthToCloud(ft, tof, {});
+    c.target = DepthToCloud(ft, tof, cloud);
     d2c_ms.push_back((Now() - t0) * 1000);
-    c.source = DepthToCloud(fs, tof, {});
+    c.source = DepthToCloud(fs, tof, cloud);
     c.grid = tof.intrinsics;
     cases.push_back(std::move(c));
   }
   std::printf("DepthToCloud 64x48 (with normals): median %.3f ms\n", Median(d2c_ms));
+  return cases;
+}
+
+// (a2) Pairs from a run of the project's simulator (sensors/sim: PMD phase model, amplitude-
+// dependent noise, flying pixels from mixed returns, the corridor_loop world): depth frames i and
+// i + gap, the ground-truth relative camera pose, and a guess off by up to 10 cm / 5 deg.
+const std::string kSimRun = std::string(TOFSLAM_DATASETS) + "/runs/corridor_s1";
+
+Eigen::Isometry3d GroundTruthCamera(const RunReader& run, double t) {
+  const auto& gt = run.groundtruth();
+  size_t k = 0;
+  while (k + 1 < gt.size() && gt[k + 1].stamp < t) ++k;
+  Eigen::Isometry3d T = gt[k].pose;
+  if (k + 1 < gt.size()) T = InterpolatePoseAt(gt[k].stamp, gt[k].pose, gt[k + 1].stamp, gt[k + 1].pose, t);
+  if (run.config().groundtruth_frame == GroundTruthFrame::kBase) T = T * run.config().T_base_cam;
+  return T;
+}
+
+std::vector<Case> SimRunCases(const std::string& dir, int n, int gap, const DepthToCloudConfig& cloud) {
+  const RunReader run = RunReader::Open(dir);
+  if (run.groundtruth().empty() || static_cast<int>(run.depth().size()) <= gap)
+    throw std::runtime_error(dir + ": needs depth frames and ground truth");
+  const TofParameters& tof = run.config().tof;
+  std::mt19937 rng(g_sim_seed);
+  std::vector<Case> cases;
+  const int frames = static_cast<int>(run.depth().size()) - gap;
+  for (int k = 0; k < n; ++k) {
+    const int i = static_cast<int>(static_cast<long>(k) * frames / n);
+    Case c;
+    c.name = "simrun_" + std::to_string(i);
+    c.group = "simrun64x48";
+    const Eigen::Isometry3d T_w_t = GroundTruthCamera(run, run.depth()[i].stamp);
+    const Eigen::Isometry3d T_w_s = GroundTruthCamera(run, run.depth()[i + gap].stamp);
+    c.T_target_source = T_w_t.inverse() * T_w_s;
+    c.guess = c.T_target_source * testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
+    c.target = DepthToCloud(run.LoadDepthFrame(i), tof, cloud);
+    c.source = DepthToCloud(run.LoadDepthFrame(i + gap), tof, cloud);
+    c.grid = tof.intrinsics;
+    if (c.target.empty() || c.source.empty()) continue;  // inside a depth gap
+    cases.push_back(std::move(c));
+  }
   return cases;
 }
 
@@ -190,6 +281,7 @@ std::vector<Case> SevenScenesCases(int decimation, int step, int count) {
   const TofParameters tof = Tof7Scenes();
   DepthToCloudConfig dc;
   dc.decimation = decimation;
+  dc.project_to_local_plane = g_project_to_local_plane;
   std::vector<double> d2c_ms;
   for (int k = 0; k < count; ++k) {
     const int i = k * (690 / count);
@@ -283,6 +375,7 @@ void Odometry() {
     cfg.mode = s.mode;
     cfg.icp.association = s.assoc;
     cfg.cloud.decimation = s.decimation;
+    cfg.cloud.project_to_local_plane = g_project_to_local_plane;
     cfg.icp.selection.budget = s.budget;
     cfg.icp.max_correspondence_m = 0.15;
     IcpOdometry odo(cfg, tof, T0);
@@ -344,15 +437,25 @@ int main(int argc, char** argv) {
   int pairs = 200;
   std::string export_dir, only;
   bool odometry = true;
+  IcpConfig custom;
+  bool have_custom = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--pairs" && i + 1 < argc) pairs = std::atoi(argv[++i]);
     else if (a == "--list-failures") g_list_failures = true;
+    else if (a == "--local-planes") g_project_to_local_plane = true;
+    else if (a == "--sim-seed" && i + 1 < argc) g_sim_seed = static_cast<uint32_t>(std::atoi(argv[++i]));
     else if (a == "--export" && i + 1 < argc) export_dir = argv[++i];
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else if (a == "--skip-odometry") odometry = false;
-    else {
-      std::fprintf(stderr, "usage: icp_bench [--pairs N] [--export DIR] [--only sim|7scenes|lidar|odometry] [--skip-odometry] [--list-failures]\n");
+    else if (a == "--set" && i + 1 < argc) {
+      have_custom = true;
+      if (!SetIcpField(&custom, argv[++i])) {
+        std::fprintf(stderr, "icp_bench: --set %s: unknown IcpConfig field or bad value\n", argv[i]);
+        return 2;
+      }
+    } else {
+      std::fprintf(stderr, "usage: icp_bench [--pairs N] [--export DIR] [--only sim|simrun|7scenes|lidar|odometry] [--skip-odometry] [--list-failures] [--set key=value]... [--sim-seed N] [--local-planes]\n");
       return 2;
     }
   }
@@ -368,16 +471,34 @@ int main(int argc, char** argv) {
     p2p.association = IcpAssociation::kKdTree;
     IcpConfig plane_tukey = plane_proj;
     plane_tukey.kernel = RobustKernel::kTukey;
-    const std::vector<Variant> all = {{"point-to-plane huber, projective (default)", plane_proj},
-                                      {"point-to-plane huber, kd-tree", plane_kd},
-                                      {"point-to-plane tukey, projective", plane_tukey},
-                                      {"point-to-point SVD (paper eqs. 7-13), kd-tree", p2p}};
+    std::vector<Variant> all = {{"point-to-plane huber, projective (default)", plane_proj},
+                                {"point-to-plane huber, kd-tree", plane_kd},
+                                {"point-to-plane tukey, projective", plane_tukey},
+                                {"point-to-point SVD (paper eqs. 7-13), kd-tree", p2p}};
+    if (have_custom) all = {all[0], {"custom (--set)", custom}};
     std::map<std::string, std::vector<Outcome>> kept;
     if (only.empty() || only == "sim") {
-      const auto cases = SimCases(pairs);
-      PrintTable("(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity", cases, all, 5,
+      const auto cases = SimCases(pairs, DepthToCloudConfig());
+      PrintTable("(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity, sim seed " +
+                     std::to_string(g_sim_seed), cases, all, 5,
                  0.02, M_PI / 180, &kept);
+      DepthToCloudConfig planes;
+      planes.project_to_local_plane = true;
+      PrintTable("(a') the same pairs, points moved onto their local planes (project_to_local_plane = true)",
+                 SimCases(pairs, planes), {all[0]}, 5, 0.02, M_PI / 180, nullptr);
       if (!export_dir.empty()) Export(export_dir, cases, kept[all[0].name]);
+    }
+    if ((only.empty() || only == "sim" || only == "simrun") && std::ifstream(kSimRun + "/depth.txt").good()) {
+      for (bool project : {false, true}) {
+        DepthToCloudConfig cloud;
+        cloud.project_to_local_plane = project;
+        const auto cases = SimRunCases(kSimRun, pairs, 6, cloud);
+        PrintTable(std::string("(a2) simulator run datasets/runs/corridor_s1, frames (i, i+6), guess = truth off by <= 10 cm / "
+                               "5 deg, ") + (project ? "points on their local planes" : "measured points"),
+                   cases, {all[0]}, 3, 0.02, M_PI / 180, nullptr);
+      }
+    } else if (only == "simrun") {
+      std::fprintf(stderr, "icp_bench: %s not found (scripts/bench.sh simulates it)\n", kSimRun.c_str());
     }
     if ((only.empty() || only == "7scenes") && Have7Scenes()) {
       for (int dec : {4, 1}) {

@@ -1,7 +1,7 @@
 // Depth image -> organized cloud. Steps: validity (depth, amplitude, range) per input pixel ->
 // block decimation (lower median of the valid depths, so no value between two surfaces is made
 // up) -> flying-pixel test on the output grid -> back-projection through a cached ray table ->
-// normals from neighbour differences on the grid.
+// normals from neighbour differences on the grid or plane fits, the points moved onto their planes.
 #include "frontend/depth_to_cloud.h"
 
 #include <Eigen/Eigenvalues>
@@ -102,9 +102,10 @@ std::shared_ptr<const RayTable> GetRayTable(const CameraIntrinsics& K, int decim
 
 // Least-squares plane through the same-surface neighbours of (u, v): the eigenvector of the
 // smallest eigenvalue of their covariance. Zero vector when there are too few or they are on a line.
+// *offset_m: the signed distance of the point (u, v) from that plane, along the normal.
 Eigen::Vector3f PlaneFitNormal(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint8_t>& keep,
                                const std::vector<float>& z, int W, int H, int u, int v, int r,
-                               float jump) {
+                               float jump, float* offset_m) {
   const size_t i = static_cast<size_t>(v) * W + u;
   const Eigen::Vector3f c = grid[i];  // centre the sums on the point for precision
   Eigen::Vector3f s = Eigen::Vector3f::Zero();
@@ -128,7 +129,9 @@ Eigen::Vector3f PlaneFitNormal(const std::vector<Eigen::Vector3f>& grid, const s
   const Eigen::Vector3f ev = es.eigenvalues();
   // The middle eigenvalue must be clearly non-zero: the neighbours span a surface, not a line.
   if (!(ev(1) > 1e-10f) || !(ev(1) > 4.0f * ev(0))) return Eigen::Vector3f::Zero();
-  return es.eigenvectors().col(0).normalized();
+  const Eigen::Vector3f normal = es.eigenvectors().col(0).normalized();
+  *offset_m = -normal.dot(mean);  // the point is the origin of the sums
+  return normal;
 }
 
 }  // namespace
@@ -300,17 +303,25 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
     for (int u = 0; u < W; ++u) {
       const size_t i = static_cast<size_t>(v) * W + u;
       if (!keep[i]) continue;
-      const Eigen::Vector3f& p = grid[i];
+      Eigen::Vector3f p = grid[i];
       if (!p.allFinite()) continue;
       Eigen::Vector3f normal = Eigen::Vector3f::Zero();
       if (config.compute_normals && config.normal_window_px > 0) {
-        normal = PlaneFitNormal(grid, keep, z, W, H, u, v, config.normal_window_px, jump_threshold(z[i]));
-        if (normal.dot(p) > 0.0f) normal = -normal;
+        float offset_m = 0.0f;
+        normal = PlaneFitNormal(grid, keep, z, W, H, u, v, config.normal_window_px, jump_threshold(z[i]),
+                                &offset_m);
         if (!normal.allFinite() || normal.squaredNorm() < 0.5f) {
           if (!config.keep_points_without_normal) continue;
           normal = -p.normalized();
           if (!normal.allFinite()) continue;
+        } else if (config.project_to_local_plane && std::isfinite(offset_m)) {
+          // Along the pixel ray, where the range noise is, so the point stays on its pixel:
+          // n.(s p) = n.p - offset. Not at grazing incidence (|cos| < 0.2), where a small
+          // offset means a large range change.
+          const float np = normal.dot(p);
+          if (std::abs(np) >= 0.2f * p.norm()) p *= 1.0f - offset_m / np;
         }
+        if (normal.dot(p) > 0.0f) normal = -normal;
       } else if (config.compute_normals) {
         const bool r_ok = same_surface(i, u + s, v), l_ok = same_surface(i, u - s, v);
         const bool d_ok = same_surface(i, u, v + s), u_ok = same_surface(i, u, v - s);

@@ -22,6 +22,15 @@ struct DepthToCloudConfig {
   // > 0 (robust to ToF noise at 64x48, where 1-pixel differences are mostly noise); with 0, the
   // cross product of the neighbour differences at distance normal_step_px.
   int normal_window_px = 3;
+  // With the plane-fit normals: move each point along its pixel ray onto its fitted plane, which
+  // removes most of the range noise across the surface (as KinectFusion's bilateral filter does;
+  // the jump test keeps the fit on one surface; not at grazing incidence, beyond 78 deg). It also
+  // rounds creases by up to a pixel footprint within the window. Off by default: on the box-scene
+  // ICP bench it lowers the median error from 4.9 to 3.0 mm, but on the simulator's corridor runs
+  // the ICP-only trajectory drifts more (ATE 0.42 / 0.53 m instead of 0.32 m, seeds 1 / 2) and the
+  // window's ATE rises (0.128 instead of 0.027 m, seed 1): the few features that constrain a
+  // corridor view are the creases it rounds. See bench/icp_bench.cc (--local-planes).
+  bool project_to_local_plane = false;
   int normal_step_px = 1;
   // When normals are computed, points whose normal cannot be computed (no valid neighbour along x
   // or along y) are dropped, so that has_normals() holds; set this to keep them with a normal

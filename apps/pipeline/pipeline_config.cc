@@ -125,6 +125,8 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     d.Get("min_range_m", &q.min_range_m);
     d.Get("max_range_m", &q.max_range_m);
     d.Get("normal_step_px", &q.normal_step_px);
+    d.Get("normal_window_px", &q.normal_window_px);
+    d.Get("project_to_local_plane", &q.project_to_local_plane);
     d.Get("decimation", &q.decimation);
     d.Get("depth_is_radial", &q.depth_is_radial);
     d.Finish();
@@ -153,6 +155,7 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     i.Get("min_correspondences", &q.min_correspondences);
     i.Get("min_inlier_fraction", &q.min_inlier_fraction);
     i.Get("degenerate_eigenvalue_threshold", &q.degenerate_eigenvalue_threshold);
+    i.Get("solve_eigenvalue_threshold", &q.solve_eigenvalue_threshold);
     i.Finish();
   }
   {

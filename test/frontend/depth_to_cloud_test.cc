@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace tofslam::frontend {
 namespace {
@@ -145,6 +146,67 @@ TEST(DepthToCloud, DecimationHalvesTheGridAndKeepsGeometry) {
     EXPECT_NEAR(uv.x(), c.pixel_index[i] % 16, 1e-3);
     EXPECT_NEAR(uv.y(), c.pixel_index[i] / 16, 1e-3);
   }
+}
+
+// Points moved onto their local planes: on a noisy slanted plane the scatter across the surface
+// drops by the window's averaging and each point stays on its own pixel ray; at a noise-free
+// 90-degree corner (the worst case: the fit window straddles both faces) the move stays small.
+TEST(DepthToCloud, PointsOnTheirLocalPlanesAreLessNoisyAndStayOnTheirPixels) {
+  const TofParameters tof = Tof64x48();
+  const Eigen::Vector3d n = Eigen::Vector3d(0.25, -0.15, 1.0).normalized();
+  DepthFrame f = RenderPlane(tof, n, 2.0);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 10.0);  // mm
+  for (auto& d : f.depth.data)
+    if (d > 0) d = static_cast<uint16_t>(std::lround(d + noise(rng)));
+  DepthToCloudConfig planes;
+  planes.project_to_local_plane = true;
+  const PointCloud raw = DepthToCloud(f, tof, DepthToCloudConfig());
+  const PointCloud c = DepthToCloud(f, tof, planes);
+  ASSERT_EQ(raw.size(), c.size());
+  ASSERT_GT(c.size(), 2500u);
+  auto rms_from_plane = [&](const PointCloud& cloud) {
+    double s = 0;
+    for (const auto& p : cloud.points) s += std::pow(n.dot(p.cast<double>()) - 2.0, 2);
+    return std::sqrt(s / cloud.size());
+  };
+  const double rms_raw = rms_from_plane(raw), rms = rms_from_plane(c);
+  EXPECT_GT(rms_raw, 0.008);
+  EXPECT_LT(rms, 0.35 * rms_raw) << "raw " << rms_raw << " m, on local planes " << rms << " m";
+  for (size_t i = 0; i < c.size(); ++i) {
+    ASSERT_EQ(c.pixel_index[i], raw.pixel_index[i]);
+    const Eigen::Vector3d p = c.points[i].cast<double>();
+    EXPECT_NEAR((p.x() / p.z()) * 80.0 + 31.5, c.pixel_index[i] % 64, 1e-3);
+    EXPECT_NEAR((p.y() / p.z()) * 80.0 + 23.5, c.pixel_index[i] / 64, 1e-3);
+  }
+
+  // A convex 90-degree corner 2 m away (two planes meeting at x = 0), no noise.
+  DepthFrame corner;
+  corner.depth = ImageU16(64, 48);
+  const Eigen::Vector3d na = Eigen::Vector3d(1, 0, 1).normalized(), nb = Eigen::Vector3d(-1, 0, 1).normalized();
+  const double da = na.dot(Eigen::Vector3d(0, 0, 2)), db = nb.dot(Eigen::Vector3d(0, 0, 2));
+  for (int v = 0; v < 48; ++v)
+    for (int u = 0; u < 64; ++u) {
+      const Eigen::Vector3d ray((u - 31.5) / 80.0, (v - 23.5) / 80.0, 1.0);
+      const double z = std::min(da / na.dot(ray), db / nb.dot(ray));  // the nearer face
+      corner.depth.at(u, v) = static_cast<uint16_t>(std::lround(z * 1000.0));
+    }
+  const PointCloud cc = DepthToCloud(corner, tof, planes);
+  ASSERT_GT(cc.size(), 2500u);
+  // Within the fit window (3 px) of the crease the corner is rounded by up to a pixel footprint
+  // (2.5 cm at 2 m); further away every point stays on its face (1 mm depth quantization).
+  double worst_near = 0, worst_far = 0;
+  for (size_t i = 0; i < cc.size(); ++i) {
+    const Eigen::Vector3d q = cc.points[i].cast<double>();
+    const double d = std::min(std::abs(na.dot(q) - da), std::abs(nb.dot(q) - db));
+    const int u = cc.pixel_index[i] % 64;
+    double& worst = std::abs(u - 31.5) <= 3.5 ? worst_near : worst_far;
+    worst = std::max(worst, d);
+  }
+  EXPECT_LT(worst_near, 0.025);
+  EXPECT_LT(worst_far, 0.002);
+  std::printf("plane: raw %.1f mm -> %.1f mm; corner: worst %.1f mm near the crease, %.1f mm away\n",
+              rms_raw * 1000, rms * 1000, worst_near * 1000, worst_far * 1000);
 }
 
 TEST(DepthToCloud, BadInputGivesEmptyCloudWithReason) {
