@@ -59,6 +59,9 @@ struct Case {
 
 struct Outcome {
   double ms = 0, t_err = 0, r_err = 0;
+  // The error without its components along the reported degenerate directions (what ICP claims
+  // to measure): tangent error Log(T_est^-1 T_true) minus its projection on their span.
+  double t_err_observed = 0, r_err_observed = 0;
   bool converged = false;
   int iterations = 0;
   size_t degenerate = 0;
@@ -119,6 +122,15 @@ Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
   const Eigen::Isometry3d d = r.T_target_source.inverse() * c.T_target_source;
   o.t_err = TranslationNorm(d);
   o.r_err = RotationAngle(d);
+  Vector6d e = LogSE3(d);
+  std::vector<Vector6d> basis;  // Gram-Schmidt over the degenerate directions
+  for (Vector6d v : r.degenerate_directions) {
+    for (const auto& b : basis) v -= b.dot(v) * b;
+    if (v.norm() > 1e-9) basis.push_back(v.normalized());
+  }
+  for (const auto& b : basis) e -= b.dot(e) * b;
+  o.t_err_observed = e.head<3>().norm();
+  o.r_err_observed = e.tail<3>().norm();
   o.converged = r.converged;
   o.iterations = r.iterations;
   o.degenerate = r.degenerate_directions.size();
@@ -135,12 +147,13 @@ struct Variant {
 void PrintTable(const std::string& title, const std::vector<Case>& cases, const std::vector<Variant>& variants,
                 int repeats, double ok_t, double ok_r, std::map<std::string, std::vector<Outcome>>* keep) {
   std::printf("\n## %s (%zu pairs)\n", title.c_str(), cases.size());
-  std::printf("| variant | median ms | p90 ms | within %.0f mm / %.1f deg | converged | median t err mm | median r err deg | p99 t err mm |\n",
+  std::printf("| variant | median ms | p90 ms | within %.0f mm / %.1f deg | converged | median t err mm | median r err deg | p99 t err mm | "
+              "flagged degenerate | within, unflagged pairs | within, observed directions |\n",
               ok_t * 1000, ok_r * 180 / M_PI);
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& v : variants) {
     std::vector<double> ms, te, re;
-    int ok = 0, conv = 0;
+    int ok = 0, conv = 0, flagged = 0, ok_unflagged = 0, ok_observed = 0;
     std::vector<Outcome> outs;
     for (const auto& c : cases) {
       IcpConfig cfg = v.cfg;
@@ -153,6 +166,9 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
       const bool within = o.t_err <= ok_t && o.r_err <= ok_r;
       ok += within;
       conv += o.converged;
+      flagged += o.degenerate > 0;
+      ok_unflagged += within && o.degenerate == 0;
+      ok_observed += o.t_err_observed <= ok_t && o.r_err_observed <= ok_r;
       if (g_list_failures && !within) {
         std::printf("  outside: %s [%s] offset %.1f mm / %.2f deg -> error %.1f mm / %.2f deg, %s, %d it, %zu degenerate, min eigenvalue %.4f (%s)\n",
                     c.name.c_str(), v.name.c_str(), TranslationNorm(c.T_target_source) * 1000,
@@ -162,9 +178,11 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
       }
     }
     if (keep) (*keep)[v.name] = outs;
-    std::printf("| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f |\n", v.name.c_str(), Median(ms),
-                Percentile(ms, 0.9), 100.0 * ok / cases.size(), conv, cases.size(), Median(te), Median(re),
-                Percentile(te, 0.99));
+    const int unflagged = static_cast<int>(cases.size()) - flagged;
+    std::printf("| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f | %d | %.1f %% | %.1f %% |\n",
+                v.name.c_str(), Median(ms), Percentile(ms, 0.9), 100.0 * ok / cases.size(), conv, cases.size(),
+                Median(te), Median(re), Percentile(te, 0.99), flagged,
+                unflagged > 0 ? 100.0 * ok_unflagged / unflagged : 0.0, 100.0 * ok_observed / cases.size());
   }
   std::fflush(stdout);
 }
