@@ -105,6 +105,7 @@ bool SetIcpField(IcpConfig* c, const std::string& kv) {
   else if (k == "select_points") c->select_points = x != 0;
   else if (k == "min_relative_error_change") c->min_relative_error_change = x;
   else if (k == "min_error_change_m") c->min_error_change_m = x;
+  else if (k == "weight_by_range_noise") c->weight_by_range_noise = x != 0;
   else return false;
   return true;
 }

@@ -148,6 +148,10 @@ std::string DepthToCloudConfig::Validate() const {
     e << "max_range_m must exceed min_range_m; ";
   if (normal_step_px < 1 || normal_step_px > 5) e << "normal_step_px must be in [1, 5]; ";
   if (normal_window_px < 0 || normal_window_px > 5) e << "normal_window_px must be in [0, 5]; ";
+  if (!(noise_sigma_at_ref_m >= 0) || !std::isfinite(noise_sigma_at_ref_m)) e << "noise_sigma_at_ref_m must be >= 0; ";
+  if (!(noise_ref_amplitude > 0) || !std::isfinite(noise_ref_amplitude)) e << "noise_ref_amplitude must be > 0; ";
+  if (!(noise_amplitude_exponent >= 0 && noise_amplitude_exponent <= 3)) e << "noise_amplitude_exponent must be in [0, 3]; ";
+  if (!(max_noise_sigma_m > 0) || !std::isfinite(max_noise_sigma_m)) e << "max_noise_sigma_m must be > 0; ";
   if (decimation < 1 || decimation > 16) e << "decimation must be in [1, 16]; ";
   return e.str();
 }
@@ -216,6 +220,15 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
 
   // 1. Validity and decimation: z (or range) in metres per output pixel, 0 = invalid.
   std::vector<float> z(n, 0.0f);
+  // Range noise from the amplitude (config.noise_*), per output pixel; empty without a model.
+  const bool noise_model = use_amplitude && config.noise_sigma_at_ref_m > 0;
+  std::vector<float> sigma(noise_model ? n : 0, 0.0f);
+  auto sigma_of = [&](double amplitude) {
+    const double a = std::max(amplitude, 1e-3);
+    return std::min(config.max_noise_sigma_m,
+                    config.noise_sigma_at_ref_m *
+                        std::pow(config.noise_ref_amplitude / a, config.noise_amplitude_exponent));
+  };
   auto pixel_ok = [&](size_t src) {
     const double raw = depth.data[src];
     if (raw < lo || raw > hi) return false;
@@ -225,18 +238,24 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
   };
   if (d == 1) {
     for (size_t i = 0; i < n; ++i)
-      if (pixel_ok(i)) z[i] = static_cast<float>(depth.data[i] * scale);
+      if (pixel_ok(i)) {
+        z[i] = static_cast<float>(depth.data[i] * scale);
+        if (noise_model) sigma[i] = static_cast<float>(sigma_of(frame.amplitude.data[i]));
+      }
   } else {
     std::vector<uint16_t> block;
     block.reserve(static_cast<size_t>(d) * d);
     for (int v = 0; v < H; ++v) {
       for (int u = 0; u < W; ++u) {
         block.clear();
+        double amplitude_sum = 0.0;
         for (int dy = 0; dy < d; ++dy) {
           const size_t row = static_cast<size_t>(v * d + dy) * depth.width;
           for (int dx = 0; dx < d; ++dx) {
             const size_t src = row + u * d + dx;
-            if (pixel_ok(src)) block.push_back(depth.data[src]);
+            if (!pixel_ok(src)) continue;
+            block.push_back(depth.data[src]);
+            if (noise_model) amplitude_sum += frame.amplitude.data[src];
           }
         }
         // At least half the block must be valid, else the block straddles a hole or an edge.
@@ -244,6 +263,9 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
         auto mid = block.begin() + (block.size() - 1) / 2;
         std::nth_element(block.begin(), mid, block.end());
         z[static_cast<size_t>(v) * W + u] = static_cast<float>(*mid * scale);
+        if (noise_model)
+          sigma[static_cast<size_t>(v) * W + u] = static_cast<float>(
+              sigma_of(amplitude_sum / block.size()) / std::sqrt(static_cast<double>(block.size())));
       }
     }
   }
@@ -299,6 +321,7 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
   cloud.points.reserve(n);
   cloud.pixel_index.reserve(n);
   if (config.compute_normals) cloud.normals.reserve(n);
+  if (noise_model) cloud.range_sigma_m.reserve(n);
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
       const size_t i = static_cast<size_t>(v) * W + u;
@@ -347,6 +370,7 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
       }
       cloud.points.push_back(p);
       cloud.pixel_index.push_back(static_cast<int>(i));
+      if (noise_model) cloud.range_sigma_m.push_back(sigma[i]);
       if (config.compute_normals) cloud.normals.push_back(normal);
     }
   }

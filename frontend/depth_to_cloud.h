@@ -31,6 +31,20 @@ struct DepthToCloudConfig {
   // window's ATE rises (0.128 instead of 0.027 m, seed 1): the few features that constrain a
   // corridor view are the creases it rounds. See bench/icp_bench.cc (--local-planes).
   bool project_to_local_plane = false;
+  // Range noise per point (PointCloud::range_sigma_m, which ICP weighs its pairs by) from the
+  // amplitude image, when the frame has one: fewer returned photons, more phase noise,
+  //   sigma = noise_sigma_at_ref_m * (noise_ref_amplitude / A)^noise_amplitude_exponent,
+  // capped at max_noise_sigma_m (a block of k valid pixels: the block mean amplitude, / sqrt(k)).
+  // noise_sigma_at_ref_m = 0: no noise model. Only the ratios between points matter to ICP.
+  // Off by default: on the simulator's corridor runs (whose noise follows this model with exponent
+  // 0.75) the window's ATE moved from 0.0274 / 0.0259 / 0.0280 / 0.0254 / 0.0249 m (seeds 1-5) to
+  // 0.0263 / 0.0247 / 0.0256 / 0.0253 / 0.0266 m with 0.75, but to 0.073 (0.5) and 0.052 m (1.0)
+  // on seed 1: a gain too sensitive to the exponent to be the default. Set all three from your
+  // camera's noise calibration to use it.
+  double noise_sigma_at_ref_m = 0.0;
+  double noise_ref_amplitude = 1000.0;
+  double noise_amplitude_exponent = 0.75;
+  double max_noise_sigma_m = 0.5;
   int normal_step_px = 1;
   // When normals are computed, points whose normal cannot be computed (no valid neighbour along x
   // or along y) are dropped, so that has_normals() holds; set this to keep them with a normal

@@ -3,6 +3,8 @@
 // step"), and normalized per point so that one threshold fits clouds of any size.
 #include "frontend/icp_hessian.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -86,6 +88,26 @@ Vector6d SolveObservable(const HessianAnalysis& a, const Vector6d& b, double deg
     delta_s -= v * (v.dot(bs) / lambda);
   }
   return s.asDiagonal() * delta_s;
+}
+
+Vector6d SolveInSubspace(const Matrix6d& H_weighted, const Vector6d& b_weighted,
+                         const HessianAnalysis& geometry, double degenerate_threshold) {
+  Vector6d s;
+  s << 1, 1, 1, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> V(6, 0);
+  for (int k = 0; k < 6; ++k) {
+    const double lambda = geometry.eigenvalues(k);
+    if (!(lambda >= degenerate_threshold) || lambda <= 0) continue;
+    V.conservativeResize(Eigen::NoChange, V.cols() + 1);
+    V.col(V.cols() - 1) = geometry.eigenvectors.col(k);
+  }
+  if (V.cols() == 0) return Vector6d::Zero();
+  // Scaled coordinates delta = S V y: minimize 1/2 y^T (V^T S H S V) y + y^T V^T S b.
+  const Matrix6d Hs = s.asDiagonal() * H_weighted * s.asDiagonal();
+  const Eigen::MatrixXd A = V.transpose() * Hs * V;
+  const Eigen::VectorXd g = V.transpose() * (s.asDiagonal() * b_weighted);
+  const Eigen::VectorXd y = A.ldlt().solve(-g);
+  return s.asDiagonal() * (V * y);
 }
 
 }  // namespace tofslam::frontend

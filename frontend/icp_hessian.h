@@ -24,4 +24,10 @@ HessianAnalysis AnalyzeHessian(const Matrix6d& H, double sum_weights, double len
 // Gauss-Newton step delta = -H^+ b restricted to the non-degenerate eigen-directions.
 Vector6d SolveObservable(const HessianAnalysis& a, const Vector6d& b, double degenerate_threshold);
 
+// The step of a weighted system (H_weighted, b_weighted) restricted to the span of the
+// non-degenerate eigen-directions of `geometry` (the analysis of the unweighted Hessian): noise
+// weights change how much each point counts, not which directions the geometry constrains.
+Vector6d SolveInSubspace(const Matrix6d& H_weighted, const Vector6d& b_weighted,
+                         const HessianAnalysis& geometry, double degenerate_threshold);
+
 }  // namespace tofslam::frontend

@@ -3,7 +3,9 @@
 //   perturbation T = T̂ Exp(δ), δ = [δp, δθ]   =>  J_i = [a^T, (p_i x a)^T],  a = R̂^T n_j
 //   step        δ = -(Σ w J^T J)^+ Σ w J^T r, restricted to the observable eigen-directions
 // The kernel width follows the residuals (MAD) unless fixed, so it is wide while the clouds are
-// far apart and tightens to the sensor noise as they meet.
+// far apart and tightens to the sensor noise as they meet. With per-point range noise (an
+// amplitude noise model in DepthToCloud) each pair is weighted by its variance; the geometry
+// (unweighted) Hessian still decides the degenerate directions and gives the information.
 #include <algorithm>
 #include <cmath>
 
@@ -16,7 +18,8 @@ namespace {
 struct Correspondence {
   int source = 0;
   int target = 0;
-  double residual = 0.0;
+  double residual = 0.0;  // metres (scaled to the median pair's noise with the noise weights)
+  double scale = 1.0;     // sigma_median / sigma_pair with the noise weights, else 1
 };
 
 double Weight(RobustKernel kernel, double r, double c) {
@@ -54,9 +57,16 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
   std::vector<double> abs_r;
   abs_r.reserve(pb.selected.size());
   double prev_rmse = -1.0, prev2_rmse = -1.0;
-  Matrix6d H = Matrix6d::Zero();
+  Matrix6d H = Matrix6d::Zero();       // with the noise weights (the step and the information)
+  Matrix6d H_geom = Matrix6d::Zero();  // without them (which directions the geometry constrains)
+  double sum_w_geom = 0, sum_wr2_geom = 0;
   double sum_w = 0, sum_wr2 = 0;
   double last_step_t = 1e9, last_step_r = 1e9;
+  // Noise weights: each pair's residual variance from both points' range noise projected on the
+  // normal (a range error moves a point by sigma * |cos incidence| across its surface).
+  const bool noise_weights = cfg.weight_by_range_noise && src.has_range_sigma() && tgt.has_range_sigma();
+  const float floor2 = static_cast<float>(cfg.min_residual_sigma_m * cfg.min_residual_sigma_m);
+  std::vector<float> var, var_sorted;
 
   for (int it = 0; it < cfg.max_iterations; ++it) {
     res.iterations = it + 1;
@@ -70,7 +80,26 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
       if (j < 0 || d2 > max_d2) continue;
       const Eigen::Vector3f& n = tgt.normals[j];
       if (use_normal_test && n.dot(R * src.normals[i]) < cos_max) continue;
-      corr.push_back({i, j, static_cast<double>(n.dot(q - tgt.points[j]))});
+      corr.push_back({i, j, static_cast<double>(n.dot(q - tgt.points[j])), 1.0});
+    }
+    if (noise_weights && !corr.empty()) {
+      var.clear();
+      for (const auto& k : corr) {
+        const Eigen::Vector3f& p = src.points[k.source];
+        const Eigen::Vector3f& qt = tgt.points[k.target];
+        const float cs = std::abs(src.normals[k.source].dot(p)) / std::max(p.norm(), 1e-6f);
+        const float ct = std::abs(tgt.normals[k.target].dot(qt)) / std::max(qt.norm(), 1e-6f);
+        const float ss = src.range_sigma_m[k.source] * cs, st = tgt.range_sigma_m[k.target] * ct;
+        var.push_back(ss * ss + st * st + floor2);
+      }
+      var_sorted = var;
+      auto mid = var_sorted.begin() + var_sorted.size() / 2;
+      std::nth_element(var_sorted.begin(), mid, var_sorted.end());
+      const double ref = *mid;
+      for (size_t m = 0; m < corr.size(); ++m) {
+        corr[m].scale = std::sqrt(ref / var[m]);
+        corr[m].residual *= corr[m].scale;
+      }
     }
     if (static_cast<int>(corr.size()) < cfg.min_correspondences) {
       res.converged = false;
@@ -90,6 +119,9 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
       c = kernel_factor * std::max(cfg.min_sigma_m, 1.4826 * *mid);
     }
     H.setZero();
+    H_geom.setZero();
+    sum_w_geom = 0;
+    sum_wr2_geom = 0;
     Vector6d b = Vector6d::Zero();
     sum_w = 0;
     sum_wr2 = 0;
@@ -103,14 +135,22 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
       const Eigen::Vector3d p = src.points[k.source].cast<double>();
       Vector6d J;
       J << a, p.cross(a);
+      if (noise_weights) {
+        H_geom.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
+        sum_w_geom += w;
+        J *= k.scale;
+      }
       H.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
       b += w * k.residual * J;
-      sum_w += w;
+      sum_w += w * k.scale * k.scale;
       sum_wr2 += w * k.residual * k.residual;
-      sum_r2_in += k.residual * k.residual;
+      const double r_m = k.residual / k.scale;  // metres
+      sum_r2_in += r_m * r_m;
+      sum_wr2_geom += w * r_m * r_m;
       ++inliers;
     }
     H = H.selfadjointView<Eigen::Upper>();
+    if (noise_weights) H_geom = H_geom.selfadjointView<Eigen::Upper>();
     res.num_inliers = inliers;
     if (inliers < cfg.min_correspondences) {
       res.converged = false;
@@ -120,9 +160,16 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
     }
     const double rmse = std::sqrt(sum_r2_in / inliers);
     res.rmse_m = rmse;
-    const HessianAnalysis a =
-        AnalyzeHessian(H, sum_w, pb.length_scale_m, cfg.degenerate_eigenvalue_threshold);
-    const Vector6d delta = SolveObservable(a, b, cfg.solve_eigenvalue_threshold);
+    Vector6d delta;
+    if (noise_weights) {
+      const HessianAnalysis geometry =
+          AnalyzeHessian(H_geom, sum_w_geom, pb.length_scale_m, cfg.degenerate_eigenvalue_threshold);
+      delta = SolveInSubspace(H, b, geometry, cfg.solve_eigenvalue_threshold);
+    } else {
+      const HessianAnalysis a =
+          AnalyzeHessian(H, sum_w, pb.length_scale_m, cfg.degenerate_eigenvalue_threshold);
+      delta = SolveObservable(a, b, cfg.solve_eigenvalue_threshold);
+    }
     if (!delta.allFinite()) {
       res.converged = false;
       res.reason = "non-finite Gauss-Newton step";
@@ -153,7 +200,14 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
     res.reason = "maximum iterations reached, last step " + std::to_string(last_step_t * 1000) + " mm";
   }
   res.T_target_source = Orthonormalized(T);
-  FillInformation(cfg, H, sum_w, sum_wr2, pb.length_scale_m, 1.0, &res);
+  // With noise weights, the degenerate directions and the information are those of the unweighted
+  // problem: degeneracy is a property of the geometry, and the weighted estimate is at least as
+  // accurate as the unweighted one (Gauss-Markov), so its information is a conservative bound that
+  // keeps the estimators' calibration (PipelineConfig::icp_information_scale) valid.
+  if (noise_weights)
+    FillInformation(cfg, H_geom, sum_w_geom, sum_wr2_geom, pb.length_scale_m, 1.0, &res);
+  else
+    FillInformation(cfg, H, sum_w, sum_wr2, pb.length_scale_m, 1.0, &res);
   return res;
 }
 

@@ -48,6 +48,9 @@ struct IcpConfig {
   double degenerate_eigenvalue_threshold = 0.002;
   double solve_eigenvalue_threshold = 0.002;
   double min_residual_sigma_m = 0.001;   // floor of the residual sigma used for the information
+  // Weigh each pair by its noise when both clouds carry PointCloud::range_sigma_m (DepthToCloud
+  // with an amplitude image): 1 / ((sigma_s cos_s)^2 + (sigma_t cos_t)^2 + min_residual_sigma^2).
+  bool weight_by_range_noise = true;
 
   std::string Validate() const;
 };

@@ -36,6 +36,7 @@ IcpTarget::IcpTarget(const PointCloud& cloud, bool build_kdtree,
                      const std::optional<CameraIntrinsics>& grid_intrinsics) {
   const bool normals = cloud.has_normals();
   const bool organized = cloud.pixel_index.size() == cloud.points.size();
+  const bool sigma = cloud.has_range_sigma();
   cloud_.width = cloud.width;
   cloud_.height = cloud.height;
   cloud_.points.reserve(cloud.size());
@@ -44,6 +45,7 @@ IcpTarget::IcpTarget(const PointCloud& cloud, bool build_kdtree,
     if (normals && !(cloud.normals[i].allFinite() && cloud.normals[i].norm() > 0.5f)) continue;
     cloud_.points.push_back(cloud.points[i]);
     if (normals) cloud_.normals.push_back(cloud.normals[i]);
+    if (sigma) cloud_.range_sigma_m.push_back(cloud.range_sigma_m[i]);
     if (organized) cloud_.pixel_index.push_back(cloud.pixel_index[i]);
   }
   if (build_kdtree && !cloud_.empty()) tree_ = std::make_unique<KdTree>(cloud_.points);

@@ -73,7 +73,7 @@ PointCloud SubsetCloud(const PointCloud& cloud, const std::vector<int>& indices)
   PointCloud out;
   out.width = cloud.width;
   out.height = cloud.height;
-  const bool normals = cloud.has_normals(), colors = cloud.has_colors();
+  const bool normals = cloud.has_normals(), colors = cloud.has_colors(), sigma = cloud.has_range_sigma();
   const bool organized = cloud.pixel_index.size() == cloud.points.size();
   out.points.reserve(indices.size());
   for (int i : indices) {
@@ -81,6 +81,7 @@ PointCloud SubsetCloud(const PointCloud& cloud, const std::vector<int>& indices)
     out.points.push_back(cloud.points[i]);
     if (normals) out.normals.push_back(cloud.normals[i]);
     if (colors) out.colors.push_back(cloud.colors[i]);
+    if (sigma) out.range_sigma_m.push_back(cloud.range_sigma_m[i]);
     if (organized) out.pixel_index.push_back(cloud.pixel_index[i]);
   }
   return out;

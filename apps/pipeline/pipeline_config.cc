@@ -127,6 +127,10 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     d.Get("normal_step_px", &q.normal_step_px);
     d.Get("normal_window_px", &q.normal_window_px);
     d.Get("project_to_local_plane", &q.project_to_local_plane);
+    d.Get("noise_sigma_at_ref_m", &q.noise_sigma_at_ref_m);
+    d.Get("noise_ref_amplitude", &q.noise_ref_amplitude);
+    d.Get("noise_amplitude_exponent", &q.noise_amplitude_exponent);
+    d.Get("max_noise_sigma_m", &q.max_noise_sigma_m);
     d.Get("decimation", &q.decimation);
     d.Get("depth_is_radial", &q.depth_is_radial);
     d.Finish();
@@ -156,6 +160,7 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     i.Get("min_inlier_fraction", &q.min_inlier_fraction);
     i.Get("degenerate_eigenvalue_threshold", &q.degenerate_eigenvalue_threshold);
     i.Get("solve_eigenvalue_threshold", &q.solve_eigenvalue_threshold);
+    i.Get("weight_by_range_noise", &q.weight_by_range_noise);
     i.Finish();
   }
   {

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "frontend/depth_to_cloud.h"
 #include "test/frontend/icp_synthetic_scene.h"
@@ -64,6 +65,74 @@ TEST(IcpRegistration, CorridorPairsConvergeWithBothAssociations) {
       EXPECT_TRUE(r.information.allFinite());
     }
   }
+}
+
+// A ToF frame whose right half returns little light (amplitude 100 instead of 2000): its range
+// noise follows DepthToCloudConfig's amplitude model (20 mm there, 2 mm in the bright half).
+DepthFrame RenderWithAmplitudeNoise(const SyntheticScene& scene, const Eigen::Isometry3d& T_world_cam,
+                                    const DepthToCloudConfig& model, uint32_t seed) {
+  const TofParameters tof = testing::SyntheticTof64x48();
+  DepthFrame f = testing::RenderDepth(scene, tof, T_world_cam, {0.0, 0.0, 0.0}, seed);
+  f.amplitude = ImageU16(64, 48);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int v = 0; v < 48; ++v)
+    for (int u = 0; u < 64; ++u) {
+      const double amplitude = u < 32 ? 2000.0 : 100.0;
+      f.amplitude.at(u, v) = static_cast<uint16_t>(amplitude);
+      const double sigma = model.noise_sigma_at_ref_m *
+                           std::pow(model.noise_ref_amplitude / amplitude, model.noise_amplitude_exponent);
+      if (f.depth.at(u, v) > 0) f.depth.at(u, v) = static_cast<uint16_t>(std::lround(f.depth.at(u, v) + 1000.0 * sigma * N(rng)));
+    }
+  return f;
+}
+
+// Range noise from the amplitude, and ICP weighing its pairs by it: with the weights the noisy
+// half no longer drags the estimate (RMS error over 12 noisy pairs clearly lower than unweighted).
+TEST(IcpRegistration, AmplitudeNoiseModelWeighsThePairs) {
+  DepthToCloudConfig model;
+  model.noise_sigma_at_ref_m = 0.0035;
+  model.noise_ref_amplitude = 1000.0;
+  model.noise_amplitude_exponent = 0.75;
+  const TofParameters tof = testing::SyntheticTof64x48();
+  const SyntheticScene scene = testing::MakeCorridor(3);
+  const Eigen::Isometry3d T_w_t = testing::CorridorCameraPose(3);
+  {
+    const PointCloud c = DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 1), tof, model);
+    ASSERT_TRUE(c.has_range_sigma());
+    for (size_t i = 0; i < c.size(); ++i) {
+      const double expected = (c.pixel_index[i] % 64) < 32 ? 0.0035 * std::pow(0.5, 0.75) : 0.0035 * std::pow(10.0, 0.75);
+      ASSERT_NEAR(c.range_sigma_m[i], expected, 1e-6);
+    }
+    DepthToCloudConfig decimated = model;
+    decimated.decimation = 2;
+    const PointCloud d = DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 1), tof, decimated);
+    ASSERT_TRUE(d.has_range_sigma());
+    EXPECT_NEAR(d.range_sigma_m.front(), 0.0035 * std::pow(0.5, 0.75) / 2.0, 1e-4);  // 4 pixels
+    DepthToCloudConfig none = model;
+    none.noise_sigma_at_ref_m = 0.0;
+    EXPECT_FALSE(DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 1), tof, none).has_range_sigma());
+  }
+  IcpConfig weighted, plain;
+  plain.weight_by_range_noise = false;
+  double sq_weighted = 0, sq_plain = 0;
+  std::mt19937 rng(7);
+  const int pairs = 12;
+  for (int k = 0; k < pairs; ++k) {
+    const Eigen::Isometry3d offset = testing::RandomOffset(rng, 0.03, 1.0 * M_PI / 180.0);
+    const PointCloud target = DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 10 + k), tof, model);
+    const PointCloud source = DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t * offset, model, 50 + k), tof, model);
+    for (const IcpConfig* cfg : {&weighted, &plain}) {
+      const IcpRegistration reg(*cfg);
+      const IcpResult r = reg.Align(source, Prepare(reg, target), Eigen::Isometry3d::Identity());
+      ASSERT_TRUE(r.converged) << r.reason;
+      const Vector6d e = LogSE3(r.T_target_source.inverse() * offset);
+      (cfg == &weighted ? sq_weighted : sq_plain) += e.head<3>().squaredNorm();
+    }
+  }
+  const double rms_weighted = std::sqrt(sq_weighted / pairs), rms_plain = std::sqrt(sq_plain / pairs);
+  std::printf("translation RMS error: weighted %.2f mm, unweighted %.2f mm\n", rms_weighted * 1000, rms_plain * 1000);
+  EXPECT_LT(rms_weighted, 0.9 * rms_plain);
 }
 
 // Eqs. (7)-(13): when the source is an exactly moved copy of the target, the closed-form SVD
