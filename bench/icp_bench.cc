@@ -418,7 +418,8 @@ void Odometry() {
 
 void Export(const std::string& dir, const std::vector<Case>& cases, const std::vector<Outcome>& ours) {
   EnsureDirectory(dir);
-  static std::string manifest = "# name group max_corr_m gt(3x4 row-major) ours_ms ours_t_err_m ours_r_err_rad\n";
+  static std::string manifest =
+      "# name group max_corr_m gt(3x4 row-major) ours_ms ours_t_err_m ours_r_err_rad guess(3x4 row-major)\n";
   for (size_t k = 0; k < cases.size(); ++k) {
     const Case& c = cases[k];
     auto write = [&](const PointCloud& pc, const std::string& file) {
@@ -444,8 +445,15 @@ void Export(const std::string& dir, const std::vector<Case>& cases, const std::v
         std::snprintf(buf, sizeof buf, " %.9f", M(r, q));
         manifest += buf;
       }
-    std::snprintf(buf, sizeof buf, " %.5f %.6f %.6f\n", ours[k].ms, ours[k].t_err, ours[k].r_err);
+    std::snprintf(buf, sizeof buf, " %.5f %.6f %.6f", ours[k].ms, ours[k].t_err, ours[k].r_err);
     manifest += buf;
+    const Eigen::Matrix4d G = c.guess.matrix();
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 4; ++q) {
+        std::snprintf(buf, sizeof buf, " %.9f", G(r, q));
+        manifest += buf;
+      }
+    manifest += "\n";
   }
   WriteFileAtomic(dir + "/manifest.txt", manifest);  // rewritten with every group added
 }
@@ -514,7 +522,8 @@ int main(int argc, char** argv) {
         const auto cases = SimRunCases(kSimRun, pairs, 6, cloud);
         PrintTable(std::string("(a2) simulator run datasets/runs/corridor_s1, frames (i, i+6), guess = truth off by <= 10 cm / "
                                "5 deg, ") + (project ? "points on their local planes" : "measured points"),
-                   cases, {all[0]}, 3, 0.02, M_PI / 180, nullptr);
+                   cases, {all[0]}, 3, 0.02, M_PI / 180, &kept);
+        if (!export_dir.empty() && !project) Export(export_dir, cases, kept[all[0].name]);
       }
     } else if (only == "simrun") {
       std::fprintf(stderr, "icp_bench: %s not found (scripts/bench.sh simulates it)\n", kSimRun.c_str());

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Runs Open3D point-to-plane ICP on the pairs exported by `icp_bench --export DIR` and prints
 one line per pair: name group ms t_err_m r_err_rad. Same clouds, normals, initial guess
-(identity) and maximum correspondence distance as ours; 30 iterations at most."""
+(the manifest's, identity when absent) and maximum correspondence distance as ours; 30
+iterations at most."""
 import sys, time
 import numpy as np
 import open3d as o3d
@@ -27,6 +28,9 @@ def main(d, variant):
         name, group, max_corr = f[0], f[1], float(f[2])
         G = np.eye(4)
         G[:3, :] = np.array([float(x) for x in f[3:15]]).reshape(3, 4)
+        guess = np.eye(4)
+        if len(f) >= 30:
+            guess[:3, :] = np.array([float(x) for x in f[18:30]]).reshape(3, 4)
         src, tgt = load(f"{d}/{name}_src.xyzn"), load(f"{d}/{name}_tgt.xyzn")
         if variant == "tukey":
             est = o3d.pipelines.registration.TransformationEstimationPointToPlane(
@@ -37,7 +41,7 @@ def main(d, variant):
         reps = 3 if len(src.points) < 50000 else 1
         t0 = time.perf_counter()
         for _ in range(reps):
-            r = o3d.pipelines.registration.registration_icp(src, tgt, max_corr, np.eye(4), est, crit)
+            r = o3d.pipelines.registration.registration_icp(src, tgt, max_corr, guess, est, crit)
         ms = (time.perf_counter() - t0) * 1000.0 / reps
         te, re = errors(np.asarray(r.transformation), G)
         print(f"{name} {group} {ms:.4f} {te:.6f} {re:.6f}", flush=True)

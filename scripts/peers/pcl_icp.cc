@@ -1,5 +1,6 @@
 // PCL IterativeClosestPointWithNormals on the pairs exported by `icp_bench --export DIR`.
 // Built by scripts/bench_icp_peers.sh --pcl outside the main build. Prints: name group ms t_err r_err.
+// Initial guess: the manifest's (identity when absent), as ours.
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
 
@@ -34,6 +35,14 @@ int main(int argc, char** argv) {
     Eigen::Matrix4d G = Eigen::Matrix4d::Identity();
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) ss >> G(r, c);
+    double ours_ms, ours_t, ours_r;
+    ss >> ours_ms >> ours_t >> ours_r;
+    Eigen::Matrix4d guess = Eigen::Matrix4d::Identity();  // the manifest's, identity when absent
+    Eigen::Matrix4d read = Eigen::Matrix4d::Identity();
+    bool have_guess = true;
+    for (int r = 0; r < 3 && have_guess; ++r)
+      for (int c = 0; c < 4 && have_guess; ++c) have_guess = static_cast<bool>(ss >> read(r, c));
+    if (have_guess) guess = read;
     Cloud::Ptr src = Load(dir + "/" + name + "_src.xyzn"), tgt = Load(dir + "/" + name + "_tgt.xyzn");
     pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
     icp.setMaxCorrespondenceDistance(max_corr);
@@ -46,7 +55,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < reps; ++k) {
       icp.setInputSource(src);
       icp.setInputTarget(tgt);
-      icp.align(out);
+      icp.align(out, guess.cast<float>());
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / reps;
     const Eigen::Matrix4d T = icp.getFinalTransformation().cast<double>();

@@ -4,6 +4,8 @@
 #include "sensors/trajectory_metrics.h"
 
 #include <gtest/gtest.h>
+
+#include <cctype>
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
@@ -318,6 +320,8 @@ struct TumCase {
   double reference_ate_m;
 };
 
+void PrintTo(const TumCase& c, std::ostream* os) { *os << c.est << (c.sim3 ? " sim3" : " se3"); }
+
 class TumData : public ::testing::TestWithParam<TumCase> {};
 
 TEST_P(TumData, AteMatchesTheReferenceAndHornsMethod) {
@@ -370,7 +374,15 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         TumCase{"freiburg1_xyz-groundtruth.txt", "freiburg1_xyz-rgbdslam.txt", false, 0.013473468},
         TumCase{"fr2_desk_groundtruth.txt", "fr2_desk_ORB.txt", false, 0.008143967},
-        TumCase{"fr2_desk_groundtruth.txt", "fr2_desk_ORB.txt", true, 0.006185673}));
+        TumCase{"fr2_desk_groundtruth.txt", "fr2_desk_ORB.txt", true, 0.006185673}),
+    // Readable test names: the estimate file without its extension, and the alignment.
+    [](const ::testing::TestParamInfo<TumCase>& info) {
+      std::string name = info.param.est;
+      name = name.substr(0, name.rfind('.'));
+      for (char& ch : name)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return name + (info.param.sim3 ? "_sim3" : "_se3");
+    });
 
 }  // namespace
 }  // namespace tofslam::eval
