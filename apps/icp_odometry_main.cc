@@ -24,19 +24,6 @@ struct Options {
   bool local_planes = false;
 };
 
-// Ground-truth camera pose at stamp t (interpolated), if the run has ground truth around t.
-bool GroundTruthCameraAt(const tofslam::RunReader& run, double t, Eigen::Isometry3d* T_world_cam) {
-  const auto& gt = run.groundtruth();
-  if (gt.empty()) return false;
-  size_t k = 0;
-  while (k + 1 < gt.size() && gt[k + 1].stamp < t) ++k;
-  Eigen::Isometry3d T = gt[k].pose;
-  if (k + 1 < gt.size()) T = tofslam::InterpolatePoseAt(gt[k].stamp, gt[k].pose, gt[k + 1].stamp, gt[k + 1].pose, t);
-  if (run.config().groundtruth_frame == tofslam::GroundTruthFrame::kBase) T = T * run.config().T_base_cam;
-  *T_world_cam = T;
-  return true;
-}
-
 int Run(const Options& o) {
   using namespace tofslam;
   const RunReader run = RunReader::Open(o.run_dir);
@@ -56,7 +43,9 @@ int Run(const Options& o) {
   if (!err.empty()) throw std::runtime_error("invalid configuration: " + err);
 
   Eigen::Isometry3d T0 = Eigen::Isometry3d::Identity();
-  const bool has_gt = GroundTruthCameraAt(run, run.depth().front().stamp, &T0);
+  const std::optional<Eigen::Isometry3d> T_world_cam0 = GroundTruthCameraAt(run, run.depth().front().stamp);
+  const bool has_gt = T_world_cam0.has_value();
+  if (has_gt) T0 = *T_world_cam0;
   frontend::IcpOdometry odo(cfg, run.config().tof, T0);
   std::vector<StampedPose> traj;
   traj.reserve(run.depth().size());

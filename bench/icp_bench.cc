@@ -227,16 +227,6 @@ std::vector<Case> SimCases(int n, const DepthToCloudConfig& cloud) {
 // i + gap, the ground-truth relative camera pose, and a guess off by up to 10 cm / 5 deg.
 const std::string kSimRun = std::string(TOFSLAM_DATASETS) + "/runs/corridor_s1";
 
-Eigen::Isometry3d GroundTruthCamera(const RunReader& run, double t) {
-  const auto& gt = run.groundtruth();
-  size_t k = 0;
-  while (k + 1 < gt.size() && gt[k + 1].stamp < t) ++k;
-  Eigen::Isometry3d T = gt[k].pose;
-  if (k + 1 < gt.size()) T = InterpolatePoseAt(gt[k].stamp, gt[k].pose, gt[k + 1].stamp, gt[k + 1].pose, t);
-  if (run.config().groundtruth_frame == GroundTruthFrame::kBase) T = T * run.config().T_base_cam;
-  return T;
-}
-
 std::vector<Case> SimRunCases(const std::string& dir, int n, int gap, const DepthToCloudConfig& cloud) {
   const RunReader run = RunReader::Open(dir);
   if (run.groundtruth().empty() || static_cast<int>(run.depth().size()) <= gap)
@@ -250,8 +240,8 @@ std::vector<Case> SimRunCases(const std::string& dir, int n, int gap, const Dept
     Case c;
     c.name = "simrun_" + std::to_string(i);
     c.group = "simrun64x48";
-    const Eigen::Isometry3d T_w_t = GroundTruthCamera(run, run.depth()[i].stamp);
-    const Eigen::Isometry3d T_w_s = GroundTruthCamera(run, run.depth()[i + gap].stamp);
+    const Eigen::Isometry3d T_w_t = *GroundTruthCameraAt(run, run.depth()[i].stamp);
+    const Eigen::Isometry3d T_w_s = *GroundTruthCameraAt(run, run.depth()[i + gap].stamp);
     c.T_target_source = T_w_t.inverse() * T_w_s;
     c.guess = c.T_target_source * testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
     c.target = DepthToCloud(run.LoadDepthFrame(i), tof, cloud);

@@ -74,4 +74,9 @@ class RunReader {
   std::vector<RunEvent> events_;
 };
 
+// The ground-truth camera pose T_world_cam at stamp t: interpolated between the neighbouring
+// ground-truth poses (the nearest end outside them); ground truth of the base is carried to the
+// camera by run.yaml's T_base_cam. nullopt when the run has no ground truth.
+std::optional<Eigen::Isometry3d> GroundTruthCameraAt(const RunReader& run, double t);
+
 }  // namespace tofslam

@@ -75,6 +75,26 @@ TEST(RunReader, ValidRunStreamsEventsInTimeOrder) {
   EXPECT_EQ(run.LoadColor(0).image.width, 8);
 }
 
+// Ground truth of the base (x = 0.01 t / 0.01 s) carried to the camera by T_base_cam (0.1, 0.2,
+// 0.3), interpolated between samples and clamped outside them; no ground truth: nullopt.
+TEST(RunReader, GroundTruthCameraPoseAtAnyStamp) {
+  const RunReader run = RunReader::Open(WriteTinyRun("gt_camera"));
+  const std::optional<Eigen::Isometry3d> T = GroundTruthCameraAt(run, 0.255);
+  ASSERT_TRUE(T.has_value());
+  EXPECT_LT((T->translation() - Eigen::Vector3d(0.255 + 0.1, 0.2, 0.3)).norm(), 1e-9);
+  EXPECT_LT((GroundTruthCameraAt(run, 5.0)->translation() - Eigen::Vector3d(1.0 + 0.1, 0.2, 0.3)).norm(), 1e-9);
+  EXPECT_LT((GroundTruthCameraAt(run, -1.0)->translation() - Eigen::Vector3d(0.1, 0.2, 0.3)).norm(), 1e-9);
+
+  const std::string dir = testing::MakeTempDir("no_gt");
+  RunWriter w(dir, testing::SmallConfig());
+  DepthFrame f;
+  f.stamp = 0.1;
+  f.depth = ImageU16(8, 6, 1000);
+  w.AddDepth(f);
+  w.Close();
+  EXPECT_FALSE(GroundTruthCameraAt(RunReader::Open(dir), 0.1).has_value());
+}
+
 TEST(RunReader, ConfigRoundTripsThroughYaml) {
   RunConfig c = testing::SmallConfig();
   c.wheels.model = WheelModelType::kAckermann;
