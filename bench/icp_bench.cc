@@ -194,12 +194,13 @@ uint32_t g_sim_seed = kDefaultSimSeed;
 // --local-planes: 7-Scenes pairs and odometry with DepthToCloudConfig::project_to_local_plane.
 bool g_project_to_local_plane = false;
 
-// cloud: the DepthToCloud settings (the default, or with the plane projection for comparison).
-std::vector<Case> SimCases(int n, const DepthToCloudConfig& cloud) {
+// The same pairs once per DepthToCloud setting in `clouds` (rendered once); the DepthToCloud time
+// printed is the first setting's.
+std::vector<std::vector<Case>> SimCases(int n, const std::vector<DepthToCloudConfig>& clouds) {
   const TofParameters tof = testing::SyntheticTof64x48();
   std::mt19937 rng(g_sim_seed);
   const uint32_t first_scene = g_sim_seed == kDefaultSimSeed ? 100u : g_sim_seed * 1000u;
-  std::vector<Case> cases;
+  std::vector<std::vector<Case>> cases(clouds.size());
   std::vector<double> d2c_ms;
   for (int i = 0; i < n; ++i) {
     const uint32_t seed = first_scene + i;
@@ -211,12 +212,14 @@ std::vector<Case> SimCases(int n, const DepthToCloudConfig& cloud) {
     const Eigen::Isometry3d T_wt = testing::CorridorCameraPose(seed);
     const DepthFrame ft = testing::RenderDepth(scene, tof, T_wt, {}, seed);
     const DepthFrame fs = testing::RenderDepth(scene, tof, T_wt * c.T_target_source, {}, seed + 5000);
-    const double t0 = Now();
-    c.target = DepthToCloud(ft, tof, cloud);
-    d2c_ms.push_back((Now() - t0) * 1000);
-    c.source = DepthToCloud(fs, tof, cloud);
     c.grid = tof.intrinsics;
-    cases.push_back(std::move(c));
+    for (size_t k = 0; k < clouds.size(); ++k) {
+      const double t0 = Now();
+      c.target = DepthToCloud(ft, tof, clouds[k]);
+      if (k == 0) d2c_ms.push_back((Now() - t0) * 1000);
+      c.source = DepthToCloud(fs, tof, clouds[k]);
+      cases[k].push_back(c);
+    }
   }
   std::printf("DepthToCloud 64x48 (with normals): median %.3f ms\n", Median(d2c_ms));
   return cases;
@@ -227,13 +230,15 @@ std::vector<Case> SimCases(int n, const DepthToCloudConfig& cloud) {
 // i + gap, the ground-truth relative camera pose, and a guess off by up to 10 cm / 5 deg.
 const std::string kSimRun = std::string(TOFSLAM_DATASETS) + "/runs/corridor_s1";
 
-std::vector<Case> SimRunCases(const std::string& dir, int n, int gap, const DepthToCloudConfig& cloud) {
+// As SimCases: the same pairs once per DepthToCloud setting, each depth frame read once.
+std::vector<std::vector<Case>> SimRunCases(const std::string& dir, int n, int gap,
+                                           const std::vector<DepthToCloudConfig>& clouds) {
   const RunReader run = RunReader::Open(dir);
   if (run.groundtruth().empty() || static_cast<int>(run.depth().size()) <= gap)
     throw std::runtime_error(dir + ": needs depth frames and ground truth");
   const TofParameters& tof = run.config().tof;
   std::mt19937 rng(g_sim_seed);
-  std::vector<Case> cases;
+  std::vector<std::vector<Case>> cases(clouds.size());
   const int frames = static_cast<int>(run.depth().size()) - gap;
   for (int k = 0; k < n; ++k) {
     const int i = static_cast<int>(static_cast<long>(k) * frames / n);
@@ -244,11 +249,17 @@ std::vector<Case> SimRunCases(const std::string& dir, int n, int gap, const Dept
     const Eigen::Isometry3d T_w_s = *GroundTruthCameraAt(run, run.depth()[i + gap].stamp);
     c.T_target_source = T_w_t.inverse() * T_w_s;
     c.guess = c.T_target_source * testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
-    c.target = DepthToCloud(run.LoadDepthFrame(i), tof, cloud);
-    c.source = DepthToCloud(run.LoadDepthFrame(i + gap), tof, cloud);
     c.grid = tof.intrinsics;
-    if (c.target.empty() || c.source.empty()) continue;  // inside a depth gap
-    cases.push_back(std::move(c));
+    const DepthFrame ft = run.LoadDepthFrame(i), fs = run.LoadDepthFrame(i + gap);
+    std::vector<Case> per_cloud;
+    for (const DepthToCloudConfig& cloud : clouds) {
+      c.target = DepthToCloud(ft, tof, cloud);
+      c.source = DepthToCloud(fs, tof, cloud);
+      if (c.target.empty() || c.source.empty()) break;  // inside a depth gap
+      per_cloud.push_back(c);
+    }
+    if (per_cloud.size() != clouds.size()) continue;
+    for (size_t k = 0; k < clouds.size(); ++k) cases[k].push_back(std::move(per_cloud[k]));
   }
   return cases;
 }
@@ -495,25 +506,25 @@ int main(int argc, char** argv) {
     if (have_custom) all = {all[0], {"custom (--set)", custom}};
     std::map<std::string, std::vector<Outcome>> kept;
     if (only.empty() || only == "sim") {
-      const auto cases = SimCases(pairs, DepthToCloudConfig());
-      PrintTable("(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity, sim seed " +
-                     std::to_string(g_sim_seed), cases, all, 5,
-                 0.02, M_PI / 180, &kept);
       DepthToCloudConfig planes;
       planes.project_to_local_plane = true;
+      const auto sets = SimCases(pairs, {DepthToCloudConfig(), planes});
+      PrintTable("(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity, sim seed " +
+                     std::to_string(g_sim_seed), sets[0], all, 5,
+                 0.02, M_PI / 180, &kept);
       PrintTable("(a') the same pairs, points moved onto their local planes (project_to_local_plane = true)",
-                 SimCases(pairs, planes), {all[0]}, 5, 0.02, M_PI / 180, nullptr);
-      if (!export_dir.empty()) Export(export_dir, cases, kept[all[0].name]);
+                 sets[1], {all[0]}, 5, 0.02, M_PI / 180, nullptr);
+      if (!export_dir.empty()) Export(export_dir, sets[0], kept[all[0].name]);
     }
     if ((only.empty() || only == "sim" || only == "simrun") && std::ifstream(kSimRun + "/depth.txt").good()) {
-      for (bool project : {false, true}) {
-        DepthToCloudConfig cloud;
-        cloud.project_to_local_plane = project;
-        const auto cases = SimRunCases(kSimRun, pairs, 6, cloud);
+      DepthToCloudConfig planes;
+      planes.project_to_local_plane = true;
+      const auto sets = SimRunCases(kSimRun, pairs, 6, {DepthToCloudConfig(), planes});
+      for (int project : {0, 1}) {
         PrintTable(std::string("(a2) simulator run datasets/runs/corridor_s1, frames (i, i+6), guess = truth off by <= 10 cm / "
                                "5 deg, ") + (project ? "points on their local planes" : "measured points"),
-                   cases, {all[0]}, 3, 0.02, M_PI / 180, &kept);
-        if (!export_dir.empty() && !project) Export(export_dir, cases, kept[all[0].name]);
+                   sets[project], {all[0]}, 3, 0.02, M_PI / 180, &kept);
+        if (!export_dir.empty() && !project) Export(export_dir, sets[0], kept[all[0].name]);
       }
     } else if (only == "simrun") {
       std::fprintf(stderr, "icp_bench: %s not found (scripts/bench.sh simulates it)\n", kSimRun.c_str());

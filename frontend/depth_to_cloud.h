@@ -38,7 +38,7 @@ struct DepthToCloudConfig {
   // noise_sigma_at_ref_m = 0: no noise model. Only the ratios between points matter to ICP.
   // Off by default: on the simulator's corridor runs (whose noise follows this model with exponent
   // 0.75) the window's ATE moved from 0.0274 / 0.0259 / 0.0280 / 0.0254 / 0.0249 m (seeds 1-5) to
-  // 0.0263 / 0.0247 / 0.0256 / 0.0253 / 0.0266 m with 0.75, but to 0.073 (0.5) and 0.052 m (1.0)
+  // 0.0264 / 0.0247 / 0.0256 / 0.0256 / 0.0265 m with 0.75, but to 0.073 (0.5) and 0.052 m (1.0)
   // on seed 1: a gain too sensitive to the exponent to be the default. Set all three from your
   // camera's noise calibration to use it.
   double noise_sigma_at_ref_m = 0.0;

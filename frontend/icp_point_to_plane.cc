@@ -57,10 +57,9 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
   std::vector<double> abs_r;
   abs_r.reserve(pb.selected.size());
   double prev_rmse = -1.0, prev2_rmse = -1.0;
-  Matrix6d H = Matrix6d::Zero();       // with the noise weights (the step and the information)
-  Matrix6d H_geom = Matrix6d::Zero();  // without them (which directions the geometry constrains)
-  double sum_w_geom = 0, sum_wr2_geom = 0;
-  double sum_w = 0, sum_wr2 = 0;
+  Matrix6d H = Matrix6d::Zero();       // with the noise weights, if any (the step)
+  Matrix6d H_geom = Matrix6d::Zero();  // without them, only with them (degeneracy, information)
+  double sum_w = 0, sum_wr2 = 0;       // robust weights; weighted squares of metre residuals
   double last_step_t = 1e9, last_step_r = 1e9;
   // Noise weights: each pair's residual variance from both points' range noise projected on the
   // normal (a range error moves a point by sigma * |cos incidence| across its surface).
@@ -120,8 +119,6 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
     }
     H.setZero();
     H_geom.setZero();
-    sum_w_geom = 0;
-    sum_wr2_geom = 0;
     Vector6d b = Vector6d::Zero();
     sum_w = 0;
     sum_wr2 = 0;
@@ -137,16 +134,14 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
       J << a, p.cross(a);
       if (noise_weights) {
         H_geom.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
-        sum_w_geom += w;
         J *= k.scale;
       }
       H.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
       b += w * k.residual * J;
-      sum_w += w * k.scale * k.scale;
-      sum_wr2 += w * k.residual * k.residual;
       const double r_m = k.residual / k.scale;  // metres
+      sum_w += w;
+      sum_wr2 += w * r_m * r_m;
       sum_r2_in += r_m * r_m;
-      sum_wr2_geom += w * r_m * r_m;
       ++inliers;
     }
     H = H.selfadjointView<Eigen::Upper>();
@@ -160,16 +155,10 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
     }
     const double rmse = std::sqrt(sum_r2_in / inliers);
     res.rmse_m = rmse;
-    Vector6d delta;
-    if (noise_weights) {
-      const HessianAnalysis geometry =
-          AnalyzeHessian(H_geom, sum_w_geom, pb.length_scale_m, cfg.degenerate_eigenvalue_threshold);
-      delta = SolveInSubspace(H, b, geometry, cfg.solve_eigenvalue_threshold);
-    } else {
-      const HessianAnalysis a =
-          AnalyzeHessian(H, sum_w, pb.length_scale_m, cfg.degenerate_eigenvalue_threshold);
-      delta = SolveObservable(a, b, cfg.solve_eigenvalue_threshold);
-    }
+    const HessianAnalysis geometry = AnalyzeHessian(noise_weights ? H_geom : H, sum_w, pb.length_scale_m,
+                                                    cfg.degenerate_eigenvalue_threshold);
+    const Vector6d delta = noise_weights ? SolveInSubspace(H, b, geometry, cfg.solve_eigenvalue_threshold)
+                                         : SolveObservable(geometry, b, cfg.solve_eigenvalue_threshold);
     if (!delta.allFinite()) {
       res.converged = false;
       res.reason = "non-finite Gauss-Newton step";
@@ -204,10 +193,7 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
   // problem: degeneracy is a property of the geometry, and the weighted estimate is at least as
   // accurate as the unweighted one (Gauss-Markov), so its information is a conservative bound that
   // keeps the estimators' calibration (PipelineConfig::icp_information_scale) valid.
-  if (noise_weights)
-    FillInformation(cfg, H_geom, sum_w_geom, sum_wr2_geom, pb.length_scale_m, 1.0, &res);
-  else
-    FillInformation(cfg, H, sum_w, sum_wr2, pb.length_scale_m, 1.0, &res);
+  FillInformation(cfg, noise_weights ? H_geom : H, sum_w, sum_wr2, pb.length_scale_m, 1.0, &res);
   return res;
 }
 
