@@ -22,6 +22,7 @@ struct Options {
   double kf_m = -1, kf_rad = -1;
   int normal_window = -1;
   bool local_planes = false;
+  int max_frames = 0;  // 0: every depth frame
 };
 
 int Run(const Options& o) {
@@ -47,20 +48,21 @@ int Run(const Options& o) {
   const bool has_gt = T_world_cam0.has_value();
   if (has_gt) T0 = *T_world_cam0;
   frontend::IcpOdometry odo(cfg, run.config().tof, T0);
+  const size_t frames = o.max_frames > 0 ? std::min<size_t>(run.depth().size(), o.max_frames) : run.depth().size();
   std::vector<StampedPose> traj;
-  traj.reserve(run.depth().size());
+  traj.reserve(frames);
   int failed = 0, keyframes = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (size_t i = 0; i < run.depth().size(); ++i) {
+  for (size_t i = 0; i < frames; ++i) {
     const DepthFrame frame = run.LoadDepthFrame(i);
     const frontend::IcpOdometryFrame r = odo.Process(frame);
     if (i > 0 && !r.registered) ++failed;
     keyframes += r.new_keyframe;
     traj.push_back({run.depth()[i].stamp, r.T_world_cam});
-    if (i % 50 == 0 || i + 1 == run.depth().size()) {
+    if (i % 50 == 0 || i + 1 == frames) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::fprintf(stderr, "\ricp_odometry: frame %zu/%zu  %.1f frames/s  failed %d  keyframes %d", i + 1,
-                   run.depth().size(), (i + 1) / std::max(s, 1e-9), failed, keyframes);
+                   frames, (i + 1) / std::max(s, 1e-9), failed, keyframes);
     }
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -87,6 +89,7 @@ int main(int argc, char** argv) {
   app.add_option("--keyframe-rad", o.kf_rad, "new keyframe after this much rotation (rad)");
   app.add_option("--normal-window", o.normal_window, "plane-fit normal window radius on the grid (px; 0: cross product)");
   app.add_flag("--local-planes", o.local_planes, "move the points onto their local planes (DepthToCloudConfig::project_to_local_plane)");
+  app.add_option("--max-frames", o.max_frames, "only the first N depth frames (0: all)")->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   try {
     return Run(o);

@@ -16,7 +16,8 @@ foreach(folder sensors frontend backend map apps)
     target_compile_definitions(${target} PRIVATE
       TOFSLAM_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
       TOFSLAM_DATASETS="${CMAKE_SOURCE_DIR}/datasets"
-      TOFSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+      TOFSLAM_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+      $<$<BOOL:${TOFSLAM_SANITIZE}>:TOFSLAM_SANITIZED=1>)
     set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     tofslam_warnings(${target})
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,7 +1,7 @@
 // build/bin/icp_odometry end to end: on a short simulated corridor run one camera pose per depth
 // frame in TUM format, the first one the run's ground-truth camera pose; on the 700 real 7-Scenes
-// frames (imported by run_import; skipped without ../shared/data) ATE within the 5 cm; a
-// missing run ends with a clear error and no output.
+// frames (imported by run_import; skipped without ../shared/data; the first 120 under the
+// sanitizers) ATE within the 5 cm; a missing run ends with a clear error and no output.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -59,6 +59,15 @@ TEST(IcpOdometryApp, CorridorRunGivesOnePosePerDepthFrameFromTheGroundTruthStart
   EXPECT_EQ(e.pairs, traj.size());
 }
 
+// Frames registered in the 7-Scenes test: all 700 in the normal build; under ASan + UBSan (about
+// 30x slower here, 244 s for the 700 frames on the idle machine) the first 120, which still cover
+// some 40 keyframes, so the sanitizers see every code path within the test time limit.
+#ifdef TOFSLAM_SANITIZED
+constexpr size_t kSevenScenesFrames = 120;
+#else
+constexpr size_t kSevenScenesFrames = 700;
+#endif
+
 TEST(IcpOdometryApp, RealSevenScenesFramesWithinFiveCentimetres) {
   const std::string src = std::string(TOFSLAM_SHARED_DATA) + "/7scenes_redkitchen_seq01";
   if (!std::filesystem::exists(src + "/frame-000000.depth.png"))
@@ -67,12 +76,13 @@ TEST(IcpOdometryApp, RealSevenScenesFramesWithinFiveCentimetres) {
   const std::string import = std::string(TOFSLAM_BIN_DIR) + "/run_import --format 7scenes " + src + " " +
                              dir + "/run > " + dir + "/import.txt 2>&1";
   ASSERT_EQ(std::system(import.c_str()), 0) << ReadAll(dir + "/import.txt");
-  ASSERT_EQ(RunIcpOdometry(dir + "/run --out " + dir + "/traj.tum", dir + "/log.txt"), 0) << ReadAll(dir + "/log.txt");
+  const std::string args = dir + "/run --out " + dir + "/traj.tum --max-frames " + std::to_string(kSevenScenesFrames);
+  ASSERT_EQ(RunIcpOdometry(args, dir + "/log.txt"), 0) << ReadAll(dir + "/log.txt");
   const std::vector<StampedPose> traj = ReadTumFile(dir + "/traj.tum");
-  ASSERT_EQ(traj.size(), 700u);
+  ASSERT_EQ(traj.size(), kSevenScenesFrames);
   const eval::TrajectoryErrors e = eval::EvaluateTrajectory(ReadTumFile(dir + "/run/groundtruth.txt"), traj, {});
-  std::printf("icp_odometry, 7-Scenes redkitchen 700 frames: ATE %.4f m\n", e.ate_rmse_m);
-  EXPECT_EQ(e.pairs, 700u);
+  std::printf("icp_odometry, 7-Scenes redkitchen %zu frames: ATE %.4f m\n", kSevenScenesFrames, e.ate_rmse_m);
+  EXPECT_EQ(e.pairs, kSevenScenesFrames);
   EXPECT_LT(e.ate_rmse_m, 0.05);
 }
 
