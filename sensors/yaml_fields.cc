@@ -130,6 +130,13 @@ YamlObject YamlObject::Child(const std::string& key) {
   return YamlObject(node_[key], file_, Path(key));
 }
 
+const YAML::Node& YamlObject::List(const std::string& key, YAML::Node* holder) {
+  used_.insert(key);
+  *holder = Has(key) ? node_[key] : YAML::Node(YAML::NodeType::Sequence);
+  if (!holder->IsSequence()) Fail(key, "expected a list");
+  return *holder;
+}
+
 void YamlObject::Finish() const {
   if (!node_ || !node_.IsMap()) return;
   for (auto it = node_.begin(); it != node_.end(); ++it) {

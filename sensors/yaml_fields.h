@@ -40,6 +40,9 @@ class YamlObject {
   void Get(const std::string& key, Eigen::Isometry3d* value);
   // A nested map.
   YamlObject Child(const std::string& key);
+  // A list (an empty one when the key is absent; a clear error when it is not a list); the node
+  // is kept in *holder, which must outlive the loop over it.
+  const YAML::Node& List(const std::string& key, YAML::Node* holder);
   // Declares a key as handled by the caller (read through node()).
   void MarkUsed(const std::string& key) { used_.insert(key); }
   // Throws for every key that no Get/Child asked for.

@@ -49,13 +49,6 @@ void ReadPose(YamlObject& parent, const std::string& key, Eigen::Isometry3d* T) 
   *T = PoseFromXyzRpy(Vec3(xyz), Vec3(rpy) * kDeg);
 }
 
-const YAML::Node& List(YamlObject& obj, const std::string& key, YAML::Node* holder) {
-  obj.MarkUsed(key);
-  *holder = obj.Has(key) ? obj.node()[key] : YAML::Node(YAML::NodeType::Sequence);
-  if (!holder->IsSequence()) obj.Fail(key, "expected a list");
-  return *holder;
-}
-
 TextureType ParseTexture(YamlObject& m, const std::string& name) {
   static const std::map<std::string, TextureType> kinds = {
       {"plain", TextureType::kPlain},     {"noise", TextureType::kNoise},
@@ -112,7 +105,7 @@ void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
   };
   YAML::Node holder;
   int index = 0;
-  for (const YAML::Node& n : List(w, "objects", &holder)) {
+  for (const YAML::Node& n : w.List("objects", &holder)) {
     YamlObject o(n, file, "world.objects[" + std::to_string(index++) + "]");
     std::string type;
     o.Get("type", &type);
@@ -125,7 +118,7 @@ void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
       std::vector<WallOpening> openings;
       YAML::Node oh;
       int k = 0;
-      for (const YAML::Node& on : List(o, "openings", &oh)) {
+      for (const YAML::Node& on : o.List("openings", &oh)) {
         YamlObject op(on, file, "world.objects[" + std::to_string(index - 1) + "].openings[" +
                                     std::to_string(k++) + "]");
         WallOpening wo;
@@ -172,7 +165,7 @@ void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
     ++object_index;
   }
   index = 0;
-  for (const YAML::Node& n : List(w, "tags", &holder)) {
+  for (const YAML::Node& n : w.List("tags", &holder)) {
     YamlObject t(n, file, "world.tags[" + std::to_string(index++) + "]");
     SceneTag tag;
     if (!t.Has("id")) t.Fail("id", "missing key");
@@ -217,7 +210,7 @@ void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
     Mover mover;
     YAML::Node ph;
     int k = 0;
-    for (const YAML::Node& pn : List(cb, "poses", &ph)) {
+    for (const YAML::Node& pn : cb.List("poses", &ph)) {
       YamlObject p(pn, file, "world.chessboard.poses[" + std::to_string(k) + "]");
       std::array<double, 3> c{0, 0, 1};
       double facing = 0, tilt = 0, roll = 0;
@@ -351,6 +344,37 @@ std::string ResolveScenarioPath(const std::string& name) {
   return "";
 }
 
+std::vector<SlipBurst> ReadSlipBursts(YamlObject& faults) {
+  std::vector<SlipBurst> out;
+  YAML::Node holder;
+  for (const YAML::Node& n : faults.List("slip_bursts", &holder)) {
+    YamlObject b(n, faults.file(), "faults.slip_bursts[" + std::to_string(out.size()) + "]");
+    SlipBurst s;
+    b.Get("start_s", &s.start_s);
+    b.Get("duration_s", &s.duration_s);
+    b.Get("fraction", &s.fraction);
+    b.Get("left", &s.left);
+    b.Get("right", &s.right);
+    b.Finish();
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<DepthGap> ReadDepthGaps(YamlObject& faults) {
+  std::vector<DepthGap> out;
+  YAML::Node holder;
+  for (const YAML::Node& n : faults.List("depth_gaps", &holder)) {
+    YamlObject g(n, faults.file(), "faults.depth_gaps[" + std::to_string(out.size()) + "]");
+    DepthGap d;
+    g.Get("start_s", &d.start_s);
+    g.Get("duration_s", &d.duration_s);
+    g.Finish();
+    out.push_back(d);
+  }
+  return out;
+}
+
 Scenario LoadScenario(const std::string& path) {
   Scenario sc;
   sc.file = path;
@@ -364,7 +388,7 @@ Scenario LoadScenario(const std::string& path) {
     YamlObject p = root.Child("path");
     YAML::Node holder;
     int i = 0;
-    for (const YAML::Node& n : List(p, "waypoints_m", &holder)) {
+    for (const YAML::Node& n : p.List("waypoints_m", &holder)) {
       std::vector<double> xy;
       if (n.IsSequence()) {
         for (const YAML::Node& e : n) xy.push_back(e.as<double>(NAN));
@@ -443,28 +467,9 @@ Scenario LoadScenario(const std::string& path) {
     YamlObject f = root.Child("faults");
     YAML::Node holder;
     int i = 0;
-    for (const YAML::Node& n : List(f, "slip_bursts", &holder)) {
-      YamlObject b(n, path, "faults.slip_bursts[" + std::to_string(i++) + "]");
-      SlipBurst s;
-      b.Get("start_s", &s.start_s);
-      b.Get("duration_s", &s.duration_s);
-      b.Get("fraction", &s.fraction);
-      b.Get("left", &s.left);
-      b.Get("right", &s.right);
-      b.Finish();
-      sc.faults.slip_bursts.push_back(s);
-    }
-    i = 0;
-    for (const YAML::Node& n : List(f, "depth_gaps", &holder)) {
-      YamlObject g(n, path, "faults.depth_gaps[" + std::to_string(i++) + "]");
-      DepthGap d;
-      g.Get("start_s", &d.start_s);
-      g.Get("duration_s", &d.duration_s);
-      g.Finish();
-      sc.faults.depth_gaps.push_back(d);
-    }
-    i = 0;
-    for (const YAML::Node& n : List(f, "moved_landmarks", &holder)) {
+    sc.faults.slip_bursts = ReadSlipBursts(f);
+    sc.faults.depth_gaps = ReadDepthGaps(f);
+    for (const YAML::Node& n : f.List("moved_landmarks", &holder)) {
       YamlObject g(n, path, "faults.moved_landmarks[" + std::to_string(i++) + "]");
       MovedLandmark m;
       std::array<double, 3> off{0, 0, 0};
@@ -475,7 +480,7 @@ Scenario LoadScenario(const std::string& path) {
       sc.faults.moved_landmarks.push_back(m);
     }
     i = 0;
-    for (const YAML::Node& n : List(f, "misidentified_tags", &holder)) {
+    for (const YAML::Node& n : f.List("misidentified_tags", &holder)) {
       YamlObject g(n, path, "faults.misidentified_tags[" + std::to_string(i++) + "]");
       MisidentifiedTag m;
       g.Get("id", &m.id);

@@ -14,6 +14,10 @@
 #include "sensors/sim/trajectory.h"
 #include "sensors/sim/wheel_sim.h"
 
+namespace tofslam {
+class YamlObject;  // sensors/yaml_fields.h
+}
+
 namespace tofslam::sim {
 
 struct DepthGap {
@@ -63,6 +67,10 @@ struct Scenario {
 
 // Reads and validates a scenario file. Throws InputError("file:line: key: what is wrong").
 Scenario LoadScenario(const std::string& path);
+
+// The `slip_bursts` and `depth_gaps` lists of a `faults` block (scenario files and truth.yaml).
+std::vector<SlipBurst> ReadSlipBursts(YamlObject& faults);
+std::vector<DepthGap> ReadDepthGaps(YamlObject& faults);
 
 // Resolves --scenario: an existing path is used as is, otherwise NAME is looked up as
 // NAME.yaml in the bundled datasets/scenarios folder. Empty when not found.

@@ -6,17 +6,6 @@
 
 namespace tofslam::sim {
 
-namespace {
-
-const YAML::Node& List(YamlObject& obj, const std::string& key, YAML::Node* holder) {
-  obj.MarkUsed(key);
-  *holder = obj.Has(key) ? obj.node()[key] : YAML::Node(YAML::NodeType::Sequence);
-  if (!holder->IsSequence()) obj.Fail(key, "expected a list");
-  return *holder;
-}
-
-}  // namespace
-
 SimTruth LoadSimTruth(const std::string& path) {
   SimTruth t;
   YamlObject root(LoadYamlFile(path), path);
@@ -53,7 +42,7 @@ SimTruth LoadSimTruth(const std::string& path) {
   }
   YAML::Node holder;
   int i = 0;
-  for (const YAML::Node& n : List(root, "tags", &holder)) {
+  for (const YAML::Node& n : root.List("tags", &holder)) {
     YamlObject g(n, path, "tags[" + std::to_string(i++) + "]");
     TagTruth tag;
     g.Get("id", &tag.id);
@@ -69,27 +58,8 @@ SimTruth LoadSimTruth(const std::string& path) {
   }
   {
     YamlObject f = root.Child("faults");
-    i = 0;
-    for (const YAML::Node& n : List(f, "slip_bursts", &holder)) {
-      YamlObject b(n, path, "faults.slip_bursts[" + std::to_string(i++) + "]");
-      SlipBurst s;
-      b.Get("start_s", &s.start_s);
-      b.Get("duration_s", &s.duration_s);
-      b.Get("fraction", &s.fraction);
-      b.Get("left", &s.left);
-      b.Get("right", &s.right);
-      b.Finish();
-      t.slip_bursts.push_back(s);
-    }
-    i = 0;
-    for (const YAML::Node& n : List(f, "depth_gaps", &holder)) {
-      YamlObject g(n, path, "faults.depth_gaps[" + std::to_string(i++) + "]");
-      DepthGap d;
-      g.Get("start_s", &d.start_s);
-      g.Get("duration_s", &d.duration_s);
-      g.Finish();
-      t.depth_gaps.push_back(d);
-    }
+    t.slip_bursts = ReadSlipBursts(f);
+    t.depth_gaps = ReadDepthGaps(f);
     f.Finish();
   }
   root.Finish();

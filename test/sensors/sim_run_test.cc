@@ -193,6 +193,41 @@ TEST(SimRun, BadScenarioNamesFileLineAndKey) {
     EXPECT_EQ(e.line(), 3);
     EXPECT_NE(std::string(e.what()).find("tof.hfov_dg: unknown key"), std::string::npos) << e.what();
   }
+  // The faults block (its slip_bursts and depth_gaps readers are shared with truth.yaml): the
+  // bundled scenario with its last line, `faults: {}`, replaced.
+  std::ifstream bundled(std::string(TOFSLAM_DATASETS) + "/scenarios/corridor_loop.yaml");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(bundled, l);) lines.push_back(l);
+  ASSERT_EQ(lines.back(), "faults: {}");
+  lines.pop_back();
+  auto with_faults = [&](const std::string& faults) {
+    std::ofstream out(path);
+    for (const auto& l : lines) out << l << "\n";
+    out << faults;
+  };
+  const int faults_line = static_cast<int>(lines.size()) + 1;
+  with_faults("faults:\n  slip_bursts:\n    - {start_s: 1, duration_s: 2, fraction: 0.5}\n    - {start_s: 5, durtion_s: 1}\n");
+  try {
+    LoadScenario(path);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), faults_line + 3);
+    EXPECT_NE(std::string(e.what()).find("faults.slip_bursts[1].durtion_s: unknown key"), std::string::npos) << e.what();
+  }
+  with_faults("faults:\n  depth_gaps: 3\n");
+  try {
+    LoadScenario(path);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), faults_line + 1);
+    EXPECT_NE(std::string(e.what()).find("depth_gaps: expected a list"), std::string::npos) << e.what();
+  }
+  with_faults("faults:\n  slip_bursts: [{start_s: 1, duration_s: 2}]\n  depth_gaps: [{start_s: 3, duration_s: 0.5}]\n");
+  const Scenario sc = LoadScenario(path);
+  ASSERT_EQ(sc.faults.slip_bursts.size(), 1u);
+  EXPECT_DOUBLE_EQ(sc.faults.slip_bursts[0].duration_s, 2.0);
+  ASSERT_EQ(sc.faults.depth_gaps.size(), 1u);
+  EXPECT_DOUBLE_EQ(sc.faults.depth_gaps[0].start_s, 3.0);
   EXPECT_EQ(ResolveScenarioPath("no_such_scenario_xyz"), "");
   EXPECT_NE(ResolveScenarioPath("corridor_loop"), "");
   fs::remove_all(dir);
