@@ -88,16 +88,7 @@ std::string SerialEncoderSource::Name() const {
 bool SerialEncoderSource::Next(SourceEvent* event) {
   char buffer[4096];
   while (!stopped_.load()) {
-    if (!pending_.empty()) {
-      SourceEvent out;
-      out.type = EventType::kEncoder;
-      out.encoder = pending_.front().first;
-      out.stamp = out.encoder.stamp;
-      out.arrival_wall_s = pending_.front().second;
-      pending_.pop_front();
-      *event = std::move(out);
-      return true;
-    }
+    if (PopEncoderEvent(&pending_, event)) return true;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!end_reason_.empty()) return false;

@@ -9,7 +9,9 @@
 // program, so latency = (time the pose is output) - arrival_wall_s, or - stamp for live devices.
 #pragma once
 
+#include <deque>
 #include <string>
+#include <utility>
 
 #include "sensors/measurements.h"
 #include "sensors/run_reader.h"
@@ -42,5 +44,9 @@ class Source {
 
 // Steady (monotonic) clock in seconds: the clock of arrival_wall_s and of live device stamps.
 double SteadyNowS();
+
+// Moves the oldest of the decoded (sample, arrival) pairs of an encoder stream into *event;
+// false when there is none.
+bool PopEncoderEvent(std::deque<std::pair<EncoderSample, double>>* pending, SourceEvent* event);
 
 }  // namespace tofslam

@@ -69,16 +69,7 @@ std::string UdpEncoderSource::Name() const { return "udp:" + Address(host_, port
 bool UdpEncoderSource::Next(SourceEvent* event) {
   std::vector<char> buffer;
   while (!stopped_.load()) {
-    if (!pending_.empty()) {
-      SourceEvent out;
-      out.type = EventType::kEncoder;
-      out.encoder = pending_.front().first;
-      out.stamp = out.encoder.stamp;
-      out.arrival_wall_s = pending_.front().second;
-      pending_.pop_front();
-      *event = std::move(out);
-      return true;
-    }
+    if (PopEncoderEvent(&pending_, event)) return true;
     pollfd p{fd_, POLLIN, 0};
     const int ready = ::poll(&p, 1, kPollMs);
     if (ready < 0 && errno != EINTR) {
