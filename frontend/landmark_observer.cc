@@ -181,6 +181,21 @@ std::vector<LandmarkObservation> LandmarkObserver::Observe(
     }
     best[id] = {o, tr};
   };
+  // A gated detection in an image with intrinsics k (T_img_cam: ToF camera to that image's
+  // frame): pose from the corners, its covariance, refined with the depth points.
+  auto pose_and_refine = [&](const TagDetection& d, const CameraIntrinsics& k, const Eigen::Isometry3d& T_img_cam,
+                             RefinedTagPose* r) {
+    const double size = map_.Find(d.id)->size_m;
+    const TagPoseEstimate pe = EstimateTagPose(d, k, size);
+    if (!pe.ok || pe.object_space_error > config_.max_object_space_error) {
+      Reject("pose_failed");
+      return false;
+    }
+    const Matrix6d P = ImageTagCovariance(pe.T_cam_tag, size, k.fx_px, config_.covariance);
+    *r = RefineTagPoseWithDepth(pe.T_cam_tag, P, d, k, T_img_cam, cloud_cam, config_.refine);
+    if (r->depth_refined) ++stats_.depth_refined;
+    return true;
+  };
 
   // ToF amplitude image: detections are already in the ToF frame.
   if (config_.use_amplitude && !depth.amplitude.empty()) {
@@ -190,17 +205,8 @@ std::vector<LandmarkObservation> LandmarkObserver::Observe(
     const CameraIntrinsics& k = run_.tof.intrinsics;
     for (const auto& d : dets) {
       if (!Gate(d, depth.amplitude.width, depth.amplitude.height, false, nullptr)) continue;
-      const double size = map_.Find(d.id)->size_m;
-      const TagPoseEstimate pe = EstimateTagPose(d, k, size);
-      if (!pe.ok || pe.object_space_error > config_.max_object_space_error) {
-        Reject("pose_failed");
-        continue;
-      }
-      const Matrix6d P = ImageTagCovariance(pe.T_cam_tag, size, k.fx_px, config_.covariance);
-      const RefinedTagPose r = RefineTagPoseWithDepth(pe.T_cam_tag, P, d, k,
-                                                      Eigen::Isometry3d::Identity(), cloud_cam,
-                                                      config_.refine);
-      if (r.depth_refined) ++stats_.depth_refined;
+      RefinedTagPose r;
+      if (!pose_and_refine(d, k, Eigen::Isometry3d::Identity(), &r)) continue;
       ++stats_.accepted_amplitude;
       add(d.id, r, "amplitude");
     }
@@ -226,16 +232,8 @@ std::vector<LandmarkObservation> LandmarkObserver::Observe(
       const Eigen::Isometry3d T_img_cam = (T_camdepth_camrgbstamp * run_.T_cam_rgb).inverse();
       for (const auto& d : dets) {
         if (!Gate(d, gray.cols, gray.rows, true, gray.ptr<uint8_t>())) continue;
-        const double size = map_.Find(d.id)->size_m;
-        const TagPoseEstimate pe = EstimateTagPose(d, k, size);
-        if (!pe.ok || pe.object_space_error > config_.max_object_space_error) {
-          Reject("pose_failed");
-          continue;
-        }
-        const Matrix6d P = ImageTagCovariance(pe.T_cam_tag, size, k.fx_px, config_.covariance);
-        const RefinedTagPose r =
-            RefineTagPoseWithDepth(pe.T_cam_tag, P, d, k, T_img_cam, cloud_cam, config_.refine);
-        if (r.depth_refined) ++stats_.depth_refined;
+        RefinedTagPose r;
+        if (!pose_and_refine(d, k, T_img_cam, &r)) continue;
         ++stats_.accepted_rgb;
         add(d.id, r, "rgb");
       }
