@@ -62,6 +62,9 @@ struct Outcome {
   // The error without its components along the reported degenerate directions (what ICP claims
   // to measure): tangent error Log(T_est^-1 T_true) minus its projection on their span.
   double t_err_observed = 0, r_err_observed = 0;
+  // Signed error in the observed directions: Log(T_est^-1 T_true) without its components along
+  // the reported degenerate directions (there it is the guess's own offset), camera axes [m, rad].
+  Vector6d error_observed = Vector6d::Zero();
   bool converged = false;
   int iterations = 0;
   size_t degenerate = 0;
@@ -130,6 +133,7 @@ Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
     if (v.norm() > 1e-9) basis.push_back(v.normalized());
   }
   for (const auto& b : basis) e -= b.dot(e) * b;
+  o.error_observed = e;
   o.t_err_observed = e.head<3>().norm();
   o.r_err_observed = e.tail<3>().norm();
   o.converged = r.converged;
@@ -138,6 +142,18 @@ Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
   o.min_eigenvalue = r.hessian_eigenvalues(0);
   o.reason = r.reason;
   return o;
+}
+
+// "a +- sa, b +- sb, c +- sc" with the given number format.
+std::string Triple(const Eigen::Vector3d& v, const Eigen::Vector3d& se, const char* fmt) {
+  std::string out;
+  char buf[64];
+  for (int k = 0; k < 3; ++k) {
+    const std::string f = std::string(k ? ", " : "") + fmt + " +- " + fmt;
+    std::snprintf(buf, sizeof(buf), f.c_str(), v(k), se(k));
+    out += buf;
+  }
+  return out;
 }
 
 struct Variant {
@@ -152,6 +168,7 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
               "flagged degenerate | within, unflagged pairs | within, observed directions |\n",
               ok_t * 1000, ok_r * 180 / M_PI);
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<std::string> bias_lines;
   for (const auto& v : variants) {
     std::vector<double> ms, te, re;
     int ok = 0, conv = 0, flagged = 0, ok_unflagged = 0, ok_observed = 0;
@@ -179,12 +196,25 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
       }
     }
     if (keep) (*keep)[v.name] = outs;
+    // Bias: the mean signed error and its standard error. A bias small against the tolerance
+    // still builds up as drift when ICP poses are chained, which the within-tolerance figure hides.
+    if (outs.size() >= 2) {
+      Vector6d mean = Vector6d::Zero(), var = Vector6d::Zero();
+      for (const auto& o : outs) mean += o.error_observed;
+      mean /= outs.size();
+      for (const auto& o : outs) var += (o.error_observed - mean).cwiseAbs2();
+      const Vector6d se = (var / (outs.size() - 1) / outs.size()).cwiseSqrt();
+      bias_lines.push_back("  mean signed error in the observed directions, " + v.name + ": t [" + Triple(mean.head<3>() * 1000, se.head<3>() * 1000, "%.2f") +
+                           "] mm, r [" + Triple(mean.tail<3>() * 180 / M_PI * 1000, se.tail<3>() * 180 / M_PI * 1000, "%.1f") +
+                           "] mdeg (+- standard error; camera axes x right, y down, z forward)");
+    }
     const int unflagged = static_cast<int>(cases.size()) - flagged;
     std::printf("| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f | %d | %.1f %% | %.1f %% |\n",
                 v.name.c_str(), Median(ms), Percentile(ms, 0.9), 100.0 * ok / cases.size(), conv, cases.size(),
                 Median(te), Median(re), Percentile(te, 0.99), flagged,
                 unflagged > 0 ? 100.0 * ok_unflagged / unflagged : 0.0, 100.0 * ok_observed / cases.size());
   }
+  for (const auto& l : bias_lines) std::printf("%s\n", l.c_str());
   std::fflush(stdout);
 }
 
