@@ -204,8 +204,10 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
       mean /= outs.size();
       for (const auto& o : outs) var += (o.error_observed - mean).cwiseAbs2();
       const Vector6d se = (var / (outs.size() - 1) / outs.size()).cwiseSqrt();
-      bias_lines.push_back("  mean signed error in the observed directions, " + v.name + ": t [" + Triple(mean.head<3>() * 1000, se.head<3>() * 1000, "%.2f") +
-                           "] mm, r [" + Triple(mean.tail<3>() * 180 / M_PI * 1000, se.tail<3>() * 180 / M_PI * 1000, "%.1f") +
+      const double mdeg = 180 / M_PI * 1000;
+      bias_lines.push_back("  mean signed error in the observed directions, " + v.name + ": t [" +
+                           Triple(mean.head<3>() * 1000, se.head<3>() * 1000, "%.2f") + "] mm, r [" +
+                           Triple(mean.tail<3>() * mdeg, se.tail<3>() * mdeg, "%.1f") +
                            "] mdeg (+- standard error; camera axes x right, y down, z forward)");
     }
     const int unflagged = static_cast<int>(cases.size()) - flagged;
