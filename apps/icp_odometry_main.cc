@@ -43,11 +43,9 @@ int Run(const Options& o) {
   const std::string err = cfg.Validate();
   if (!err.empty()) throw std::runtime_error("invalid configuration: " + err);
 
-  Eigen::Isometry3d T0 = Eigen::Isometry3d::Identity();
   const std::optional<Eigen::Isometry3d> T_world_cam0 = GroundTruthCameraAt(run, run.depth().front().stamp);
   const bool has_gt = T_world_cam0.has_value();
-  if (has_gt) T0 = *T_world_cam0;
-  frontend::IcpOdometry odo(cfg, run.config().tof, T0);
+  frontend::IcpOdometry odo(cfg, run.config().tof, T_world_cam0.value_or(Eigen::Isometry3d::Identity()));
   const size_t frames = o.max_frames > 0 ? std::min<size_t>(run.depth().size(), o.max_frames) : run.depth().size();
   std::vector<StampedPose> traj;
   traj.reserve(frames);

@@ -200,10 +200,7 @@ ColorImage RunReader::LoadColor(size_t index) const {
 std::optional<Eigen::Isometry3d> GroundTruthCameraAt(const RunReader& run, double t) {
   const auto& gt = run.groundtruth();
   if (gt.empty()) return std::nullopt;
-  size_t k = 0;
-  while (k + 1 < gt.size() && gt[k + 1].stamp < t) ++k;
-  Eigen::Isometry3d T = gt[k].pose;
-  if (k + 1 < gt.size()) T = InterpolatePoseAt(gt[k].stamp, gt[k].pose, gt[k + 1].stamp, gt[k + 1].pose, t);
+  Eigen::Isometry3d T = PoseAtStamp(gt, t);
   if (run.config().groundtruth_frame == GroundTruthFrame::kBase) T = T * run.config().T_base_cam;
   return T;
 }

@@ -1,14 +1,25 @@
 #include "sensors/tum_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include "sensors/atomic_file.h"
+#include "sensors/geometry.h"
 #include "sensors/input_error.h"
 #include "sensors/text_table.h"
 
 namespace tofslam {
+
+Eigen::Isometry3d PoseAtStamp(const std::vector<StampedPose>& trajectory, double t) {
+  const auto b = std::lower_bound(trajectory.begin(), trajectory.end(), t,
+                                  [](const StampedPose& p, double s) { return p.stamp < s; });
+  if (b == trajectory.begin()) return b->pose;
+  if (b == trajectory.end()) return trajectory.back().pose;
+  const StampedPose& a = *(b - 1);
+  return InterpolatePoseAt(a.stamp, a.pose, b->stamp, b->pose, t);
+}
 
 StampedPose ParseTumFields(const std::vector<std::string>& fields, const std::string& file,
                            int line) {

@@ -12,6 +12,10 @@ struct StampedPose {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
 };
 
+// The pose of a time-ordered, non-empty trajectory at stamp t: interpolated between the two
+// neighbouring poses (sensors/geometry.h InterpolatePoseAt), the nearest end outside them.
+Eigen::Isometry3d PoseAtStamp(const std::vector<StampedPose>& trajectory, double t);
+
 // Parses the 8 fields of a TUM line. The quaternion must be finite and of unit norm within 1e-3
 // (it is normalized afterwards). Throws InputError(file, line, ...) naming the bad field.
 StampedPose ParseTumFields(const std::vector<std::string>& fields, const std::string& file,

@@ -10,6 +10,7 @@
 #include "backend/keyframe_graph_batch.h"
 #include "sensors/atomic_file.h"
 #include "sensors/geometry.h"
+#include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
 
@@ -21,17 +22,7 @@ namespace {
 // Ground truth of the frame the trajectory describes, interpolated at a stamp.
 bool InterpolateGroundTruth(const std::vector<StampedPose>& gt, double t, Eigen::Isometry3d* T) {
   if (gt.empty() || t < gt.front().stamp - 0.05 || t > gt.back().stamp + 0.05) return false;
-  auto it = std::lower_bound(gt.begin(), gt.end(), t,
-                             [](const StampedPose& p, double s) { return p.stamp < s; });
-  if (it == gt.begin()) {
-    *T = it->pose;
-  } else if (it == gt.end()) {
-    *T = gt.back().pose;
-  } else {
-    const StampedPose& b = *it;
-    const StampedPose& a = *(it - 1);
-    *T = InterpolatePoseAt(a.stamp, a.pose, b.stamp, b.pose, t);
-  }
+  *T = PoseAtStamp(gt, t);
   return true;
 }
 

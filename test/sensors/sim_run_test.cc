@@ -206,22 +206,19 @@ TEST(SimRun, BadScenarioNamesFileLineAndKey) {
     out << faults;
   };
   const int faults_line = static_cast<int>(lines.size()) + 1;
-  with_faults("faults:\n  slip_bursts:\n    - {start_s: 1, duration_s: 2, fraction: 0.5}\n    - {start_s: 5, durtion_s: 1}\n");
-  try {
-    LoadScenario(path);
-    ADD_FAILURE() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), faults_line + 3);
-    EXPECT_NE(std::string(e.what()).find("faults.slip_bursts[1].durtion_s: unknown key"), std::string::npos) << e.what();
-  }
-  with_faults("faults:\n  depth_gaps: 3\n");
-  try {
-    LoadScenario(path);
-    ADD_FAILURE() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), faults_line + 1);
-    EXPECT_NE(std::string(e.what()).find("depth_gaps: expected a list"), std::string::npos) << e.what();
-  }
+  auto expect_error = [&](const std::string& faults, int line, const std::string& what) {
+    with_faults(faults);
+    try {
+      LoadScenario(path);
+      ADD_FAILURE() << "expected an InputError for " << faults;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), line);
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  expect_error("faults:\n  slip_bursts:\n    - {start_s: 1, duration_s: 2, fraction: 0.5}\n    - {start_s: 5, durtion_s: 1}\n",
+               faults_line + 3, "faults.slip_bursts[1].durtion_s: unknown key");
+  expect_error("faults:\n  depth_gaps: 3\n", faults_line + 1, "depth_gaps: expected a list");
   with_faults("faults:\n  slip_bursts: [{start_s: 1, duration_s: 2}]\n  depth_gaps: [{start_s: 3, duration_s: 0.5}]\n");
   const Scenario sc = LoadScenario(path);
   ASSERT_EQ(sc.faults.slip_bursts.size(), 1u);
