@@ -22,6 +22,7 @@ struct Options {
   double kf_m = -1, kf_rad = -1;
   int normal_window = -1;
   bool local_planes = false;
+  bool line_of_sight_normals = false;
   int max_frames = 0;  // 0: every depth frame
 };
 
@@ -40,6 +41,7 @@ int Run(const Options& o) {
   if (o.kf_rad >= 0) cfg.keyframe_max_rotation_rad = o.kf_rad;
   if (o.normal_window >= 0) cfg.cloud.normal_window_px = o.normal_window;
   if (o.local_planes) cfg.cloud.project_to_local_plane = true;
+  if (o.line_of_sight_normals) cfg.cloud.line_of_sight_normals = true;
   const std::string err = cfg.Validate();
   if (!err.empty()) throw std::runtime_error("invalid configuration: " + err);
 
@@ -86,7 +88,11 @@ int main(int argc, char** argv) {
   app.add_option("--keyframe-m", o.kf_m, "new keyframe after this much translation (m)");
   app.add_option("--keyframe-rad", o.kf_rad, "new keyframe after this much rotation (rad)");
   app.add_option("--normal-window", o.normal_window, "plane-fit normal window radius on the grid (px; 0: cross product)");
-  app.add_flag("--local-planes", o.local_planes, "move the points onto their local planes (DepthToCloudConfig::project_to_local_plane)");
+  app.add_flag("--local-planes", o.local_planes,
+               "move the points onto their local planes (DepthToCloudConfig::project_to_local_plane; "
+               "on by default in slam_offline, off here: see IcpOdometryConfig)");
+  app.add_flag("--line-of-sight-normals", o.line_of_sight_normals,
+               "plane-fit normals corrected for range noise along the rays (DepthToCloudConfig::line_of_sight_normals)");
   app.add_option("--max-frames", o.max_frames, "only the first N depth frames (0: all)")->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   try {

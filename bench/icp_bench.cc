@@ -4,7 +4,7 @@
 // Prints ms per registration and the error against ground truth. --export DIR writes the same
 // pairs (clouds with normals, ground truth, our figures) for scripts/bench_icp_peers.sh.
 //   build/bin/icp_bench [--pairs 200] [--export DIR] [--skip-odometry] [--only sim|7scenes|lidar|odometry]
-//                       [--list-failures] [--set key=value]... [--sim-seed N] [--local-planes]
+//                       [--list-failures] [--set key=value]... [--sim-seed N] [--tof-cloud]
 //   --set: the default against a variant with these IcpConfig fields; --sim-seed: other pairs.
 #include <Eigen/SVD>
 #include <algorithm>
@@ -54,6 +54,8 @@ struct Case {
   std::optional<CameraIntrinsics> grid;  // for projective association
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
+  // How far off the guess may be (the offsets' distribution), when the pairs know it.
+  std::optional<Matrix6d> guess_covariance;
   double max_corr_m = 0.25;
 };
 
@@ -113,14 +115,15 @@ bool SetIcpField(IcpConfig* c, const std::string& kv) {
   return true;
 }
 
-Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats) {
+Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats, bool use_guess_covariance) {
   const IcpRegistration reg(cfg);
   Outcome o;
   IcpResult r;
   const double t0 = Now();
   for (int k = 0; k < repeats; ++k) {
     const IcpTarget target = reg.PrepareTarget(c.target, c.grid);  // counted: part of every call
-    r = reg.Align(c.source, target, c.guess);
+    r = use_guess_covariance && c.guess_covariance ? reg.Align(c.source, target, c.guess, *c.guess_covariance)
+                                                   : reg.Align(c.source, target, c.guess);
   }
   o.ms = (Now() - t0) * 1000.0 / repeats;
   const Eigen::Isometry3d d = r.T_target_source.inverse() * c.T_target_source;
@@ -159,6 +162,7 @@ std::string Triple(const Eigen::Vector3d& v, const Eigen::Vector3d& se, const ch
 struct Variant {
   std::string name;
   IcpConfig cfg;
+  bool use_guess_covariance = true;  // pass Case::guess_covariance to Align when the pairs have one
 };
 
 void PrintTable(const std::string& title, const std::vector<Case>& cases, const std::vector<Variant>& variants,
@@ -176,7 +180,7 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
     for (const auto& c : cases) {
       IcpConfig cfg = v.cfg;
       cfg.max_correspondence_m = c.max_corr_m;
-      const Outcome o = RunCase(cfg, c, repeats);
+      const Outcome o = RunCase(cfg, c, repeats, v.use_guess_covariance);
       outs.push_back(o);
       ms.push_back(o.ms);
       te.push_back(o.t_err * 1000);
@@ -223,8 +227,12 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
 // --sim-seed: another set of simulated pairs (scenes, camera poses, offsets and noise).
 constexpr uint32_t kDefaultSimSeed = 2024;
 uint32_t g_sim_seed = kDefaultSimSeed;
-// --local-planes: 7-Scenes pairs and odometry with DepthToCloudConfig::project_to_local_plane.
-bool g_project_to_local_plane = false;
+// --tof-cloud: 7-Scenes pairs and odometry with the DepthToCloud defaults (points on their local
+// planes, line-of-sight normals) instead of icp_odometry's (IcpOdometryConfig: both off).
+bool g_tof_cloud = false;
+DepthToCloudConfig SevenScenesCloud() {
+  return g_tof_cloud ? DepthToCloudConfig() : IcpOdometryConfig().cloud;
+}
 
 // The same pairs once per DepthToCloud setting in `clouds` (rendered once); the DepthToCloud time
 // printed is the first setting's.
@@ -240,6 +248,7 @@ std::vector<std::vector<Case>> SimCases(int n, const std::vector<DepthToCloudCon
     c.name = "sim_" + std::to_string(i);
     c.group = "sim64x48";
     c.T_target_source = testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
+    c.guess_covariance = testing::RandomOffsetCovariance(0.10, 5.0 * M_PI / 180.0);
     const auto scene = testing::MakeCorridor(seed);
     const Eigen::Isometry3d T_wt = testing::CorridorCameraPose(seed);
     const DepthFrame ft = testing::RenderDepth(scene, tof, T_wt, {}, seed);
@@ -281,6 +290,7 @@ std::vector<std::vector<Case>> SimRunCases(const std::string& dir, int n, int ga
     const Eigen::Isometry3d T_w_s = *GroundTruthCameraAt(run, run.depth()[i + gap].stamp);
     c.T_target_source = T_w_t.inverse() * T_w_s;
     c.guess = c.T_target_source * testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
+    c.guess_covariance = testing::RandomOffsetCovariance(0.10, 5.0 * M_PI / 180.0);
     c.grid = tof.intrinsics;
     const DepthFrame ft = run.LoadDepthFrame(i), fs = run.LoadDepthFrame(i + gap);
     std::vector<Case> per_cloud;
@@ -331,9 +341,8 @@ bool Have7Scenes() { return std::ifstream(FramePath(0, "depth.png")).good(); }
 std::vector<Case> SevenScenesCases(int decimation, int step, int count) {
   std::vector<Case> cases;
   const TofParameters tof = Tof7Scenes();
-  DepthToCloudConfig dc;
+  DepthToCloudConfig dc = SevenScenesCloud();
   dc.decimation = decimation;
-  dc.project_to_local_plane = g_project_to_local_plane;
   std::vector<double> d2c_ms;
   for (int k = 0; k < count; ++k) {
     const int i = k * (690 / count);
@@ -426,8 +435,8 @@ void Odometry() {
     IcpOdometryConfig cfg;
     cfg.mode = s.mode;
     cfg.icp.association = s.assoc;
+    cfg.cloud = SevenScenesCloud();
     cfg.cloud.decimation = s.decimation;
-    cfg.cloud.project_to_local_plane = g_project_to_local_plane;
     cfg.icp.selection.budget = s.budget;
     cfg.icp.max_correspondence_m = 0.15;
     IcpOdometry odo(cfg, tof, T0);
@@ -503,7 +512,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--pairs" && i + 1 < argc) pairs = std::atoi(argv[++i]);
     else if (a == "--list-failures") g_list_failures = true;
-    else if (a == "--local-planes") g_project_to_local_plane = true;
+    else if (a == "--tof-cloud") g_tof_cloud = true;
     else if (a == "--sim-seed" && i + 1 < argc) g_sim_seed = static_cast<uint32_t>(std::atoi(argv[++i]));
     else if (a == "--export" && i + 1 < argc) export_dir = argv[++i];
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
@@ -515,7 +524,7 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr, "usage: icp_bench [--pairs N] [--export DIR] [--only sim|simrun|7scenes|lidar|odometry] [--skip-odometry] [--list-failures] [--set key=value]... [--sim-seed N] [--local-planes]\n");
+      std::fprintf(stderr, "usage: icp_bench [--pairs N] [--export DIR] [--only sim|simrun|7scenes|lidar|odometry] [--skip-odometry] [--list-failures] [--set key=value]... [--sim-seed N] [--tof-cloud]\n");
       return 2;
     }
   }
@@ -537,27 +546,47 @@ int main(int argc, char** argv) {
                                 {"point-to-point SVD (paper eqs. 7-13), kd-tree", p2p}};
     if (have_custom) all = {all[0], {"custom (--set)", custom}};
     std::map<std::string, std::vector<Outcome>> kept;
+    // The cloud settings the 64x48 tables compare: the default, and without each of its two
+    // noise-related options (project_to_local_plane, line_of_sight_normals).
+    DepthToCloudConfig no_planes, no_los, measured;
+    no_planes.project_to_local_plane = false;
+    no_los.line_of_sight_normals = false;
+    measured.project_to_local_plane = false;
+    measured.line_of_sight_normals = false;
+    const std::vector<std::pair<std::string, DepthToCloudConfig>> clouds = {
+        {"default clouds", DepthToCloudConfig()},
+        {"points not on local planes", no_planes},
+        {"normals without the line-of-sight correction", no_los},
+        {"neither (measured points, least-squares normals)", measured}};
+    std::vector<DepthToCloudConfig> cloud_list;
+    for (const auto& c : clouds) cloud_list.push_back(c.second);
+    IcpConfig buckets = plane_proj;
+    buckets.selection.method = PointSelectionMethod::kNormalSpaceBuckets;
+    // The default, and the default without the guess covariance / with bucketed selection.
+    std::vector<Variant> ablation = {{"point-to-plane huber, projective (default)", plane_proj},
+                                     {"default, guess covariance not passed (weak directions stay at the guess)",
+                                      plane_proj, false},
+                                     {"default, bucketed normal-space selection", buckets}};
+    auto cloud_tables = [&](const std::string& what, const std::vector<std::vector<Case>>& sets, int repeats) {
+      for (size_t k = 1; k < clouds.size(); ++k)
+        PrintTable(what + ", " + clouds[k].first, sets[k], {all[0]}, repeats, 0.02, M_PI / 180, nullptr);
+    };
     if (only.empty() || only == "sim") {
-      DepthToCloudConfig planes;
-      planes.project_to_local_plane = true;
-      const auto sets = SimCases(pairs, {DepthToCloudConfig(), planes});
-      PrintTable("(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity, sim seed " +
-                     std::to_string(g_sim_seed), sets[0], all, 5,
-                 0.02, M_PI / 180, &kept);
-      PrintTable("(a') the same pairs, points moved onto their local planes (project_to_local_plane = true)",
-                 sets[1], {all[0]}, 5, 0.02, M_PI / 180, nullptr);
+      const auto sets = SimCases(pairs, cloud_list);
+      std::vector<Variant> v = all;
+      if (!have_custom) v.insert(v.begin() + 1, ablation.begin() + 1, ablation.end());
+      const std::string what = "(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity, sim seed " +
+                               std::to_string(g_sim_seed);
+      PrintTable(what, sets[0], v, 5, 0.02, M_PI / 180, &kept);
+      cloud_tables("(a') the same pairs", sets, 5);
       if (!export_dir.empty()) Export(export_dir, sets[0], kept[all[0].name]);
     }
     if ((only.empty() || only == "sim" || only == "simrun") && std::ifstream(kSimRun + "/depth.txt").good()) {
-      DepthToCloudConfig planes;
-      planes.project_to_local_plane = true;
-      const auto sets = SimRunCases(kSimRun, pairs, 6, {DepthToCloudConfig(), planes});
-      for (int project : {0, 1}) {
-        PrintTable(std::string("(a2) simulator run datasets/runs/corridor_s1, frames (i, i+6), guess = truth off by <= 10 cm / "
-                               "5 deg, ") + (project ? "points on their local planes" : "measured points"),
-                   sets[project], {all[0]}, 3, 0.02, M_PI / 180, &kept);
-        if (!export_dir.empty() && !project) Export(export_dir, sets[0], kept[all[0].name]);
-      }
+      const auto sets = SimRunCases(kSimRun, pairs, 6, cloud_list);
+      const std::string what = "(a2) simulator run datasets/runs/corridor_s1, frames (i, i+6), guess = truth off by <= 10 cm / 5 deg";
+      PrintTable(what, sets[0], have_custom ? all : ablation, 3, 0.02, M_PI / 180, &kept);
+      cloud_tables(what, sets, 3);
+      if (!export_dir.empty()) Export(export_dir, sets[0], kept[all[0].name]);
     } else if (only == "simrun") {
       std::fprintf(stderr, "icp_bench: %s not found (scripts/bench.sh simulates it)\n", kSimRun.c_str());
     }

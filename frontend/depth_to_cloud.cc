@@ -105,7 +105,7 @@ std::shared_ptr<const RayTable> GetRayTable(const CameraIntrinsics& K, int decim
 // *offset_m: the signed distance of the point (u, v) from that plane, along the normal.
 Eigen::Vector3f PlaneFitNormal(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint8_t>& keep,
                                const std::vector<float>& z, int W, int H, int u, int v, int r,
-                               float jump, float* offset_m) {
+                               float jump, bool line_of_sight, float* offset_m) {
   const size_t i = static_cast<size_t>(v) * W + u;
   const Eigen::Vector3f c = grid[i];  // centre the sums on the point for precision
   Eigen::Vector3f s = Eigen::Vector3f::Zero();
@@ -129,7 +129,24 @@ Eigen::Vector3f PlaneFitNormal(const std::vector<Eigen::Vector3f>& grid, const s
   const Eigen::Vector3f ev = es.eigenvalues();
   // The middle eigenvalue must be clearly non-zero: the neighbours span a surface, not a line.
   if (!(ev(1) > 1e-10f) || !(ev(1) > 4.0f * ev(0))) return Eigen::Vector3f::Zero();
-  const Eigen::Vector3f normal = es.eigenvectors().col(0).normalized();
+  Eigen::Vector3f normal = es.eigenvectors().col(0).normalized();
+  if (line_of_sight) {
+    // Range noise moves the points along their rays (direction u), not along the normal, so the
+    // covariance is cov = A + s u u^T with A the noise-free spread (A n = 0). The smallest
+    // eigenvector of cov is then tilted away from the surface normal, by about
+    // s (u.n) (u.e_k) / ev_k towards each in-plane axis e_k: a bias that grows with the noise and
+    // the incidence angle, and shrinks with the window's extent. The errors-in-variables fit
+    // removes it: (cov - s u u^T) n = 0 gives n ∝ cov^-1 u.
+    const Eigen::Vector3f u = c.normalized();
+    const float un = normal.dot(u);
+    if (std::abs(un) > 0.2f) {  // not at grazing incidence, where cov^-1 u loses the normal
+      const Eigen::Matrix3f& E = es.eigenvectors();
+      Eigen::Vector3f x = E.col(0) * (E.col(0).dot(u) / std::max(ev(0), 1e-6f * ev(1)));
+      x += E.col(1) * (E.col(1).dot(u) / ev(1)) + E.col(2) * (E.col(2).dot(u) / ev(2));
+      const Eigen::Vector3f corrected = x.normalized();
+      if (corrected.allFinite() && std::abs(corrected.dot(normal)) > 0.9f) normal = corrected;
+    }
+  }
   *offset_m = -normal.dot(mean);  // the point is the origin of the sums
   return normal;
 }
@@ -332,7 +349,7 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
       if (config.compute_normals && config.normal_window_px > 0) {
         float offset_m = 0.0f;
         normal = PlaneFitNormal(grid, keep, z, W, H, u, v, config.normal_window_px, jump_threshold(z[i]),
-                                &offset_m);
+                                config.line_of_sight_normals, &offset_m);
         if (!normal.allFinite() || normal.squaredNorm() < 0.5f) {
           if (!config.keep_points_without_normal) continue;
           normal = -p.normalized();

@@ -22,15 +22,26 @@ struct DepthToCloudConfig {
   // > 0 (robust to ToF noise at 64x48, where 1-pixel differences are mostly noise); with 0, the
   // cross product of the neighbour differences at distance normal_step_px.
   int normal_window_px = 3;
+  // With the plane-fit normals: remove the bias that range noise (along the pixel rays, not along
+  // the normal) puts into a least-squares plane fit: n ∝ cov^-1 u instead of the smallest
+  // eigenvector of cov (u the pixel ray; depth_to_cloud.cc, PlaneFitNormal). The bias is about
+  // 1-2 deg at 45 deg incidence with a few mm of noise over a 7x7 window; because it depends on the
+  // incidence angle it differs between two views of one wall, which on the simulator's corridor
+  // runs gave a yaw bias of 22 mdeg per keyframe with local planes (-3 mdeg with this correction).
+  // It takes all of the fit's residual as noise along the rays, so like the local planes it is off
+  // in icp_odometry for the Kinect frames of 7-Scenes.
+  bool line_of_sight_normals = true;
   // With the plane-fit normals: move each point along its pixel ray onto its fitted plane, which
   // removes most of the range noise across the surface (as KinectFusion's bilateral filter does;
   // the jump test keeps the fit on one surface; not at grazing incidence, beyond 78 deg). It also
-  // rounds creases by up to a pixel footprint within the window. Off by default: on the box-scene
-  // ICP bench it lowers the median error from 4.9 to 3.0 mm, but on the simulator's corridor runs
-  // the ICP-only trajectory drifts more (ATE 0.42 / 0.53 m instead of 0.32 m, seeds 1 / 2) and the
-  // window's ATE rises (0.128 instead of 0.027 m, seed 1): the few features that constrain a
-  // corridor view are the creases it rounds. See bench/icp_bench.cc (--local-planes).
-  bool project_to_local_plane = false;
+  // rounds creases by up to a pixel footprint within the window. On the box-scene ICP bench it
+  // lowers the median error from 4.9 to 2.8 mm; on the simulator's corridor runs (9 seeds) the
+  // window's ATE goes from 0.0262 to 0.0247 m on average and the ICP-only ATE from 0.31 to 0.23 m,
+  // together with the line-of-sight normals and the smooth point selection (point_selection.h):
+  // without that selection the two together made the ICP-only drift worse (a rotation bias of
+  // about 20 mdeg per keyframe). Assumes independent range noise per pixel: icp_odometry turns it
+  // off for the 7-Scenes Kinect frames (IcpOdometryConfig). See bench/icp_bench.cc.
+  bool project_to_local_plane = true;
   // Range noise per point (PointCloud::range_sigma_m, which ICP weighs its pairs by) from the
   // amplitude image, when the frame has one: fewer returned photons, more phase noise,
   //   sigma = noise_sigma_at_ref_m * (noise_ref_amplitude / A)^noise_amplitude_exponent,

@@ -75,7 +75,52 @@ HessianAnalysis AnalyzeHessian(const Matrix6d& H, double sum_weights, double len
   return a;
 }
 
-Vector6d SolveObservable(const HessianAnalysis& a, const Vector6d& b, double degenerate_threshold) {
+DirectionMask ObservableDirections(const HessianAnalysis& a, double threshold) {
+  DirectionMask solve{};
+  for (int k = 0; k < 6; ++k) solve[k] = a.eigenvalues(k) >= threshold && a.eigenvalues(k) > 0;
+  return solve;
+}
+
+Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b, const HessianAnalysis& geometry,
+                             const DirectionMask& observable, const Matrix6d& guess_covariance,
+                             const Vector6d& offset_from_guess, double sigma_residual_m, double noise_factor) {
+  Vector6d s, s_inv;
+  s << 1, 1, 1, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m;
+  s_inv = s.cwiseInverse();
+  // Scaled coordinates delta = S delta', delta' = V y (V the eigenvectors in use).
+  Eigen::Matrix<double, 6, Eigen::Dynamic> V(6, 0);
+  std::vector<double> precision;  // of the prior along each column of V (0: none)
+  std::vector<double> offset;     // the estimate's offset from the guess along it
+  const Vector6d e_scaled = s_inv.asDiagonal() * offset_from_guess;
+  for (int k = 0; k < 6; ++k) {
+    const Vector6d v = geometry.eigenvectors.col(k);
+    double p = 0;
+    if (!observable[k]) {
+      if (!(geometry.eigenvalues(k) > 0)) continue;
+      const Vector6d u = s_inv.asDiagonal() * v;  // prior variance of v . delta'
+      const double var = u.dot(guess_covariance * u);
+      if (!(var > 0)) continue;
+      p = 1.0 / var;
+    }
+    V.conservativeResize(Eigen::NoChange, V.cols() + 1);
+    V.col(V.cols() - 1) = v;
+    precision.push_back(p);
+    offset.push_back(v.dot(e_scaled));
+  }
+  if (V.cols() == 0) return Vector6d::Zero();
+  const double s2 = std::max(noise_factor * noise_factor * sigma_residual_m * sigma_residual_m, 1e-18);
+  const Matrix6d Hs = s.asDiagonal() * H_step * s.asDiagonal();
+  Eigen::MatrixXd A = V.transpose() * Hs * V / s2;
+  Eigen::VectorXd g = V.transpose() * (s.asDiagonal() * b) / s2;
+  for (int c = 0; c < V.cols(); ++c) {
+    A(c, c) += precision[c];
+    g(c) += precision[c] * offset[c];
+  }
+  const Eigen::VectorXd y = A.ldlt().solve(-g);
+  return s.asDiagonal() * (V * y);
+}
+
+Vector6d SolveObservable(const HessianAnalysis& a, const Vector6d& b, const DirectionMask& solve) {
   Vector6d s;
   s << 1, 1, 1, 1 / a.length_scale_m, 1 / a.length_scale_m, 1 / a.length_scale_m;
   // Scaled system: (S H S / W) delta' = -(S b / W), delta = S delta'.
@@ -83,7 +128,7 @@ Vector6d SolveObservable(const HessianAnalysis& a, const Vector6d& b, double deg
   Vector6d delta_s = Vector6d::Zero();
   for (int k = 0; k < 6; ++k) {
     const double lambda = a.eigenvalues(k);
-    if (!(lambda >= degenerate_threshold) || lambda <= 0) continue;
+    if (!solve[k] || !(lambda > 0)) continue;
     const Vector6d v = a.eigenvectors.col(k);
     delta_s -= v * (v.dot(bs) / lambda);
   }
@@ -91,13 +136,13 @@ Vector6d SolveObservable(const HessianAnalysis& a, const Vector6d& b, double deg
 }
 
 Vector6d SolveInSubspace(const Matrix6d& H_weighted, const Vector6d& b_weighted,
-                         const HessianAnalysis& geometry, double degenerate_threshold) {
+                         const HessianAnalysis& geometry, const DirectionMask& solve) {
   Vector6d s;
   s << 1, 1, 1, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m;
   Eigen::Matrix<double, 6, Eigen::Dynamic> V(6, 0);
   for (int k = 0; k < 6; ++k) {
     const double lambda = geometry.eigenvalues(k);
-    if (!(lambda >= degenerate_threshold) || lambda <= 0) continue;
+    if (!solve[k] || !(lambda > 0)) continue;
     V.conservativeResize(Eigen::NoChange, V.cols() + 1);
     V.col(V.cols() - 1) = geometry.eigenvectors.col(k);
   }

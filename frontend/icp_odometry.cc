@@ -7,8 +7,16 @@
 namespace tofslam::frontend {
 
 // Tukey: 4.1 cm ATE on the 7-Scenes frames vs 5.0 cm with Huber (bench/report).
+// Measured points and least-squares normals: both DepthToCloud options assume independent range
+// noise per pixel (ToF), and the 7-Scenes Kinect depth is quantized disparity, smoothed and then
+// block-median decimated here, whose remaining scatter is mostly surface shape. ATE over the 700
+// frames, mean of five icp_odometry settings (default, budget 1200, normal window 2, frame to frame,
+// decimation 2): 4.78 cm with both off, 5.06 cm with local planes, 5.25 cm with line-of-sight
+// normals, 5.12 cm with both.
 IcpOdometryConfig::IcpOdometryConfig() {
   cloud.decimation = 0;
+  cloud.project_to_local_plane = false;
+  cloud.line_of_sight_normals = false;
   icp.kernel = RobustKernel::kTukey;
 }
 

@@ -157,8 +157,15 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
     res.rmse_m = rmse;
     const HessianAnalysis geometry = AnalyzeHessian(noise_weights ? H_geom : H, sum_w, pb.length_scale_m,
                                                     cfg.degenerate_eigenvalue_threshold);
-    const Vector6d delta = noise_weights ? SolveInSubspace(H, b, geometry, cfg.solve_eigenvalue_threshold)
-                                         : SolveObservable(geometry, b, cfg.solve_eigenvalue_threshold);
+    const DirectionMask observable = ObservableDirections(geometry, cfg.solve_eigenvalue_threshold);
+    Vector6d delta;
+    if (pb.guess_covariance) {
+      const double sigma_m = std::max(std::sqrt(sum_wr2 / std::max(1.0, sum_w - 6.0)), cfg.min_residual_sigma_m);
+      delta = SolveWithGuessPrior(H, b, geometry, observable, *pb.guess_covariance, LogSE3(guess.inverse() * T),
+                                  sigma_m, cfg.weak_direction_noise_factor);
+    } else {
+      delta = noise_weights ? SolveInSubspace(H, b, geometry, observable) : SolveObservable(geometry, b, observable);
+    }
     if (!delta.allFinite()) {
       res.converged = false;
       res.reason = "non-finite Gauss-Newton step";

@@ -26,6 +26,7 @@ std::string IcpConfig::Validate() const {
   if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1)) e << "min_inlier_fraction must be in [0, 1]; ";
   if (!(degenerate_eigenvalue_threshold >= 0)) e << "degenerate_eigenvalue_threshold must be >= 0; ";
   if (!(solve_eigenvalue_threshold >= 0)) e << "solve_eigenvalue_threshold must be >= 0; ";
+  if (!(weak_direction_noise_factor > 0)) e << "weak_direction_noise_factor must be > 0; ";
   if (!(min_residual_sigma_m > 0)) e << "min_residual_sigma_m must be > 0; ";
   return e.str();
 }
@@ -53,6 +54,16 @@ IcpResult IcpRegistration::Align(const PointCloud& source, const PointCloud& tar
 
 IcpResult IcpRegistration::Align(const PointCloud& source, const IcpTarget& target,
                                  const Eigen::Isometry3d& guess) const {
+  return AlignWith(source, target, guess, nullptr);
+}
+
+IcpResult IcpRegistration::Align(const PointCloud& source, const IcpTarget& target,
+                                 const Eigen::Isometry3d& guess, const Matrix6d& guess_covariance) const {
+  return AlignWith(source, target, guess, &guess_covariance);
+}
+
+IcpResult IcpRegistration::AlignWith(const PointCloud& source, const IcpTarget& target,
+                                     const Eigen::Isometry3d& guess, const Matrix6d* guess_covariance) const {
   IcpResult fail;
   fail.T_target_source = guess;
   auto failed = [&](const std::string& why) {
@@ -69,6 +80,8 @@ IcpResult IcpRegistration::Align(const PointCloud& source, const IcpTarget& targ
   if ((guess.linear().transpose() * guess.linear() - Eigen::Matrix3d::Identity()).norm() > 1e-3 ||
       guess.linear().determinant() < 0)
     return failed("initial guess rotation is not a rotation");
+  if (guess_covariance && (!guess_covariance->allFinite() || guess_covariance->diagonal().minCoeff() < 0))
+    return failed("guess covariance is not finite and non-negative");
   if (source.empty()) return failed("empty source cloud");
   if (target.empty()) return failed("empty target cloud");
   const bool plane = config_.method == IcpMethod::kPointToPlane;
@@ -78,6 +91,7 @@ IcpResult IcpRegistration::Align(const PointCloud& source, const IcpTarget& targ
   problem.config = &config_;
   problem.source = &source;
   problem.target = &target;
+  problem.guess_covariance = guess_covariance;
   problem.projective = config_.association == IcpAssociation::kProjective && target.has_projection();
   if (!problem.projective && !target.has_kdtree())
     return failed("target has neither a kd-tree nor a projection for the association");
@@ -85,7 +99,7 @@ IcpResult IcpRegistration::Align(const PointCloud& source, const IcpTarget& targ
   // A source normal that is not finite would poison the normal test: such points are skipped by
   // the selection (it only returns finite points and normals).
   if (config_.select_points) {
-    problem.selected = NormalSpaceSample(source, config_.selection);
+    problem.selected = SelectPoints(source, config_.selection);
   } else {
     const bool n = source.has_normals();
     for (size_t i = 0; i < source.size(); ++i)

@@ -47,6 +47,12 @@ struct IcpConfig {
   // by the Gauss-Newton step (they stay at the guess instead of following noise).
   double degenerate_eigenvalue_threshold = 0.002;
   double solve_eigenvalue_threshold = 0.002;
+  // When the caller passes the guess's covariance to Align, the directions below
+  // solve_eigenvalue_threshold are solved by the MAP step of the data and the guess as a prior
+  // (icp_hessian.h, SolveWithGuessPrior), the data's residual sigma multiplied by this factor:
+  // ICP residuals are correlated, and on the box-scene pairs the spread along the weakest
+  // direction is 2-3x what the Hessian predicts.
+  double weak_direction_noise_factor = 3.0;
   double min_residual_sigma_m = 0.001;   // floor of the residual sigma used for the information
   // Weigh each pair by its noise when both clouds carry PointCloud::range_sigma_m (DepthToCloud
   // with an amplitude image): 1 / ((sigma_s cos_s)^2 + (sigma_t cos_t)^2 + min_residual_sigma^2).
@@ -89,8 +95,19 @@ class IcpRegistration {
                   const Eigen::Isometry3d& T_target_source_guess) const;
   IcpResult Align(const PointCloud& source, const PointCloud& target,
                   const Eigen::Isometry3d& T_target_source_guess) const;
+  // The same, with the guess's covariance (tangent order [δp, δθ], right perturbation; metres and
+  // radians; point-to-plane only): the weak directions then follow the data where it pins them
+  // better than the guess, instead of always staying at the guess. Box-scene pairs with guesses up
+  // to 10 cm / 5 deg off: 99.8 % within 2 cm / 1 deg over five seeds, against 98.8 % without it.
+  // On views of a single wall it can slide along the wall (4 of 200 simulator-run pairs ended
+  // 0.16-0.35 m off with a 10 cm guess), so odometry that is good where the geometry is weak
+  // (wheels along a corridor wall) should not pass it: the SLAM pipeline does not.
+  IcpResult Align(const PointCloud& source, const IcpTarget& target,
+                  const Eigen::Isometry3d& T_target_source_guess, const Matrix6d& guess_covariance) const;
 
  private:
+  IcpResult AlignWith(const PointCloud& source, const IcpTarget& target,
+                      const Eigen::Isometry3d& T_target_source_guess, const Matrix6d* guess_covariance) const;
   IcpConfig config_;
 };
 

@@ -15,6 +15,7 @@ struct IcpProblem {
   const IcpTarget* target = nullptr;
   bool projective = false;
   double length_scale_m = 1.0;    // RMS range of the selected source points
+  const Matrix6d* guess_covariance = nullptr;  // of the guess, when the caller knows it
 
   // Target point associated with q (target frame) or -1; dist2 = squared point distance.
   int Associate(const Eigen::Vector3f& q, float* dist2) const {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -67,6 +68,78 @@ std::vector<int> NormalSpaceSample(const PointCloud& cloud, const PointSelection
   }
   std::sort(out.begin(), out.end());  // memory order for the association loop
   return out;
+}
+
+std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud, const PointSelectionConfig& config) {
+  std::vector<int> out;
+  if (!config.Validate().empty() || cloud.empty()) return out;
+  std::vector<int> finite;
+  finite.reserve(cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (FinitePoint(cloud, i)) finite.push_back(static_cast<int>(i));
+  if (finite.size() <= static_cast<size_t>(config.budget)) return finite;
+  const int B = config.bins_per_axis;
+  const bool normals = cloud.has_normals();
+  // Trilinear cell coordinates of a normal: cell centres at integer coordinates 0 .. B-1.
+  struct Cell { int i0[3]; float f[3]; };
+  auto cell_of = [B](const Eigen::Vector3f& n) {
+    Cell c;
+    for (int k = 0; k < 3; ++k) {
+      const float g = std::clamp((n[k] + 1.0f) * 0.5f * B - 0.5f, 0.0f, static_cast<float>(B - 1));
+      c.i0[k] = std::min(static_cast<int>(g), std::max(B - 2, 0));
+      c.f[k] = B > 1 ? g - c.i0[k] : 0.0f;
+    }
+    return c;
+  };
+  auto corner = [B](const Cell& c, int m, float* w) {
+    size_t idx = 0, stride = 1;
+    *w = 1.0f;
+    for (int k = 0; k < 3; ++k) {
+      const int bit = (m >> k) & 1;
+      const int i = std::min(c.i0[k] + bit, B - 1);
+      *w *= bit ? c.f[k] : 1.0f - c.f[k];
+      idx += static_cast<size_t>(i) * stride;
+      stride *= static_cast<size_t>(B);
+    }
+    return idx;
+  };
+  std::vector<float> weight(finite.size(), 1.0f);
+  if (normals) {
+    std::vector<Cell> cells(finite.size());
+    std::vector<float> density(static_cast<size_t>(B) * B * B, 0.0f);
+    for (size_t k = 0; k < finite.size(); ++k) {
+      cells[k] = cell_of(cloud.normals[finite[k]]);
+      for (int m = 0; m < 8; ++m) {
+        float w;
+        const size_t idx = corner(cells[k], m, &w);
+        density[idx] += w;
+      }
+    }
+    for (size_t k = 0; k < finite.size(); ++k) {
+      float d = 0.0f;
+      for (int m = 0; m < 8; ++m) {
+        float w;
+        d += w * density[corner(cells[k], m, &w)];
+      }
+      weight[k] = 1.0f / std::max(d, 1e-3f);
+    }
+  }
+  // Weighted sampling without replacement (Efraimidis & Spirakis): the largest log(u) / w.
+  std::mt19937 rng(config.seed);
+  std::uniform_real_distribution<float> U(std::numeric_limits<float>::min(), 1.0f);
+  std::vector<std::pair<float, int>> key(finite.size());
+  for (size_t k = 0; k < finite.size(); ++k) key[k] = {std::log(U(rng)) / weight[k], finite[k]};
+  std::nth_element(key.begin(), key.begin() + config.budget, key.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  out.reserve(config.budget);
+  for (int k = 0; k < config.budget; ++k) out.push_back(key[k].second);
+  std::sort(out.begin(), out.end());  // memory order for the association loop
+  return out;
+}
+
+std::vector<int> SelectPoints(const PointCloud& cloud, const PointSelectionConfig& config) {
+  return config.method == PointSelectionMethod::kNormalSpaceBuckets ? NormalSpaceSample(cloud, config)
+                                                                    : SmoothNormalSpaceSample(cloud, config);
 }
 
 PointCloud SubsetCloud(const PointCloud& cloud, const std::vector<int>& indices) {

@@ -126,6 +126,7 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     d.Get("max_range_m", &q.max_range_m);
     d.Get("normal_step_px", &q.normal_step_px);
     d.Get("normal_window_px", &q.normal_window_px);
+    d.Get("line_of_sight_normals", &q.line_of_sight_normals);
     d.Get("project_to_local_plane", &q.project_to_local_plane);
     d.Get("noise_sigma_at_ref_m", &q.noise_sigma_at_ref_m);
     d.Get("noise_ref_amplitude", &q.noise_ref_amplitude);
@@ -156,6 +157,10 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     i.Get("max_iterations", &q.max_iterations);
     i.Get("min_error_change_m", &q.min_error_change_m);
     i.Get("select_points", &q.select_points);
+    i.Get("point_budget", &q.selection.budget);
+    GetEnum(i, "point_selection", &q.selection.method,
+            {{"smooth", frontend::PointSelectionMethod::kNormalSpaceSmooth},
+             {"buckets", frontend::PointSelectionMethod::kNormalSpaceBuckets}});
     i.Get("min_correspondences", &q.min_correspondences);
     i.Get("min_inlier_fraction", &q.min_inlier_fraction);
     i.Get("degenerate_eigenvalue_threshold", &q.degenerate_eigenvalue_threshold);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace tofslam::frontend {
@@ -148,6 +149,37 @@ TEST(DepthToCloud, DecimationHalvesTheGridAndKeepsGeometry) {
   }
 }
 
+// Range noise moves points along their rays; a least-squares plane fit then tilts the normal away
+// from the truth (by about 0.7 deg here: 45 deg incidence, 15 mm noise, 7x7 window at 2 m). The
+// line-of-sight correction removes that bias: the mean normal over the plane matches the truth.
+TEST(DepthToCloud, LineOfSightNormalsAreUnbiasedUnderRangeNoise) {
+  const TofParameters tof = Tof64x48();
+  const Eigen::Vector3d n = Eigen::Vector3d(0.7, 0.0, 0.7).normalized();  // facing the camera: -n
+  double bias_lsq = 0, bias_los = 0;
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    DepthFrame f = RenderPlane(tof, n, 2.0);
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, 15.0);  // mm of z, i.e. along the ray
+    for (auto& d : f.depth.data)
+      if (d > 0) d = static_cast<uint16_t>(std::lround(d + noise(rng)));
+    DepthToCloudConfig lsq, los;
+    lsq.line_of_sight_normals = false;
+    lsq.project_to_local_plane = los.project_to_local_plane = false;
+    los.line_of_sight_normals = true;
+    auto mean_normal_error_deg = [&](const DepthToCloudConfig& c) {
+      const PointCloud cloud = DepthToCloud(f, tof, c);
+      Eigen::Vector3d m = Eigen::Vector3d::Zero();
+      for (const auto& q : cloud.normals) m += q.cast<double>();
+      return std::acos(std::min(1.0, m.normalized().dot(-n))) * 180 / M_PI;
+    };
+    bias_lsq += mean_normal_error_deg(lsq) / 3;
+    bias_los += mean_normal_error_deg(los) / 3;
+  }
+  std::printf("mean normal error: least squares %.3f deg, line of sight %.3f deg\n", bias_lsq, bias_los);
+  EXPECT_GT(bias_lsq, 0.5);
+  EXPECT_LT(bias_los, 0.35 * bias_lsq);
+}
+
 // Points moved onto their local planes: on a noisy slanted plane the scatter across the surface
 // drops by the window's averaging and each point stays on its own pixel ray; at a noise-free
 // 90-degree corner (the worst case: the fit window straddles both faces) the move stays small.
@@ -159,9 +191,10 @@ TEST(DepthToCloud, PointsOnTheirLocalPlanesAreLessNoisyAndStayOnTheirPixels) {
   std::normal_distribution<double> noise(0.0, 10.0);  // mm
   for (auto& d : f.depth.data)
     if (d > 0) d = static_cast<uint16_t>(std::lround(d + noise(rng)));
-  DepthToCloudConfig planes;
+  DepthToCloudConfig planes, measured;
   planes.project_to_local_plane = true;
-  const PointCloud raw = DepthToCloud(f, tof, DepthToCloudConfig());
+  measured.project_to_local_plane = false;
+  const PointCloud raw = DepthToCloud(f, tof, measured);
   const PointCloud c = DepthToCloud(f, tof, planes);
   ASSERT_EQ(raw.size(), c.size());
   ASSERT_GT(c.size(), 2500u);

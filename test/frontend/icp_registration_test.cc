@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -195,6 +196,58 @@ TEST(IcpRegistration, FlatWallExposesInPlaneTranslation) {
   EXPECT_LT(r.information(1, 1), 1e-2 * r.information(2, 2));
 }
 
+// A corridor view whose motion along the corridor is pinned only weakly (normalized eigenvalue
+// below solve_eigenvalue_threshold): without the guess's covariance ICP leaves that direction at
+// the guess, which is right for a wheel guess along a wall; told that the guess may be 3 cm off
+// per axis, it solves the direction the data still pins, and ends near the truth. A flat wall's
+// in-plane directions stay at the guess either way: no data pins them.
+TEST(IcpRegistration, GuessCovarianceLetsTheDataSolveWeakDirections) {
+  const Eigen::Matrix<double, 6, 6> cov = testing::RandomOffsetCovariance(0.10, 5.0 * M_PI / 180.0);
+  const IcpRegistration reg{IcpConfig()};
+  int weak = 0;
+  for (uint32_t seed = 200; seed < 500 && weak < 3; ++seed) {
+    std::mt19937 rng(seed);
+    const Eigen::Isometry3d offset = testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
+    const Pair p = MakePair(testing::MakeCorridor(seed), testing::CorridorCameraPose(seed), offset, seed);
+    const IcpTarget target = Prepare(reg, p.target);
+    const IcpResult held = reg.Align(p.source, target, Eigen::Isometry3d::Identity());
+    if (!held.converged || held.hessian_eigenvalues(0) > IcpConfig().solve_eigenvalue_threshold ||
+        held.hessian_eigenvalues(0) < 1e-4)
+      continue;
+    // The guess's offset along the weakest direction, where the held estimate stays.
+    const Vector6d e_held = LogSE3(held.T_target_source.inverse() * offset);
+    if (e_held.head<3>().norm() < 0.02) continue;  // the offset happened to miss that direction
+    ++weak;
+    SCOPED_TRACE("corridor seed " + std::to_string(seed));
+    const IcpResult solved = reg.Align(p.source, target, Eigen::Isometry3d::Identity(), cov);
+    ASSERT_TRUE(solved.converged) << solved.reason;
+    const Vector6d e = LogSE3(solved.T_target_source.inverse() * offset);
+    std::printf("seed %u: min eigenvalue %.4f, held error %.1f mm, with the guess covariance %.1f mm\n", seed,
+                held.hessian_eigenvalues(0), e_held.head<3>().norm() * 1000, e.head<3>().norm() * 1000);
+    EXPECT_LT(e.head<3>().norm(), 0.5 * e_held.head<3>().norm());
+    EXPECT_LT(e.head<3>().norm(), 0.015);
+  }
+  EXPECT_EQ(weak, 3) << "not enough weakly constrained corridor views among the seeds";
+
+  SyntheticScene wall;
+  wall.boxes.push_back({{-50, -50, 2.0}, {50, 50, 2.2}});
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+  offset.translation() << 0.04, 0.0, 0.03;
+  const Pair p = MakePair(wall, Eigen::Isometry3d::Identity(), offset, 5);
+  const IcpTarget wall_target = Prepare(reg, p.target);
+  const IcpResult r = reg.Align(p.source, wall_target, Eigen::Isometry3d::Identity(), cov);
+  const IcpResult r_held = reg.Align(p.source, wall_target, Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(r.converged && r_held.converged) << r.reason << " / " << r_held.reason;
+  EXPECT_NEAR(r.T_target_source.translation().z(), 0.03, 0.005);
+  // x stays near the guess (0), not the 40 mm offset, and is still reported as unobservable. Noise
+  // in the normals alone gives the in-plane directions eigenvalues of about 1e-3, so with the
+  // covariance noise may move the pose along the wall, but by less than the guess's uncertainty.
+  EXPECT_NEAR(r.T_target_source.translation().x(), 0.0, 0.01);
+  EXPECT_NEAR(r.T_target_source.translation().y(), 0.0, 0.01);
+  EXPECT_GE(r.degenerate_directions.size(), 3u);
+  EXPECT_NEAR(r_held.T_target_source.translation().x(), 0.0, 0.001);
+}
+
 // Three orthogonal planes (looking into a box corner): every direction is constrained.
 TEST(IcpRegistration, BoxCornerIsFullyObservable) {
   SyntheticScene corner;
@@ -255,6 +308,11 @@ TEST(IcpRegistration, BadInputFailsWithReason) {
   Eigen::Isometry3d nan_guess = I;
   nan_guess.translation().x() = std::numeric_limits<double>::quiet_NaN();
   expect_fail(reg.Align(p.source, p.target, nan_guess), "NaN guess");
+  Matrix6d nan_cov = Matrix6d::Identity() * 1e-3;
+  nan_cov(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  expect_fail(reg.Align(p.source, Prepare(reg, p.target), I, nan_cov), "NaN guess covariance");
+  expect_fail(reg.Align(p.source, Prepare(reg, p.target), I, Matrix6d(-Matrix6d::Identity())),
+              "negative guess covariance");
   IcpConfig bad;
   bad.max_iterations = 0;
   EXPECT_FALSE(bad.Validate().empty());

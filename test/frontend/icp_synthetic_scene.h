@@ -156,4 +156,15 @@ inline Eigen::Isometry3d RandomOffset(std::mt19937& rng, double max_t_m, double 
   return T;
 }
 
+// Covariance of RandomOffset's offsets (tangent order [t, rotation vector]): a uniform direction
+// and a magnitude uniform in [0, max], so each axis has variance max^2 / 9.
+inline Eigen::Matrix<double, 6, 6> RandomOffsetCovariance(double max_t_m, double max_rot_rad) {
+  Eigen::Matrix<double, 6, 6> c = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k = 0; k < 3; ++k) {
+    c(k, k) = max_t_m * max_t_m / 9.0;
+    c(k + 3, k + 3) = max_rot_rad * max_rot_rad / 9.0;
+  }
+  return c;
+}
+
 }  // namespace tofslam::testing

@@ -1,0 +1,108 @@
+// Point selection for ICP: the smooth normal-space sampling keeps small surfaces' share like the
+// bucketed one, without leaning with the noise when a surface's normals straddle a bucket edge.
+#include "frontend/point_selection.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+
+#include "frontend/depth_to_cloud.h"
+#include "test/frontend/icp_synthetic_scene.h"
+
+namespace tofslam::frontend {
+namespace {
+
+// A wall 2 m away, seen turned by `yaw_deg`, with range noise: its normals scatter by a few
+// degrees around nx = sin(yaw), next to the bucket edge nx = 0 (4 buckets per axis).
+PointCloud NoisyWall(uint32_t seed, double yaw_deg) {
+  testing::SyntheticScene wall;
+  wall.boxes.push_back({{-50, -50, 2.0}, {50, 50, 2.2}});
+  testing::ToFNoise noise;
+  noise.sigma_m = 0.010;
+  noise.sigma_per_m2 = 0.0;
+  const TofParameters tof = testing::SyntheticTof64x48();
+  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
+  T_world_cam.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return DepthToCloud(testing::RenderDepth(wall, tof, T_world_cam, noise, seed), tof, {});
+}
+
+Eigen::Vector3d MeanNormal(const PointCloud& c, const std::vector<int>& idx) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (int i : idx) m += c.normals[i].cast<double>();
+  return m.normalized();
+}
+
+// The selected points' mean normal against all points' mean normal (deg), averaged over seeds.
+double SelectionLeanDeg(PointSelectionMethod method, double yaw_deg) {
+  double lean = 0;
+  const int seeds = 6;
+  for (int s = 1; s <= seeds; ++s) {
+    const PointCloud c = NoisyWall(static_cast<uint32_t>(s), yaw_deg);
+    std::vector<int> all(c.size());
+    for (size_t i = 0; i < c.size(); ++i) all[i] = static_cast<int>(i);
+    PointSelectionConfig cfg;
+    cfg.method = method;
+    cfg.seed = static_cast<uint32_t>(s);
+    const std::vector<int> sel = SelectPoints(c, cfg);
+    EXPECT_EQ(sel.size(), static_cast<size_t>(cfg.budget));
+    lean += std::acos(std::min(1.0, MeanNormal(c, sel).dot(MeanNormal(c, all)))) * 180 / M_PI / seeds;
+  }
+  return lean;
+}
+
+// The lean is what biased ICP's rotation on the simulator's corridor runs (17 mdeg per keyframe
+// with measured points, 32 with local planes, reversing with the direction of registration).
+TEST(PointSelection, SmoothSamplingDoesNotLeanWithTheNoise) {
+  const double buckets = SelectionLeanDeg(PointSelectionMethod::kNormalSpaceBuckets, 2.0);
+  const double smooth = SelectionLeanDeg(PointSelectionMethod::kNormalSpaceSmooth, 2.0);
+  std::printf("selected points' mean normal against all points': buckets %.3f deg, smooth %.3f deg\n", buckets, smooth);
+  // Measured: buckets 0.63 / 1.21 / 0.59 / 0.16 deg at yaw 1 / 2 / 3 / 5 deg, smooth <= 0.1 deg.
+  EXPECT_GT(buckets, 0.6);
+  EXPECT_LT(smooth, 0.2);
+}
+
+// A wall and a small floor patch: normal-space sampling gives the floor far more than its share
+// of the points, so that it still constrains the registration.
+TEST(PointSelection, SmallSurfacesKeepTheirShare) {
+  testing::SyntheticScene scene;
+  scene.boxes.push_back({{-50, -50, 2.0}, {50, 50, 2.2}});    // wall, camera frame z = 2
+  scene.boxes.push_back({{-50, 0.55, -50}, {50, 0.75, 50}});  // floor (y down), bottom rows
+  const TofParameters tof = testing::SyntheticTof64x48();
+  const PointCloud c = DepthToCloud(testing::RenderDepth(scene, tof, Eigen::Isometry3d::Identity(), {}, 3), tof, {});
+  auto is_floor = [&](int i) { return c.normals[i].y() < -0.7f; };
+  int floor_all = 0;
+  for (size_t i = 0; i < c.size(); ++i) floor_all += is_floor(static_cast<int>(i));
+  ASSERT_GT(floor_all, 20);
+  const double share_all = static_cast<double>(floor_all) / c.size();
+  for (PointSelectionMethod m : {PointSelectionMethod::kNormalSpaceSmooth, PointSelectionMethod::kNormalSpaceBuckets}) {
+    PointSelectionConfig cfg;
+    cfg.method = m;
+    cfg.budget = 400;
+    const std::vector<int> sel = SelectPoints(c, cfg);
+    ASSERT_EQ(sel.size(), 400u);
+    int floor_sel = 0;
+    for (int i : sel) floor_sel += is_floor(i);
+    const double share = static_cast<double>(floor_sel) / sel.size();
+    std::printf("floor share: %.3f of the cloud, %.3f of the selection\n", share_all, share);
+    EXPECT_GT(share, 2.5 * share_all);
+    for (size_t k = 1; k < sel.size(); ++k) EXPECT_LT(sel[k - 1], sel[k]);  // ascending, distinct
+  }
+}
+
+TEST(PointSelection, SmallCloudsAreTakenWholeAndBadPointsNever) {
+  PointCloud c;
+  for (int i = 0; i < 10; ++i) {
+    c.points.emplace_back(0.1f * i, 0, 1);
+    c.normals.emplace_back(0, 0, -1);
+  }
+  c.points[3].x() = std::numeric_limits<float>::quiet_NaN();
+  c.normals[5].z() = std::numeric_limits<float>::infinity();
+  const std::vector<int> sel = SelectPoints(c, PointSelectionConfig());
+  EXPECT_EQ(sel, (std::vector<int>{0, 1, 2, 4, 6, 7, 8, 9}));
+}
+
+}  // namespace
+}  // namespace tofslam::frontend
