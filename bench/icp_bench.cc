@@ -100,6 +100,8 @@ bool SetIcpField(IcpConfig* c, const std::string& kv) {
   if (!num) return false;
   if (k == "solve_eigenvalue_threshold") c->solve_eigenvalue_threshold = x;
   else if (k == "weak_direction_noise_factor") c->weak_direction_noise_factor = x;
+  else if (k == "weak_direction_min_component") c->weak_direction_min_component = x;
+  else if (k == "weak_direction_min_points") c->weak_direction_min_points = static_cast<int>(x);
   else if (k == "degenerate_eigenvalue_threshold") c->degenerate_eigenvalue_threshold = x;
   else if (k == "kernel_scale_m") c->kernel_scale_m = x;
   else if (k == "min_sigma_m") c->min_sigma_m = x;

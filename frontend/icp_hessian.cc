@@ -83,7 +83,8 @@ DirectionMask ObservableDirections(const HessianAnalysis& a, double threshold) {
 
 Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b, const HessianAnalysis& geometry,
                              const DirectionMask& observable, const Matrix6d& guess_covariance,
-                             const Vector6d& offset_from_guess, double sigma_residual_m, double noise_factor) {
+                             const Vector6d& offset_from_guess, double sigma_residual_m, double noise_factor,
+                             const std::vector<IcpRow>* rows, double min_component, int min_rows) {
   Vector6d s, s_inv;
   s << 1, 1, 1, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m;
   s_inv = s.cwiseInverse();
@@ -113,6 +114,24 @@ Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b, const He
   Eigen::MatrixXd A = V.transpose() * Hs * V / s2;
   Eigen::VectorXd g = V.transpose() * (s.asDiagonal() * b) / s2;
   for (int c = 0; c < V.cols(); ++c) {
+    if (rows && precision[c] > 0) {
+      // Structural data only along this weak direction (and no coupling to the others).
+      const Vector6d v = s.asDiagonal() * V.col(c);  // (S J) . v = J . (S v)
+      double h = 0, gr = 0;
+      int n = 0;
+      for (const IcpRow& row : *rows) {
+        const double a = row.J.dot(v);
+        if (std::abs(a) < min_component || row.w <= 0) continue;
+        h += row.w * a * a;
+        gr += row.w * row.r * a;
+        ++n;
+      }
+      if (n < min_rows) h = gr = 0;
+      A.row(c).setZero();
+      A.col(c).setZero();
+      A(c, c) = h / s2;
+      g(c) = gr / s2;
+    }
     A(c, c) += precision[c];
     g(c) += precision[c] * offset[c];
   }

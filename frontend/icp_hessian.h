@@ -39,9 +39,21 @@ DirectionMask ObservableDirections(const HessianAnalysis& a, double threshold);
 // within about the guess's uncertainty of the guess instead of sliding along the wall.
 // H_step / b: the system the step solves (noise-weighted or not), `geometry` its unweighted
 // analysis.
+// With `rows`, the data along a weak direction counts only the rows whose component along it,
+// |(S J_i) . v_k|, is at least min_component, and none when fewer than min_rows are: the points
+// that constrain it by their geometry (a pillar's side face), not the few degrees by which noise
+// tilts every normal of a flat wall (summed over a wall, that looks like a weak constraint along
+// it, and its gradient is whatever the association errors make it).
+struct IcpRow {
+  Vector6d J;       // of the step's system (noise-weighted when it is)
+  double w = 0.0;   // robust weight
+  double r = 0.0;   // residual
+};
 Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b, const HessianAnalysis& geometry,
                              const DirectionMask& observable, const Matrix6d& guess_covariance,
-                             const Vector6d& offset_from_guess, double sigma_residual_m, double noise_factor);
+                             const Vector6d& offset_from_guess, double sigma_residual_m, double noise_factor,
+                             const std::vector<IcpRow>* rows = nullptr, double min_component = 0.0,
+                             int min_rows = 0);
 
 // Gauss-Newton step delta = -H^+ b restricted to the eigen-directions in `solve`.
 Vector6d SolveObservable(const HessianAnalysis& a, const Vector6d& b, const DirectionMask& solve);

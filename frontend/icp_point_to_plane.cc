@@ -66,6 +66,7 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
   const bool noise_weights = cfg.weight_by_range_noise && src.has_range_sigma() && tgt.has_range_sigma();
   const float floor2 = static_cast<float>(cfg.min_residual_sigma_m * cfg.min_residual_sigma_m);
   std::vector<float> var, var_sorted;
+  std::vector<IcpRow> rows;  // for the weak directions' data when the guess covariance is given
 
   for (int it = 0; it < cfg.max_iterations; ++it) {
     res.iterations = it + 1;
@@ -125,6 +126,7 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
     double sum_r2_in = 0;
     int inliers = 0;
     const Eigen::Matrix3d Rt = T.linear().transpose();
+    rows.clear();
     for (const auto& k : corr) {
       const double w = Weight(cfg.kernel, k.residual, c);
       if (w <= 0) continue;
@@ -138,6 +140,7 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
       }
       H.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
       b += w * k.residual * J;
+      if (pb.guess_covariance && cfg.weak_direction_min_component > 0) rows.push_back({J, w, k.residual});
       const double r_m = k.residual / k.scale;  // metres
       sum_w += w;
       sum_wr2 += w * r_m * r_m;
@@ -162,7 +165,9 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
     if (pb.guess_covariance) {
       const double sigma_m = std::max(std::sqrt(sum_wr2 / std::max(1.0, sum_w - 6.0)), cfg.min_residual_sigma_m);
       delta = SolveWithGuessPrior(H, b, geometry, observable, *pb.guess_covariance, LogSE3(guess.inverse() * T),
-                                  sigma_m, cfg.weak_direction_noise_factor);
+                                  sigma_m, cfg.weak_direction_noise_factor,
+                                  cfg.weak_direction_min_component > 0 ? &rows : nullptr,
+                                  cfg.weak_direction_min_component, cfg.weak_direction_min_points);
     } else {
       delta = noise_weights ? SolveInSubspace(H, b, geometry, observable) : SolveObservable(geometry, b, observable);
     }

@@ -53,6 +53,15 @@ struct IcpConfig {
   // ICP residuals are correlated, and on the box-scene pairs the spread along the weakest
   // direction is 2-3x what the Hessian predicts.
   double weak_direction_noise_factor = 3.0;
+  // > 0: along a weak direction only the points whose row has at least this component along it
+  // count as data (the normal's component along a translation: noise tilts a flat wall's normals
+  // by a few degrees, a pillar's side face is a real constraint), and only when there are at least
+  // weak_direction_min_points of them. Off by default. With 0.15 / 20 the simulator-run pairs (one
+  // wall in view, guess covariance passed) no longer slide along the wall (p99 error 98 instead of
+  // 253 mm, as without the covariance), but the box-scene pairs lose what the covariance gained
+  // (99.5 / 96.5 / 97.5 % within at seeds 2024 / 99 / 7, against 99.5 / 98.5 / 99.5 % with 0).
+  double weak_direction_min_component = 0.0;
+  int weak_direction_min_points = 20;
   double min_residual_sigma_m = 0.001;   // floor of the residual sigma used for the information
   // Weigh each pair by its noise when both clouds carry PointCloud::range_sigma_m (DepthToCloud
   // with an amplitude image): 1 / ((sigma_s cos_s)^2 + (sigma_t cos_t)^2 + min_residual_sigma^2).

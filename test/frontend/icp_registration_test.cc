@@ -246,6 +246,14 @@ TEST(IcpRegistration, GuessCovarianceLetsTheDataSolveWeakDirections) {
   EXPECT_NEAR(r.T_target_source.translation().y(), 0.0, 0.01);
   EXPECT_GE(r.degenerate_directions.size(), 3u);
   EXPECT_NEAR(r_held.T_target_source.translation().x(), 0.0, 0.001);
+  // Counting only structural constraints along weak directions, the wall's in-plane motion has
+  // no data at all: it stays at the guess exactly as without the covariance.
+  IcpConfig structural;
+  structural.weak_direction_min_component = 0.15;
+  const IcpRegistration reg_s(structural);
+  const IcpResult r_s = reg_s.Align(p.source, wall_target, Eigen::Isometry3d::Identity(), cov);
+  ASSERT_TRUE(r_s.converged) << r_s.reason;
+  EXPECT_LT((r_s.T_target_source.translation() - r_held.T_target_source.translation()).norm(), 2e-4);
 }
 
 // Three orthogonal planes (looking into a box corner): every direction is constrained.
