@@ -38,6 +38,14 @@ double Weight(RobustKernel kernel, double r, double c) {
   return 1.0;
 }
 
+// H += w J J^T on the upper triangle (inlined: Eigen's rankUpdate is an out-of-line call per pair).
+inline void AddOuterUpper(const Vector6d& J, double w, Matrix6d* H) {
+  for (int c = 0; c < 6; ++c) {
+    const double wj = w * J(c);
+    for (int r = 0; r <= c; ++r) (*H)(r, c) += wj * J(r);
+  }
+}
+
 }  // namespace
 
 IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess) {
@@ -135,10 +143,10 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
       Vector6d J;
       J << a, p.cross(a);
       if (noise_weights) {
-        H_geom.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
+        AddOuterUpper(J, w, &H_geom);
         J *= k.scale;
       }
-      H.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
+      AddOuterUpper(J, w, &H);
       b += w * k.residual * J;
       if (pb.guess_covariance && cfg.weak_direction_min_component > 0) rows.push_back({J, w, k.residual});
       const double r_m = k.residual / k.scale;  // metres

@@ -101,7 +101,8 @@ int IcpTarget::Projective(const Eigen::Vector3f& q, int window_px, float* dist2)
   if (!(u > -0.5 - window_px && v > -0.5 - window_px && u < K.width_px - 0.5 + window_px &&
         v < K.height_px - 0.5 + window_px))
     return -1;
-  const int cu = static_cast<int>(std::lround(u)), cv = static_cast<int>(std::lround(v));
+  // Nearest pixel (u, v > -6 here, so truncation after an offset is floor: no libm call).
+  const int cu = static_cast<int>(u + 8.5) - 8, cv = static_cast<int>(v + 8.5) - 8;
   int best = -1;
   float best_d2 = std::numeric_limits<float>::max();
   for (int y = std::max(0, cv - window_px); y <= std::min(K.height_px - 1, cv + window_px); ++y) {

@@ -2,6 +2,7 @@
 #include "frontend/point_selection.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -73,54 +74,56 @@ std::vector<int> NormalSpaceSample(const PointCloud& cloud, const PointSelection
 std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud, const PointSelectionConfig& config) {
   std::vector<int> out;
   if (!config.Validate().empty() || cloud.empty()) return out;
+  const bool normals = cloud.has_normals();
   std::vector<int> finite;
   finite.reserve(cloud.size());
   for (size_t i = 0; i < cloud.size(); ++i)
-    if (FinitePoint(cloud, i)) finite.push_back(static_cast<int>(i));
+    if (cloud.points[i].allFinite() && (!normals || cloud.normals[i].allFinite()))
+      finite.push_back(static_cast<int>(i));
   if (finite.size() <= static_cast<size_t>(config.budget)) return finite;
   const int B = config.bins_per_axis;
-  const bool normals = cloud.has_normals();
-  // Trilinear cell coordinates of a normal: cell centres at integer coordinates 0 .. B-1.
-  struct Cell { int i0[3]; float f[3]; };
-  auto cell_of = [B](const Eigen::Vector3f& n) {
-    Cell c;
-    for (int k = 0; k < 3; ++k) {
-      const float g = std::clamp((n[k] + 1.0f) * 0.5f * B - 0.5f, 0.0f, static_cast<float>(B - 1));
-      c.i0[k] = std::min(static_cast<int>(g), std::max(B - 2, 0));
-      c.f[k] = B > 1 ? g - c.i0[k] : 0.0f;
-    }
-    return c;
-  };
-  auto corner = [B](const Cell& c, int m, float* w) {
-    size_t idx = 0, stride = 1;
-    *w = 1.0f;
-    for (int k = 0; k < 3; ++k) {
-      const int bit = (m >> k) & 1;
-      const int i = std::min(c.i0[k] + bit, B - 1);
-      *w *= bit ? c.f[k] : 1.0f - c.f[k];
-      idx += static_cast<size_t>(i) * stride;
-      stride *= static_cast<size_t>(B);
-    }
-    return idx;
-  };
+  // Trilinear splatting over the normal-space cells (cell centres at integer coordinates
+  // 0 .. B-1): each normal's 8 corners are base + {0, 1} + {0, B} + {0, B^2} (the upper corner
+  // folds onto the lower one, with weight 0, when B = 1), corner m = bits (x, y, z).
   std::vector<float> weight(finite.size(), 1.0f);
   if (normals) {
-    std::vector<Cell> cells(finite.size());
+    const size_t step[3] = {B > 1 ? 1u : 0u, B > 1 ? static_cast<size_t>(B) : 0u,
+                            B > 1 ? static_cast<size_t>(B) * B : 0u};
     std::vector<float> density(static_cast<size_t>(B) * B * B, 0.0f);
-    for (size_t k = 0; k < finite.size(); ++k) {
-      cells[k] = cell_of(cloud.normals[finite[k]]);
-      for (int m = 0; m < 8; ++m) {
-        float w;
-        const size_t idx = corner(cells[k], m, &w);
-        density[idx] += w;
+    const size_t offset[8] = {0,
+                              step[0],
+                              step[1],
+                              step[0] + step[1],
+                              step[2],
+                              step[0] + step[2],
+                              step[1] + step[2],
+                              step[0] + step[1] + step[2]};
+    // The lower corner's cell index and the 8 corner weights of a normal.
+    auto corners = [B](const Eigen::Vector3f& n, float* w) {
+      float lo[3], hi[3];
+      size_t idx = 0, stride = 1;
+      for (int d = 0; d < 3; ++d) {
+        const float g = std::clamp((n[d] + 1.0f) * 0.5f * B - 0.5f, 0.0f, static_cast<float>(B - 1));
+        const int i0 = std::min(static_cast<int>(g), std::max(B - 2, 0));
+        const float f = B > 1 ? g - i0 : 0.0f;
+        lo[d] = 1.0f - f;
+        hi[d] = f;
+        idx += static_cast<size_t>(i0) * stride;
+        stride *= static_cast<size_t>(B);
       }
+      for (int m = 0; m < 8; ++m)
+        w[m] = ((m & 1) ? hi[0] : lo[0]) * ((m & 2) ? hi[1] : lo[1]) * ((m & 4) ? hi[2] : lo[2]);
+      return idx;
+    };
+    float w[8];
+    for (int i : finite) {
+      const size_t idx = corners(cloud.normals[i], w);
+      for (int m = 0; m < 8; ++m) density[idx + offset[m]] += w[m];
     }
     for (size_t k = 0; k < finite.size(); ++k) {
+      const size_t idx = corners(cloud.normals[finite[k]], w);
       float d = 0.0f;
-      for (int m = 0; m < 8; ++m) {
-        float w;
-        d += w * density[corner(cells[k], m, &w)];
-      }
+      for (int m = 0; m < 8; ++m) d += w[m] * density[idx + offset[m]];
       weight[k] = 1.0f / std::max(d, 1e-3f);
     }
   }
@@ -131,9 +134,12 @@ std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud, const PointSel
   for (size_t k = 0; k < finite.size(); ++k) key[k] = {std::log(U(rng)) / weight[k], finite[k]};
   std::nth_element(key.begin(), key.begin() + config.budget, key.end(),
                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  // In memory order for the association loop (a mark per point instead of a sort).
+  std::vector<char> keep(cloud.size(), 0);
+  for (int k = 0; k < config.budget; ++k) keep[key[k].second] = 1;
   out.reserve(config.budget);
-  for (int k = 0; k < config.budget; ++k) out.push_back(key[k].second);
-  std::sort(out.begin(), out.end());  // memory order for the association loop
+  for (int i : finite)
+    if (keep[i]) out.push_back(i);
   return out;
 }
 
