@@ -40,6 +40,9 @@ IcpTarget::IcpTarget(const PointCloud& cloud, bool build_kdtree,
   cloud_.width = cloud.width;
   cloud_.height = cloud.height;
   cloud_.points.reserve(cloud.size());
+  if (normals) cloud_.normals.reserve(cloud.size());
+  if (sigma) cloud_.range_sigma_m.reserve(cloud.size());
+  if (organized) cloud_.pixel_index.reserve(cloud.size());
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (!cloud.points[i].allFinite()) continue;
     if (normals && !(cloud.normals[i].allFinite() && cloud.normals[i].norm() > 0.5f)) continue;
