@@ -92,6 +92,47 @@ TEST(PointSelection, SmallSurfacesKeepTheirShare) {
   }
 }
 
+// Every grid size of the smooth sampling returns the budget, ascending, distinct and in range; one
+// cell means uniform weights; from 3 cells per axis the small floor patch keeps well over its
+// share (2 cells smooth over the whole sphere: about 2x).
+TEST(PointSelection, SmoothSamplingWorksForEveryGridSize) {
+  testing::SyntheticScene scene;
+  scene.boxes.push_back({{-50, -50, 2.0}, {50, 50, 2.2}});
+  scene.boxes.push_back({{-50, 0.55, -50}, {50, 0.75, 50}});
+  const TofParameters tof = testing::SyntheticTof64x48();
+  const PointCloud c = DepthToCloud(testing::RenderDepth(scene, tof, Eigen::Isometry3d::Identity(), {}, 5), tof, {});
+  int floor_all = 0;
+  for (size_t i = 0; i < c.size(); ++i) floor_all += c.normals[i].y() < -0.7f;
+  ASSERT_GT(floor_all, 20);
+  for (int bins : {1, 2, 3, 7, 32}) {
+    PointSelectionConfig cfg;
+    cfg.method = PointSelectionMethod::kNormalSpaceSmooth;
+    cfg.budget = 300;
+    cfg.bins_per_axis = bins;
+    const std::vector<int> sel = SelectPoints(c, cfg);
+    ASSERT_EQ(sel.size(), 300u) << bins << " bins";
+    int floor_sel = 0;
+    for (size_t k = 0; k < sel.size(); ++k) {
+      ASSERT_GE(sel[k], 0);
+      ASSERT_LT(static_cast<size_t>(sel[k]), c.size());
+      if (k > 0) {
+        EXPECT_LT(sel[k - 1], sel[k]);
+      }
+      floor_sel += c.normals[sel[k]].y() < -0.7f;
+    }
+    const double ratio = (static_cast<double>(floor_sel) / sel.size()) / (static_cast<double>(floor_all) / c.size());
+    std::printf("%d bins per axis: floor share %.2fx its share of the cloud\n", bins, ratio);
+    if (bins >= 3) {
+      EXPECT_GT(ratio, 2.5) << bins << " bins";
+    }
+    if (bins == 1) {  // one cell: uniform weights, the same subset as without normals
+      PointCloud no_normals = c;
+      no_normals.normals.clear();
+      EXPECT_EQ(sel, SelectPoints(no_normals, cfg));
+    }
+  }
+}
+
 TEST(PointSelection, SmallCloudsAreTakenWholeAndBadPointsNever) {
   PointCloud c;
   for (int i = 0; i < 10; ++i) {
