@@ -2,8 +2,8 @@
 #include "frontend/point_selection.h"
 
 #include <algorithm>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -74,30 +74,23 @@ std::vector<int> NormalSpaceSample(const PointCloud& cloud, const PointSelection
 std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud, const PointSelectionConfig& config) {
   std::vector<int> out;
   if (!config.Validate().empty() || cloud.empty()) return out;
-  const bool normals = cloud.has_normals();
   std::vector<int> finite;
   finite.reserve(cloud.size());
   for (size_t i = 0; i < cloud.size(); ++i)
-    if (cloud.points[i].allFinite() && (!normals || cloud.normals[i].allFinite()))
-      finite.push_back(static_cast<int>(i));
+    if (FinitePoint(cloud, i)) finite.push_back(static_cast<int>(i));
   if (finite.size() <= static_cast<size_t>(config.budget)) return finite;
   const int B = config.bins_per_axis;
+  const bool normals = cloud.has_normals();
   // Trilinear splatting over the normal-space cells (cell centres at integer coordinates
   // 0 .. B-1): each normal's 8 corners are base + {0, 1} + {0, B} + {0, B^2} (the upper corner
   // folds onto the lower one, with weight 0, when B = 1), corner m = bits (x, y, z).
   std::vector<float> weight(finite.size(), 1.0f);
   if (normals) {
-    const size_t step[3] = {B > 1 ? 1u : 0u, B > 1 ? static_cast<size_t>(B) : 0u,
-                            B > 1 ? static_cast<size_t>(B) * B : 0u};
     std::vector<float> density(static_cast<size_t>(B) * B * B, 0.0f);
-    const size_t offset[8] = {0,
-                              step[0],
-                              step[1],
-                              step[0] + step[1],
-                              step[2],
-                              step[0] + step[2],
-                              step[1] + step[2],
-                              step[0] + step[1] + step[2]};
+    const size_t step_x = B > 1 ? 1 : 0, step_y = step_x * B, step_z = step_y * B;
+    size_t offset[8];
+    for (int m = 0; m < 8; ++m)
+      offset[m] = ((m & 1) ? step_x : 0) + ((m & 2) ? step_y : 0) + ((m & 4) ? step_z : 0);
     // The lower corner's cell index and the 8 corner weights of a normal.
     auto corners = [B](const Eigen::Vector3f& n, float* w) {
       float lo[3], hi[3];
