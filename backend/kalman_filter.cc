@@ -73,7 +73,7 @@ void KalmanFilter::CorrectWithTag(const LandmarkObservation& obs) {
   // planar observation z = (x, y, yaw) of the current state.
   const Eigen::Isometry3d T_world_base =
       BasePoseFromTag(tag->T_world_tag, options_.T_base_cam, obs.T_cam_tag);
-  const Matrix6d cov_tag = CovarianceFromInformation(obs.information, options_.kf.min_information_eigenvalue);
+  const Matrix6d cov_tag = RegularizedInverse(obs.information, options_.kf.min_information_eigenvalue);
   const Eigen::Vector3d z = Se3ToSe2(T_world_base);
   const Eigen::Matrix3d R =
       WorldCovariance(PlanarBlock(BasePoseFromTagCovariance(options_.T_base_cam, obs.T_cam_tag, cov_tag)), z.z());
@@ -144,7 +144,7 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
     const double c = std::cos(xp.z()), s = std::sin(xp.z());
     F(0, 2) = -s * u.x() - c * u.y();
     F(1, 2) = c * u.x() - s * u.y();
-    const Eigen::Matrix3d Q = WorldCovariance(PlanarBlock(CovarianceFromInformation(predict->information, min_eig)), xc.z());
+    const Eigen::Matrix3d Q = WorldCovariance(PlanarBlock(RegularizedInverse(predict->information, min_eig)), xc.z());
     xa_.tail<3>() = xc;
     Pa_.bottomRightCorner<3, 3>() = F * P_ * F.transpose() + Q;
     Pa_.topRightCorner<3, 3>() = P_ * F.transpose();
@@ -167,7 +167,7 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
     H.block<2, 2>(0, 3) << c, s, -s, c;
     H(2, 5) = 1.0;
     // The ICP noise is in the current base tangent; in x_prev's frame it is rotated by z's yaw.
-    const Eigen::Matrix3d R = WorldCovariance(PlanarBlock(CovarianceFromInformation(m.icp.information, min_eig)), z.z());
+    const Eigen::Matrix3d R = WorldCovariance(PlanarBlock(RegularizedInverse(m.icp.information, min_eig)), z.z());
     if (Update<3>(y, H, R, options_.kf.icp_gate_chi2, "icp")) ++stats_.factors["icp"];
   }
   // 4. Absolute corrections.

@@ -5,23 +5,11 @@
 
 namespace tofslam::backend {
 
-Matrix6d CovarianceFromInformation(const Matrix6d& information, double min_eigenvalue) {
-  const Matrix6d sym = 0.5 * (information + information.transpose());
-  Eigen::SelfAdjointEigenSolver<Matrix6d> eig(sym);
-  Vector6d inv = eig.eigenvalues().cwiseMax(min_eigenvalue).cwiseInverse();
-  return eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
-}
-
 Matrix6d SqrtInformation(const Matrix6d& information) {
   const Matrix6d sym = 0.5 * (information + information.transpose());
   Eigen::SelfAdjointEigenSolver<Matrix6d> eig(sym);
   const Vector6d s = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
   return s.asDiagonal() * eig.eigenvectors().transpose();
-}
-
-Eigen::Isometry3d BasePoseFromTag(const Eigen::Isometry3d& T_world_tag, const Eigen::Isometry3d& T_base_cam,
-                                  const Eigen::Isometry3d& T_cam_tag) {
-  return T_world_tag * (T_base_cam * T_cam_tag).inverse();
 }
 
 Matrix6d BasePoseFromTagCovariance(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag,

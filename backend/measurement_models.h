@@ -1,27 +1,23 @@
 // Measurement models shared by the estimators (no Ceres): the absolute pose fix of a tag
 // observation (paper eqs. (4)-(6)) with its covariance, planar projections of relative
-// measurements and regularized information-to-covariance conversion.
+// measurements (the regularized inverse lives in sensors/covariance.h).
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sensors/covariance.h"
 #include "sensors/geometry.h"
+#include "sensors/landmark_map.h"
 #include "sensors/measurements.h"
 
 namespace tofslam::backend {
-
-// Covariance of an information matrix; eigenvalues below min_eigenvalue (unobservable directions,
-// e.g. ICP along a corridor) are raised to it, so the covariance there is large but finite.
-Matrix6d CovarianceFromInformation(const Matrix6d& information, double min_eigenvalue = 1e-9);
 
 // Square root L of a symmetric PSD information matrix (L^T L = information), through its eigen
 // decomposition so rank-deficient ICP information (degenerate geometry) is allowed.
 Matrix6d SqrtInformation(const Matrix6d& information);
 
-// Eq. (6): T_world_base = T_world_tag * (T_base_cam * T_cam_tag)^-1.
-Eigen::Isometry3d BasePoseFromTag(const Eigen::Isometry3d& T_world_tag, const Eigen::Isometry3d& T_base_cam,
-                                  const Eigen::Isometry3d& T_cam_tag);
+// The fix itself, eq. (6), is BasePoseFromTag (sensors/landmark_map.h).
 // Covariance of that fix in the base tangent (right perturbation of T_world_base), first order:
 // T_cam_tag·Exp(δ) gives T_world_base·Exp(-Ad(T_base_tag) δ).
 Matrix6d BasePoseFromTagCovariance(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag,

@@ -1,12 +1,12 @@
 #include "frontend/landmark_observer.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "frontend/depth_to_cloud.h"
+#include "sensors/covariance.h"
 #include "sensors/geometry.h"
 
 namespace tofslam::frontend {
@@ -21,13 +21,6 @@ double SampleBilinear(int w, int h, const uint8_t* g, double x, double y) {
   const double ax = x - x0, ay = y - y0;
   return (1 - ay) * ((1 - ax) * g[y0 * w + x0] + ax * g[y0 * w + x1]) +
          ay * ((1 - ax) * g[y1 * w + x0] + ax * g[y1 * w + x1]);
-}
-
-Matrix6d InverseSpd(const Matrix6d& P) {
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (P + P.transpose()));
-  Vector6d ev = es.eigenvalues();
-  for (int i = 0; i < 6; ++i) ev[i] = 1.0 / std::max(ev[i], 1e-12);
-  return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
 }
 
 }  // namespace
@@ -57,12 +50,6 @@ std::map<std::string, size_t> ToJsonCounts(const LandmarkObserverStats& s) {
   m["depth_refined"] = s.depth_refined;
   for (const auto& [reason, count] : s.rejected) m["rejected_" + reason] = count;
   return m;
-}
-
-Eigen::Isometry3d CorrectedBasePose(const Eigen::Isometry3d& T_world_tag,
-                                    const Eigen::Isometry3d& T_base_cam,
-                                    const Eigen::Isometry3d& T_cam_tag) {
-  return T_world_tag * (T_base_cam * T_cam_tag).inverse();  // eq. (6)
 }
 
 double EstimateEdgeBlurPx(int w, int h, const uint8_t* g, const TagDetection& det) {
@@ -171,7 +158,7 @@ std::vector<LandmarkObservation> LandmarkObserver::Observe(
     LandmarkObservation o;
     o.tag_id = id;
     o.T_cam_tag = r.T_cam_tag;
-    o.information = InverseSpd(r.covariance);
+    o.information = RegularizedInverse(r.covariance);
     o.source = source;
     const double tr = r.covariance.trace();
     auto it = best.find(id);

@@ -3,7 +3,7 @@
 // estimate_tag_pose, refined with the depth points on the tag, and expressed as T_cam_tag in the
 // ToF camera frame at the depth stamp, with an information matrix (tag-frame tangent) that falls
 // with distance and viewing angle. The absolute correction of eq. (6) is then
-//   T_world_base = T_world_tag * (T_base_cam * T_cam_tag)^-1     (CorrectedBasePose below).
+//   T_world_base = T_world_tag * (T_base_cam * T_cam_tag)^-1     (BasePoseFromTag, landmark_map.h).
 // Every rejected detection is counted under a reason; nothing here throws per frame.
 #pragma once
 
@@ -54,11 +54,6 @@ struct LandmarkObserverStats {
 
 // Flat name -> count view of the stats (for report.json; converts to nlohmann::json).
 std::map<std::string, size_t> ToJsonCounts(const LandmarkObserverStats& stats);
-
-// Eq. (6): the base pose that makes the observed tag coincide with its map pose.
-Eigen::Isometry3d CorrectedBasePose(const Eigen::Isometry3d& T_world_tag,
-                                    const Eigen::Isometry3d& T_base_cam,
-                                    const Eigen::Isometry3d& T_cam_tag);
 
 // Edge blur of a detection in an 8-bit grey image: the Gaussian sigma (pixels) of the tag's outer
 // black-white edge estimated from its steepest gradient relative to its contrast.

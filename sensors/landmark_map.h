@@ -23,6 +23,14 @@ struct LandmarkMap {
   }
 };
 
+// Eq. (6) of the paper: the base pose that makes an observed tag coincide with its map pose,
+// T_world_base = T_world_tag * (T_base_cam * T_cam_tag)^-1.
+inline Eigen::Isometry3d BasePoseFromTag(const Eigen::Isometry3d& T_world_tag,
+                                         const Eigen::Isometry3d& T_base_cam,
+                                         const Eigen::Isometry3d& T_cam_tag) {
+  return T_world_tag * (T_base_cam * T_cam_tag).inverse();
+}
+
 // Throws InputError naming file, line and field (duplicate ids, bad size, bad pose).
 LandmarkMap LoadLandmarkMap(const std::string& path);
 std::string LandmarkMapToYaml(const LandmarkMap& map);

@@ -6,33 +6,12 @@
 
 namespace tofslam::pipeline {
 
-std::string KeyframePolicy::Validate() const {
-  if (!(min_translation_m > 0)) return "keyframes.min_translation_m must be positive";
-  if (!(min_rotation_deg > 0)) return "keyframes.min_rotation_deg must be positive";
-  if (!(max_interval_s > 0)) return "keyframes.max_interval_s must be positive";
-  return "";
-}
-
 std::string PipelineConfig::Validate() const {
   if (mode != "window" && mode != "kf" && mode != "odometry" && mode != "icp") {
     return "mode must be window, kf, odometry or icp (got '" + mode + "')";
   }
-  if (tag_detection != "predicted" && tag_detection != "always") {
-    return "tag_detection must be predicted or always";
-  }
-  std::string e = keyframes.Validate();
+  std::string e = KeyframeFrontendConfig::Validate();
   if (!e.empty()) return e;
-  if (icp_max_width_px < 16 || map_max_width_px < 16) return "*_max_width_px must be >= 16";
-  if (!(icp_information_scale > 0)) return "icp_information_scale must be positive";
-  if (!(icp_min_inlier_fraction >= 0 && icp_min_inlier_fraction <= 1)) {
-    return "icp_min_inlier_fraction must be in [0, 1]";
-  }
-  e = wheel_odometry.Validate();
-  if (!e.empty()) return "wheel_odometry: " + e;
-  e = icp.Validate();
-  if (!e.empty()) return "icp: " + e;
-  e = icp_cloud.Validate();
-  if (!e.empty()) return "icp_cloud: " + e;
   e = map.Validate();
   if (!e.empty()) return "map: " + e;
   e = estimator.window.Validate();
@@ -93,7 +72,9 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
   root.Get("map_max_width_px", &c->map_max_width_px);
   root.Get("initial_pose_from_groundtruth", &c->initial_pose_from_groundtruth);
   root.Get("final_batch", &c->final_batch);
-  root.Get("tag_detection", &c->tag_detection);
+  GetEnum(root, "tag_detection", &c->tag_detection,
+          {{"predicted", frontend::TagDetectionPolicy::kPredicted},
+           {"always", frontend::TagDetectionPolicy::kAlways}});
   root.Get("tag_blind_interval_s", &c->tag_blind_interval_s);
   root.Get("tag_view_margin", &c->tag_view_margin);
   root.Get("tag_max_range_m", &c->tag_max_range_m);

@@ -132,7 +132,7 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
                      {"known_voxels", st.known_voxels},
                      {"volume_m3", st.volume_m3},
                      {"memory_mb", st.memory_bytes / 1e6},
-                     {"insertions", pipeline.counters().map_insertions},
+                     {"insertions", pipeline.map_insertions()},
                      {"colored_points", pipeline.counters().colored_points}};
   }
   report["peak_rss_mb"] = PeakRssMb();

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "apps/pipeline/slam_pipeline.h"
-#include "apps/pipeline/stage_timer.h"
+#include "sensors/stage_timer.h"
 #include "map/map_render.h"
 #include "sensors/tum_io.h"
 

@@ -1,10 +1,9 @@
-// The one pipeline every app runs (DESIGN.md data flow):
-//   source events -> frontend (wheel odometry, depth cloud, ICP against the last keyframe,
-//   AprilTags, colouring) -> one KeyframeMeasurements per keyframe -> estimator (window | kf |
-//   odometry | icp) -> finalized keyframes -> coloured voxel map.
-// Events must arrive in stamp order per stream; a depth frame is processed once the encoder
-// stream has passed its stamp (so odometry is interpolated, never extrapolated), or at once when
-// the run has no encoders.
+// The one pipeline every app runs (DESIGN.md data flow). It only routes events:
+//   source events -> frontend::KeyframeFrontend -> one KeyframeMeasurements per keyframe ->
+//   estimator (window | kf | odometry | icp) -> finalized keyframes -> coloured voxel map.
+// Events must arrive in stamp order per stream; a depth frame is handed to the frontend once the
+// encoder stream has passed its stamp (so odometry is interpolated, never extrapolated), or at
+// once when the run has no encoders.
 #pragma once
 
 #include <deque>
@@ -16,32 +15,17 @@
 #include <string>
 #include <vector>
 
-#include "apps/pipeline/frontend_pose_tracker.h"
 #include "apps/pipeline/pipeline_config.h"
-#include "apps/pipeline/stage_timer.h"
 #include "backend/estimator.h"
-#include "frontend/depth_to_cloud.h"
-#include "frontend/icp_registration.h"
-#include "frontend/landmark_observer.h"
-#include "frontend/wheel_odometry.h"
+#include "frontend/keyframe_frontend.h"
 #include "map/color_voxel_map.h"
+#include "sensors/stage_timer.h"
 #include "sensors/calibration.h"
 #include "sensors/landmark_map.h"
 #include "sensors/measurements.h"
 #include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
-
-// Counters of what the frontend did, with reasons, for report.json.
-struct FrontendCounters {
-  int64_t depth_frames = 0;
-  int64_t keyframes = 0;
-  int64_t icp_runs = 0;
-  int64_t icp_converged = 0;
-  std::map<std::string, int64_t> rejections;  // reason -> count
-  int64_t colored_points = 0;
-  int64_t map_insertions = 0;
-};
 
 class SlamPipeline {
  public:
@@ -70,11 +54,13 @@ class SlamPipeline {
   std::vector<StampedPose> KeyframeTrajectory() const;  // T_world_gtframe of every keyframe
   const map::ColorVoxelMap* voxel_map() const { return map_.get(); }
   const backend::Estimator& estimator() const { return *estimator_; }
-  const StageTimes& times() const { return times_; }
-  const FrontendCounters& counters() const { return counters_; }
+  // Stage timings of the frontend and of the pipeline's own stages (estimator, map insertion).
+  StageTimes times() const;
+  const frontend::FrontendCounters& counters() const { return frontend_->counters(); }
+  int64_t map_insertions() const { return map_insertions_; }
   // Landmark observer counts (detections, accepted, rejections by reason) for report.json.
   nlohmann::json landmark_report() const;
-  int icp_decimation() const { return config_.icp_cloud.decimation; }
+  int icp_decimation() const { return frontend_->icp_decimation(); }
   // Sends finalized keyframes' coloured clouds (camera frame) with T_world_cam to `sink` instead
   // of the pipeline's own map (slam_live's mapping thread). Call before the first event.
   using MapSink = std::function<void(int64_t keyframe_id, PointCloud cloud_cam,
@@ -88,13 +74,6 @@ class SlamPipeline {
   const std::vector<KeyframeMeasurements>& measurements() const { return measurements_; }
 
  private:
-  struct Keyframe {
-    int64_t id = 0;
-    double stamp = 0.0;
-    PointCloud icp_cloud;  // the keyframe's cloud (landmark refinement)
-    std::shared_ptr<frontend::IcpTarget> target;  // prepared once, target of the next ICPs
-    PointCloud map_cloud;  // coloured, for the map (cleared once inserted)
-  };
   struct FrameRecord {
     double stamp = 0.0;
     int64_t keyframe_id = 0;
@@ -103,53 +82,29 @@ class SlamPipeline {
 
   void ProcessReadyFrames(bool flush);
   void ProcessDepth(const DepthFrame& frame);
+  void AddKeyframe(frontend::FrameResult result);
   void InsertFinalized();
-  const ColorImage* NearestColor(double stamp);
-  // Whether a known tag may be in view of either camera at T_world_cam (predicted by the
-  // frontend's tracker, independent of the estimator), or the blind-detection interval has passed (for tags not in the map).
-  bool TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam);
   Eigen::Isometry3d GtFrameOffset() const;  // T_base_gtframe
 
   RunConfig run_;
   PipelineConfig config_;
-  Eigen::Isometry3d T_base_cam_, T_cam_base_;
-  std::unique_ptr<frontend::WheelOdometry> wheels_;
-  std::unique_ptr<frontend::IcpRegistration> icp_;
-  std::unique_ptr<frontend::LandmarkObserver> observer_;
+  Eigen::Isometry3d T_base_cam_;
+  std::unique_ptr<frontend::KeyframeFrontend> frontend_;
   backend::EstimatorOptions estimator_options_;
   std::unique_ptr<backend::Estimator> estimator_;
-  std::unique_ptr<FrontendPoseTracker> tracker_;  // for the tag-visibility test only
-  CameraIntrinsics icp_grid_intrinsics_;
   std::unique_ptr<map::ColorVoxelMap> map_;
   MapSink map_sink_;
-  bool map_clouds_ = false;  // compute coloured map clouds (own map or sink)
 
-  std::deque<DepthFrame> pending_depth_;
-  struct PendingColor {
-    double stamp = 0.0;
-    std::function<ColorImage()> load;  // empty once loaded
-    std::shared_ptr<ColorImage> image;
-  };
-  std::deque<PendingColor> colors_;
-  LandmarkMap landmarks_;
-  double last_blind_tag_detection_ = -1e300;
-  double last_encoder_stamp_ = -1e300;
-
-  std::optional<Keyframe> last_keyframe_;
-  std::map<int64_t, Keyframe> unfinalized_;  // waiting for the estimator to finalize them
+  std::deque<DepthFrame> pending_depth_;  // waiting for the encoders to pass their stamps
+  std::map<int64_t, PointCloud> unfinalized_clouds_;  // map clouds waiting for final poses
   std::vector<FrameRecord> frames_;
   std::vector<KeyframeMeasurements> measurements_;
   std::map<int64_t, Eigen::Isometry3d> final_poses_;  // T_world_base of finalized keyframes
   std::map<int64_t, double> keyframe_stamps_;
   std::map<int64_t, PointCloud> batch_clouds_;  // map clouds kept for --final-batch
-  Eigen::Isometry3d T_kflast_prev_frame_ = Eigen::Isometry3d::Identity();  // for the motion model
-  double prev_frame_stamp_ = 0.0;
-  Eigen::Isometry3d velocity_step_ = Eigen::Isometry3d::Identity();  // last frame-to-frame motion
-  double velocity_dt_ = 0.0;
-  int64_t next_keyframe_id_ = 0;
 
-  StageTimes times_;
-  FrontendCounters counters_;
+  StageTimes times_;  // the pipeline's own stages
+  int64_t map_insertions_ = 0;
 };
 
 }  // namespace tofslam::pipeline

@@ -219,7 +219,7 @@ TEST(LandmarkObserver, ColourTagAtTwoMetresInToFFrame) {
     const Eigen::Isometry3d T_base_cam = TagPose({0.2, 0, 0.5}, 0, 0, 0);
     const Eigen::Isometry3d T_world_base = TagPose({1, 2, 0}, 0, 0, 0.3);
     const Eigen::Isometry3d T_cam_tag = (T_world_base * T_base_cam).inverse() * T;
-    EXPECT_LT((CorrectedBasePose(T, T_base_cam, T_cam_tag).matrix() - T_world_base.matrix()).norm(), 1e-9);
+    EXPECT_LT((BasePoseFromTag(T, T_base_cam, T_cam_tag).matrix() - T_world_base.matrix()).norm(), 1e-9);
   }
   std::printf("colour tag 0.16 m at 2 m (640x480, f=525) through T_cam_rgb, depth-fused: worst %.1f mm, "
               "mean %.2f deg, worst %.2f deg\n", worst_t * 1e3, sum_r, worst_r);

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace tofslam::pipeline {
+namespace tofslam {
 
 class StageTimes {
  public:
@@ -45,4 +45,4 @@ class ScopedStage {
   std::chrono::steady_clock::time_point start_;
 };
 
-}  // namespace tofslam::pipeline
+}  // namespace tofslam

@@ -1,11 +1,11 @@
-#include "apps/pipeline/frontend_pose_tracker.h"
+#include "frontend/frontend_pose_tracker.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace tofslam::pipeline {
+namespace tofslam::frontend {
 
 void FrontendPoseTracker::AddKeyframe(const Eigen::Isometry3d& T_kf_frame,
                                       const Matrix6d& covariance_kf_frame,
@@ -27,9 +27,8 @@ void FrontendPoseTracker::AddKeyframe(const Eigen::Isometry3d& T_kf_frame,
     }
   }
   if (!best) return;
-  // Eq. 6: T_world_base = T_world_tag * (T_base_cam * T_cam_tag)^-1.
-  T_world_base_ =
-      map.tags.at(best->tag_id).T_world_tag * (T_base_cam_ * best->T_cam_tag).inverse();
+  T_world_base_ = BasePoseFromTag(map.tags.at(best->tag_id).T_world_tag, T_base_cam_,
+                                  best->T_cam_tag);  // eq. (6)
   covariance_ = Matrix6d::Zero();  // small next to the drift it corrects
 }
 
@@ -42,4 +41,4 @@ double FrontendPoseTracker::heading_sigma_rad() const {
   return std::sqrt(std::max(0.0, covariance_(5, 5)));
 }
 
-}  // namespace tofslam::pipeline
+}  // namespace tofslam::frontend

@@ -17,7 +17,7 @@
 #include "sensors/landmark_map.h"
 #include "sensors/measurements.h"
 
-namespace tofslam::pipeline {
+namespace tofslam::frontend {
 
 class FrontendPoseTracker {
  public:
@@ -45,4 +45,4 @@ class FrontendPoseTracker {
   Matrix6d covariance_ = Matrix6d::Zero();  // of T_world_base_, right perturbation
 };
 
-}  // namespace tofslam::pipeline
+}  // namespace tofslam::frontend

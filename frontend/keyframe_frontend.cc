@@ -1,0 +1,390 @@
+#include "frontend/keyframe_frontend.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "frontend/cloud_colorizer.h"
+#include "sensors/covariance.h"
+#include "sensors/geometry.h"
+
+namespace tofslam::frontend {
+
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+// The constant-velocity guess is weak: its covariance makes the tag-visibility test look
+// everywhere.
+constexpr double kConstantVelocitySigmaM = 1.0;
+constexpr double kConstantVelocitySigmaRad = 0.5;
+// Colour images kept for pairing with depth frames (bounded memory).
+constexpr double kColorBufferS = 2.0;
+// Encoder samples kept behind the last keyframe (the colour stamp may lie before it).
+constexpr double kEncoderHistoryS = 1.0;
+// Colour pairing tolerance when the run has no colour rate.
+constexpr double kDefaultColorPeriodS = 0.1;
+
+// Adds the extrinsic calibration uncertainty to a tag observation (tag-frame tangent [δp, δθ]).
+Matrix6d InflateTagInformation(const Matrix6d& info, double distance_m, double sigma_m,
+                               double sigma_rad) {
+  Matrix6d cov = RegularizedInverse(info);
+  const double st2 = sigma_m * sigma_m + distance_m * distance_m * sigma_rad * sigma_rad;
+  cov.topLeftCorner<3, 3>() += st2 * Eigen::Matrix3d::Identity();
+  cov.bottomRightCorner<3, 3>() += sigma_rad * sigma_rad * Eigen::Matrix3d::Identity();
+  return RegularizedInverse(cov);
+}
+
+// Adds the extrinsic-calibration error and floors to a relative pose's covariance (base frame).
+Matrix6d InflateRelativeInformation(const Matrix6d& info, const Eigen::Isometry3d& T_a_b,
+                                    double extrinsic_sigma_rad, double min_sigma_m,
+                                    double min_sigma_rad) {
+  Matrix6d cov = RegularizedInverse(info);
+  const double t = TranslationNorm(T_a_b);
+  const double r = RotationAngle(T_a_b);
+  cov.topLeftCorner<3, 3>() +=
+      (min_sigma_m * min_sigma_m + t * t * extrinsic_sigma_rad * extrinsic_sigma_rad) *
+      Eigen::Matrix3d::Identity();
+  cov.bottomRightCorner<3, 3>() +=
+      (min_sigma_rad * min_sigma_rad + r * r * extrinsic_sigma_rad * extrinsic_sigma_rad) *
+      Eigen::Matrix3d::Identity();
+  return RegularizedInverse(cov);
+}
+
+// The power-of-two decimation that brings `width` to at most `max_width`.
+int DecimationFor(int width, int max_width) {
+  int d = 1;
+  while (width / d > max_width) d *= 2;
+  return d;
+}
+
+}  // namespace
+
+std::string KeyframePolicy::Validate() const {
+  if (!(min_translation_m > 0)) return "keyframes.min_translation_m must be positive";
+  if (!(min_rotation_deg > 0)) return "keyframes.min_rotation_deg must be positive";
+  if (!(max_interval_s > 0)) return "keyframes.max_interval_s must be positive";
+  return "";
+}
+
+std::string KeyframeFrontendConfig::Validate() const {
+  std::string e = keyframes.Validate();
+  if (!e.empty()) return e;
+  if (icp_max_width_px < 16 || map_max_width_px < 16) return "*_max_width_px must be >= 16";
+  if (!(icp_information_scale > 0)) return "icp_information_scale must be positive";
+  if (!(icp_min_inlier_fraction >= 0 && icp_min_inlier_fraction <= 1)) {
+    return "icp_min_inlier_fraction must be in [0, 1]";
+  }
+  e = wheel_odometry.Validate();
+  if (!e.empty()) return "wheel_odometry: " + e;
+  e = icp.Validate();
+  if (!e.empty()) return "icp: " + e;
+  e = icp_cloud.Validate();
+  if (!e.empty()) return "icp_cloud: " + e;
+  return "";
+}
+
+KeyframeFrontend::KeyframeFrontend(const RunConfig& run, const LandmarkMap& landmarks,
+                                   const KeyframeFrontendConfig& config,
+                                   const Eigen::Isometry3d& T_world_base_initial)
+    : run_(run), config_(config), landmarks_(landmarks) {
+  const std::string err = config_.Validate();
+  if (!err.empty()) throw std::invalid_argument("frontend config: " + err);
+  T_base_cam_ = run_.T_base_cam;
+  T_cam_base_ = T_base_cam_.inverse();
+  if (run_.has_wheels && config_.use_odometry) {
+    wheels_ = std::make_unique<WheelOdometry>(run_.wheels, config_.wheel_odometry);
+  }
+  if (config_.icp_cloud.decimation <= 1) {
+    config_.icp_cloud.decimation =
+        DecimationFor(run_.tof.intrinsics.width_px, config_.icp_max_width_px);
+  }
+  icp_ = std::make_unique<IcpRegistration>(config_.icp);
+  if (config_.use_landmarks) {
+    observer_ = std::make_unique<LandmarkObserver>(run_, landmarks_, config_.tags,
+                                                   config_.landmark_observer);
+  }
+  icp_grid_intrinsics_ = DecimatedIntrinsics(run_.tof.intrinsics, config_.icp_cloud.decimation);
+  tracker_ = std::make_unique<FrontendPoseTracker>(T_world_base_initial, T_base_cam_);
+}
+
+KeyframeFrontend::~KeyframeFrontend() = default;
+
+const LandmarkObserverStats* KeyframeFrontend::landmark_stats() const {
+  return observer_ ? &observer_->stats() : nullptr;
+}
+
+void KeyframeFrontend::AddEncoder(const EncoderSample& sample) {
+  if (wheels_) wheels_->AddSample(sample);
+  last_encoder_stamp_ = std::max(last_encoder_stamp_, sample.stamp);
+}
+
+bool KeyframeFrontend::OdometryReady(double stamp) const {
+  return !wheels_ || last_encoder_stamp_ >= stamp;
+}
+
+void KeyframeFrontend::AddColor(ColorImage image) {
+  PendingColor c;
+  c.stamp = image.stamp;
+  c.image = std::make_shared<ColorImage>(std::move(image));
+  PushColor(std::move(c));
+}
+
+void KeyframeFrontend::AddColorLazy(double stamp, std::function<ColorImage()> load) {
+  PendingColor c;
+  c.stamp = stamp;
+  c.load = std::move(load);
+  PushColor(std::move(c));
+}
+
+void KeyframeFrontend::PushColor(PendingColor c) {
+  colors_.push_back(std::move(c));
+  while (colors_.size() > 2 && colors_.back().stamp - colors_.front().stamp > kColorBufferS) {
+    colors_.pop_front();
+  }
+}
+
+// One depth frame, as its steps: cloud, odometry since the last keyframe, ICP against that
+// keyframe, keyframe decision, motion model; a keyframe then gets its measurements.
+FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame) {
+  ++counters_.depth_frames;
+  FrameResult result;
+  result.stamp = frame.stamp;
+  PointCloud cloud;
+  {
+    ScopedStage s(&times_, "cloud");
+    cloud = DepthToCloud(frame, run_.tof, config_.icp_cloud);
+    if (cloud.empty()) Reject("empty_cloud", &result);
+  }
+  WheelOdometry::Result odo;
+  if (wheels_ && last_keyframe_) {
+    odo = wheels_->Integrate(last_keyframe_->stamp, frame.stamp);
+    if (!odo.ok) Reject("odometry_" + odo.reason, &result);
+  }
+  const Tracking tracking = TrackFrame(cloud, odo, frame.stamp, &result);
+  const bool is_keyframe = IsKeyframe(tracking.T_kf_frame, frame.stamp);
+  UpdateMotionModel(tracking.T_kf_frame, frame.stamp);
+  if (!is_keyframe) {
+    result.keyframe_id = last_keyframe_->id;
+    result.T_kf_frame = tracking.T_kf_frame;
+    T_kflast_prev_frame_ = tracking.T_kf_frame;
+    return result;
+  }
+  MakeKeyframe(frame, std::move(cloud), odo, tracking, &result);
+  T_kflast_prev_frame_ = Eigen::Isometry3d::Identity();
+  return result;
+}
+
+Eigen::Isometry3d KeyframeFrontend::MotionGuess(const WheelOdometry::Result& odo, double t) const {
+  if (odo.ok) return odo.T_a_b;
+  if (velocity_dt_ > 0) {
+    const double k = (t - prev_frame_stamp_) / velocity_dt_;
+    return T_kflast_prev_frame_ * ExpSE3(k * LogSE3(velocity_step_));
+  }
+  return T_kflast_prev_frame_;
+}
+
+// ICP from the motion guess, accepted when it converged, kept enough inliers and agrees with the
+// odometry; its information goes to the base frame with the extrinsic error and floors added.
+KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
+                                                        const WheelOdometry::Result& odo,
+                                                        double t, FrameResult* result) {
+  Tracking out;
+  if (!last_keyframe_) return out;
+  const Eigen::Isometry3d guess_base = MotionGuess(odo, t);
+  out.T_kf_frame = guess_base;
+  if (!config_.use_icp || cloud.empty() || !last_keyframe_->target ||
+      last_keyframe_->target->empty()) {
+    return out;
+  }
+  ScopedStage s(&times_, "icp");
+  ++counters_.icp_runs;
+  const IcpResult icp =
+      icp_->Align(cloud, *last_keyframe_->target, T_cam_base_ * guess_base * T_base_cam_);
+  const Eigen::Isometry3d T_base = T_base_cam_ * icp.T_target_source * T_cam_base_;
+  const Eigen::Isometry3d dev = guess_base.inverse() * T_base;
+  const double inlier_fraction =
+      icp.num_selected > 0 ? static_cast<double>(icp.num_inliers) / icp.num_selected : 0.0;
+  if (!icp.converged) {
+    Reject("icp_not_converged", result);
+  } else if (inlier_fraction < config_.icp_min_inlier_fraction) {
+    Reject("icp_few_inliers", result);
+  } else if (odo.ok && (TranslationNorm(dev) > config_.icp_max_deviation_m ||
+                        RotationAngle(dev) > config_.icp_max_deviation_deg * kDegToRad)) {
+    Reject("icp_disagrees_with_odometry", result);
+  } else {
+    ++counters_.icp_converged;
+    out.T_kf_frame = T_base;
+    RelativePoseMeasurement m;
+    m.T_a_b = T_base;
+    m.information = InflateRelativeInformation(
+        InformationCamToBase(config_.icp_information_scale * icp.information, T_base_cam_),
+        T_base, config_.landmark_extrinsic_sigma_rad, config_.icp_min_sigma_m,
+        config_.icp_min_sigma_rad);
+    out.icp = m;
+  }
+  return out;
+}
+
+// The first frame is always a keyframe; then on enough motion or time since the last one.
+bool KeyframeFrontend::IsKeyframe(const Eigen::Isometry3d& T_kf_frame, double t) const {
+  if (!last_keyframe_) return true;
+  return TranslationNorm(T_kf_frame) >= config_.keyframes.min_translation_m ||
+         RotationAngle(T_kf_frame) >= config_.keyframes.min_rotation_deg * kDegToRad ||
+         t - last_keyframe_->stamp >= config_.keyframes.max_interval_s;
+}
+
+// Frame-to-frame motion in the last keyframe's frame, for the constant-velocity guess.
+void KeyframeFrontend::UpdateMotionModel(const Eigen::Isometry3d& T_kf_frame, double t) {
+  if (last_keyframe_) {
+    const double dt = t - prev_frame_stamp_;
+    if (dt > 0) {
+      velocity_step_ = T_kflast_prev_frame_.inverse() * T_kf_frame;
+      velocity_dt_ = dt;
+    }
+  }
+  prev_frame_stamp_ = t;
+}
+
+// A new keyframe: odometry and ICP measurements, tags, the coloured map cloud, the tracker's
+// update, and the keyframe's cloud prepared as the next ICP target.
+void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
+                                    const WheelOdometry::Result& odo, const Tracking& tracking,
+                                    FrameResult* result) {
+  const double t = frame.stamp;
+  KeyframeMeasurements m;
+  m.keyframe_id = next_keyframe_id_++;
+  m.stamp = t;
+  if (odo.ok) {
+    m.has_odometry = true;
+    m.odometry.T_a_b = odo.T_a_b;
+    m.odometry.information = RegularizedInverse(odo.covariance);
+  }
+  if (tracking.icp) {
+    m.has_icp = true;
+    m.icp = *tracking.icp;
+  }
+  const ColorImage* rgb = run_.has_rgb ? NearestColor(t) : nullptr;
+  Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
+  if (rgb && wheels_) {
+    const WheelOdometry::Result r = wheels_->Integrate(t, rgb->stamp);
+    if (r.ok) T_camdepth_camrgb = T_cam_base_ * r.T_a_b * T_base_cam_;
+  }
+  m.landmarks = ObserveTags(frame, cloud, rgb, T_camdepth_camrgb, tracking.T_kf_frame);
+  if (map_clouds_) result->map_cloud_cam = MapCloud(frame, rgb, T_camdepth_camrgb);
+  // The tracker's motion covariance: ICP's when ICP gave the motion, else the odometry's, else
+  // (constant-velocity guess) large enough to make the visibility test look everywhere.
+  const Matrix6d motion_covariance =
+      m.has_icp ? RegularizedInverse(m.icp.information)
+                : (m.has_odometry ? odo.covariance
+                                  : DiagonalCovariance(kConstantVelocitySigmaM,
+                                                       kConstantVelocitySigmaRad));
+  tracker_->AddKeyframe(tracking.T_kf_frame, motion_covariance, m.landmarks, landmarks_);
+  ++counters_.keyframes;
+  if (wheels_) wheels_->DropBefore(t - kEncoderHistoryS);
+  {
+    ScopedStage s(&times_, "icp_target");
+    last_keyframe_ = LastKeyframe{m.keyframe_id, t, nullptr};
+    last_keyframe_->target =
+        std::make_shared<IcpTarget>(icp_->PrepareTarget(cloud, icp_grid_intrinsics_));
+  }
+  result->keyframe_id = m.keyframe_id;
+  result->T_kf_frame = Eigen::Isometry3d::Identity();
+  result->keyframe = std::move(m);
+}
+
+// Tag observations of a keyframe, when a tag may be in view, with the calibration error added.
+std::vector<LandmarkObservation> KeyframeFrontend::ObserveTags(
+    const DepthFrame& frame, const PointCloud& cloud, const ColorImage* rgb,
+    const Eigen::Isometry3d& T_camdepth_camrgb, const Eigen::Isometry3d& T_kf_frame) {
+  // Predicted pose from the frontend's own tracker: never from the estimator, so every mode
+  // receives the same measurements.
+  const Eigen::Isometry3d T_world_cam_pred = tracker_->Predict(T_kf_frame) * T_base_cam_;
+  if (!observer_ || !TagDetectionWorthwhile(frame.stamp, T_world_cam_pred)) return {};
+  ScopedStage s(&times_, "landmarks");
+  std::vector<LandmarkObservation> obs = observer_->Observe(frame, &cloud, rgb, T_camdepth_camrgb);
+  for (LandmarkObservation& o : obs) {
+    o.information = InflateTagInformation(o.information, o.T_cam_tag.translation().norm(),
+                                          config_.landmark_extrinsic_sigma_m,
+                                          config_.landmark_extrinsic_sigma_rad);
+  }
+  return obs;
+}
+
+// The keyframe's cloud for the map: every valid pixel (normals not needed), coloured.
+PointCloud KeyframeFrontend::MapCloud(const DepthFrame& frame, const ColorImage* rgb,
+                                      const Eigen::Isometry3d& T_camdepth_camrgb) {
+  ScopedStage s(&times_, "map_cloud");
+  DepthToCloudConfig mc = config_.icp_cloud;
+  mc.compute_normals = false;
+  mc.keep_points_without_normal = true;
+  mc.decimation = DecimationFor(run_.tof.intrinsics.width_px, config_.map_max_width_px);
+  PointCloud cloud = DepthToCloud(frame, run_.tof, mc);
+  if (config_.colorize && rgb) {
+    const ColorizeStats cs = ColorizeCloud(rgb->image, run_.rgb.intrinsics, run_.T_cam_rgb,
+                                           T_camdepth_camrgb, &cloud);
+    counters_.colored_points += cs.colored;
+  }
+  return cloud;
+}
+
+// The colour image nearest in time within one colour period, decoded on first use.
+const ColorImage* KeyframeFrontend::NearestColor(double stamp) {
+  PendingColor* best = nullptr;
+  double best_dt = 1e300;
+  for (PendingColor& c : colors_) {
+    const double dt = std::abs(c.stamp - stamp);
+    if (dt < best_dt) {
+      best_dt = dt;
+      best = &c;
+    }
+  }
+  const double max_dt = run_.has_rgb ? 1.0 / run_.rgb.rate_hz : kDefaultColorPeriodS;
+  if (!best || best_dt > max_dt) return nullptr;
+  if (!best->image) {
+    ScopedStage s(&times_, "load_rgb");
+    best->image = std::make_shared<ColorImage>(best->load());
+    best->load = nullptr;
+  }
+  return best->image.get();
+}
+
+bool KeyframeFrontend::TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam) {
+  if (config_.tag_detection == TagDetectionPolicy::kAlways) return true;
+  if (stamp - last_blind_tag_detection_ >= config_.tag_blind_interval_s) {
+    last_blind_tag_detection_ = stamp;
+    return true;
+  }
+  // Known tags: is the tag centre in front of the ToF or colour camera, within range, and inside
+  // the image widened by a margin: a fixed one plus three sigma of the tracker's own
+  // uncertainty (heading, and position seen from the tag's distance), so a tracker that has
+  // drifted since its last tag fix looks wider instead of missing the tags that would correct it.
+  const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
+  const double sigma_xy = tracker_->position_sigma_m();
+  const double sigma_yaw = tracker_->heading_sigma_rad();
+  auto in_view = [&](const CameraIntrinsics& k, const Eigen::Vector3d& p) {
+    if (p.z() < 0.1 || p.z() > config_.tag_max_range_m + 3 * sigma_xy) return false;
+    // At most one field of view on each side: beyond that the tracker is lost, and the blind
+    // detection every tag_blind_interval_s takes over.
+    const double half_fov = std::atan(0.5 * k.width_px / k.fx_px);
+    const double angle =
+        std::min(half_fov, 3.0 * (sigma_yaw + sigma_xy / std::max(0.5, p.norm())));
+    const double u = k.fx_px * p.x() / p.z() + k.cx_px;
+    const double v = k.fy_px * p.y() / p.z() + k.cy_px;
+    const double mu = config_.tag_view_margin * k.width_px + k.fx_px * std::tan(angle);
+    const double mv = config_.tag_view_margin * k.height_px + k.fy_px * std::tan(angle);
+    return u > -mu && u < k.width_px + mu && v > -mv && v < k.height_px + mv;
+  };
+  for (const auto& [id, tag] : landmarks_.tags) {
+    const Eigen::Vector3d p_cam = T_cam_world * tag.T_world_tag.translation();
+    if (in_view(run_.tof.intrinsics, p_cam)) return true;
+    if (run_.has_rgb && in_view(run_.rgb.intrinsics, run_.T_cam_rgb.inverse() * p_cam)) return true;
+  }
+  return false;
+}
+
+void KeyframeFrontend::Reject(const std::string& reason, FrameResult* result) {
+  ++counters_.rejections[reason];
+  result->rejections.push_back(reason);
+}
+
+}  // namespace tofslam::frontend

@@ -1,0 +1,215 @@
+// The keyframe frontend (DESIGN.md data flow, step 2): turns encoder samples, depth frames and
+// colour images into one KeyframeMeasurements per keyframe. Per depth frame it builds the ToF
+// cloud, integrates the wheel odometry since the last keyframe, registers the cloud against that
+// keyframe by ICP (guess: odometry, else a constant-velocity model) and decides whether the frame
+// is a new keyframe (paper section 3); a keyframe also gets its AprilTag observations and, for the
+// map, its coloured cloud. It never reads the estimator, so every mode is handed the same
+// measurements.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "frontend/depth_to_cloud.h"
+#include "frontend/frontend_pose_tracker.h"
+#include "frontend/icp_registration.h"
+#include "frontend/landmark_observer.h"
+#include "frontend/wheel_odometry.h"
+#include "sensors/calibration.h"
+#include "sensors/landmark_map.h"
+#include "sensors/measurements.h"
+#include "sensors/point_cloud.h"
+#include "sensors/stage_timer.h"
+
+namespace tofslam::frontend {
+
+// When a depth frame becomes a keyframe (measured against the last keyframe).
+struct KeyframePolicy {
+  double min_translation_m = 0.20;
+  double min_rotation_deg = 10.0;
+  double max_interval_s = 1.0;
+  std::string Validate() const;
+};
+
+// Which keyframes run the tag detector: kPredicted only those where a known tag is predicted in
+// view of a camera, plus a blind detection every tag_blind_interval_s for tags not in the map;
+// kAlways every keyframe.
+enum class TagDetectionPolicy { kPredicted, kAlways };
+
+// Tag detection in the pipeline: quad detection on a 2x decimated image (edges are refined at
+// full resolution), about 4x faster than full resolution on 640x480 at equal corner accuracy.
+inline TagDetectorConfig DefaultTagConfig() {
+  TagDetectorConfig c;
+  c.decimate = 2.0;
+  return c;
+}
+
+struct KeyframeFrontendConfig {
+  KeyframePolicy keyframes;
+  bool use_odometry = true;   // wheel encoders, when the run has them
+  bool use_icp = true;        // ICP between keyframes
+  bool use_landmarks = true;  // AprilTag observations
+  // Wheel odometry covariance: besides the random walks of run.yaml (noise_fraction,
+  // steering_noise_rad), the residual calibration uncertainty of a robot measured by hand: a
+  // steering zero known to 0.3 deg, wheel radii to 2 % (common) and 0.5 % (right vs left).
+  WheelOdometryConfig wheel_odometry = [] {
+    WheelOdometryConfig w;
+    w.steering_offset_sigma_rad = 0.3 * M_PI / 180.0;
+    w.scale_sigma = 0.02;
+    w.differential_scale_sigma = 0.005;
+    return w;
+  }();
+  // ICP input: decimate large depth images to at most this width (64x48 PMD frames stay as is).
+  int icp_max_width_px = 160;
+  DepthToCloudConfig icp_cloud;
+  IcpConfig icp;
+  // ICP results whose inlier fraction is below this are dropped (counted as rejections).
+  double icp_min_inlier_fraction = 0.3;
+  // ICP information is the Hessian over the residual variance, which assumes independent
+  // residuals; neighbouring ToF pixels are correlated and part of the error is systematic (depth
+  // bias, calibration), repeated at every keyframe rather than averaging out, so it is scaled
+  // down by this factor (docs/experiments.md has the figures that chose it).
+  double icp_information_scale = 0.1;
+  // The ICP motion reaches the base through T_base_cam: an extrinsic rotation error of
+  // landmark_extrinsic_sigma_rad tilts a translation t by |t| * sigma (a 0.3 deg error makes a
+  // 20 cm step 1 mm off sideways, far more than ICP's own millimetre-level precision), so that
+  // term is added to the ICP covariance in the base frame, on top of these floors.
+  double icp_min_sigma_m = 0.001;
+  double icp_min_sigma_rad = 0.0005;
+  // Largest disagreement accepted between ICP and the odometry guess (beyond: ICP rejected).
+  double icp_max_deviation_m = 0.25;
+  double icp_max_deviation_deg = 10.0;
+  TagDetectorConfig tags = DefaultTagConfig();
+  TagDetectionPolicy tag_detection = TagDetectionPolicy::kPredicted;
+  double tag_blind_interval_s = 2.0;
+  double tag_view_margin = 0.3;  // fraction of the image size added around it
+  double tag_max_range_m = 6.0;
+  LandmarkObserverConfig landmark_observer;
+  // Uncertainty of the robot-camera calibration T_base_cam, added to every tag observation's
+  // covariance: a landmark factor measures the tag through T_base_cam, so a 0.3 deg calibration
+  // error is a 0.3 deg observation error however sharp the tag looks (section 2 calibration
+  // targets 0.3 deg). Rotation adds d * sigma_rad of lever arm at tag distance d.
+  double landmark_extrinsic_sigma_rad = 0.006;
+  double landmark_extrinsic_sigma_m = 0.005;
+  // Map input (coloured): decimate large depth images to at most this width.
+  bool colorize = true;
+  int map_max_width_px = 160;
+
+  std::string Validate() const;
+};
+
+// Counters of what the frontend did, with reasons, for report.json.
+struct FrontendCounters {
+  int64_t depth_frames = 0;
+  int64_t keyframes = 0;
+  int64_t icp_runs = 0;
+  int64_t icp_converged = 0;
+  std::map<std::string, int64_t> rejections;  // reason -> count
+  int64_t colored_points = 0;
+};
+
+// What one depth frame gave.
+struct FrameResult {
+  double stamp = 0.0;
+  int64_t keyframe_id = 0;  // the keyframe the frame is expressed in (its own id for a keyframe)
+  Eigen::Isometry3d T_kf_frame = Eigen::Isometry3d::Identity();  // base frames
+  std::optional<KeyframeMeasurements> keyframe;  // set when the frame became a keyframe
+  PointCloud map_cloud_cam;  // a keyframe's coloured cloud for the map (when map clouds are on)
+  std::vector<std::string> rejections;  // what this frame had rejected, by reason
+};
+
+class KeyframeFrontend {
+ public:
+  // T_world_base_initial seeds the frontend's own pose tracker (tag-visibility test only).
+  // Throws std::invalid_argument when the configuration is invalid.
+  KeyframeFrontend(const RunConfig& run, const LandmarkMap& landmarks,
+                   const KeyframeFrontendConfig& config,
+                   const Eigen::Isometry3d& T_world_base_initial);
+  ~KeyframeFrontend();
+
+  void AddEncoder(const EncoderSample& sample);
+  void AddColor(ColorImage image);
+  // A colour image that is decoded only if a keyframe uses it (offline runs: most are not).
+  void AddColorLazy(double stamp, std::function<ColorImage()> load);
+  // Whether the encoders have passed `stamp` (or the run has none), so that odometry to a depth
+  // frame at `stamp` interpolates instead of extrapolating.
+  bool OdometryReady(double stamp) const;
+  FrameResult AddDepth(const DepthFrame& frame);
+
+  // Coloured map clouds for keyframes (off: FrameResult::map_cloud_cam stays empty).
+  void set_map_clouds(bool on) { map_clouds_ = on; }
+  const FrontendCounters& counters() const { return counters_; }
+  const StageTimes& times() const { return times_; }
+  const LandmarkObserverStats* landmark_stats() const;  // null without landmarks
+  int icp_decimation() const { return config_.icp_cloud.decimation; }
+
+ private:
+  struct LastKeyframe {
+    int64_t id = 0;
+    double stamp = 0.0;
+    std::shared_ptr<IcpTarget> target;  // prepared once, target of the next ICPs
+  };
+  struct PendingColor {
+    double stamp = 0.0;
+    std::function<ColorImage()> load;  // empty once loaded
+    std::shared_ptr<ColorImage> image;
+  };
+  // ICP of a frame against the last keyframe, gated; the motion either way.
+  struct Tracking {
+    Eigen::Isometry3d T_kf_frame = Eigen::Isometry3d::Identity();
+    std::optional<RelativePoseMeasurement> icp;
+  };
+
+  Tracking TrackFrame(const PointCloud& cloud, const WheelOdometry::Result& odo, double t,
+                      FrameResult* result);
+  Eigen::Isometry3d MotionGuess(const WheelOdometry::Result& odo, double t) const;
+  bool IsKeyframe(const Eigen::Isometry3d& T_kf_frame, double t) const;
+  void UpdateMotionModel(const Eigen::Isometry3d& T_kf_frame, double t);
+  void MakeKeyframe(const DepthFrame& frame, PointCloud cloud, const WheelOdometry::Result& odo,
+                    const Tracking& tracking, FrameResult* result);
+  std::vector<LandmarkObservation> ObserveTags(const DepthFrame& frame, const PointCloud& cloud,
+                                               const ColorImage* rgb,
+                                               const Eigen::Isometry3d& T_camdepth_camrgb,
+                                               const Eigen::Isometry3d& T_kf_frame);
+  PointCloud MapCloud(const DepthFrame& frame, const ColorImage* rgb,
+                      const Eigen::Isometry3d& T_camdepth_camrgb);
+  const ColorImage* NearestColor(double stamp);
+  void PushColor(PendingColor c);
+  bool TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam);
+  void Reject(const std::string& reason, FrameResult* result);
+
+  RunConfig run_;
+  KeyframeFrontendConfig config_;
+  LandmarkMap landmarks_;
+  Eigen::Isometry3d T_base_cam_, T_cam_base_;
+  std::unique_ptr<WheelOdometry> wheels_;
+  std::unique_ptr<IcpRegistration> icp_;
+  std::unique_ptr<LandmarkObserver> observer_;
+  std::unique_ptr<FrontendPoseTracker> tracker_;  // for the tag-visibility test only
+  CameraIntrinsics icp_grid_intrinsics_;
+  bool map_clouds_ = false;
+
+  std::deque<PendingColor> colors_;
+  double last_blind_tag_detection_ = -1e300;
+  double last_encoder_stamp_ = -1e300;
+  std::optional<LastKeyframe> last_keyframe_;
+  int64_t next_keyframe_id_ = 0;
+  // Constant-velocity model: the previous frame in the last keyframe's frame, and the last
+  // frame-to-frame motion over velocity_dt_ seconds.
+  Eigen::Isometry3d T_kflast_prev_frame_ = Eigen::Isometry3d::Identity();
+  double prev_frame_stamp_ = 0.0;
+  Eigen::Isometry3d velocity_step_ = Eigen::Isometry3d::Identity();
+  double velocity_dt_ = 0.0;
+
+  StageTimes times_;
+  FrontendCounters counters_;
+};
+
+}  // namespace tofslam::frontend
