@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   app.add_option("--mode", o.mode, "window, kf, odometry or icp")
       ->check(CLI::IsMember({"window", "kf", "odometry", "icp"}));
   app.add_option("--config", o.config_path, "pipeline configuration YAML")->check(CLI::ExistingFile);
+  app.add_option("--set", o.overrides,
+                 "KEY.PATH=VALUE: one config field, as in the YAML (e.g. icp.max_iterations=20)");
   app.add_option("--calibration", calibration, "run.yaml with the device calibration")
       ->check(CLI::ExistingFile);
   app.add_option("--landmarks", landmarks_path, "landmarks.yaml for device sources")

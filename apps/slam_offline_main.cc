@@ -1,4 +1,5 @@
-// slam_offline RUN [--mode window|kf|odometry|icp] [--config FILE] [--out DIR] [--final-batch]
+// slam_offline RUN [--mode window|kf|odometry|icp] [--config FILE] [--set KEY=VALUE]... [--out DIR]
+//              [--final-batch]
 // Runs the SLAM pipeline on a logged run and writes trajectory, keyframes, map and report.
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -16,6 +17,8 @@ int main(int argc, char** argv) {
   app.add_option("--mode", o.mode, "estimator: window (default), kf, odometry, icp")
       ->check(CLI::IsMember({"window", "kf", "odometry", "icp"}));
   app.add_option("--config", o.config_path, "pipeline configuration YAML")->check(CLI::ExistingFile);
+  app.add_option("--set", o.overrides,
+                 "KEY.PATH=VALUE: one config field, as in the YAML (e.g. icp.max_iterations=20)");
   app.add_option("--out", o.out_dir, "output directory")->capture_default_str();
   app.add_flag("--final-batch", o.final_batch,
                "re-optimize every keyframe in one batch at the end and map from those poses");

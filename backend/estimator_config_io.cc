@@ -1,62 +1,25 @@
 #include "backend/estimator_config_io.h"
 
-#include "sensors/input_error.h"
+#include "backend/estimator_config_fields.h"
 
 namespace tofslam::backend {
 namespace {
 
-void ReadLoss(YamlObject& parent, const std::string& key, RobustLossConfig* loss) {
-  if (!parent.Has(key)) return;
-  YamlObject o = parent.Child(key);
-  o.Get("type", &loss->type);
-  o.Get("scale_sigma", &loss->scale_sigma);
-  o.Finish();
+// The document of an estimator-only file: just the two sections.
+struct EstimatorSections {
+  EstimatorOptions* options = nullptr;
+};
+
+template <class V>
+void VisitFields(V& v, EstimatorSections& s) {
+  VisitEstimatorSections(v, *s.options);
 }
 
 }  // namespace
 
-void ReadEstimatorSections(YamlObject& root, EstimatorOptions* options) {
-  if (root.Has("window")) {
-    YamlObject w = root.Child("window");
-    WindowConfig& c = options->window;
-    w.Get("window_size", &c.window_size);
-    w.Get("max_iterations", &c.max_iterations);
-    w.Get("max_solve_time_s", &c.max_solve_time_s);
-    w.Get("linear_solver", &c.linear_solver);
-    ReadLoss(w, "icp_loss", &c.icp_loss);
-    ReadLoss(w, "landmark_loss", &c.landmark_loss);
-    w.Get("tag_gate_chi2", &c.tag_gate_chi2);
-    w.Get("range_bearing_gate_chi2", &c.range_bearing_gate_chi2);
-    w.Get("gate_reopen_after", &c.gate_reopen_after);
-    w.Get("planar_prior", &c.planar_prior);
-    w.Get("planar_sigma_z_m", &c.planar_sigma_z_m);
-    w.Get("planar_sigma_tilt_rad", &c.planar_sigma_tilt_rad);
-    w.Get("first_pose_sigma_m", &c.first_pose_sigma_m);
-    w.Get("first_pose_sigma_rad", &c.first_pose_sigma_rad);
-    w.Get("landmark_init_sigma_m", &c.landmark_init_sigma_m);
-    w.Get("landmark_init_sigma_rad", &c.landmark_init_sigma_rad);
-    w.Finish();
-    if (auto e = c.Validate(); !e.empty()) throw InputError(root.file(), root.LineOf("window"), e);
-  }
-  if (root.Has("kf")) {
-    YamlObject k = root.Child("kf");
-    KalmanConfig& c = options->kf;
-    k.Get("tag_gate_chi2", &c.tag_gate_chi2);
-    k.Get("icp_gate_chi2", &c.icp_gate_chi2);
-    k.Get("range_bearing_gate_chi2", &c.range_bearing_gate_chi2);
-    k.Get("gate_reopen_after", &c.gate_reopen_after);
-    k.Get("initial_sigma_m", &c.initial_sigma_m);
-    k.Get("initial_sigma_rad", &c.initial_sigma_rad);
-    k.Get("min_information_eigenvalue", &c.min_information_eigenvalue);
-    k.Finish();
-    if (auto e = c.Validate(); !e.empty()) throw InputError(root.file(), root.LineOf("kf"), e);
-  }
-}
-
 void LoadEstimatorConfig(const std::string& yaml_path, EstimatorOptions* options) {
-  YamlObject root(LoadYamlFile(yaml_path), yaml_path);
-  ReadEstimatorSections(root, options);
-  root.Finish();
+  EstimatorSections sections{options};
+  ReadConfigFile(yaml_path, &sections);
 }
 
 }  // namespace tofslam::backend

@@ -1,27 +1,14 @@
-// YAML loader for the estimator configuration. Keys mirror the structs (backend/estimator_config.h):
-//   window: {window_size, max_iterations, max_solve_time_s, linear_solver, icp_loss: {type,
-//            scale_sigma}, landmark_loss: {...}, tag_gate_chi2,
-//            range_bearing_gate_chi2, gate_reopen_after, planar_prior, planar_sigma_z_m,
-//            planar_sigma_tilt_rad, first_pose_sigma_m, first_pose_sigma_rad,
-//            landmark_init_sigma_m, landmark_init_sigma_rad}
-//   kf:     {tag_gate_chi2, icp_gate_chi2, range_bearing_gate_chi2, gate_reopen_after,
-//            initial_sigma_m, initial_sigma_rad, min_information_eigenvalue}
-// A missing key keeps the default; an unknown key or an invalid value is an InputError naming
-// file:line and the field.
+// YAML loader for a file holding only the estimator sections, `window:` and `kf:` (their keys are
+// the field lists of backend/estimator_config_fields.h). A missing key keeps the default; an
+// unknown key or an invalid value is an InputError naming file:line and the field.
 #pragma once
 
 #include <string>
 
 #include "backend/estimator.h"
-#include "sensors/yaml_fields.h"
 
 namespace tofslam::backend {
 
-// A file holding only `window:` and `kf:` sections.
 void LoadEstimatorConfig(const std::string& yaml_path, EstimatorOptions* options);
-
-// Reads the `window:` and `kf:` sections of `root` when present (the pipeline's configuration
-// file embeds them), validating each; the caller still calls root.Finish().
-void ReadEstimatorSections(YamlObject& root, EstimatorOptions* options);
 
 }  // namespace tofslam::backend

@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 namespace tofslam::backend {
@@ -58,8 +59,15 @@ LinearizedSystem Linearize(const ceres::Problem& problem, const std::vector<cere
     sys.blocks.push_back(block);
     sys.offsets.push_back(dim);
     const int ts = problem.ParameterBlockTangentSize(block);
+    const ceres::Manifold* manifold = problem.GetManifold(block);
+    const bool quaternion = dynamic_cast<const ceres::EigenQuaternionManifold*>(manifold) != nullptr;
+    if (manifold != nullptr && !quaternion) {
+      throw std::logic_error("marginalization: a parameter block with a manifold other than "
+                             "EigenQuaternionManifold");
+    }
     sys.tangent_sizes.push_back(ts);
     sys.ambient_sizes.push_back(problem.ParameterBlockSize(block));
+    sys.quaternion.push_back(quaternion);
     dim += ts;
   };
   for (double* block : leading) add_block(block);
@@ -116,9 +124,11 @@ bool TangentJacobian(const ceres::Problem& problem, const ceres::CostFunction& c
 }
 
 MarginalizationPrior::MarginalizationPrior(std::vector<double*> blocks, std::vector<int> ambient_sizes,
+                                           std::vector<bool> quaternion,
                                            std::vector<int> offsets, Eigen::MatrixXd J, Eigen::VectorXd r0)
     : blocks_(std::move(blocks)),
       ambient_sizes_(std::move(ambient_sizes)),
+      quaternion_(std::move(quaternion)),
       offsets_(std::move(offsets)),
       J_(std::move(J)),
       r0_(std::move(r0)) {
@@ -135,7 +145,7 @@ bool MarginalizationPrior::Evaluate(double const* const* parameters, double* res
   std::vector<double> signs(blocks_.size(), 1.0);
   for (size_t i = 0; i < blocks_.size(); ++i) {
     const double* x = parameters[i];
-    if (ambient_sizes_[i] == 4) {
+    if (quaternion_[i]) {
       // Quaternion block: dx = vec(q ⊗ q0⁻¹), which is linear in q: D = [pw I − [pv]×, pv] with
       // p = q0⁻¹ (columns x y z w, Eigen's memory order); first order equal to the tangent of
       // EigenQuaternionManifold at q0.
@@ -160,7 +170,7 @@ bool MarginalizationPrior::Evaluate(double const* const* parameters, double* res
     for (size_t i = 0; i < blocks_.size(); ++i) {
       if (jacobians[i] == nullptr) continue;
       Eigen::Map<RowMajorMatrix> Ji(jacobians[i], num_residuals(), ambient_sizes_[i]);
-      if (ambient_sizes_[i] == 4) {
+      if (quaternion_[i]) {
         Ji = J_.middleCols<3>(offsets_[i]) * D[i];
       } else {
         Ji = J_.middleCols(offsets_[i], ambient_sizes_[i]);
@@ -202,10 +212,11 @@ MarginalizationPrior* MarginalizeLeadingBlocks(const LinearizedSystem& sys, int 
   }
   std::vector<double*> blocks(sys.blocks.begin() + num_marginalized_blocks, sys.blocks.end());
   std::vector<int> ambient(sys.ambient_sizes.begin() + num_marginalized_blocks, sys.ambient_sizes.end());
+  std::vector<bool> quaternion(sys.quaternion.begin() + num_marginalized_blocks, sys.quaternion.end());
   std::vector<int> offsets;
   for (size_t i = num_marginalized_blocks; i < sys.blocks.size(); ++i) offsets.push_back(sys.offsets[i] - m);
-  return new MarginalizationPrior(std::move(blocks), std::move(ambient), std::move(offsets), std::move(J),
-                                  std::move(r0));
+  return new MarginalizationPrior(std::move(blocks), std::move(ambient), std::move(quaternion),
+                                  std::move(offsets), std::move(J), std::move(r0));
 }
 
 }  // namespace tofslam::backend

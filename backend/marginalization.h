@@ -4,7 +4,9 @@
 //   r(x) = r0 + J (x ⊟ x0)        (x0: fixed linearization point; ⊟ in the manifold's tangent)
 // so that ½|r|² = ½ dxᵀ H* dx + b*ᵀ dx + const with H* = H_rr − H_rm H_mm⁻¹ H_mr and
 // b* = b_r − H_rm H_mm⁻¹ b_m. Tangents follow ceres::EigenQuaternionManifold (δ is half the
-// rotation vector, applied on the left: q = [cos|δ|, sin|δ| δ/|δ|] ⊗ q0), translations are additive.
+// rotation vector, applied on the left: q = [cos|δ|, sin|δ| δ/|δ|] ⊗ q0), blocks without a manifold
+// are additive. Which is which comes from each block's manifold in the problem (any other
+// manifold is a programming error: std::logic_error).
 #pragma once
 
 #include <ceres/cost_function.h>
@@ -21,6 +23,7 @@ struct LinearizedSystem {
   std::vector<int> offsets;      // tangent offset of each block
   std::vector<int> tangent_sizes;
   std::vector<int> ambient_sizes;
+  std::vector<bool> quaternion;  // the block has an EigenQuaternionManifold (else Euclidean)
   Eigen::MatrixXd H;             // Σ Jᵀ J
   Eigen::VectorXd b;             // Σ Jᵀ r
   int Dim() const { return static_cast<int>(H.rows()); }
@@ -44,15 +47,18 @@ bool TangentJacobian(const ceres::Problem& problem, const ceres::CostFunction& c
 // The linear prior described above.
 class MarginalizationPrior : public ceres::CostFunction {
  public:
-  // blocks/ambient sizes as in `system` after elimination; J and r0 in those tangent coordinates.
-  MarginalizationPrior(std::vector<double*> blocks, std::vector<int> ambient_sizes, std::vector<int> offsets,
-                       Eigen::MatrixXd J, Eigen::VectorXd r0);
+  // blocks/ambient sizes/quaternion flags as in `system` after elimination; J and r0 in those
+  // tangent coordinates.
+  MarginalizationPrior(std::vector<double*> blocks, std::vector<int> ambient_sizes,
+                       std::vector<bool> quaternion, std::vector<int> offsets, Eigen::MatrixXd J,
+                       Eigen::VectorXd r0);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   const std::vector<double*>& blocks() const { return blocks_; }
 
  private:
   std::vector<double*> blocks_;
   std::vector<int> ambient_sizes_;
+  std::vector<bool> quaternion_;
   std::vector<int> offsets_;
   std::vector<Eigen::VectorXd> x0_;
   Eigen::MatrixXd J_;

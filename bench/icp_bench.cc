@@ -5,7 +5,8 @@
 // pairs (clouds with normals, ground truth, our figures) for scripts/bench_icp_peers.sh.
 //   build/bin/icp_bench [--pairs 200] [--export DIR] [--skip-odometry] [--only sim|7scenes|lidar|odometry]
 //                       [--list-failures] [--set key=value]... [--sim-seed N] [--tof-cloud]
-//   --set: the default against a variant with these IcpConfig fields; --sim-seed: other pairs.
+//   --set: the default against a variant with these IcpConfig fields (the keys of the pipeline
+//   config's icp: section, frontend/frontend_config_fields.h); --sim-seed: other pairs.
 #include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
@@ -21,6 +22,7 @@
 
 #include "bench/icp_ply_reader.h"
 #include "frontend/depth_to_cloud.h"
+#include "frontend/frontend_config_fields.h"
 #include "frontend/icp_normals.h"
 #include "frontend/icp_odometry.h"
 #include "frontend/icp_registration.h"
@@ -75,48 +77,6 @@ struct Outcome {
 };
 
 bool g_list_failures = false;  // --list-failures: print every pair outside the tolerance
-
-// --set key=value: a field of IcpConfig by name (the bench then runs the default and this variant).
-bool SetIcpField(IcpConfig* c, const std::string& kv) {
-  const size_t eq = kv.find('=');
-  if (eq == std::string::npos) return false;
-  const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  const bool num = end && *end == '\0' && !v.empty();
-  if (k == "kernel") {
-    if (v == "none") c->kernel = RobustKernel::kNone;
-    else if (v == "huber") c->kernel = RobustKernel::kHuber;
-    else if (v == "tukey") c->kernel = RobustKernel::kTukey;
-    else return false;
-    return true;
-  }
-  if (k == "association") {
-    if (v == "kdtree") c->association = IcpAssociation::kKdTree;
-    else if (v == "projective") c->association = IcpAssociation::kProjective;
-    else return false;
-    return true;
-  }
-  if (!num) return false;
-  if (k == "solve_eigenvalue_threshold") c->solve_eigenvalue_threshold = x;
-  else if (k == "weak_direction_noise_factor") c->weak_direction_noise_factor = x;
-  else if (k == "weak_direction_min_component") c->weak_direction_min_component = x;
-  else if (k == "weak_direction_min_points") c->weak_direction_min_points = static_cast<int>(x);
-  else if (k == "degenerate_eigenvalue_threshold") c->degenerate_eigenvalue_threshold = x;
-  else if (k == "kernel_scale_m") c->kernel_scale_m = x;
-  else if (k == "min_sigma_m") c->min_sigma_m = x;
-  else if (k == "max_normal_angle_deg") c->max_normal_angle_deg = x;
-  else if (k == "max_iterations") c->max_iterations = static_cast<int>(x);
-  else if (k == "projective_window_px") c->projective_window_px = static_cast<int>(x);
-  else if (k == "budget") c->selection.budget = static_cast<int>(x);
-  else if (k == "bins_per_axis") c->selection.bins_per_axis = static_cast<int>(x);
-  else if (k == "select_points") c->select_points = x != 0;
-  else if (k == "min_relative_error_change") c->min_relative_error_change = x;
-  else if (k == "min_error_change_m") c->min_error_change_m = x;
-  else if (k == "weight_by_range_noise") c->weight_by_range_noise = x != 0;
-  else return false;
-  return true;
-}
 
 Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats, bool use_guess_covariance) {
   const IcpRegistration reg(cfg);
@@ -522,8 +482,10 @@ int main(int argc, char** argv) {
     else if (a == "--skip-odometry") odometry = false;
     else if (a == "--set" && i + 1 < argc) {
       have_custom = true;
-      if (!SetIcpField(&custom, argv[++i])) {
-        std::fprintf(stderr, "icp_bench: --set %s: unknown IcpConfig field or bad value\n", argv[i]);
+      try {
+        ApplyConfigOverride(argv[++i], &custom);  // the keys of the pipeline config's icp: section
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "icp_bench: %s\n", e.what());
         return 2;
       }
     } else {

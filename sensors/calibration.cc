@@ -43,15 +43,6 @@ double TofParameters::UnambiguousRangeM() const {
   return kSpeedOfLight / (2.0 * modulation_frequency_hz);
 }
 
-double TofParameters::PhaseToDistanceM(double phase_rad) const {
-  return kSpeedOfLight * phase_rad / (4.0 * M_PI * modulation_frequency_hz);  // eq. (1)
-}
-
-double TofParameters::DistanceToPhaseRad(double distance_m) const {
-  const double phase = 4.0 * M_PI * modulation_frequency_hz * distance_m / kSpeedOfLight;
-  return std::fmod(phase, 2.0 * M_PI);
-}
-
 std::string TofParameters::Validate() const {
   std::string e = intrinsics.Validate();
   if (!e.empty()) return "intrinsics: " + e;

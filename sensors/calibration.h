@@ -42,10 +42,6 @@ struct TofParameters {
 
   // Unambiguous range c / (2 f_mod): 7.49 m at 20 MHz.
   double UnambiguousRangeM() const;
-  // Eq. (1): distance for a phase shift phi in [0, 2 pi).
-  double PhaseToDistanceM(double phase_rad) const;
-  // Inverse of eq. (1), wrapped to [0, 2 pi): what the sensor measures for a true distance.
-  double DistanceToPhaseRad(double distance_m) const;
   std::string Validate() const;
 };
 

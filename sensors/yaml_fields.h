@@ -52,6 +52,7 @@ class YamlObject {
   int LineOf(const std::string& key) const;
   const YAML::Node& node() const { return node_; }
   const std::string& file() const { return file_; }
+  const std::string& prefix() const { return prefix_; }
 
  private:
   std::string Path(const std::string& key) const;

@@ -282,6 +282,7 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   EnsureDirectory(options.out_dir);
   PipelineConfig config;
   if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
+  for (const std::string& kv : options.overrides) ApplyPipelineOverride(kv, &config);
   if (!options.mode.empty()) config.mode = options.mode;
   const std::vector<StampedPose>& gt = options.groundtruth;
   if (config.initial_pose_from_groundtruth && !gt.empty() && !config.estimator.has_initial_pose) {

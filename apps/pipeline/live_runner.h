@@ -26,6 +26,7 @@ struct LiveOptions {
   std::string run_name = "live";
   std::string out_dir = "out_live";
   std::string config_path;  // pipeline YAML
+  std::vector<std::string> overrides;  // --set key.path=value, applied after the file
   std::string mode;         // overrides the config's mode
   size_t depth_queue_capacity = 4;   // depth frames waiting for the pipeline; older ones are dropped
   size_t color_queue_capacity = 4;

@@ -64,6 +64,7 @@ OfflineResult RunOffline(const OfflineOptions& options) {
 
   PipelineConfig config;
   if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
+  for (const std::string& kv : options.overrides) ApplyPipelineOverride(kv, &config);
   if (!options.mode.empty()) config.mode = options.mode;
   if (options.final_batch) config.final_batch = true;
   if (!options.build_map) config.build_map = false;

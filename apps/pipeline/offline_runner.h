@@ -21,6 +21,7 @@ struct OfflineOptions {
   std::string out_dir = "out";
   std::string mode;         // overrides the config's mode when not empty
   std::string config_path;  // optional YAML (pipeline_config.h)
+  std::vector<std::string> overrides;  // --set key.path=value, applied after the file
   bool final_batch = false;
   RunOpenOptions open;
   bool progress = true;  // progress line on stderr

@@ -27,8 +27,12 @@ struct PipelineConfig : frontend::KeyframeFrontendConfig {
   std::string Validate() const;
 };
 
-// Reads a YAML file onto `config` (keys: mode, keyframes, use_*, icp_*, tags, map, ...).
+// Reads a YAML file onto `config` (the keys of apps/pipeline/pipeline_config_fields.h: mode,
+// keyframes, use_*, icp_*, icp, icp_cloud, tags, landmark_observer, map, window, kf, ...).
 // Throws InputError naming the file, the line and the key.
 void LoadPipelineConfig(const std::string& path, PipelineConfig* config);
+// `--set key.path=value` (e.g. icp.max_iterations=20, window.window_size=15) through the same
+// reader; throws InputError naming the override.
+void ApplyPipelineOverride(const std::string& key_value, PipelineConfig* config);
 
 }  // namespace tofslam::pipeline

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "apps/pipeline/config_json.h"
+#include "apps/pipeline/pipeline_config_fields.h"
 #include "map/map_render.h"
 #include "sensors/atomic_file.h"
 #include "sensors/trajectory_metrics.h"
@@ -136,29 +138,9 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
                      {"colored_points", pipeline.counters().colored_points}};
   }
   report["peak_rss_mb"] = PeakRssMb();
-  report["config"] = {{"mode", config.mode},
-                      {"keyframe_min_translation_m", config.keyframes.min_translation_m},
-                      {"keyframe_min_rotation_deg", config.keyframes.min_rotation_deg},
-                      {"keyframe_max_interval_s", config.keyframes.max_interval_s},
-                      {"use_odometry", config.use_odometry},
-                      {"use_icp", config.use_icp},
-                      {"use_landmarks", config.use_landmarks},
-                      {"icp_information_scale", config.icp_information_scale},
-                      {"icp_decimation", pipeline.icp_decimation()},
-                      {"wheel_steering_offset_sigma_rad",
-                       config.wheel_odometry.steering_offset_sigma_rad},
-                      {"wheel_scale_sigma", config.wheel_odometry.scale_sigma},
-                      {"wheel_differential_scale_sigma",
-                       config.wheel_odometry.differential_scale_sigma},
-                      {"window_size", config.estimator.window.window_size},
-                      {"window_linear_solver", config.estimator.window.linear_solver},
-                      {"window_tag_gate_chi2", config.estimator.window.tag_gate_chi2},
-                      {"window_gate_reopen_after", config.estimator.window.gate_reopen_after},
-                      {"kf_tag_gate_chi2", config.estimator.kf.tag_gate_chi2},
-                      {"kf_icp_gate_chi2", config.estimator.kf.icp_gate_chi2},
-                      {"kf_gate_reopen_after", config.estimator.kf.gate_reopen_after},
-                      {"map_resolution_m", config.map.resolution_m},
-                      {"initial_pose_from_groundtruth", config.initial_pose_from_groundtruth}};
+  // Every field, under the keys of --config (the block reads back as a config file).
+  report["config"] = ConfigToJson(config);
+  report["icp_decimation"] = pipeline.icp_decimation();
   return report;
 }
 

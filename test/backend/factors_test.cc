@@ -1,6 +1,7 @@
 // Every Ceres factor: zero residual at the truth, Jacobians equal to numeric differentiation, and
 // residuals in the [δp, δθ] tangent of sensors/geometry.h. Also the marginalization prior.
 #include <ceres/manifold.h>
+#include <ceres/numeric_diff_cost_function.h>
 #include <ceres/problem.h>
 #include <gtest/gtest.h>
 
@@ -194,6 +195,56 @@ TEST(Marginalization, PriorJacobianAndSchurComplement) {
   EXPECT_LT((lin.H - schur).norm(), 1e-6 * schur.norm());
   EXPECT_LT((lin.b - bs).norm(), 1e-6 * std::max(1.0, bs.norm()));
   EXPECT_EQ(r0.size(), 12);
+}
+
+// A Euclidean 4-vector (no manifold) is not a quaternion: the prior is linear in it, with the
+// Schur complement as information. (The block kind comes from the manifold, not the size.)
+TEST(Marginalization, EuclideanFourVectorBlockIsAdditive) {
+  ceres::Problem problem;
+  Eigen::Vector4d a(0.1, -0.2, 0.3, 0.9), c(1.0, 2.0, -1.0, 0.5);
+  problem.AddParameterBlock(a.data(), 4);
+  problem.AddParameterBlock(c.data(), 4);
+  // r1 = 2 (a - a0), r2 = 3 (c - a - d): linear, so the prior is exact.
+  struct Diff {
+    Eigen::Vector4d offset;
+    double scale;
+    bool operator()(const double* x, const double* y, double* r) const {
+      for (int k = 0; k < 4; ++k) r[k] = scale * (y[k] - x[k] - offset[k]);
+      return true;
+    }
+  };
+  struct Anchor {
+    bool operator()(const double* x, double* r) const {
+      for (int k = 0; k < 4; ++k) r[k] = 2.0 * (x[k] - 0.1 * k);
+      return true;
+    }
+  };
+  problem.AddResidualBlock(new ceres::NumericDiffCostFunction<Anchor, ceres::CENTRAL, 4, 4>(new Anchor),
+                           nullptr, a.data());
+  problem.AddResidualBlock(new ceres::NumericDiffCostFunction<Diff, ceres::CENTRAL, 4, 4, 4>(
+                               new Diff{Eigen::Vector4d(1, 1, 1, 1), 3.0}),
+                           nullptr, a.data(), c.data());
+  std::vector<ceres::ResidualBlockId> all;
+  problem.GetResidualBlocks(&all);
+  const LinearizedSystem sys = Linearize(problem, all, {a.data()});
+  ASSERT_EQ(sys.Dim(), 8);
+  EXPECT_FALSE(sys.quaternion[0]);
+  std::unique_ptr<MarginalizationPrior> prior(MarginalizeLeadingBlocks(sys, 1));
+  ASSERT_NE(prior, nullptr);
+  const Eigen::MatrixXd Hmm = sys.H.topLeftCorner(4, 4);
+  const Eigen::MatrixXd Hrm = sys.H.bottomLeftCorner(4, 4);
+  const Eigen::MatrixXd schur = sys.H.bottomRightCorner(4, 4) - Hrm * Hmm.inverse() * Hrm.transpose();
+  const Eigen::VectorXd bs = sys.b.tail(4) - Hrm * Hmm.inverse() * sys.b.head(4);
+  // ½|r(c)|² of the prior is exactly ½ dcᵀ H* dc + b*ᵀ dc + const for any dc (linear in c).
+  auto cost = [&](const Eigen::Vector4d& x) {
+    const double* p[] = {x.data()};
+    Eigen::VectorXd r(prior->num_residuals());
+    EXPECT_TRUE(prior->Evaluate(p, r.data(), nullptr));
+    return 0.5 * r.squaredNorm();
+  };
+  const Eigen::Vector4d dc(0.3, -0.5, 0.2, 0.7);
+  const double expected = cost(c) + bs.dot(dc) + 0.5 * dc.dot(schur * dc);
+  EXPECT_NEAR(cost(c + dc), expected, 1e-9 * std::max(1.0, std::abs(expected)));
 }
 
 }  // namespace

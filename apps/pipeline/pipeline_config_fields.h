@@ -1,0 +1,24 @@
+// The field list of the whole pipeline config (sensors/config_fields.h): the frontend's keys at
+// the top level, then the estimator's and the map's sections. The strict loader, report.json's
+// "config" and `--set` all go through it.
+#pragma once
+
+#include "apps/pipeline/pipeline_config.h"
+#include "backend/estimator_config_fields.h"
+#include "frontend/frontend_config_fields.h"
+#include "map/voxel_map_config_fields.h"
+
+namespace tofslam::pipeline {
+
+template <class V>
+void VisitFields(V& v, PipelineConfig& c) {
+  v.Field("mode", c.mode);
+  frontend::VisitFields(v, static_cast<frontend::KeyframeFrontendConfig&>(c));
+  v.Field("build_map", c.build_map);
+  v.Section("map", c.map);
+  backend::VisitEstimatorSections(v, c.estimator);
+  v.Field("initial_pose_from_groundtruth", c.initial_pose_from_groundtruth);
+  v.Field("final_batch", c.final_batch);
+}
+
+}  // namespace tofslam::pipeline

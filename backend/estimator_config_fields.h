@@ -1,0 +1,55 @@
+// The field lists of the estimators' config structs (sensors/config_fields.h): the one place that
+// names their YAML keys (`window:` and `kf:` sections), read by the strict loader, written into
+// report.json and set by --set.
+#pragma once
+
+#include "backend/estimator_config.h"
+#include "sensors/config_fields.h"
+
+namespace tofslam::backend {
+
+template <class V>
+void VisitFields(V& v, RobustLossConfig& c) {
+  v.Field("type", c.type);
+  v.Field("scale_sigma", c.scale_sigma);
+}
+
+template <class V>
+void VisitFields(V& v, WindowConfig& c) {
+  v.Field("window_size", c.window_size);
+  v.Field("max_iterations", c.max_iterations);
+  v.Field("max_solve_time_s", c.max_solve_time_s);
+  v.Field("linear_solver", c.linear_solver);
+  v.Section("icp_loss", c.icp_loss);
+  v.Section("landmark_loss", c.landmark_loss);
+  v.Field("tag_gate_chi2", c.tag_gate_chi2);
+  v.Field("range_bearing_gate_chi2", c.range_bearing_gate_chi2);
+  v.Field("gate_reopen_after", c.gate_reopen_after);
+  v.Field("planar_prior", c.planar_prior);
+  v.Field("planar_sigma_z_m", c.planar_sigma_z_m);
+  v.Field("planar_sigma_tilt_rad", c.planar_sigma_tilt_rad);
+  v.Field("first_pose_sigma_m", c.first_pose_sigma_m);
+  v.Field("first_pose_sigma_rad", c.first_pose_sigma_rad);
+  v.Field("landmark_init_sigma_m", c.landmark_init_sigma_m);
+  v.Field("landmark_init_sigma_rad", c.landmark_init_sigma_rad);
+}
+
+template <class V>
+void VisitFields(V& v, KalmanConfig& c) {
+  v.Field("tag_gate_chi2", c.tag_gate_chi2);
+  v.Field("icp_gate_chi2", c.icp_gate_chi2);
+  v.Field("range_bearing_gate_chi2", c.range_bearing_gate_chi2);
+  v.Field("gate_reopen_after", c.gate_reopen_after);
+  v.Field("initial_sigma_m", c.initial_sigma_m);
+  v.Field("initial_sigma_rad", c.initial_sigma_rad);
+  v.Field("min_information_eigenvalue", c.min_information_eigenvalue);
+}
+
+// The estimator sections of a config file: `window:` and `kf:`.
+template <class V>
+void VisitEstimatorSections(V& v, EstimatorOptions& o) {
+  v.Section("window", o.window);
+  v.Section("kf", o.kf);
+}
+
+}  // namespace tofslam::backend
