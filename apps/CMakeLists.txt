@@ -1,6 +1,8 @@
 # Every apps/<name>_main.cc becomes build/bin/<name>. Mains are thin: parse, validate, Run().
 # Shared app code (the pipeline) lives in apps/pipeline/ as tofslam_pipeline.
 set(TOFSLAM_APP_LIBS ${TOFSLAM_LIBS})
+add_subdirectory(view)  # tofslam_view: the browser view (issue 16)
+list(PREPEND TOFSLAM_APP_LIBS tofslam_view)
 file(GLOB pipeline_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cc)
 if(pipeline_sources)
   add_library(tofslam_pipeline STATIC ${pipeline_sources})

@@ -1,11 +1,26 @@
 #include "map/color_voxel_map.h"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
+#include <tuple>
 #include <stdexcept>
 
 #include "map/color_voxel_map_impl.h"
 
 namespace tofslam::map {
+
+namespace {
+
+// A voxel's mean colour, never pure white: white is OctoMap's "no colour" (ColorOcTreeNode::
+// isColorSet), which every export and viewer uses to mark uncoloured voxels.
+octomap::ColorOcTreeNode::Color ColorOf(const ColorSum& sum) {
+  octomap::ColorOcTreeNode::Color c = sum.Mean();
+  if (c.r == 255 && c.g == 255 && c.b == 255) c.b = 254;
+  return c;
+}
+
+}  // namespace
 
 std::string VoxelMapConfig::Validate() const {
   if (!(resolution_m >= 1e-3 && resolution_m <= 10.0)) return "resolution_m must be in [0.001, 10]";
@@ -62,11 +77,30 @@ InsertResult ColorVoxelMap::Insert(const PointCloud& cloud_cam, const Eigen::Iso
   if (scan_world.size() == 0) return result;
 
   // Free space along every ray, the end voxel occupied; beyond max_range only free space up to
-  // max_range (OctoMap's computeUpdate). Not lazy: inner nodes stay consistent and prunable.
-  tree.insertPointCloud(scan_world, octomap::point3d(static_cast<float>(origin_world.x()),
-                                                     static_cast<float>(origin_world.y()),
-                                                     static_cast<float>(origin_world.z())),
-                        max_range, /*lazy_eval=*/false, impl_->config.discretize);
+  // max_range: OctoMap's insertPointCloud (computeUpdate, then updateNode on every cell), written
+  // out so that change tracking sees each cell. Not lazy: inner nodes stay consistent and prunable.
+  const octomap::point3d origin(static_cast<float>(origin_world.x()),
+                                static_cast<float>(origin_world.y()),
+                                static_cast<float>(origin_world.z()));
+  octomap::KeySet free_cells, occupied_cells;
+  if (impl_->config.discretize) {
+    tree.computeDiscreteUpdate(scan_world, origin, free_cells, occupied_cells, max_range);
+  } else {
+    tree.computeUpdate(scan_world, origin, free_cells, occupied_cells, max_range);
+  }
+  const float miss = tree.getProbMissLog(), threshold = tree.getOccupancyThresLog();
+  for (const octomap::OcTreeKey& key : free_cells) {
+    const octomap::ColorOcTreeNode* node = tree.updateNode(key, false, /*lazy_eval=*/false);
+    // Occupied before this miss (value - miss above the threshold, with float slack: a false
+    // positive only costs TakeChanges one lookup).
+    if (impl_->track_changes && node && node->getLogOdds() - miss > threshold - 1e-3f) {
+      impl_->changed.push_back(key);
+    }
+  }
+  for (const octomap::OcTreeKey& key : occupied_cells) {
+    tree.updateNode(key, true, /*lazy_eval=*/false);
+    if (impl_->track_changes) impl_->changed.push_back(key);
+  }
 
   // Colour: fold this cloud's sums into the voxel's running mean. A voxel that OctoMap did not
   // create (end point rounded beyond max_range by the discretization) keeps no colour.
@@ -75,7 +109,7 @@ InsertResult ColorVoxelMap::Insert(const PointCloud& cloud_cam, const Eigen::Iso
     if (node == nullptr) continue;
     ColorSum& total = impl_->colors[key];
     total.Add(sum.r, sum.g, sum.b, sum.n);
-    node->setColor(total.Mean());
+    node->setColor(ColorOf(total));
     ++result.colored_voxels;
   }
   return result;
@@ -142,6 +176,73 @@ void ColorVoxelMap::ForEachKnownNode(
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
     f(Eigen::Vector3d(it.getX(), it.getY(), it.getZ()), it.getSize(), tree.isNodeOccupied(*it));
   }
+}
+
+VoxelState ColorVoxelMap::Impl::State(const octomap::OcTreeKey& key) const {
+  VoxelState s;
+  s.key = {key[0], key[1], key[2]};
+  const octomap::ColorOcTreeNode* node = tree.search(key);
+  if (node == nullptr || !tree.isNodeOccupied(node)) return s;
+  s.occupied = true;
+  s.colored = LeafColor(key, *node, &s.rgb);
+  return s;
+}
+
+void ColorVoxelMap::SetChangeTracking(bool on) {
+  impl_->track_changes = on;
+  if (!on) impl_->changed = {};
+}
+
+std::vector<VoxelState> ColorVoxelMap::TakeChanges() {
+  std::vector<octomap::OcTreeKey>& keys = impl_->changed;
+  const auto less = [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
+    return std::tie(a[2], a[1], a[0]) < std::tie(b[2], b[1], b[0]);
+  };
+  std::sort(keys.begin(), keys.end(), less);
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<VoxelState> states;
+  states.reserve(keys.size());
+  for (const octomap::OcTreeKey& key : keys) states.push_back(impl_->State(key));
+  keys.clear();
+  return states;
+}
+
+std::vector<VoxelState> ColorVoxelMap::OccupiedVoxelStates() const {
+  const octomap::ColorOcTree& tree = impl_->tree;
+  const unsigned tree_depth = tree.getTreeDepth();
+  std::vector<VoxelState> states;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    ForEachLeafKey(it.getKey(), it.getDepth(), tree_depth, [&](const octomap::OcTreeKey& key) {
+      VoxelState s;
+      s.key = {key[0], key[1], key[2]};
+      s.occupied = true;
+      s.colored = impl_->LeafColor(key, *it, &s.rgb);
+      states.push_back(s);
+    });
+  }
+  std::sort(states.begin(), states.end(), [](const VoxelState& a, const VoxelState& b) {
+    return std::tie(a.key[2], a.key[1], a.key[0]) < std::tie(b.key[2], b.key[1], b.key[0]);
+  });
+  return states;
+}
+
+Eigen::Vector3d ColorVoxelMap::KeyCenter(const VoxelKey& key) const {
+  const octomap::ColorOcTree& tree = impl_->tree;
+  return {tree.keyToCoord(key[0]), tree.keyToCoord(key[1]), tree.keyToCoord(key[2])};
+}
+
+ColorVoxelMap ColorVoxelMap::ReadOt(const std::string& path) {
+  std::unique_ptr<octomap::AbstractOcTree> read(octomap::AbstractOcTree::read(path));
+  auto* color_tree = dynamic_cast<octomap::ColorOcTree*>(read.get());
+  if (color_tree == nullptr) {
+    throw std::runtime_error(path + ": not a ColorOcTree .ot file (or unreadable)");
+  }
+  VoxelMapConfig config;
+  config.resolution_m = color_tree->getResolution();
+  ColorVoxelMap map(config);  // throws for a resolution outside the valid range
+  map.impl_->tree.swapContent(*color_tree);
+  return map;
 }
 
 MapStats ColorVoxelMap::Stats() const {

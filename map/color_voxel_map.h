@@ -53,6 +53,16 @@ struct OccupiedVoxel {
   bool colored = false;  // false: no coloured point ever fell into this voxel (rgb is white)
 };
 
+// A leaf voxel's OctoMap key (x, y, z; centre = (key - 32768 + 0.5) * resolution) and its state,
+// for streaming the map to viewers (apps/view) without OctoMap types.
+using VoxelKey = std::array<uint16_t, 3>;
+struct VoxelState {
+  VoxelKey key{{0, 0, 0}};
+  bool occupied = false;
+  bool colored = false;  // false: no coloured point ever fell into it
+  std::array<uint8_t, 3> rgb{{255, 255, 255}};
+};
+
 // What one Insert did (the map never throws on bad points: it skips them and counts them).
 struct InsertResult {
   size_t points_used = 0;        // finite, non-zero points that cast a ray
@@ -89,6 +99,20 @@ class ColorVoxelMap {
   void ForEachKnownNode(
       const std::function<void(const Eigen::Vector3d& center_m, double size_m, bool occupied)>& f)
       const;
+
+  // Change tracking for live viewers. When on, Insert records the leaf keys whose state may have
+  // changed (every hit voxel, and each ray-cleared voxel that was occupied before); TakeChanges
+  // returns their current state (deduplicated, sorted) and forgets them. It may report a voxel
+  // that did not change; it never misses one that did. Off by default (then nothing is kept).
+  void SetChangeTracking(bool on);
+  std::vector<VoxelState> TakeChanges();
+  // Every occupied leaf voxel with its key (a snapshot for viewers), in key order.
+  std::vector<VoxelState> OccupiedVoxelStates() const;
+  Eigen::Vector3d KeyCenter(const VoxelKey& key) const;
+
+  // Reads a ColorOcTree .ot (as WriteOt writes it; colours white = uncoloured, OctoMap's
+  // convention). Throws std::runtime_error naming the path when it cannot be read.
+  static ColorVoxelMap ReadOt(const std::string& path);
 
   // Exports, each written atomically (temporary name, then rename). Throw std::runtime_error naming
   // the path on failure, leaving no partial file.

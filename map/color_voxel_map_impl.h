@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <unordered_map>
+#include <vector>
 
 #include "map/color_voxel_map.h"
 
@@ -50,7 +51,8 @@ struct ColorVoxelMap::Impl {
                  std::array<uint8_t, 3>* rgb) const {
     const auto it = colors.find(key);
     if (it != colors.end() && it->second.n > 0) {
-      const auto c = it->second.Mean();
+      auto c = it->second.Mean();
+      if (c.r == 255 && c.g == 255 && c.b == 255) c.b = 254;  // white is "no colour" (ColorOf)
       *rgb = {c.r, c.g, c.b};
       return true;
     }
@@ -59,7 +61,12 @@ struct ColorVoxelMap::Impl {
     return node.isColorSet();
   }
 
+  // The state of the leaf voxel at `key` (unknown and free are both "not occupied").
+  VoxelState State(const octomap::OcTreeKey& key) const;
+
   VoxelMapConfig config;
+  bool track_changes = false;
+  std::vector<octomap::OcTreeKey> changed;  // keys touched since the last TakeChanges
   mutable octomap::ColorOcTree tree;  // mutable: exports refresh inner-node colours (a cache)
   ColorTable colors;
 };
