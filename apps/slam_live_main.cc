@@ -6,14 +6,19 @@
 //   v4l2:/dev/videoN      a colour camera through OpenCV's V4L2 capture
 //   udp:[HOST:]PORT       wheel encoders, lines "stamp left_ticks right_ticks [steering_rad]"
 //   serial:/dev/ttyX[@B]  the same line protocol over a serial port
+//   --serve [HOST:]PORT   the live map in a browser (apps/view; token needed off loopback)
 // SIGINT / SIGTERM drain the queues, finalize the window, write map and trajectory, exit 0.
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
 
 #include "apps/pipeline/live_runner.h"
+#include "apps/pipeline/view_feed.h"
+#include "apps/view/view_server.h"
 #include "sensors/replay_source.h"
 #include "sensors/run_config_io.h"
 #include "sensors/run_reader.h"
@@ -52,6 +57,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--slow-mapping-ms", o.slow_mapping_ms, "test: extra ms per map insertion");
   app.add_flag("!--no-status", o.status_line, "no status line on stderr");
+  std::string serve, token;
+  double serve_linger_s = 0.0;
+  app.add_option("--serve", serve, "browser view on [HOST:]PORT (HOST defaults to 127.0.0.1)");
+  app.add_option("--token", token, "view access token (else env TOFSLAM_VIEW_TOKEN)");
+  app.add_option("--serve-linger", serve_linger_s, "keep serving the final map this long (s)")
+      ->check(CLI::Range(0.0, 1e6));
   CLI11_PARSE(app, argc, argv);
 
   struct sigaction sa {};
@@ -95,7 +106,23 @@ int main(int argc, char** argv) {
     if (!have_config) {
       throw std::invalid_argument("device sources need --calibration run.yaml");
     }
-    return tofslam::pipeline::RunLive(std::move(o), &g_stop);
+    std::unique_ptr<tofslam::view::ViewHub> hub;
+    std::unique_ptr<tofslam::view::ViewServer> server;
+    if (!serve.empty()) {
+      tofslam::view::ViewServerOptions so_view;
+      tofslam::view::ParseServeSpec(serve, &so_view);
+      so_view.token = tofslam::view::TokenFromFlagOrEnv(token);
+      hub = std::make_unique<tofslam::view::ViewHub>(
+          tofslam::view::ViewHubConfig{}, tofslam::pipeline::ViewInfo(o.run_config, "slam_live"));
+      server = std::make_unique<tofslam::view::ViewServer>(hub.get(), so_view);
+      std::cerr << "slam_live: view at " << server->url() << std::endl;
+      o.view = hub.get();
+    }
+    const int status = tofslam::pipeline::RunLive(std::move(o), &g_stop);
+    for (double t = 0.0; server && t < serve_linger_s && !g_stop.load(); t += 0.05) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return status;
   } catch (const std::exception& e) {
     std::cerr << "slam_live: " << e.what() << "\n";
     return 1;

@@ -18,6 +18,7 @@
 
 #include "apps/pipeline/slam_outputs.h"
 #include "apps/pipeline/slam_pipeline.h"
+#include "apps/pipeline/view_feed.h"
 #include "map/color_voxel_map.h"
 #include "map/map_render.h"
 #include "sensors/atomic_file.h"
@@ -159,9 +160,11 @@ class InputQueues {
 class MappingThread {
  public:
   MappingThread(const map::VoxelMapConfig& config, size_t capacity, double slow_ms,
-                double snapshot_every_s, std::string out_dir, std::string title)
+                double snapshot_every_s, std::string out_dir, std::string title,
+                view::ViewHub* view)
       : map_(config), capacity_(capacity), slow_ms_(slow_ms), snapshot_every_s_(snapshot_every_s),
-        out_dir_(std::move(out_dir)), title_(std::move(title)), thread_([this] { Loop(); }) {}
+        out_dir_(std::move(out_dir)), title_(std::move(title)), view_(view),
+        thread_([this] { Loop(); }) {}
   ~MappingThread() { Join(); }
 
   void Push(PointCloud cloud, const Eigen::Isometry3d& T_world_cam) {
@@ -195,6 +198,10 @@ class MappingThread {
     Eigen::Isometry3d T_world_cam;
   };
   void Loop() {
+    if (view_) {
+      map_.SetChangeTracking(true);
+      view_->PublishMapRebuilt({}, map_.config().resolution_m);
+    }
     auto last_snapshot = std::chrono::steady_clock::now();
     while (true) {
       Item item;
@@ -207,6 +214,7 @@ class MappingThread {
         space_.notify_all();
       }
       map_.Insert(item.cloud, item.T_world_cam);
+      if (view_) view_->PublishMapChanges(map_.TakeChanges());
       ++insertions_;
       positions_.push_back(item.T_world_cam.translation());
       if (slow_ms_ > 0) {
@@ -234,6 +242,7 @@ class MappingThread {
   size_t capacity_;
   double slow_ms_, snapshot_every_s_;
   std::string out_dir_, title_;
+  view::ViewHub* view_;
   std::mutex mu_;
   std::condition_variable ready_, space_;
   std::deque<Item> queue_;
@@ -297,7 +306,8 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   if (config.build_map) {
     mapping = std::make_unique<MappingThread>(config.map, options.map_queue_capacity,
                                               options.slow_mapping_ms, options.snapshot_every_s,
-                                              options.out_dir, options.run_name + " (live)");
+                                              options.out_dir, options.run_name + " (live)",
+                                              options.view);
     pipeline.SetMapSink([&mapping](int64_t, PointCloud cloud, const Eigen::Isometry3d& T) {
       mapping->Push(std::move(cloud), T);
     });
@@ -314,6 +324,8 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   if (!options.pose_udp.empty()) udp = std::make_unique<PoseUdp>(options.pose_udp);
 
   // Latency bookkeeping: arrival time of each depth frame, by stamp.
+  std::optional<ViewFeed> view;
+  if (options.view) view.emplace(options.view, options.run_config, options.landmarks);
   std::map<double, double> arrival_by_stamp;
   std::vector<double> latencies_ms;
   double first_stamp = NAN, last_stamp = NAN;
@@ -323,6 +335,7 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
       latencies_ms.push_back((SteadyNowS() - it->second) * 1e3);
       arrival_by_stamp.erase(arrival_by_stamp.begin(), std::next(it));
     }
+    if (view) view->OnPose(stamp, T);
     if (options.poses_to_stdout || udp) {
       const std::string line = FormatTumLine(stamp, T) + "\n";
       if (options.poses_to_stdout) {
@@ -386,17 +399,20 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
         ScopedStage s(nullptr, "");
         pipeline.OnDepth(std::move(e.depth));
         frame_ms.push_back(s.ElapsedMs());
+        if (view) view->AfterDepth(pipeline);
         break;
       }
       case EventType::kColor:
+        if (options.view) options.view->PublishImage(e.color.stamp, e.color.image);
         pipeline.OnColor(std::move(e.color));
         break;
     }
     const double now = SteadyNowS();
-    if (options.status_line && now - last_status >= 1.0) {
+    if ((options.status_line || view) && now - last_status >= 1.0) {
       const double rate = (depth_in - depth_at_last_status) / (now - last_status);
       const double lat = latencies_ms.empty() ? 0.0 : latencies_ms.back();
-      std::fprintf(stderr,
+      if (view) view->Status(pipeline, rate, lat, static_cast<int64_t>(queues.dropped_depth()));
+      if (options.status_line) std::fprintf(stderr,
                    "\rslam_live: %.1f Hz depth in, latency %.1f ms, dropped %zu depth / %zu rgb, "
                    "queues: input %zu map %zu   ",
                    rate, lat, queues.dropped_depth(), queues.dropped_color(), queues.Depth(),
@@ -413,6 +429,10 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
 
   pipeline.Finish();
   if (mapping) mapping->Join();
+  if (view) {
+    view->AfterDepth(pipeline);
+    options.view->PublishEnd();
+  }
   if (recorder) {
     for (const StampedPose& p : gt) recorder->AddGroundTruth(p.stamp, p.pose);
     recorder->Close();

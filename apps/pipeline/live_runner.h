@@ -16,6 +16,10 @@
 #include "sensors/source.h"
 #include "sensors/tum_io.h"
 
+namespace tofslam::view {
+class ViewHub;
+}
+
 namespace tofslam::pipeline {
 
 struct LiveOptions {
@@ -37,6 +41,7 @@ struct LiveOptions {
   double slow_mapping_ms = 0.0;      // test hook: extra time per map insertion
   bool status_line = true;           // status on stderr every second
   double reorder_wait_s = 0.05;      // how long an event waits for earlier ones of other sources
+  view::ViewHub* view = nullptr;     // --serve: the browser view, fed map changes, poses, images
 };
 
 // Returns the exit status. `stop` is polled; set it from a signal handler to shut down cleanly.

@@ -14,7 +14,7 @@ if(CIVETWEB_INCLUDE_DIR AND CIVETWEB_LIBRARY)
 endif()
 set(TOFSLAM_THREE_JS_DIR "/usr/share/javascript/three" CACHE PATH "three.js (Debian libjs-three)")
 if(civetweb_FOUND AND EXISTS "${TOFSLAM_THREE_JS_DIR}/three.min.js")
-  target_link_libraries(tofslam_view PRIVATE ${CIVETWEB_LIBRARY})
+  target_link_libraries(tofslam_view PRIVATE ${CIVETWEB_LIBRARY} ${CMAKE_DL_LIBS})
   target_include_directories(tofslam_view PRIVATE ${CIVETWEB_INCLUDE_DIR})
   target_compile_definitions(tofslam_view PRIVATE TOFSLAM_HAVE_CIVETWEB=1
     TOFSLAM_VIEW_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web"

@@ -63,6 +63,8 @@ std::string ViewServer::url() const { return {}; }
 #include <civetweb.h>
 
 #include <arpa/inet.h>
+#include <dlfcn.h>
+#include <pthread.h>
 
 #include <atomic>
 #include <cstdlib>
@@ -72,6 +74,19 @@ std::string ViewServer::url() const { return {}; }
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+
+// Debian's libcivetweb is built with USE_STACK_SIZE=102400: its worker threads get 100 KB stacks,
+// and glibc carves every loaded library's static TLS out of a thread's stack (glibc bug 11787).
+// slam_live loads Ceres' dependencies (libmetis, libglog: ~64 KB of TLS), which leaves civetweb
+// too little stack: it crashed in the WebSocket handshake. This executable-level definition
+// interposes on civetweb's call (ELF symbol interposition) and raises small stack requests to
+// 1 MB; larger requests, and every other caller's, are passed on unchanged.
+extern "C" int pthread_attr_setstacksize(pthread_attr_t* attr, size_t size) {
+  using Fn = int (*)(pthread_attr_t*, size_t);
+  static const Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "pthread_attr_setstacksize"));
+  constexpr size_t kMinStackBytes = size_t{1} << 20;
+  return real(attr, size < kMinStackBytes ? kMinStackBytes : size);
+}
 
 namespace tofslam::view {
 
