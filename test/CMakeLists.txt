@@ -4,7 +4,7 @@
 # TOFSLAM_DATASETS (compile definitions), and skip when shared data is absent.
 
 find_package(octomap REQUIRED)  # end-to-end tests read the maps back with OctoMap's readers
-foreach(folder sensors frontend backend map apps)
+foreach(folder sensors frontend backend map apps view)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
   foreach(src ${tests})
     get_filename_component(name ${src} NAME_WE)

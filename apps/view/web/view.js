@@ -255,7 +255,7 @@ function applyBinary(buf) {
     const url = URL.createObjectURL(new Blob([buf.slice(28)], { type: 'image/jpeg' }));
     const img = $('camera');
     if (img.dataset.url) URL.revokeObjectURL(img.dataset.url);
-    img.src = url; img.dataset.url = url;
+    img.src = url; img.dataset.url = url; img.style.visibility = 'visible';
     $('camera-info').textContent = `camera ${w}x${h}, t = ${stamp.toFixed(2)} s`;
   }
 }
@@ -326,18 +326,19 @@ $('color-height').onclick = () => { vox.colorMode = 'height'; setMode('color', '
 
 function mapCenter() {
   if (vox.count === 0) return new THREE.Vector3();
+  return mapBox().getCenter(new THREE.Vector3());
+}
+function mapBox() {
   const box = new THREE.Box3();
   for (let i = 0; i < vox.count; i += Math.max(1, vox.count / 5000 | 0)) {
     box.expandByPoint(new THREE.Vector3(vox.center[i * 3], vox.center[i * 3 + 1], vox.center[i * 3 + 2]));
   }
-  return box.getCenter(new THREE.Vector3());
+  return box;
 }
-function mapExtent() {
-  let e = 0;
-  for (let i = 0; i < vox.count; i += Math.max(1, vox.count / 5000 | 0)) {
-    e = Math.max(e, Math.hypot(vox.center[i * 3], vox.center[i * 3 + 1]));
-  }
-  return e;
+function mapExtent() {  // half the larger horizontal side of the map's box
+  if (vox.count === 0) return 4;
+  const s = mapBox().getSize(new THREE.Vector3());
+  return 0.5 * Math.max(s.x, s.y);
 }
 
 let framedOnce = false;
@@ -345,9 +346,10 @@ function frame() {
   flushVoxels();
   if (!framedOnce && vox.count > 0) {  // first map: look at it
     framedOnce = true;
-    const c = mapCenter(), e = Math.max(4, mapExtent());
+    const c = mapCenter(), e = Math.max(3, mapExtent());
     controls.target.copy(c);
-    camera.position.set(c.x - 0.6 * e, c.y - 0.9 * e, c.z + 0.9 * e);
+    camera.position.set(c.x - 0.5 * e, c.y - 1.1 * e, c.z + 1.0 * e);
+    grid.position.set(Math.round(c.x), Math.round(c.y), 0);
   }
   if (viewMode === 'follow' && lastPose) {
     const p = robot.position;
