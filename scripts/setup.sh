@@ -1,12 +1,19 @@
 #!/usr/bin/env bash
 # Installs the Debian packages tofslam needs (only when one is missing), then configures and builds.
 #   scripts/setup.sh [--sanitize]     build into build/ (or build-asan/ with --sanitize)
+#   scripts/setup.sh --test-deps      also install what only tests need (chromium for the browser
+#                                     view test, ~300 MB), then build into build/
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(cmake g++ make pkg-config libeigen3-dev libceres-dev libsuitesparse-dev libopencv-dev
   libapriltag-dev liboctomap-dev libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libopenni2-dev)
+  libgtest-dev libgmock-dev libbenchmark-dev libopenni2-dev
+  libcivetweb-dev libjs-three python3-websockets)  # the browser view (apps/view) and its tests
+if [ "${1:-}" = "--test-deps" ]; then
+  PACKAGES+=(chromium)
+  shift
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

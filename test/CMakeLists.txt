@@ -23,3 +23,20 @@ foreach(folder sensors frontend backend map apps view)
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endforeach()
 endforeach()
+
+# The browser view end to end (apps/view): Debian's python3-websockets as the client, headless
+# Chromium for the page (that test skips with a message when chromium is absent).
+if(TOFSLAM_VIEW_SERVER)
+  execute_process(COMMAND /usr/bin/python3 -c "import websockets" RESULT_VARIABLE _no_websockets
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(_no_websockets EQUAL 0)
+    add_test(NAME view_server_test COMMAND /usr/bin/python3
+             ${CMAKE_CURRENT_SOURCE_DIR}/view/view_server_test.py ${CMAKE_BINARY_DIR}/bin)
+    add_test(NAME view_browser_test COMMAND /usr/bin/python3
+             ${CMAKE_CURRENT_SOURCE_DIR}/view/view_browser_test.py ${CMAKE_BINARY_DIR}/bin)
+    set_tests_properties(view_server_test view_browser_test PROPERTIES TIMEOUT 180)
+    set_tests_properties(view_browser_test PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+  else()
+    message(STATUS "view tests: OFF (needs python3-websockets; scripts/setup.sh installs it)")
+  endif()
+endif()

@@ -168,7 +168,13 @@ bool ViewServer::Impl::Authorized(mg_connection* conn) const {
 int ViewServer::Impl::HandleRequest(mg_connection* conn) {
   const mg_request_info* ri = mg_get_request_info(conn);
   if (!Authorized(conn)) {
-    mg_send_http_error(conn, 401, "%s", "access token required");
+    // A constant response written as is: civetweb's mg_send_http_error and response-header
+    // functions leave out the status line and headers when the request asks for a WebSocket
+    // upgrade (it already treats the connection as a WebSocket).
+    static const char kUnauthorized[] =
+        "HTTP/1.1 401 Unauthorized\r\nContent-Type: text/plain\r\nContent-Length: 22\r\n"
+        "Connection: close\r\n\r\naccess token required\n";
+    mg_write(conn, kUnauthorized, sizeof(kUnauthorized) - 1);
     return 401;
   }
   const std::string uri = ri->local_uri_raw ? ri->local_uri_raw : "";

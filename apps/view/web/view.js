@@ -192,6 +192,7 @@ scene.add(tagGroup);
 function applyTags(m) {
   tagGroup.children.slice().forEach((c) => { tagGroup.remove(c); c.geometry.dispose(); });
   const lines = [];
+  let unseen = 0;
   for (const t of m.tags) {
     const seen = t.last_seen !== null;
     const mesh = new THREE.Mesh(new THREE.PlaneBufferGeometry(t.size_m, t.size_m),
@@ -199,8 +200,10 @@ function applyTags(m) {
     mesh.position.set(t.p[0], t.p[1], t.p[2]);
     mesh.quaternion.set(t.q[0], t.q[1], t.q[2], t.q[3]);
     tagGroup.add(mesh);
-    lines.push(`tag ${t.id}${t.known ? '' : ' (new)'}: ${seen ? 'seen ' + t.last_seen.toFixed(1) + ' s' : 'not seen'}`);
+    if (seen) lines.push(`tag ${t.id}${t.known ? '' : ' (not in the map)'}: last seen ${t.last_seen.toFixed(1)} s`);
+    else ++unseen;
   }
+  if (unseen) lines.push(`${unseen} known tag${unseen > 1 ? 's' : ''} not seen yet`);
   $('tags').textContent = lines.join('\n');
   $('tags').style.whiteSpace = 'pre';
 }
@@ -222,7 +225,7 @@ function applyBinary(buf) {
   const dv = new DataView(buf);
   const type = dv.getUint8(0), version = dv.getUint8(1);
   if (version !== PROTOCOL) { console.warn('protocol version', version); return; }
-  document.body.dataset.mapSeq = String(dv.getUint32(4, true));
+  if (type === 1 || type === 2) document.body.dataset.mapSeq = String(dv.getUint32(4, true));
   if (type === 1) {  // snapshot
     clearVoxels(dv.getFloat32(16, true));
     const n = dv.getUint32(20, true);
