@@ -19,6 +19,7 @@ struct View {
   Eigen::Vector3d u_axis, v_axis, depth_axis;
   std::string description;
   bool top_down = true;
+  double max_depth_m = std::numeric_limits<double>::infinity();  // slab: voxels nearer than this
 };
 
 // Page layout in pixels.
@@ -42,17 +43,10 @@ std::string FormatMetres(double m) {
   return buf;
 }
 
-// Colour for uncoloured voxels: a blue-green-yellow ramp over height t in [0, 1].
-cv::Scalar HeightColor(double t) {
-  static const double stops[5][3] = {
-      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
-  t = std::clamp(t, 0.0, 1.0) * 4.0;
-  const int i = std::min(3, static_cast<int>(t));
-  const double f = t - i;
-  return cv::Scalar(stops[i][0] + f * (stops[i + 1][0] - stops[i][0]),
-                    stops[i][1] + f * (stops[i + 1][1] - stops[i][1]),
-                    stops[i][2] + f * (stops[i + 1][2] - stops[i][2]));
-}
+// Uncoloured voxels (no coloured point ever fell into them; white in map.ply / map.ot, OctoMap's
+// "no colour") are drawn in one marker colour, the same as the browser view's, and named in the
+// legend, so a picture never passes them off as measured colour.
+const cv::Scalar kUncolored(255, 0, 255);
 
 cv::Scalar ToScalar(const std::array<uint8_t, 3>& rgb) { return cv::Scalar(rgb[0], rgb[1], rgb[2]); }
 
@@ -61,13 +55,13 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   std::vector<OccupiedVoxel> voxels = map.OccupiedVoxels();
   voxels.erase(std::remove_if(voxels.begin(), voxels.end(),
                               [&](const OccupiedVoxel& v) {
-                                return v.center_m.z() - 0.5 * v.size_m > options.z_max_m;
+                                return v.center_m.z() - 0.5 * v.size_m > options.z_max_m ||
+                                       view.depth_axis.dot(v.center_m) > view.max_depth_m;
                               }),
                voxels.end());
 
   // Extent of voxels and trajectories in (u, v).
   Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-  double z_lo = 1e300, z_hi = -1e300;
   auto grow = [&](const Eigen::Vector3d& p, double half) {
     const Eigen::Vector2d q(view.u_axis.dot(p), view.v_axis.dot(p));
     lo = lo.cwiseMin((q.array() - half).matrix());
@@ -75,8 +69,6 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   };
   for (const OccupiedVoxel& v : voxels) {
     grow(v.center_m, 0.5 * v.size_m);
-    z_lo = std::min(z_lo, v.center_m.z());
-    z_hi = std::max(z_hi, v.center_m.z());
   }
   for (const TrajectoryOverlay& t : trajectories) {
     for (const Eigen::Vector3d& p : t.positions_m) {
@@ -96,6 +88,9 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   for (const TrajectoryOverlay& t : trajectories) entries.emplace_back(t.name + " (dot: start)", ToScalar(t.rgb));
   if (options.show_free_space) entries.emplace_back("free space", kFree);
   entries.emplace_back("occupied voxels: their colour", cv::Scalar(120, 60, 30));
+  const size_t uncolored = static_cast<size_t>(std::count_if(
+      voxels.begin(), voxels.end(), [](const OccupiedVoxel& v) { return !v.colored; }));
+  if (uncolored > 0) entries.emplace_back("no colour measured (white in .ply/.ot)", kUncolored);
   int legend_text_w = 0, base = 0;
   for (const auto& e : entries) {
     legend_text_w = std::max(legend_text_w, cv::getTextSize(e.first, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base).width);
@@ -138,6 +133,7 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   if (options.show_free_space) {
     map.ForEachKnownNode([&](const Eigen::Vector3d& c, double size, bool occupied) {
       if (occupied || c.z() - 0.5 * size > options.z_max_m) return;
+      if (view.depth_axis.dot(c) > view.max_depth_m) return;
       const cv::Rect r = footprint(c, size);
       if (r.area() > 0) img(r).setTo(kFree);
     });
@@ -161,8 +157,7 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   std::vector<float> best(static_cast<size_t>(plot_w) * plot_h, std::numeric_limits<float>::infinity());
   std::vector<std::array<uint32_t, 4>> sums(best.size(), {0, 0, 0, 0});
   for (const OccupiedVoxel& v : voxels) {
-    const cv::Scalar c = v.colored ? ToScalar(v.rgb)
-                                   : HeightColor((v.center_m.z() - z_lo) / std::max(1e-6, z_hi - z_lo));
+    const cv::Scalar c = v.colored ? ToScalar(v.rgb) : kUncolored;
     const float depth = static_cast<float>(view.depth_axis.dot(v.center_m));
     const cv::Rect r = footprint(v.center_m, v.size_m);
     for (int y = r.y; y < r.y + r.height; ++y) {
@@ -249,7 +244,7 @@ View TopDownView() {
 
 // Side view across the principal horizontal axis of the occupied voxels, seen from its right-hand
 // side, so a long corridor fills the picture's width whatever its heading.
-View SideView(const ColorVoxelMap& map, bool average) {
+View SideView(const ColorVoxelMap& map, bool average, double slab_m) {
   const std::vector<OccupiedVoxel> voxels = map.OccupiedVoxels();
   Eigen::Vector2d a = Eigen::Vector2d::UnitX();
   if (voxels.size() >= 2) {
@@ -274,10 +269,21 @@ View SideView(const ColorVoxelMap& map, bool average) {
   // With right = u and up = z the viewer looks along z x u: the nearest voxel has the smallest
   // coordinate along that axis.
   const Eigen::Vector3d away = Eigen::Vector3d::UnitZ().cross(u);
-  char desc[160];
-  std::snprintf(desc, sizeof(desc), "side view (right = %.2f x %+.2f y, up = z; %s per cell)", a.x(),
-                a.y(), average ? "average" : "nearest voxel");
-  return {u, Eigen::Vector3d::UnitZ(), away, desc, false};
+  // A slab: only voxels within slab_m of the nearest one along the viewing axis (by default the
+  // nearer half of the map), so the far side of a loop does not show through the near one.
+  double near = 1e300, far = -1e300;
+  for (const OccupiedVoxel& v : voxels) {
+    near = std::min(near, away.dot(v.center_m));
+    far = std::max(far, away.dot(v.center_m));
+  }
+  const double slab = slab_m > 0.0 ? slab_m : 0.5 * (far - near) + 1e-6;
+  char desc[200];
+  std::snprintf(desc, sizeof(desc),
+                "side view (right = %.2f x %+.2f y, up = z; %s per cell; the nearest %.1f m slab)",
+                a.x(), a.y(), average ? "average" : "nearest voxel", voxels.empty() ? 0.0 : slab);
+  View view{u, Eigen::Vector3d::UnitZ(), away, desc, false};
+  if (!voxels.empty()) view.max_depth_m = near + slab;
+  return view;
 }
 
 }  // namespace
@@ -291,7 +297,8 @@ ImageRgb8 RenderTopDown(const ColorVoxelMap& map, const std::vector<TrajectoryOv
 
 ImageRgb8 RenderSide(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
                      const std::string& title, const MapRenderOptions& options) {
-  return Render(map, trajectories, title, options, SideView(map, options.average_column_color));
+  return Render(map, trajectories, title, options,
+                SideView(map, options.average_column_color, options.side_slab_m));
 }
 
 void RenderTopDownPng(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,

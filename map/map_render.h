@@ -1,6 +1,6 @@
 // Pictures of a ColorVoxelMap for the operator and the README: a top-down view (occupied voxels in
-// their colours, projected along z) and a side view (projected across the map's principal
-// horizontal axis), each with trajectories, a legend, a scale bar and a title. OpenCV drawing; the
+// their colours, projected along z; uncoloured ones in a marker colour) and a side view (a slab
+// projected across the map's principal horizontal axis), each with trajectories, a legend, a scale bar and a title. OpenCV drawing; the
 // PNGs are written atomically.
 #pragma once
 
@@ -31,6 +31,9 @@ struct MapRenderOptions {
   // average colour of every voxel projecting into the cell.
   bool average_column_color = false;
   bool show_free_space = true;  // known free space in light grey, unknown space white
+  // Side view: only voxels within this distance of the nearest one along the viewing axis, so
+  // the far side of a loop does not overlap the near one. 0: the nearer half of the map.
+  double side_slab_m = 0.0;
 };
 
 // The views as images (RGB), for tests and for apps that compose pictures.
