@@ -4,7 +4,9 @@
 // printed by bench/view_live_bench.py on a real replay.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <random>
+#include <thread>
 
 #include "apps/view/view_hub.h"
 #include "apps/view/view_protocol.h"
@@ -43,6 +45,32 @@ void BM_SnapshotEncode1M(benchmark::State& state) {
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
 }
 BENCHMARK(BM_SnapshotEncode1M)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// How long a publisher (the pipeline thread's PublishPose) can wait while a client's 1 M voxel
+// snapshot is being made: only the table copy holds the lock, the encoding does not.
+void BM_PoseWhileSnapshot1M(benchmark::State& state) {
+  ViewHub hub(ViewHubConfig{}, {});
+  hub.PublishMapRebuilt(Voxels(1000000), 0.05);
+  double worst_ms = 0.0;
+  for (auto _ : state) {
+    const int id = hub.AddClient();
+    std::thread client([&] {
+      ViewMessage m;
+      hub.Next(id, 0.0, &m);
+    });
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+    while (std::chrono::steady_clock::now() < end) {
+      const auto t0 = std::chrono::steady_clock::now();
+      hub.PublishPose(0.0, Eigen::Isometry3d::Identity());
+      worst_ms = std::max(worst_ms, std::chrono::duration<double, std::milli>(
+                                        std::chrono::steady_clock::now() - t0).count());
+    }
+    client.join();
+    hub.RemoveClient(id);
+  }
+  state.counters["worst_publish_ms"] = worst_ms;
+}
+BENCHMARK(BM_PoseWhileSnapshot1M)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // A keyframe's worth of changes (3000 voxels, a third new) diffed and encoded for 8 clients.
 void BM_DeltaPublish(benchmark::State& state) {

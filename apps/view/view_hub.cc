@@ -41,6 +41,7 @@ void ViewHub::Broadcast(const ViewMessage& m) {
       c.queue.clear();
       c.head = 0;
       c.bytes = 0;
+      c.initial_left = 0;
       c.needs_snapshot = true;
       ++resnapshots_;
       continue;
@@ -90,6 +91,7 @@ void ViewHub::PublishMapRebuilt(const std::vector<map::VoxelState>& occupied, do
     c.queue.clear();
     c.head = 0;
     c.bytes = 0;
+    c.initial_left = 0;
     c.needs_snapshot = true;
   }
   ready_.notify_all();
@@ -190,20 +192,29 @@ void ViewHub::PublishEnd() {
   Broadcast(*end_);
 }
 
-std::vector<ViewMessage> ViewHub::InitialMessages() const {
-  std::vector<ViewMessage> out;
-  json hello = info_;
-  hello["type"] = "hello";
-  hello["protocol"] = kViewProtocolVersion;
-  hello["resolution_m"] = resolution_m_;
-  out.push_back(Text(hello));
-  std::vector<std::pair<uint64_t, uint32_t>> voxels(voxels_.begin(), voxels_.end());
-  out.push_back({true, std::make_shared<const std::string>(
-                           EncodeSnapshot(map_seq_, resolution_m_, voxels))});
-  out.push_back(Text(TrajectoryMessage(0, trajectory_)));
+ViewHub::StateCopy ViewHub::CopyState() const {
+  StateCopy s;
+  s.hello = info_;
+  s.hello["type"] = "hello";
+  s.hello["protocol"] = kViewProtocolVersion;
+  s.hello["resolution_m"] = resolution_m_;
+  s.resolution_m = resolution_m_;
+  s.map_seq = map_seq_;
+  s.voxels.assign(voxels_.begin(), voxels_.end());
+  s.trajectory = trajectory_;
   for (const auto* m : {&last_tags_, &last_status_, &last_pose_, &last_image_, &end_}) {
-    if (*m) out.push_back(**m);
+    if (*m) s.latest.push_back(**m);
   }
+  return s;
+}
+
+std::vector<ViewMessage> ViewHub::InitialMessages(const StateCopy& state) {
+  std::vector<ViewMessage> out;
+  out.push_back(Text(state.hello));
+  out.push_back({true, std::make_shared<const std::string>(
+                           EncodeSnapshot(state.map_seq, state.resolution_m, state.voxels))});
+  out.push_back(Text(TrajectoryMessage(0, state.trajectory)));
+  out.insert(out.end(), state.latest.begin(), state.latest.end());
   return out;
 }
 
@@ -227,16 +238,35 @@ bool ViewHub::Next(int id, double timeout_s, ViewMessage* out) {
     if (it == clients_.end() || shutdown_) return false;
     Client& c = it->second;
     if (c.needs_snapshot) {
-      // The backlog is replaced by the current state (encoded under the lock so that no delta
-      // can fall between the snapshot and the queue).
-      c.queue = InitialMessages();
+      // The backlog is replaced by the current state: copied now (later messages queue behind
+      // it), encoded without the lock so that publishers never wait for a snapshot.
+      c.needs_snapshot = false;
+      c.queue.clear();
       c.head = 0;
       c.bytes = 0;
-      c.needs_snapshot = false;
+      c.initial_left = 0;
+      const uint64_t generation = ++c.generation;
+      const StateCopy state = CopyState();
+      lock.unlock();
+      std::vector<ViewMessage> initial = InitialMessages(state);
+      lock.lock();
+      it = clients_.find(id);
+      if (it == clients_.end()) return false;
+      Client& again = it->second;
+      if (again.generation != generation || again.needs_snapshot) continue;  // overtaken
+      again.initial_left = initial.size();
+      again.queue.insert(again.queue.begin() + static_cast<std::ptrdiff_t>(again.head),
+                         std::make_move_iterator(initial.begin()),
+                         std::make_move_iterator(initial.end()));
+      continue;
     }
     if (c.head < c.queue.size()) {
       *out = std::move(c.queue[c.head++]);
-      c.bytes -= std::min(c.bytes, out->data->size());
+      if (c.initial_left > 0) {
+        --c.initial_left;
+      } else {
+        c.bytes -= std::min(c.bytes, out->data->size());
+      }
       if (c.head == c.queue.size()) {
         c.queue.clear();
         c.head = 0;

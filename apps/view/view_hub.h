@@ -92,10 +92,23 @@ class ViewHub {
     size_t head = 0;
     size_t bytes = 0;
     bool needs_snapshot = true;
+    uint64_t generation = 0;  // of its last snapshot request
+    size_t initial_left = 0;  // messages at the queue's head that are the snapshot set (their
+                              // bytes are not counted against the bound)
+  };
+  // What a new client is sent first, copied under the lock and encoded outside it.
+  struct StateCopy {
+    nlohmann::json hello;
+    double resolution_m = 0.0;
+    uint32_t map_seq = 0;
+    std::vector<std::pair<uint64_t, uint32_t>> voxels;
+    std::vector<StampedPose> trajectory;
+    std::vector<ViewMessage> latest;  // tags, status, pose, image, end
   };
   void Broadcast(const ViewMessage& m);                 // mu_ held
   void BroadcastText(const nlohmann::json& j);          // mu_ held
-  std::vector<ViewMessage> InitialMessages() const;     // mu_ held
+  StateCopy CopyState() const;                          // mu_ held
+  static std::vector<ViewMessage> InitialMessages(const StateCopy& state);
   static ViewMessage Text(const nlohmann::json& j);
 
   ViewHubConfig config_;

@@ -164,6 +164,18 @@ class ViewServerTest(unittest.TestCase):
             self.assertGreater(len(state.voxels), 500)
         finally:
             server.close()
+        # The token from the environment.
+        env = dict(os.environ, TOFSLAM_VIEW_TOKEN='from-env')
+        port = free_port()
+        proc = subprocess.Popen([BIN + '/map_view', self.out + '/map.ot', '--serve', str(port)], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            wait_listening(port, proc)
+            self.assertEqual(http_get(port, '/')[0], 401)
+            self.assertEqual(http_get(port, '/?token=from-env')[0], 200)
+        finally:
+            proc.terminate()
+            proc.wait(timeout=10)
         # Any other address than loopback without a token: refused at start.
         p = subprocess.run([BIN + '/map_view', self.out + '/map.ot', '--serve', '0.0.0.0:%d' % free_port()],
                            capture_output=True, text=True, timeout=20, env={'PATH': os.environ.get('PATH', '')})
