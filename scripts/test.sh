@@ -10,5 +10,5 @@ if [ "${1:-}" = "--sanitize" ]; then
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 fi
-scripts/setup.sh "$@"
+scripts/setup.sh --test-deps "$@"  # --test-deps: chromium for the browser view test
 ctest --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error -j2

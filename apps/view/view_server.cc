@@ -2,6 +2,7 @@
 // libcivetweb-dev at configure time the server is left out and its constructor says so.
 #include "apps/view/view_server.h"
 
+#include <cctype>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -13,6 +14,13 @@ std::string ViewServerOptions::Validate() const {
   if (max_clients < 1 || max_clients > 256) return "max_clients must be in [1, 256]";
   if (request_timeout_ms < 100) return "request_timeout_ms must be >= 100";
   if (websocket_timeout_ms < 100) return "websocket_timeout_ms must be >= 100";
+  // It travels in a URL, a cookie and a header: URL-safe characters only.
+  if (token.size() > 128) return "token must be at most 128 characters";
+  for (char ch : token) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_' && ch != '.' && ch != '~') {
+      return "token may only use letters, digits and - _ . ~";
+    }
+  }
   return {};
 }
 

@@ -344,11 +344,13 @@ function mapExtent() {  // half the larger horizontal side of the map's box
   return 0.5 * Math.max(s.x, s.y);
 }
 
-let framedOnce = false;
-function frame() {
+// Until the operator moves the camera, the orbit view keeps the whole map in sight.
+let userMoved = false, lastFramingMs = -1e9;
+controls.addEventListener('start', () => { userMoved = true; });
+function frame(nowMs) {
   flushVoxels();
-  if (!framedOnce && vox.count > 0) {  // first map: look at it
-    framedOnce = true;
+  if (!userMoved && viewMode === 'orbit' && vox.count > 0 && nowMs - lastFramingMs > 3000) {
+    lastFramingMs = nowMs;
     const c = mapCenter(), e = Math.max(3, mapExtent());
     controls.target.copy(c);
     camera.position.set(c.x - 0.5 * e, c.y - 1.1 * e, c.z + 1.0 * e);
