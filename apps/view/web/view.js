@@ -351,9 +351,13 @@ function frame(nowMs) {
   flushVoxels();
   if (!userMoved && viewMode === 'orbit' && vox.count > 0 && nowMs - lastFramingMs > 3000) {
     lastFramingMs = nowMs;
-    const c = mapCenter(), e = Math.max(3, mapExtent());
+    // Fit the map's bounding sphere into the vertical field of view, seen from the south-west.
+    const box = mapBox(), c = box.getCenter(new THREE.Vector3());
+    const radius = Math.max(2, 0.5 * box.getSize(new THREE.Vector3()).length());
+    const fov = camera.fov * Math.PI / 180 * Math.min(1, camera.aspect);
+    const dir = new THREE.Vector3(-0.3, -0.8, 0.9).normalize();
     controls.target.copy(c);
-    camera.position.set(c.x - 0.5 * e, c.y - 1.1 * e, c.z + 1.0 * e);
+    camera.position.copy(c).addScaledVector(dir, 0.85 * radius / Math.sin(fov / 2));
     grid.position.set(Math.round(c.x), Math.round(c.y), 0);
   }
   if (viewMode === 'follow' && lastPose) {
