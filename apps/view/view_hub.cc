@@ -61,14 +61,26 @@ void ViewHub::PublishMapChanges(const std::vector<map::VoxelState>& changes) {
   std::lock_guard<std::mutex> lock(mu_);
   for (const map::VoxelState& s : changes) {
     const uint64_t key = PackKey(s.key);
-    auto it = voxels_.find(key);
+    auto it = voxel_slot_.find(key);
     if (s.occupied) {
       const uint32_t color = PackColor(s);
-      if (it != voxels_.end() && it->second == color) continue;
-      voxels_[key] = color;
+      if (it != voxel_slot_.end()) {
+        if (voxels_[it->second].second == color) continue;
+        voxels_[it->second].second = color;
+      } else {
+        voxel_slot_.emplace(key, voxels_.size());
+        voxels_.emplace_back(key, color);
+      }
       set.emplace_back(key, color);
-    } else if (it != voxels_.end()) {
-      voxels_.erase(it);
+    } else if (it != voxel_slot_.end()) {
+      // Swap-remove: the last voxel takes the freed slot.
+      const size_t slot = it->second;
+      voxel_slot_.erase(it);
+      if (slot + 1 != voxels_.size()) {
+        voxels_[slot] = voxels_.back();
+        voxel_slot_[voxels_[slot].first] = slot;
+      }
+      voxels_.pop_back();
       freed.push_back(key);
     }
   }
@@ -78,13 +90,18 @@ void ViewHub::PublishMapChanges(const std::vector<map::VoxelState>& changes) {
 }
 
 void ViewHub::PublishMapRebuilt(const std::vector<map::VoxelState>& occupied, double resolution_m) {
-  std::unordered_map<uint64_t, uint32_t> voxels;
+  std::vector<std::pair<uint64_t, uint32_t>> voxels;
+  std::unordered_map<uint64_t, size_t> slots;
   voxels.reserve(occupied.size());
+  slots.reserve(occupied.size());
   for (const map::VoxelState& s : occupied) {
-    if (s.occupied) voxels.emplace(PackKey(s.key), PackColor(s));
+    if (s.occupied && slots.emplace(PackKey(s.key), voxels.size()).second) {
+      voxels.emplace_back(PackKey(s.key), PackColor(s));
+    }
   }
   std::lock_guard<std::mutex> lock(mu_);
   voxels_.swap(voxels);
+  voxel_slot_.swap(slots);
   resolution_m_ = resolution_m;
   ++map_seq_;
   for (auto& [id, c] : clients_) {
@@ -200,7 +217,7 @@ ViewHub::StateCopy ViewHub::CopyState() const {
   s.hello["resolution_m"] = resolution_m_;
   s.resolution_m = resolution_m_;
   s.map_seq = map_seq_;
-  s.voxels.assign(voxels_.begin(), voxels_.end());
+  s.voxels = voxels_;
   s.trajectory = trajectory_;
   for (const auto* m : {&last_tags_, &last_status_, &last_pose_, &last_image_, &end_}) {
     if (*m) s.latest.push_back(**m);

@@ -122,7 +122,10 @@ class ViewHub {
 
   double resolution_m_ = 0.05;
   uint32_t map_seq_ = 0;
-  std::unordered_map<uint64_t, uint32_t> voxels_;  // packed key -> packed colour (clients' view)
+  // What clients hold: packed key + packed colour in a dense array (a snapshot copies it with
+  // one memcpy-like pass under the lock), and each key's slot in it.
+  std::vector<std::pair<uint64_t, uint32_t>> voxels_;
+  std::unordered_map<uint64_t, size_t> voxel_slot_;
   std::vector<StampedPose> trajectory_;
   std::optional<ViewMessage> last_pose_, last_image_, last_tags_, last_status_, end_;
   double last_image_wall_s_ = -1e300;

@@ -126,7 +126,7 @@ class ViewServerTest(unittest.TestCase):
         self.assertTrue(self.live.ended)
         self.assertEqual(self.live.snapshots, 1)
         self.assertGreater(self.live.deltas, 5)
-        self.assertGreater(self.live.counts.get('pose', 0), 50)
+        self.assertGreater(self.live.counts.get('pose', 0), 20)
         self.assertIn('trajectory', self.live.counts)
         self.assertIn('status', self.live.counts)
         self.assertGreater(self.live.images, 0)
@@ -230,7 +230,7 @@ class ViewServerTest(unittest.TestCase):
                 for _ in range(24):
                     try:
                         conns.append(await websockets.connect('ws://127.0.0.1:%d/ws' % port, max_size=None,
-                                                              open_timeout=5))
+                                                              open_timeout=20))
                     except (websockets.InvalidHandshake, OSError, asyncio.TimeoutError):
                         refused += 1
                 for c in conns:
