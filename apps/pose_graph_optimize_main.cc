@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <stdexcept>
+#include <string>
 
 #include "backend/pose_graph.h"
 #include "backend/pose_graph_optimizer.h"
@@ -21,6 +23,13 @@ int Run(const Args& a) {
   std::cerr << "pose_graph_optimize: " << a.in << ": " << graph.vertices.size() << " vertices, " << graph.edges.size()
             << " edges, " << graph.dimension << "D; optimizing " << a.options.cost << " from " << a.options.init << "\n";
   const tofslam::backend::PoseGraphResult r = tofslam::backend::OptimizePoseGraph(graph, a.options);
+  // Never write a graph the optimizer broke (the reader's checks should make this impossible).
+  for (const auto& [id, T] : r.poses) {
+    if (!T.matrix().allFinite()) {
+      throw std::runtime_error("the optimization produced a non-finite pose for vertex " + std::to_string(id) +
+                               "; " + a.out + " not written");
+    }
+  }
   tofslam::backend::WriteG2o(a.out, graph, r.poses);
   std::printf("vertices %zu\nedges %zu\ncost %s\ninit %s\n", graph.vertices.size(), graph.edges.size(),
               a.options.cost.c_str(), a.options.init.c_str());

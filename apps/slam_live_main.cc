@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
   int seed = 1;
   app.add_option("--source", specs, "source spec (repeatable), see --help header")->required();
   app.add_option("--rate", rate, "replay speed (1 = sensor time, 0 = as fast as possible)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o.out_dir, "output directory")->capture_default_str();
   app.add_option("--mode", o.mode, "window, kf, odometry or icp")
       ->check(CLI::IsMember({"window", "kf", "odometry", "icp"}));
@@ -44,12 +45,14 @@ int main(int argc, char** argv) {
   app.add_option("--landmarks", landmarks_path, "landmarks.yaml for device sources")
       ->check(CLI::ExistingFile);
   app.add_option("--seed", seed, "simulator seed for sim:SCENARIO")->capture_default_str();
-  app.add_option("--snapshot-every", o.snapshot_every_s, "map snapshot period (s), 0 = end only");
+  app.add_option("--snapshot-every", o.snapshot_every_s, "map snapshot period (s), 0 = end only")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--pose-stdout", o.poses_to_stdout, "print the current pose as TUM lines");
   app.add_option("--pose-udp", o.pose_udp, "send TUM pose lines to HOST:PORT");
   app.add_option("--record", o.record_dir, "write everything received as a run directory");
   app.add_option("--depth-queue", o.depth_queue_capacity, "depth frames that may wait")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_option("--slow-mapping-ms", o.slow_mapping_ms, "test: extra ms per map insertion");
   app.add_flag("!--no-status", o.status_line, "no status line on stderr");
   CLI11_PARSE(app, argc, argv);

@@ -1,11 +1,19 @@
 // slam_offline RUN [--mode window|kf|odometry|icp] [--config FILE] [--out DIR] [--final-batch]
 // Runs the SLAM pipeline on a logged run and writes trajectory, keyframes, map and report.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "apps/pipeline/offline_runner.h"
+#include "apps/pipeline/output_set.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"tofslam on a logged run: trajectory.tum, keyframes.tum, map.{bt,ot,ply}, "
@@ -28,6 +36,14 @@ int main(int argc, char** argv) {
     k.fx_px = k.fy_px = fx;
     o.open.intrinsics = k;
   }
+  // SIGINT / SIGTERM stop at the next event or output file; the staged outputs are removed and
+  // --out keeps its earlier complete set (or nothing).
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  o.stop = &g_stop;
   try {
     const tofslam::pipeline::OfflineResult r = tofslam::pipeline::RunOffline(o);
     const auto& rep = r.report;
@@ -41,6 +57,9 @@ int main(int argc, char** argv) {
     std::printf("outputs in %s: trajectory.tum keyframes.tum %sreport.json\n", o.out_dir.c_str(),
                 o.build_map ? "map.bt map.ot map.ply map_top.png map_side.png " : "");
     return 0;
+  } catch (const tofslam::pipeline::Interrupted& e) {
+    std::cerr << "\nslam_offline: " << e.what() << "\n";
+    return 130;
   } catch (const std::exception& e) {
     std::cerr << "\nslam_offline: " << e.what() << "\n";
     return 1;

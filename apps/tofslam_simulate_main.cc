@@ -41,8 +41,10 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--seed", opt.seed, "noise seed (the world does not depend on it)");
   app.add_option("--out", out_dir, "output run directory")->required();
-  app.add_option("--duration", opt.duration_s, "stop after S seconds (default: whole scenario)");
-  app.add_option("--threads", opt.threads, "colour rendering threads (default 2)");
+  app.add_option("--duration", opt.duration_s, "stop after S seconds (default: whole scenario)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--threads", opt.threads, "colour rendering threads (default 2)")
+      ->check(CLI::Range(1, 64));
   app.add_flag("--no-rgb", no_rgb, "do not render the colour camera");
   app.add_flag("--no-noise", no_noise, "exact sensor readings (debugging)");
   app.add_option("--slip-burst", slips, "wheel slip burst START_S,DURATION_S,FRACTION");

@@ -31,13 +31,13 @@ int Run(const Options& o) {
               << o.gt_path << ", " << est_dup << " in " << o.est_path << "\n";
   }
   const tofslam::eval::TrajectoryErrors errors = tofslam::eval::EvaluateTrajectory(gt, est, o.eval);
-  std::cout << errors.Summary();
   if (errors.pairs == 0) {
-    std::cerr << "trajectory_eval: fewer than 3 poses of " << o.est_path << " (" << est.size()
-              << ") have a ground-truth stamp of " << o.gt_path << " (" << gt.size()
-              << ") within " << o.eval.max_dt_s << " s\n";
+    std::cerr << "trajectory_eval: " << o.est_path << " (" << est.size() << " poses) against "
+              << o.gt_path << " (" << gt.size() << " poses, --max-dt " << o.eval.max_dt_s
+              << " s): " << errors.failure << "\n";
     return 1;
   }
+  std::cout << errors.Summary();
   if (!o.plot_path.empty()) {
     const std::string label = std::filesystem::path(o.est_path).stem().string();
     tofslam::plot::TrajectoryPlotsPng(o.plot_path, errors, label);

@@ -13,7 +13,8 @@ namespace tofslam::backend {
 namespace {
 
 // Rows of numbers; '#' comments and blank lines skipped; each row must have `n` numbers.
-std::vector<std::pair<int, std::vector<double>>> ReadRows(const std::string& path, int n) {
+std::vector<std::pair<int, std::vector<double>>> ReadRows(const std::string& path, int n,
+                                                          bool time_series = true) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "cannot open");
   std::vector<std::pair<int, std::vector<double>>> rows;
@@ -27,9 +28,22 @@ std::vector<std::pair<int, std::vector<double>>> ReadRows(const std::string& pat
     std::vector<double> v(n);
     for (int k = 0; k < n; ++k)
       if (!(s >> v[k]) || !std::isfinite(v[k])) throw InputError(path, line_no, "expected " + std::to_string(n) + " numbers");
+    // Every file is a time series: a stamp that goes back is a corrupt or concatenated file.
+    if (time_series && !rows.empty() && v[0] < rows.back().second[0]) {
+      throw InputError(path, line_no, "time " + std::to_string(v[0]) + " s goes back from " +
+                                          std::to_string(rows.back().second[0]) + " s");
+    }
     rows.push_back({line_no, v});
   }
   return rows;
+}
+
+// An id column (subject or barcode number) as an int; InputError when it is not a small integer.
+int IdOf(const std::string& path, int line, double v) {
+  if (!(v >= 0 && v <= 1e6) || v != std::floor(v)) {
+    throw InputError(path, line, "id " + std::to_string(v) + " is not an integer in 0..1000000");
+  }
+  return static_cast<int>(v);
 }
 
 }  // namespace
@@ -38,12 +52,13 @@ MrclamData LoadMrclam(const std::string& dir, int robot) {
   MrclamData d;
   const std::string r = dir + "/Robot" + std::to_string(robot) + "_";
   std::map<int, int> barcode_to_subject;
-  for (const auto& [ln, v] : ReadRows(dir + "/Barcodes.dat", 2)) barcode_to_subject[static_cast<int>(v[1])] = static_cast<int>(v[0]);
-  for (const auto& [ln, v] : ReadRows(dir + "/Landmark_Groundtruth.dat", 5)) d.landmarks[static_cast<int>(v[0])] = {v[1], v[2]};
+  const std::string barcodes = dir + "/Barcodes.dat", landmarks = dir + "/Landmark_Groundtruth.dat";
+  for (const auto& [ln, v] : ReadRows(barcodes, 2, false)) barcode_to_subject[IdOf(barcodes, ln, v[1])] = IdOf(barcodes, ln, v[0]);
+  for (const auto& [ln, v] : ReadRows(landmarks, 5, false)) d.landmarks[IdOf(landmarks, ln, v[0])] = {v[1], v[2]};
   for (const auto& [ln, v] : ReadRows(r + "Odometry.dat", 3)) d.odometry.push_back({v[0], v[1], v[2]});
   for (const auto& [ln, v] : ReadRows(r + "Groundtruth.dat", 4)) d.groundtruth.push_back({v[0], {v[1], v[2], v[3]}});
   for (const auto& [ln, v] : ReadRows(r + "Measurement.dat", 4)) {
-    auto it = barcode_to_subject.find(static_cast<int>(v[1]));
+    auto it = barcode_to_subject.find(IdOf(r + "Measurement.dat", ln, v[1]));
     if (it == barcode_to_subject.end() || !d.landmarks.count(it->second)) {
       ++d.skipped_sightings;
       continue;

@@ -1,6 +1,9 @@
 #include "backend/pose_graph.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
+#include <set>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -27,6 +30,52 @@ Eigen::MatrixXd UpperTriangleToMatrix(const double* v, int n) {
   return I;
 }
 
+// Empty when `info` is a usable information matrix (symmetric by construction: the file holds
+// its upper triangle), otherwise why not.
+std::string CheckInformation(const Eigen::MatrixXd& info) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info);
+  if (eig.info() != Eigen::Success) return "information matrix: eigen decomposition failed";
+  const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo > 0.0) || !(lo > 1e-12 * hi)) {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf),
+                  "information matrix is not positive definite (eigenvalues %.3g .. %.3g)", lo, hi);
+    return buf;
+  }
+  return "";
+}
+
+// Empty when the quaternion (qx qy qz qw at v) has unit norm.
+std::string CheckQuaternion(const double* v) {
+  const double n = Eigen::Vector4d(v[0], v[1], v[2], v[3]).norm();
+  if (std::abs(n - 1.0) <= 1e-3) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "quaternion (qx qy qz qw) has norm %.6g, expected 1", n);
+  return buf;
+}
+
+// The first vertex that no chain of edges connects to the smallest vertex id, or nullptr.
+const int* FindDisconnectedVertex(const PoseGraph& g) {
+  std::map<int, std::vector<int>> adjacent;
+  for (const PoseGraphEdge& e : g.edges) {
+    adjacent[e.i].push_back(e.j);
+    adjacent[e.j].push_back(e.i);
+  }
+  std::set<int> seen = {g.vertices.begin()->first};
+  std::vector<int> todo = {g.vertices.begin()->first};
+  while (!todo.empty()) {
+    const int v = todo.back();
+    todo.pop_back();
+    for (int w : adjacent[v]) {
+      if (seen.insert(w).second) todo.push_back(w);
+    }
+  }
+  for (const auto& [id, T] : g.vertices) {
+    if (!seen.count(id)) return &id;
+  }
+  return nullptr;
+}
+
 Eigen::Isometry3d Pose3(const double* v) {  // x y z qx qy qz qw
   Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -48,6 +97,12 @@ PoseGraph ReadG2o(const std::string& path) {
     if (g.dimension != 0 && g.dimension != d) fail("mixes 2D and 3D elements");
     g.dimension = d;
   };
+  std::map<int, int> vertex_lines;
+  auto check_edge = [&](PoseGraphEdge* e, const std::string& tag) {
+    e->line = line_no;
+    if (e->i == e->j) fail(tag + ": edge " + std::to_string(e->i) + "-" + std::to_string(e->j) + " connects a vertex to itself");
+    if (const std::string why = CheckInformation(e->information); !why.empty()) fail(tag + ": " + why);
+  };
   while (std::getline(in, line)) {
     ++line_no;
     std::istringstream s(line);
@@ -58,12 +113,15 @@ PoseGraph ReadG2o(const std::string& path) {
       int id;
       double v[3];
       if (!(s >> id) || !ReadNumbers<3>(s, v)) fail("VERTEX_SE2: expected id x y theta");
+      vertex_lines.emplace(id, line_no);
       if (!g.vertices.emplace(id, Se2ToSe3(v[0], v[1], v[2])).second) fail("duplicate vertex " + std::to_string(id));
     } else if (tag == "VERTEX_SE3:QUAT") {
       set_dim(3);
       int id;
       double v[7];
       if (!(s >> id) || !ReadNumbers<7>(s, v)) fail("VERTEX_SE3:QUAT: expected id x y z qx qy qz qw");
+      if (const std::string q = CheckQuaternion(v + 3); !q.empty()) fail("VERTEX_SE3:QUAT: " + q);
+      vertex_lines[id] = line_no;
       if (!g.vertices.emplace(id, Pose3(v)).second) fail("duplicate vertex " + std::to_string(id));
     } else if (tag == "EDGE_SE2") {
       set_dim(2);
@@ -72,14 +130,17 @@ PoseGraph ReadG2o(const std::string& path) {
       if (!(s >> e.i >> e.j) || !ReadNumbers<9>(s, v)) fail("EDGE_SE2: expected i j dx dy dtheta and 6 information values");
       e.T_i_j = Se2ToSe3(v[0], v[1], v[2]);
       e.information = UpperTriangleToMatrix(v + 3, 3);
+      check_edge(&e, "EDGE_SE2");
       g.edges.push_back(e);
     } else if (tag == "EDGE_SE3:QUAT") {
       set_dim(3);
       PoseGraphEdge e;
       double v[28];
       if (!(s >> e.i >> e.j) || !ReadNumbers<28>(s, v)) fail("EDGE_SE3:QUAT: expected i j x y z qx qy qz qw and 21 information values");
+      if (const std::string q = CheckQuaternion(v + 3); !q.empty()) fail("EDGE_SE3:QUAT: " + q);
       e.T_i_j = Pose3(v);
       e.information = UpperTriangleToMatrix(v + 7, 6);
+      check_edge(&e, "EDGE_SE3:QUAT");
       g.edges.push_back(e);
     } else if (tag == "FIX") {
       continue;  // gauge hints: we always fix the first vertex
@@ -107,8 +168,15 @@ PoseGraph ReadG2o(const std::string& path) {
   for (size_t k = 0; k < g.edges.size(); ++k) {
     const auto& e = g.edges[k];
     if (!g.vertices.count(e.i) || !g.vertices.count(e.j))
-      throw InputError(path, 0, "edge " + std::to_string(e.i) + "-" + std::to_string(e.j) +
+      throw InputError(path, e.line, "edge " + std::to_string(e.i) + "-" + std::to_string(e.j) +
                        " refers to a vertex that is neither listed nor reachable by chaining (i, i+1) edges");
+  }
+  if (const int* id = FindDisconnectedVertex(g)) {
+    const auto it = vertex_lines.find(*id);
+    throw InputError(path, it == vertex_lines.end() ? 0 : it->second,
+                     "vertex " + std::to_string(*id) + " is connected to vertex " +
+                         std::to_string(g.vertices.begin()->first) +
+                         " by no chain of edges (its pose would be undetermined)");
   }
   return g;
 }

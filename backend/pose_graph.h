@@ -15,6 +15,7 @@ struct PoseGraphEdge {
   int i = 0, j = 0;                                    // T_i_j measured: pose j in frame i
   Eigen::Isometry3d T_i_j = Eigen::Isometry3d::Identity();
   Eigen::MatrixXd information;                        // 3x3 (x, y, theta) or 6x6 (x y z, rotation)
+  int line = 0;                                       // line in the file it was read from
 };
 
 struct PoseGraph {
@@ -25,7 +26,10 @@ struct PoseGraph {
 };
 
 // Throws InputError "file:line: what" on a malformed line, an unknown tag, mixed 2D/3D, an edge
-// to a missing vertex or an edge list that cannot be chained.
+// to a missing vertex or an edge list that cannot be chained, a self-loop edge, a quaternion that
+// is not of unit norm, an information matrix that is not positive definite (a zero or negative
+// definite one would make the optimizer divide by zero), and vertices that no chain of edges
+// connects to the first one (their gauge would be undetermined).
 PoseGraph ReadG2o(const std::string& path);
 // Writes vertices (in the graph's dimension) and the edges, atomically.
 void WriteG2o(const std::string& path, const PoseGraph& graph, const std::map<int, Eigen::Isometry3d>& poses);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sensors/encoder_ticks.h"
+
 namespace tofslam::frontend {
 
 namespace {
@@ -65,9 +67,14 @@ WheelOdometry::State WheelOdometry::StateAt(size_t i, double t) const {
   const double dt = b.stamp - a.stamp;
   const double alpha = dt > 0 ? std::clamp((t - a.stamp) / dt, 0.0, 1.0) : 0.0;
   State s;
-  const double left_ticks = a.left_ticks + alpha * static_cast<double>(b.left_ticks - a.left_ticks);
+  // The tick difference as a wrapping 64-bit difference: no signed overflow for any input (the
+  // readers unwrap narrower counters and reject impossible jumps before they get here).
+  const double left_ticks =
+      a.left_ticks +
+      alpha * static_cast<double>(EncoderTickUnwrapper::CounterDelta(a.left_ticks, b.left_ticks, 64));
   const double right_ticks =
-      a.right_ticks + alpha * static_cast<double>(b.right_ticks - a.right_ticks);
+      a.right_ticks +
+      alpha * static_cast<double>(EncoderTickUnwrapper::CounterDelta(a.right_ticks, b.right_ticks, 64));
   s.left_m = left_ticks * params_.MetresPerTickLeft();
   s.right_m = right_ticks * params_.MetresPerTickRight();
   return s;

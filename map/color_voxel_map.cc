@@ -8,8 +8,14 @@
 namespace tofslam::map {
 
 std::string VoxelMapConfig::Validate() const {
-  if (!(resolution_m >= 1e-3 && resolution_m <= 10.0)) return "resolution_m must be in [0.001, 10]";
+  // 1 cm is the finest map a 64x48 ToF camera can fill; finer maps grow memory with the cube of
+  // 1/resolution (1 mm: 4.9 GB after 8 s of corridor_loop) for no gain.
+  if (!(resolution_m >= 0.01 && resolution_m <= 10.0)) return "resolution_m must be in [0.01, 10]";
   if (!(max_range_m > 0.0 && std::isfinite(max_range_m))) return "max_range_m must be > 0";
+  // Each ray updates max_range / resolution voxels: bound the work and memory of one frame.
+  if (max_range_m / resolution_m > 2000.0) {
+    return "max_range_m / resolution_m must be <= 2000 (voxels per ray)";
+  }
   if (!(prob_hit > 0.5 && prob_hit < 1.0)) return "prob_hit must be in (0.5, 1)";
   if (!(prob_miss > 0.0 && prob_miss < 0.5)) return "prob_miss must be in (0, 0.5)";
   if (!(clamp_min > 0.0 && clamp_min < 0.5)) return "clamp_min must be in (0, 0.5)";

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages tofslam needs (only when one is missing), then configures and builds.
 #   scripts/setup.sh [--sanitize]     build into build/ (or build-asan/ with --sanitize)
+#   scripts/setup.sh --deps-only      only install the packages (scripts/fuzz.sh builds its own tree)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,6 +19,8 @@ if ((${#missing[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 fi
+
+[ "${1:-}" = "--deps-only" ] && exit 0
 
 BUILD_DIR=build
 CMAKE_ARGS=()

@@ -36,8 +36,9 @@ void WriteAtomicWith(const std::string& path,
   }
   fs::rename(tmp, path, ec);
   if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot rename temporary file into place: " + ec.message());
+    const std::string why = fs::is_directory(path) ? "it is a directory" : ec.message();
+    fs::remove(tmp, ec);  // (overwrites ec: the message is taken first)
+    throw std::runtime_error(path + ": cannot rename temporary file into place: " + why);
   }
 }
 

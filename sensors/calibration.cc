@@ -1,13 +1,34 @@
 #include "sensors/calibration.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace tofslam {
 
 std::string CameraIntrinsics::Validate() const {
   if (width_px <= 0 || height_px <= 0) return "width_px and height_px must be positive";
-  if (!(fx_px > 0) || !(fy_px > 0)) return "fx_px and fy_px must be positive";
+  if (width_px > kMaxImageSidePx || height_px > kMaxImageSidePx) {
+    return "width_px and height_px must be at most " + std::to_string(kMaxImageSidePx);
+  }
+  if (!(fx_px > 0) || !(fy_px > 0) || !std::isfinite(fx_px) || !std::isfinite(fy_px)) {
+    return "fx_px and fy_px must be positive and finite";
+  }
   if (!std::isfinite(cx_px) || !std::isfinite(cy_px)) return "cx_px and cy_px must be finite";
+  // Physically plausible pinhole cameras only: libapriltag asserts inside its SVD for focal
+  // lengths of 1e5 px or 1e-200 px, and ICP rejects every frame of a camera with fx = 1e-3.
+  const double kMinFovRad = kMinFovDeg * M_PI / 180.0, kMaxFovRad = kMaxFovDeg * M_PI / 180.0;
+  const double hfov = HorizontalFovRad(), vfov = VerticalFovRad();
+  if (hfov < kMinFovRad || hfov > kMaxFovRad || vfov < kMinFovRad || vfov > kMaxFovRad) {
+    char buf[200];
+    std::snprintf(buf, sizeof(buf),
+                  "fx_px %.6g and fy_px %.6g give a field of view of %.3g x %.3g deg, outside "
+                  "[%.0f, %.0f] deg",
+                  fx_px, fy_px, hfov * 180.0 / M_PI, vfov * 180.0 / M_PI, kMinFovDeg, kMaxFovDeg);
+    return buf;
+  }
+  if (cx_px < 0 || cx_px > width_px || cy_px < 0 || cy_px > height_px) {
+    return "cx_px and cy_px must lie inside the image (0..width_px, 0..height_px)";
+  }
   for (double d : distortion) {
     if (!std::isfinite(d)) return "distortion coefficients must be finite";
   }
@@ -81,6 +102,7 @@ double WheelParameters::MetresPerTickRight() const {
 
 std::string WheelParameters::Validate() const {
   if (!(ticks_per_revolution > 0)) return "ticks_per_revolution must be positive";
+  if (!std::isfinite(ticks_per_revolution)) return "ticks_per_revolution must be finite";
   if (!(left_wheel_radius_m > 0) || !(right_wheel_radius_m > 0)) {
     return "wheel radii must be positive";
   }
@@ -90,6 +112,10 @@ std::string WheelParameters::Validate() const {
   }
   if (!(rate_hz > 0)) return "rate_hz must be positive";
   if (!(noise_fraction >= 0) || !(steering_noise_rad >= 0)) return "noise must be >= 0";
+  if (counter_bits < 8 || counter_bits > 64) return "counter_bits must be in 8..64";
+  if (!(max_wheel_speed_mps > 0) || !std::isfinite(max_wheel_speed_mps)) {
+    return "max_wheel_speed_mps must be positive and finite";
+  }
   return "";
 }
 

@@ -12,7 +12,13 @@ namespace tofslam {
 constexpr double kSpeedOfLight = 299792458.0;
 
 // Pinhole intrinsics with Brown-Conrady distortion (OpenCV order k1 k2 p1 p2 k3).
+// Validate() accepts physically plausible cameras only: sides up to kMaxImageSidePx, a field of
+// view in [kMinFovDeg, kMaxFovDeg] both ways, the principal point inside the image.
 struct CameraIntrinsics {
+  static constexpr int kMaxImageSidePx = 16384;
+  static constexpr double kMinFovDeg = 1.0;
+  static constexpr double kMaxFovDeg = 175.0;
+
   int width_px = 0;
   int height_px = 0;
   double fx_px = 0.0;
@@ -71,6 +77,11 @@ struct WheelParameters {
   // noise_fraction * |distance| (+ a floor), i.e. variance proportional to distance (see odometry).
   double noise_fraction = 0.02;
   double steering_noise_rad = 0.005;
+  // Width of the encoder boards' tick counters: 16 or 32 for counters that wrap around (their
+  // ticks are unwrapped, sensors/encoder_ticks.h), 64 for counters that never do.
+  int counter_bits = 64;
+  // Fastest a wheel can turn (rim speed, m/s); a tick jump beyond it is a glitch and rejected.
+  double max_wheel_speed_mps = 10.0;
 
   double MetresPerTickLeft() const;
   double MetresPerTickRight() const;

@@ -1,5 +1,6 @@
 #include "sensors/encoder_line_protocol.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -69,6 +70,10 @@ std::string EncoderProtocolOptions::Validate() const {
     return "use_arrival_time and align_to_arrival exclude each other";
   }
   if (max_line_bytes < 16) return "max_line_bytes must be at least 16";
+  if (!(max_stamp_jump_s > 0) || !std::isfinite(max_stamp_jump_s)) {
+    return "max_stamp_jump_s must be positive and finite";
+  }
+  if (resync_after_lines < 1) return "resync_after_lines must be at least 1";
   return "";
 }
 
@@ -117,7 +122,20 @@ EncoderLineResult EncoderStreamDecoder::Accept(std::string_view line, double arr
     Reject(&r, why, &stats_.parse_errors);
     return r;
   }
-  double& stamp = r.sample.stamp;
+  if (!CheckStamp(&r, arrival_wall_s)) return r;
+  ++stats_.samples;
+  return r;
+}
+
+bool EncoderStreamDecoder::ContinuesCandidates(double stamp, double arrival_wall_s) const {
+  if (candidates_ == 0) return true;
+  const double d_stamp = stamp - candidate_stamp_;
+  const double d_arrival = arrival_wall_s - candidate_arrival_s_;
+  return d_stamp > 0 && d_stamp <= std::max(0.0, d_arrival) + options_.max_stamp_jump_s;
+}
+
+bool EncoderStreamDecoder::CheckStamp(EncoderLineResult* r, double arrival_wall_s) {
+  double& stamp = r->sample.stamp;
   if (options_.align_to_arrival) {
     if (!have_alignment_) {
       // The first reading defines the clock offset: its transport delay is folded into the
@@ -127,22 +145,38 @@ EncoderLineResult EncoderStreamDecoder::Accept(std::string_view line, double arr
     }
     stamp += alignment_s_;
   }
-  if (have_last_ && stamp <= last_stamp_) {
-    if (options_.use_arrival_time) {
-      // Several readings in one read share the arrival time: keep them ordered and distinct.
-      stamp = last_stamp_ + 1e-6;
-    } else {
-      Reject(&r,
-             "stamp " + FormatSeconds(stamp) + " does not increase (previous " +
-                 FormatSeconds(last_stamp_) + ")",
-             &stats_.non_monotonic);
-      return r;
-    }
+  stamp += resync_offset_s_;
+  if (have_last_ && options_.use_arrival_time && stamp <= last_stamp_) {
+    // Several readings in one read share the arrival time: keep them ordered and distinct.
+    stamp = last_stamp_ + 1e-6;
   }
+  const double elapsed = std::max(0.0, arrival_wall_s - last_arrival_s_);
+  const bool behind = have_last_ && stamp <= last_stamp_;
+  const bool ahead = have_last_ && !options_.use_arrival_time &&
+                     stamp - last_stamp_ > elapsed + options_.max_stamp_jump_s;
+  if (behind || ahead) {
+    candidates_ = ContinuesCandidates(stamp, arrival_wall_s) ? candidates_ + 1 : 1;
+    candidate_stamp_ = stamp;
+    candidate_arrival_s_ = arrival_wall_s;
+    if (candidates_ < options_.resync_after_lines) {
+      const std::string why = "stamp " + FormatSeconds(stamp) +
+                              (behind ? " does not increase (previous "
+                                      : " jumps implausibly far ahead of the previous ") +
+                              FormatSeconds(last_stamp_) + (behind ? ")" : "");
+      Reject(r, why, behind ? &stats_.non_monotonic : &stats_.stamp_jumps);
+      return false;
+    }
+    // The sender's clock changed for good: continue the time line by the receive clock.
+    const double mapped = last_stamp_ + std::max(elapsed, 1e-6);
+    resync_offset_s_ += mapped - stamp;
+    stamp = mapped;
+    ++stats_.resyncs;
+  }
+  candidates_ = 0;
   have_last_ = true;
   last_stamp_ = stamp;
-  ++stats_.samples;
-  return r;
+  last_arrival_s_ = arrival_wall_s;
+  return true;
 }
 
 void EncoderStreamDecoder::Feed(std::string_view bytes, double arrival_wall_s,

@@ -16,6 +16,13 @@
 // - Stamps must increase strictly; a reading whose stamp does not increase is rejected and
 //   counted (a reordered datagram, a rebooted microcontroller), as is any malformed line. Bad lines
 //   never stop the stream: they are counted and the last error is kept for the status line.
+// - A stamp that runs ahead of the last accepted one by more than the receive clock elapsed in
+//   between plus max_stamp_jump_s is implausible (a corrupted stamp, `1000010 10000 10000`): it is
+//   rejected and counted, so one bad stamp cannot make every later reading "non-increasing".
+//   When resync_after_lines consecutive rejected readings agree with each other (increasing, and
+//   advancing like the receive clock), the sender's clock has really changed (a reboot, a clock
+//   step): the decoder resyncs, mapping the new stamps so that they continue the old time line
+//   by the receive clock (downstream stamps stay increasing), and counts the resync.
 // - Lines longer than max_line_bytes (256) are rejected, so garbage on the wire cannot grow memory.
 // - Time base: the stamp used downstream is stamp + time_offset_s. The live depth and colour
 //   sources stamp on the steady clock (sensors/source.h), so a microcontroller with its own clock
@@ -39,6 +46,8 @@ struct EncoderProtocolOptions {
   bool use_arrival_time = false;  // stamp with the receive clock instead of the sensor's
   bool align_to_arrival = false;  // offset = arrival - stamp of the first reading (+ time_offset_s)
   size_t max_line_bytes = 256;    // longer lines are rejected
+  double max_stamp_jump_s = 1.0;  // allowed lead of a stamp over the receive clock's elapsed time
+  int resync_after_lines = 5;     // consistent rejected readings that establish a new clock
   // Empty when valid, otherwise what is wrong.
   std::string Validate() const;
 };
@@ -66,7 +75,10 @@ struct EncoderStreamStats {
   size_t samples = 0;        // accepted readings
   size_t parse_errors = 0;   // malformed lines (including over-long ones)
   size_t non_monotonic = 0;  // readings rejected because their stamp did not increase
+  size_t stamp_jumps = 0;    // readings rejected because their stamp jumped implausibly ahead
+  size_t resyncs = 0;        // times the decoder adopted a new sender clock
   std::string last_error;    // the most recent rejection, for a status line
+  size_t rejected() const { return parse_errors + non_monotonic + stamp_jumps; }
 };
 
 // One encoder stream: splits bytes into lines, parses them, enforces increasing stamps.
@@ -87,6 +99,10 @@ class EncoderStreamDecoder {
 
  private:
   void Reject(EncoderLineResult* result, const std::string& why, size_t* counter);
+  // Stamp checks of a parsed reading (monotonic, plausible jump, resync); false when rejected.
+  bool CheckStamp(EncoderLineResult* r, double arrival_wall_s);
+  // Whether a rejected reading continues the run of consistent rejected ones (resync candidates).
+  bool ContinuesCandidates(double stamp, double arrival_wall_s) const;
 
   EncoderProtocolOptions options_;
   EncoderStreamStats stats_;
@@ -94,6 +110,10 @@ class EncoderStreamDecoder {
   bool discarding_ = false;      // inside an over-long line: skip to its end
   bool have_last_ = false;
   double last_stamp_ = 0.0;
+  double last_arrival_s_ = 0.0;  // receive time of the last accepted reading
+  double resync_offset_s_ = 0.0; // added after a resync so the time line continues
+  int candidates_ = 0;           // consecutive consistent rejected readings
+  double candidate_stamp_ = 0.0, candidate_arrival_s_ = 0.0;  // the latest of them
   bool have_alignment_ = false;
   double alignment_s_ = 0.0;     // align_to_arrival offset
 };

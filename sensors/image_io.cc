@@ -1,6 +1,8 @@
 #include "sensors/image_io.h"
 
+#include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <opencv2/core.hpp>
@@ -15,7 +17,18 @@ namespace tofslam {
 
 namespace {
 
+constexpr std::uintmax_t kMaxImageFileBytes = 512u << 20;
+
 std::vector<unsigned char> ReadBytes(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(path, 0, "is a directory, expected an image file");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxImageFileBytes) {
+    throw InputError(path, 0, "image file is " + std::to_string(size >> 20) + " MB, more than " +
+                                  std::to_string(kMaxImageFileBytes >> 20) + " MB");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "image file is missing or unreadable");
   return std::vector<unsigned char>(std::istreambuf_iterator<char>(in),
@@ -30,11 +43,51 @@ bool IsJpeg(const std::vector<unsigned char>& b) {
   return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF;
 }
 
+uint32_t BigEndian32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
+
+// Walks the JPEG markers up to the first start-of-frame (SOF0..SOF15 except DHT, JPG, DAC).
+ImageHeader ParseJpegHeader(const unsigned char* d, size_t n) {
+  ImageHeader h;
+  size_t i = 2;
+  while (i + 4 <= n) {
+    if (d[i] != 0xFF) {
+      h.error = "JPEG marker expected";
+      return h;
+    }
+    const unsigned char m = d[i + 1];
+    if (m == 0xFF) {  // fill byte
+      ++i;
+      continue;
+    }
+    const size_t len = (size_t{d[i + 2]} << 8) | d[i + 3];
+    if (len < 2) {
+      h.error = "JPEG segment length below 2";
+      return h;
+    }
+    if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) {
+      if (len < 7 || i + 2 + 7 > n) break;
+      h.height = (d[i + 5] << 8) | d[i + 6];
+      h.width = (d[i + 7] << 8) | d[i + 8];
+      h.ok = h.width > 0 && h.height > 0;
+      if (!h.ok) h.error = "JPEG frame has a zero side";
+      return h;
+    }
+    i += 2 + len;
+  }
+  h.error = "no JPEG start-of-frame marker";
+  return h;
+}
+
+void CheckHeader(const std::string& path, const std::vector<unsigned char>& bytes, int w, int h);
+
 // Decodes with OpenCV after checking that the file is complete (libpng and libjpeg accept some
-// truncated files and return garbage rows).
-cv::Mat Decode(const std::string& path, int flags) {
+// truncated files and return garbage rows) and that its header announces a plausible size.
+cv::Mat Decode(const std::string& path, int flags, int expected_w, int expected_h) {
   const std::vector<unsigned char> bytes = ReadBytes(path);
   if (bytes.empty()) throw InputError(path, 0, "image file is empty");
+  CheckHeader(path, bytes, expected_w, expected_h);
   if (IsPng(bytes)) {
     // A complete PNG ends with the IEND chunk: 4-byte length 0, "IEND", 4-byte CRC.
     if (bytes.size() < 20 || std::memcmp(&bytes[bytes.size() - 8], "IEND", 4) != 0) {
@@ -59,11 +112,28 @@ cv::Mat Decode(const std::string& path, int flags) {
   return img;
 }
 
+std::string SizeMismatch(int cols, int rows, int w, int h) {
+  return "image is " + std::to_string(cols) + "x" + std::to_string(rows) + ", expected " +
+         std::to_string(w) + "x" + std::to_string(h);
+}
+
+void CheckHeader(const std::string& path, const std::vector<unsigned char>& bytes, int w, int h) {
+  const ImageHeader header = ParseImageHeader(bytes.data(), bytes.size());
+  if (!header.ok) throw InputError(path, 0, header.error);
+  if (header.width > kMaxImageSidePx || header.height > kMaxImageSidePx) {
+    throw InputError(path, 0,
+                     "image header says " + std::to_string(header.width) + "x" +
+                         std::to_string(header.height) + ", more than " +
+                         std::to_string(kMaxImageSidePx) + " px on a side");
+  }
+  if ((w > 0 && header.width != w) || (h > 0 && header.height != h)) {
+    throw InputError(path, 0, SizeMismatch(header.width, header.height, w, h));
+  }
+}
+
 void CheckSize(const std::string& path, const cv::Mat& img, int w, int h) {
   if ((w > 0 && img.cols != w) || (h > 0 && img.rows != h)) {
-    throw InputError(path, 0,
-                     "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-                         ", expected " + std::to_string(w) + "x" + std::to_string(h));
+    throw InputError(path, 0, SizeMismatch(img.cols, img.rows, w, h));
   }
 }
 
@@ -80,8 +150,35 @@ ImageU16 ToU16(const cv::Mat& img) {
 
 }  // namespace
 
+ImageHeader ParseImageHeader(const unsigned char* data, size_t size) {
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  ImageHeader h;
+  if (size >= 8 && std::memcmp(data, kSig, 8) == 0) {
+    // The first chunk must be IHDR: length 13, "IHDR", width, height (big endian).
+    if (size < 24 || BigEndian32(data + 8) != 13 || std::memcmp(data + 12, "IHDR", 4) != 0) {
+      h.error = "PNG without an IHDR chunk first";
+      return h;
+    }
+    const uint32_t w = BigEndian32(data + 16), ht = BigEndian32(data + 20);
+    if (w == 0 || ht == 0 || w > 0x7fffffffu || ht > 0x7fffffffu) {
+      h.error = "PNG header has an invalid size " + std::to_string(w) + "x" + std::to_string(ht);
+      return h;
+    }
+    h.width = static_cast<int>(w);
+    h.height = static_cast<int>(ht);
+    h.ok = true;
+    return h;
+  }
+  if (size >= 3 && data[0] == 0xFF && data[1] == 0xD8 && data[2] == 0xFF) {
+    return ParseJpegHeader(data, size);
+  }
+  h.error = "not a PNG or JPEG file";
+  return h;
+}
+
 ImageU16 ReadDepthPng(const std::string& path, int expected_width, int expected_height) {
-  const cv::Mat img = Decode(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
+  const cv::Mat img =
+      Decode(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH, expected_width, expected_height);
   if (img.channels() != 1 || img.depth() != CV_16U) {
     throw InputError(path, 0,
                      "depth image must be 16-bit single-channel, found " +
@@ -93,7 +190,8 @@ ImageU16 ReadDepthPng(const std::string& path, int expected_width, int expected_
 }
 
 ImageU16 ReadGrayImage(const std::string& path, int expected_width, int expected_height) {
-  const cv::Mat img = Decode(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
+  const cv::Mat img =
+      Decode(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH, expected_width, expected_height);
   if (img.channels() != 1 || (img.depth() != CV_16U && img.depth() != CV_8U)) {
     throw InputError(path, 0, "amplitude image must be 8- or 16-bit single-channel");
   }
@@ -102,7 +200,7 @@ ImageU16 ReadGrayImage(const std::string& path, int expected_width, int expected
 }
 
 ImageRgb8 ReadColorImage(const std::string& path, int expected_width, int expected_height) {
-  const cv::Mat img = Decode(path, cv::IMREAD_COLOR);
+  const cv::Mat img = Decode(path, cv::IMREAD_COLOR, expected_width, expected_height);
   CheckSize(path, img, expected_width, expected_height);
   ImageRgb8 out(img.cols, img.rows);
   cv::Mat wrap(img.rows, img.cols, CV_8UC3, out.data.data());

@@ -2,11 +2,24 @@
 // atomic PNG writing. Errors are InputError naming the image file.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "sensors/image.h"
 
 namespace tofslam {
+
+// Width and height read from a PNG's IHDR chunk or a JPEG's SOF marker, before any decoding, so
+// that a 20000x20000 image is rejected without allocating it.
+struct ImageHeader {
+  bool ok = false;
+  std::string error;  // why not ok: not PNG/JPEG, no IHDR / SOF, a zero side
+  int width = 0, height = 0;
+};
+ImageHeader ParseImageHeader(const unsigned char* data, size_t size);
+
+// Largest image side any reader accepts (CameraIntrinsics::kMaxImageSidePx).
+constexpr int kMaxImageSidePx = 16384;
 
 // Reads a 16-bit single-channel PNG. expected_width/height of 0 skip the size check.
 ImageU16 ReadDepthPng(const std::string& path, int expected_width = 0, int expected_height = 0);

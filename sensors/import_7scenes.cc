@@ -1,7 +1,9 @@
 #include "sensors/import_7scenes.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <stdexcept>
 #include <regex>
 #include <vector>
 
@@ -62,6 +64,14 @@ size_t Import7Scenes(const std::string& src_dir, const std::string& dst_dir,
   k.cx_px = 320.0;
   k.cy_px = 240.0;
   const std::string kpath = (fs::path(src_dir) / "camera-intrinsics.txt").string();
+  if (!fs::exists(kpath) && !options.default_intrinsics) {
+    throw InputError(kpath, 0,
+                     "missing (7-Scenes folders ship it; allow the nominal 585 px calibration "
+                     "explicitly with --default-intrinsics)");
+  }
+  if (!(options.rate_hz > 0) || !std::isfinite(options.rate_hz)) {
+    throw std::invalid_argument("rate_hz must be positive");
+  }
   if (fs::exists(kpath)) {
     const std::vector<TextRow> rows = ReadTextTable(kpath);
     if (rows.size() != 3 || rows[0].fields.size() != 3 || rows[1].fields.size() != 3) {
@@ -71,6 +81,7 @@ size_t Import7Scenes(const std::string& src_dir, const std::string& dst_dir,
     k.cx_px = ParseDouble(kpath, rows[0].line, "cx", rows[0].fields[2]);
     k.fy_px = ParseDouble(kpath, rows[1].line, "fy", rows[1].fields[1]);
     k.cy_px = ParseDouble(kpath, rows[1].line, "cy", rows[1].fields[2]);
+    if (const std::string e = k.Validate(); !e.empty()) throw InputError(kpath, rows[0].line, e);
   }
   config.tof.intrinsics = k;
   config.tof.depth_scale_per_m = 1000.0;
@@ -84,6 +95,7 @@ size_t Import7Scenes(const std::string& src_dir, const std::string& dst_dir,
 
   RunWriter writer(dst_dir, config);
   size_t done = 0;
+  bool with_poses = false;
   for (int n : frames) {
     char stem[32];
     std::snprintf(stem, sizeof(stem), "frame-%06d", n);
@@ -102,7 +114,12 @@ size_t Import7Scenes(const std::string& src_dir, const std::string& dst_dir,
       writer.AddColorFile(stamp, color);  // byte copy: no re-encoding loss
     }
     const std::string pose = base.string() + ".pose.txt";
-    if (fs::exists(pose)) writer.AddGroundTruth(stamp, ReadPoseMatrix(pose));
+    if (done == 0) with_poses = fs::exists(pose);
+    if (fs::exists(pose) != with_poses) {
+      throw InputError(pose, 0, with_poses ? "missing (the first frame has a pose file)"
+                                           : "exists although the first frame has none");
+    }
+    if (with_poses) writer.AddGroundTruth(stamp, ReadPoseMatrix(pose));
     ++done;
     if (options.progress) options.progress(done, frames.size());
   }

@@ -6,11 +6,23 @@
 
 namespace tofslam {
 
+bool IsAprilTagFamilyName(const std::string& name) {
+  for (const char* f : kAprilTagFamilies) {
+    if (name == f) return true;
+  }
+  return false;
+}
+
 LandmarkMap LoadLandmarkMap(const std::string& path) {
   LandmarkMap map;
   YAML::Node doc = LoadYamlFile(path);
   YamlObject root(doc, path);
   root.Get("family", &map.family);
+  if (!IsAprilTagFamilyName(map.family)) {
+    std::string known;
+    for (const char* f : kAprilTagFamilies) known += (known.empty() ? "" : ", ") + std::string(f);
+    root.Fail("family", "unknown tag family '" + map.family + "' (libapriltag has " + known + ")");
+  }
   if (root.Has("tags")) {
     const YAML::Node tags = root.node()["tags"];
     if (!tags.IsSequence()) root.Fail("tags", "expected a list of tags");
@@ -20,8 +32,9 @@ LandmarkMap LoadLandmarkMap(const std::string& path) {
       Landmark lm;
       if (!tag.Has("id")) throw InputError(path, t.Mark().line + 1, "tag without 'id'");
       tag.Get("id", &lm.id);
+      if (lm.id < 0) tag.Fail("id", "tag ids are >= 0, got " + std::to_string(lm.id));
       tag.Get("size_m", &lm.size_m);
-      if (!(lm.size_m > 0)) tag.Fail("size_m", "must be positive");
+      if (!(lm.size_m > 0) || lm.size_m > 100.0) tag.Fail("size_m", "must be in (0, 100] m");
       if (!tag.Has("T_world_tag")) tag.Fail("T_world_tag", "missing key");
       tag.Get("T_world_tag", &lm.T_world_tag);
       tag.Finish();

@@ -23,7 +23,15 @@ struct LandmarkMap {
   }
 };
 
-// Throws InputError naming file, line and field (duplicate ids, bad size, bad pose).
+// The tag families libapriltag 3.3 provides (checked when landmarks.yaml is read, so that a
+// misspelt family fails there instead of silently detecting nothing).
+inline constexpr const char* kAprilTagFamilies[] = {
+    "tag16h5",       "tag25h9",        "tag36h10",          "tag36h11",         "tagCircle21h7",
+    "tagCircle49h12", "tagCustom48h12", "tagStandard41h12", "tagStandard52h13"};
+bool IsAprilTagFamilyName(const std::string& name);
+
+// Throws InputError naming file, line and field (unknown family, negative or duplicate ids, bad
+// size, bad pose).
 LandmarkMap LoadLandmarkMap(const std::string& path);
 std::string LandmarkMapToYaml(const LandmarkMap& map);
 void SaveLandmarkMap(const std::string& path, const LandmarkMap& map);

@@ -8,6 +8,13 @@ namespace tofslam {
 
 namespace {
 
+// A Validate() message starts with the field it is about ("fx_px and fy_px must be ..."): fail
+// at that key's line (the section's line when the key is absent), never at line 0.
+void FailAtField(const YamlObject& obj, const std::string& error) {
+  const size_t end = error.find_first_of(" :");
+  obj.Fail(error.substr(0, end), error);
+}
+
 void ReadIntrinsics(YamlObject obj, CameraIntrinsics* k) {
   obj.Get("width_px", &k->width_px);
   obj.Get("height_px", &k->height_px);
@@ -17,6 +24,7 @@ void ReadIntrinsics(YamlObject obj, CameraIntrinsics* k) {
   obj.Get("cy_px", &k->cy_px);
   obj.Get("distortion_k1_k2_p1_p2_k3", &k->distortion);
   obj.Finish();
+  if (const std::string e = k->Validate(); !e.empty()) FailAtField(obj, e);
 }
 
 
@@ -60,6 +68,7 @@ RunConfig LoadRunConfig(const std::string& path) {
     tof.Get("max_range_m", &c.tof.max_range_m);
     tof.Get("rate_hz", &c.tof.rate_hz);
     tof.Finish();
+    if (const std::string e = c.tof.Validate(); !e.empty()) FailAtField(tof, e);
   }
   if (root.Has("rgb")) {
     c.has_rgb = true;
@@ -68,6 +77,7 @@ RunConfig LoadRunConfig(const std::string& path) {
     ReadIntrinsics(rgb.Child("intrinsics"), &c.rgb.intrinsics);
     rgb.Get("rate_hz", &c.rgb.rate_hz);
     rgb.Finish();
+    if (const std::string e = c.rgb.Validate(); !e.empty()) FailAtField(rgb, e);
   } else {
     root.Child("rgb");
   }
@@ -87,7 +97,10 @@ RunConfig LoadRunConfig(const std::string& path) {
     w.Get("rate_hz", &c.wheels.rate_hz);
     w.Get("noise_fraction", &c.wheels.noise_fraction);
     w.Get("steering_noise_rad", &c.wheels.steering_noise_rad);
+    w.Get("counter_bits", &c.wheels.counter_bits);
+    w.Get("max_wheel_speed_mps", &c.wheels.max_wheel_speed_mps);
     w.Finish();
+    if (const std::string e = c.wheels.Validate(); !e.empty()) FailAtField(w, e);
   } else {
     root.Child("wheels");
   }
@@ -95,7 +108,7 @@ RunConfig LoadRunConfig(const std::string& path) {
   root.Get("T_cam_rgb", &c.T_cam_rgb);
   root.Finish();
   const std::string err = c.Validate();
-  if (!err.empty()) throw InputError(path, 0, err);
+  if (!err.empty()) throw InputError(path, 1, err);
   return c;
 }
 
@@ -135,6 +148,8 @@ std::string RunConfigToYaml(const RunConfig& c) {
     out << YAML::Key << "rate_hz" << YAML::Value << w.rate_hz;
     out << YAML::Key << "noise_fraction" << YAML::Value << w.noise_fraction;
     out << YAML::Key << "steering_noise_rad" << YAML::Value << w.steering_noise_rad;
+    out << YAML::Key << "counter_bits" << YAML::Value << w.counter_bits;
+    out << YAML::Key << "max_wheel_speed_mps" << YAML::Value << w.max_wheel_speed_mps;
     out << YAML::EndMap;
   }
   out << YAML::Key << "T_base_cam" << YAML::Value;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "sensors/encoder_ticks.h"
 #include "sensors/image_io.h"
 #include "sensors/input_error.h"
 #include "sensors/run_config_io.h"
@@ -18,7 +19,9 @@ std::vector<ImageEntry> ReadImageList(const std::string& dir, const std::string&
                                       bool check_exist) {
   const std::string path = (fs::path(dir) / name).string();
   std::vector<ImageEntry> out;
-  for (const TextRow& row : ReadTextTable(path)) {
+  const std::vector<TextRow> rows = ReadTextTable(path);
+  if (rows.empty()) throw InputError(path, 1, "lists no images (remove the file if there are none)");
+  for (const TextRow& row : rows) {
     RequireFieldCount(path, row, 2, 2, "stamp path");
     ImageEntry e;
     e.stamp = ParseDouble(path, row.line, "stamp", row.fields[0]);
@@ -40,7 +43,9 @@ std::vector<ImageEntry> ReadImageList(const std::string& dir, const std::string&
 
 std::vector<EncoderSample> ReadOdometry(const std::string& path) {
   std::vector<EncoderSample> out;
-  for (const TextRow& row : ReadTextTable(path)) {
+  const std::vector<TextRow> rows = ReadTextTable(path);
+  if (rows.empty()) throw InputError(path, 1, "lists no encoder samples (remove the file if there are none)");
+  for (const TextRow& row : rows) {
     RequireFieldCount(path, row, 3, 4, "stamp left_ticks right_ticks [steering_rad]");
     EncoderSample s;
     s.stamp = ParseDouble(path, row.line, "stamp", row.fields[0]);
@@ -57,6 +62,20 @@ std::vector<EncoderSample> ReadOdometry(const std::string& path) {
     }
     out.push_back(s);
   }
+  return out;
+}
+
+// Unwraps counters of run.yaml's wheels.counter_bits and drops impossible tick jumps (counted).
+std::vector<EncoderSample> UnwrapTicks(const std::vector<EncoderSample>& raw,
+                                       const WheelParameters& wheels, EncoderTickStats* stats) {
+  EncoderTickUnwrapper unwrapper(wheels);
+  std::vector<EncoderSample> out;
+  out.reserve(raw.size());
+  for (const EncoderSample& s : raw) {
+    EncoderSample u;
+    if (unwrapper.Accept(s, &u)) out.push_back(u);
+  }
+  *stats = unwrapper.stats();
   return out;
 }
 
@@ -77,7 +96,13 @@ RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options)
     r.has_run_yaml_ = true;
     r.config_ = LoadRunConfig(run_yaml);
   } else {
-    // TUM RGB-D folder: depth in 1/5000 m, ground truth of the camera.
+    // TUM RGB-D folder: depth in 1/5000 m, ground truth of the camera. Only a folder that has
+    // the TUM layout (depth.txt and rgb.txt) is read so: anything else lacks its run.yaml.
+    if (!fs::exists(root / "depth.txt") || !fs::exists(root / "rgb.txt")) {
+      throw InputError(run_yaml, 0,
+                       "missing: not a run directory (no run.yaml) and not a TUM RGB-D folder "
+                       "(no depth.txt and rgb.txt)");
+    }
     r.config_.name = root.filename().string();
     r.config_.groundtruth_frame = GroundTruthFrame::kCamera;
     r.config_.tof.intrinsics = options.intrinsics.value_or(CameraIntrinsics::KinectDefault());
@@ -120,7 +145,8 @@ RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options)
     }
   }
   if (fs::exists(root / "odometry.txt")) {
-    r.encoders_ = ReadOdometry((root / "odometry.txt").string());
+    r.encoders_ = UnwrapTicks(ReadOdometry((root / "odometry.txt").string()), r.config_.wheels,
+                              &r.encoder_ticks_);
     if (r.has_run_yaml_ && !r.config_.has_wheels && !r.encoders_.empty()) {
       throw InputError(run_yaml, 0, "odometry.txt exists but run.yaml has no 'wheels' section");
     }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sensors/calibration.h"
+#include "sensors/encoder_ticks.h"
 #include "sensors/landmark_map.h"
 #include "sensors/measurements.h"
 #include "sensors/tum_io.h"
@@ -48,7 +49,9 @@ class RunReader {
   const RunConfig& config() const { return config_; }
   bool has_run_yaml() const { return has_run_yaml_; }
   const std::optional<LandmarkMap>& landmarks() const { return landmarks_; }
+  // Unwrapped (wheels.counter_bits), without the samples rejected as impossible tick jumps.
   const std::vector<EncoderSample>& encoders() const { return encoders_; }
+  const EncoderTickStats& encoder_ticks() const { return encoder_ticks_; }
   const std::vector<ImageEntry>& depth() const { return depth_; }
   const std::vector<ImageEntry>& amplitude() const { return amplitude_; }
   const std::vector<ImageEntry>& rgb() const { return rgb_; }
@@ -69,6 +72,7 @@ class RunReader {
   bool has_run_yaml_ = false;
   std::optional<LandmarkMap> landmarks_;
   std::vector<EncoderSample> encoders_;
+  EncoderTickStats encoder_ticks_;
   std::vector<ImageEntry> depth_, amplitude_, rgb_;
   std::vector<StampedPose> groundtruth_;
   std::vector<RunEvent> events_;

@@ -12,24 +12,59 @@ namespace tofslam {
 
 namespace fs = std::filesystem;
 
-RunWriter::RunWriter(const std::string& dir, const RunConfig& config)
-    : dir_(dir), config_(config) {
+RunWriter::RunWriter(const std::string& dir, const RunConfig& config, bool streaming)
+    : dir_(dir), config_(config), streaming_(streaming) {
   EnsureDirectory(dir_);
   EnsureDirectory((fs::path(dir_) / "depth").string());
+  if (streaming_) SaveRunConfig((fs::path(dir_) / "run.yaml").string(), config_);
+}
+
+void RunWriter::SetLandmarks(const LandmarkMap& map) {
+  landmarks_ = map;
+  if (streaming_) SaveLandmarkMap((fs::path(dir_) / "landmarks.yaml").string(), map);
+}
+
+RunWriter::~RunWriter() {
+  for (Index* i : {&odometry_, &depth_, &amplitude_, &rgb_}) {
+    if (i->file) std::fclose(i->file);
+  }
+}
+
+void RunWriter::Append(Index* index, const std::string& line) {
+  if (!streaming_) {
+    index->text += line;
+    return;
+  }
+  if (!index->file) {
+    const std::string path = (fs::path(dir_) / index->name).string();
+    index->file = std::fopen(path.c_str(), "w");
+    if (!index->file) throw std::runtime_error(path + ": cannot create the index file");
+    std::fputs(index->header.c_str(), index->file);
+  }
+  // One write per complete line, flushed: a kill leaves whole lines only (or none of this one).
+  if (std::fwrite(line.data(), 1, line.size(), index->file) != line.size() ||
+      std::fflush(index->file) != 0) {
+    throw std::runtime_error((fs::path(dir_) / index->name).string() + ": cannot append to the index file");
+  }
+}
+
+void RunWriter::WriteIndex(const Index& index) const {
+  if (streaming_ || index.text.empty()) return;  // streamed files are complete already
+  WriteFileAtomic((fs::path(dir_) / index.name).string(), index.header + index.text);
 }
 
 void RunWriter::AddEncoder(const EncoderSample& s) {
-  odometry_ += FormatStamp(s.stamp) + " " + std::to_string(s.left_ticks) + " " +
-               std::to_string(s.right_ticks);
-  if (s.has_steering) odometry_ += " " + FormatDouble(s.steering_rad);
-  odometry_ += "\n";
+  std::string line = FormatStamp(s.stamp) + " " + std::to_string(s.left_ticks) + " " +
+                     std::to_string(s.right_ticks);
+  if (s.has_steering) line += " " + FormatDouble(s.steering_rad);
+  Append(&odometry_, line + "\n");
 }
 
 void RunWriter::AddDepth(const DepthFrame& frame) {
   const std::string stamp = FormatStamp(frame.stamp);
   const std::string rel = "depth/" + stamp + ".png";
   WritePng16((fs::path(dir_) / rel).string(), frame.depth);
-  depth_ += stamp + " " + rel + "\n";
+  std::string amplitude_line;
   if (!frame.amplitude.empty()) {
     if (!any_amplitude_) EnsureDirectory((fs::path(dir_) / "amplitude").string());
     any_amplitude_ = true;
@@ -41,20 +76,23 @@ void RunWriter::AddDepth(const DepthFrame& frame) {
     } else {
       WritePng16((fs::path(dir_) / arel).string(), frame.amplitude);
     }
-    amplitude_ += stamp + " " + arel + "\n";
+    amplitude_line = stamp + " " + arel + "\n";
   }
+  // The amplitude line first: a reader requires an amplitude for every listed depth frame.
+  if (!amplitude_line.empty()) Append(&amplitude_, amplitude_line);
+  Append(&depth_, stamp + " " + rel + "\n");
 }
 
 void RunWriter::AddColor(const ColorImage& image, bool jpeg) {
-  if (rgb_.empty()) EnsureDirectory((fs::path(dir_) / "rgb").string());
+  if (rgb_.text.empty() && !rgb_.file) EnsureDirectory((fs::path(dir_) / "rgb").string());
   const std::string stamp = FormatStamp(image.stamp);
   const std::string rel = "rgb/" + stamp + (jpeg ? ".jpg" : ".png");
   WriteColorImage((fs::path(dir_) / rel).string(), image.image);
-  rgb_ += stamp + " " + rel + "\n";
+  Append(&rgb_, stamp + " " + rel + "\n");
 }
 
 void RunWriter::AddColorFile(double stamp, const std::string& src_path) {
-  if (rgb_.empty()) EnsureDirectory((fs::path(dir_) / "rgb").string());
+  if (rgb_.text.empty() && !rgb_.file) EnsureDirectory((fs::path(dir_) / "rgb").string());
   const std::string s = FormatStamp(stamp);
   const std::string rel = "rgb/" + s + fs::path(src_path).extension().string();
   const std::string dst = (fs::path(dir_) / rel).string();
@@ -63,7 +101,7 @@ void RunWriter::AddColorFile(double stamp, const std::string& src_path) {
     fs::copy_file(src_path, tmp, fs::copy_options::overwrite_existing, ec);
     return !ec;
   });
-  rgb_ += s + " " + rel + "\n";
+  Append(&rgb_, s + " " + rel + "\n");
 }
 
 void RunWriter::AddGroundTruth(double stamp, const Eigen::Isometry3d& T) {
@@ -74,15 +112,10 @@ void RunWriter::Close() {
   const fs::path root(dir_);
   SaveRunConfig((root / "run.yaml").string(), config_);
   if (landmarks_) SaveLandmarkMap((root / "landmarks.yaml").string(), *landmarks_);
-  if (!depth_.empty()) WriteFileAtomic((root / "depth.txt").string(), "# stamp path\n" + depth_);
-  if (!amplitude_.empty()) {
-    WriteFileAtomic((root / "amplitude.txt").string(), "# stamp path\n" + amplitude_);
-  }
-  if (!rgb_.empty()) WriteFileAtomic((root / "rgb.txt").string(), "# stamp path\n" + rgb_);
-  if (!odometry_.empty()) {
-    WriteFileAtomic((root / "odometry.txt").string(),
-                    "# stamp left_ticks right_ticks [steering_rad]\n" + odometry_);
-  }
+  WriteIndex(depth_);
+  WriteIndex(amplitude_);
+  WriteIndex(rgb_);
+  WriteIndex(odometry_);
   if (!groundtruth_.empty()) {
     WriteTumFile((root / "groundtruth.txt").string(), groundtruth_,
                  config_.groundtruth_frame == GroundTruthFrame::kBase ? "ground truth T_world_base"

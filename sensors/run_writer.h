@@ -1,8 +1,12 @@
 // Writes a run directory (datasets/README.md). Images go to depth/, amplitude/, rgb/ as soon as
 // they are added (each atomically); the index files and YAML are written by Close(), each to a
 // temporary name first, so an interrupted writer leaves no half-written index.
+// Streaming mode (slam_live --record): run.yaml is written first and every index line is
+// appended and flushed right after its image is in place, so a recording killed at any moment
+// (SIGKILL, power loss) is a valid run up to its last flushed line.
 #pragma once
 
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,9 +21,12 @@ namespace tofslam {
 class RunWriter {
  public:
   // Creates dir (and its image folders). Throws std::runtime_error when it cannot.
-  RunWriter(const std::string& dir, const RunConfig& config);
+  RunWriter(const std::string& dir, const RunConfig& config, bool streaming = false);
+  ~RunWriter();
+  RunWriter(const RunWriter&) = delete;
+  RunWriter& operator=(const RunWriter&) = delete;
 
-  void SetLandmarks(const LandmarkMap& map) { landmarks_ = map; }
+  void SetLandmarks(const LandmarkMap& map);  // written at once when streaming
   void AddEncoder(const EncoderSample& sample);
   // Amplitude may be empty; when given it is written as an 8-bit PNG if every value fits.
   void AddDepth(const DepthFrame& frame);
@@ -37,7 +44,19 @@ class RunWriter {
   std::string dir_;
   RunConfig config_;
   std::optional<LandmarkMap> landmarks_;
-  std::string odometry_, depth_, amplitude_, rgb_;
+  // One index file: buffered text, or (streaming) an open file appended to line by line.
+  struct Index {
+    std::string name, header, text;
+    std::FILE* file = nullptr;
+  };
+  void Append(Index* index, const std::string& line);
+  void WriteIndex(const Index& index) const;
+
+  bool streaming_ = false;
+  Index odometry_{"odometry.txt", "# stamp left_ticks right_ticks [steering_rad]\n", "", nullptr};
+  Index depth_{"depth.txt", "# stamp path\n", "", nullptr};
+  Index amplitude_{"amplitude.txt", "# stamp path\n", "", nullptr};
+  Index rgb_{"rgb.txt", "# stamp path\n", "", nullptr};
   std::vector<StampedPose> groundtruth_;
   bool any_amplitude_ = false;
 };

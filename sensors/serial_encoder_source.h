@@ -31,6 +31,7 @@ class SerialEncoderSource : public Source {
   bool ProvidesEncoders() const override { return true; }
   bool ProvidesDepth() const override { return false; }
   bool ProvidesColor() const override { return false; }
+  std::optional<EncoderStreamStats> LineStats() const override { return stats(); }
 
   EncoderStreamStats stats() const;  // thread-safe copy
   std::string end_reason() const;    // empty while running

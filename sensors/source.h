@@ -10,9 +10,11 @@
 #pragma once
 
 #include <deque>
+#include <optional>
 #include <string>
 #include <utility>
 
+#include "sensors/encoder_line_protocol.h"
 #include "sensors/measurements.h"
 #include "sensors/run_reader.h"
 
@@ -40,6 +42,9 @@ class Source {
   virtual bool ProvidesEncoders() const = 0;
   virtual bool ProvidesDepth() const = 0;
   virtual bool ProvidesColor() const = 0;
+  // Thread-safe counters of a line-protocol stream (UDP / serial encoders: accepted and rejected
+  // lines, for the status line and the reports); nullopt for sources that decode no lines.
+  virtual std::optional<EncoderStreamStats> LineStats() const { return std::nullopt; }
 };
 
 // Steady (monotonic) clock in seconds: the clock of arrival_wall_s and of live device stamps.

@@ -162,7 +162,7 @@ Alignment AlignUmeyama(const std::vector<Eigen::Vector3d>& model,
   sigma /= static_cast<double>(n);
   var_model /= static_cast<double>(n);
   if (!sigma.allFinite() || !std::isfinite(var_model)) return out;
-  if (with_scale && var_model <= 1e-300) return out;
+  if (with_scale && var_model <= 1e-12) return out;  // positions within ~1 µm: no scale
 
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Matrix3d& U = svd.matrixU();
@@ -186,7 +186,11 @@ TrajectoryErrors EvaluateTrajectory(const std::vector<StampedPose>& gt,
   TrajectoryErrors r;
   r.options = options;
   const auto matches = AssociateByStamp(gt, est, options.max_dt_s);
-  if (matches.size() < 3) return r;
+  if (matches.size() < 3) {
+    r.failure = "only " + std::to_string(matches.size()) +
+                " estimated poses have a ground-truth stamp within max_dt_s (3 needed)";
+    return r;
+  }
 
   std::vector<Eigen::Vector3d> p_est, p_gt;
   for (const auto& [gi, ei] : matches) {
@@ -194,7 +198,12 @@ TrajectoryErrors EvaluateTrajectory(const std::vector<StampedPose>& gt,
     p_est.push_back(est[ei].pose.translation());
   }
   const Alignment a = AlignUmeyama(p_est, p_gt, options.sim3);
-  if (!a.ok) return r;
+  if (!a.ok || !std::isfinite(a.scale) || !(a.scale > 0) || !a.T_data_model.matrix().allFinite()) {
+    r.failure = std::to_string(matches.size()) + " pairs associated, but the " +
+                (options.sim3 ? std::string("Sim(3)") : std::string("SE(3)")) +
+                " alignment is degenerate (the estimated positions are (nearly) all the same point)";
+    return r;
+  }
   r.pairs = matches.size();
   r.scale = a.scale;
   r.T_gt_est = a.T_data_model;

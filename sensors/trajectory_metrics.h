@@ -35,6 +35,7 @@ struct TrajectoryErrorOptions {
 struct TrajectoryErrors {
   TrajectoryErrorOptions options;  // what these errors were computed with
   size_t pairs = 0;  // matched (gt, est) pairs; 0 when fewer than 3 could be matched
+  std::string failure;  // when pairs == 0: why (association or a degenerate alignment)
   // Absolute trajectory error after aligning the estimate onto the ground truth, metres.
   double ate_rmse_m = kNaN;
   double ate_mean_m = kNaN;

@@ -31,6 +31,7 @@ class UdpEncoderSource : public Source {
   bool ProvidesEncoders() const override { return true; }
   bool ProvidesDepth() const override { return false; }
   bool ProvidesColor() const override { return false; }
+  std::optional<EncoderStreamStats> LineStats() const override { return stats(); }
 
   int port() const { return port_; }  // the bound port
   // Thread-safe copy of the decoder's counters (for a status line).

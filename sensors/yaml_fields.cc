@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "sensors/input_error.h"
@@ -9,6 +10,10 @@
 namespace tofslam {
 
 YAML::Node LoadYamlFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(path, 0, "is a directory, expected a YAML file");
+  }
   std::ifstream probe(path);
   if (!probe) throw InputError(path, 0, "cannot open file");
   try {
@@ -20,10 +25,22 @@ YAML::Node LoadYamlFile(const std::string& path) {
 
 YamlObject::YamlObject(const YAML::Node& node, std::string file, std::string prefix)
     : node_(node), file_(std::move(file)), prefix_(std::move(prefix)) {
+  const std::string where = prefix_.empty() ? std::string("document") : prefix_;
   if (node_ && !node_.IsNull() && !node_.IsMap()) {
-    throw InputError(file_, node_.Mark().line + 1,
-                     (prefix_.empty() ? std::string("document") : prefix_) +
-                         ": expected a map of key: value");
+    throw InputError(file_, node_.Mark().line + 1, where + ": expected a map of key: value");
+  }
+  if (!node_ || !node_.IsMap()) return;
+  // yaml-cpp keeps duplicate keys (and lookups return the first): a silent accept, so refuse.
+  std::set<std::string> seen;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    if (!it->first.IsScalar()) {
+      throw InputError(file_, it->first.Mark().line + 1,
+                       where + ": a key must be a plain name, not a list or a map");
+    }
+    if (!seen.insert(it->first.Scalar()).second) {
+      throw InputError(file_, it->first.Mark().line + 1,
+                       Path(it->first.Scalar()) + ": duplicate key");
+    }
   }
 }
 
@@ -38,7 +55,7 @@ bool YamlObject::Has(const std::string& key) const {
 int YamlObject::LineOf(const std::string& key) const {
   if (node_ && node_.IsMap()) {
     for (auto it = node_.begin(); it != node_.end(); ++it) {
-      if (it->first.as<std::string>() == key) return it->first.Mark().line + 1;
+      if (it->first.IsScalar() && it->first.Scalar() == key) return it->first.Mark().line + 1;
     }
     return node_.Mark().line + 1;
   }
@@ -140,7 +157,7 @@ const YAML::Node& YamlObject::List(const std::string& key, YAML::Node* holder) {
 void YamlObject::Finish() const {
   if (!node_ || !node_.IsMap()) return;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    const std::string key = it->first.Scalar();
     if (!used_.count(key)) {
       std::string known;
       for (const std::string& k : used_) known += (known.empty() ? "" : ", ") + k;

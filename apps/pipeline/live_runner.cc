@@ -16,11 +16,13 @@
 #include <mutex>
 #include <thread>
 
+#include "apps/pipeline/output_set.h"
 #include "apps/pipeline/slam_outputs.h"
 #include "apps/pipeline/slam_pipeline.h"
 #include "map/color_voxel_map.h"
 #include "map/map_render.h"
 #include "sensors/atomic_file.h"
+#include "sensors/encoder_ticks.h"
 #include "sensors/input_error.h"
 #include "sensors/run_writer.h"
 
@@ -76,10 +78,14 @@ class InputQueues {
     ready_.notify_all();
   }
 
-  // Pops the earliest event that can no longer be preceded by another source's event; false when
-  // every source has finished and every queue is empty.
-  bool Pop(SourceEvent* out, double reorder_wait_s) {
+  // Pops the earliest event that can no longer be preceded by another source's event: kEvent;
+  // kDone when every source has finished and every queue is empty; kIdle when nothing could be
+  // popped within timeout_s (so the caller can look at its stop flag: an idle UDP source or a
+  // long stamp gap in a replay must not make slam_live deaf to SIGINT).
+  enum class PopResult { kEvent, kIdle, kDone };
+  PopResult Pop(SourceEvent* out, double reorder_wait_s, double timeout_s) {
     std::unique_lock<std::mutex> lock(mu_);
+    const double deadline = SteadyNowS() + timeout_s;
     while (true) {
       int best = -1;
       bool all_done = true;
@@ -91,7 +97,7 @@ class InputQueues {
         }
         if (!q.finished || !q.events.empty()) all_done = false;
       }
-      if (all_done) return false;
+      if (all_done) return PopResult::kDone;
       if (best >= 0) {
         const SourceEvent& head = queues_[best].events.front();
         bool ready = true;
@@ -108,9 +114,10 @@ class InputQueues {
           if (out->type == EventType::kDepth) --q.depth;
           if (out->type == EventType::kColor) --q.color;
           space_.notify_all();
-          return true;
+          return PopResult::kEvent;
         }
       }
+      if (SteadyNowS() >= deadline) return PopResult::kIdle;
       ready_.wait_for(lock, std::chrono::milliseconds(5));
     }
   }
@@ -275,6 +282,33 @@ class PoseUdp {
   sockaddr_in addr_{};
 };
 
+// Rejected lines (malformed, non-increasing, implausible stamp jumps) of every line-protocol source.
+size_t EncoderLineRejections(const std::vector<std::unique_ptr<Source>>& sources) {
+  size_t n = 0;
+  for (const auto& s : sources) {
+    if (const std::optional<EncoderStreamStats> st = s->LineStats()) n += st->rejected();
+  }
+  return n;
+}
+
+// Per-source line counters for live_stats.json and report.json.
+json EncoderStreamReport(const std::vector<std::unique_ptr<Source>>& sources) {
+  json out = json::object();
+  for (const auto& s : sources) {
+    const std::optional<EncoderStreamStats> st = s->LineStats();
+    if (!st) continue;
+    out[s->Name()] = {{"lines", st->lines},
+                      {"samples", st->samples},
+                      {"rejected", st->rejected()},
+                      {"parse_errors", st->parse_errors},
+                      {"non_monotonic", st->non_monotonic},
+                      {"stamp_jumps", st->stamp_jumps},
+                      {"resyncs", st->resyncs},
+                      {"last_error", st->last_error}};
+  }
+  return out;
+}
+
 }  // namespace
 
 int RunLive(LiveOptions options, std::atomic<bool>* stop) {
@@ -294,6 +328,8 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   }
   SlamPipeline pipeline(options.run_config, options.landmarks, config);
   std::unique_ptr<MappingThread> mapping;
+  // Snapshots replace map files during the run: the earlier set is no longer complete.
+  if (config.build_map && options.snapshot_every_s > 0) InvalidateOutputSet(options.out_dir);
   if (config.build_map) {
     mapping = std::make_unique<MappingThread>(config.map, options.map_queue_capacity,
                                               options.slow_mapping_ms, options.snapshot_every_s,
@@ -306,7 +342,7 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   std::unique_ptr<RunWriter> recorder;
   std::mutex record_mu;
   if (!options.record_dir.empty()) {
-    recorder = std::make_unique<RunWriter>(options.record_dir, options.run_config);
+    recorder = std::make_unique<RunWriter>(options.record_dir, options.run_config, /*streaming=*/true);
     if (options.landmarks) recorder->SetLandmarks(*options.landmarks);
   }
 
@@ -367,19 +403,43 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   double last_status = SteadyNowS();
   size_t depth_at_last_status = 0;
   bool stopping = false;
+  EncoderTickUnwrapper ticks(options.run_config.wheels);  // wrap-around, impossible jumps
+  // Status on stderr every second, also while no event arrives.
+  auto PrintStatus = [&](bool force) {
+    const double now = SteadyNowS();
+    if (!options.status_line || (!force && now - last_status < 1.0)) return;
+    const double rate = (depth_in - depth_at_last_status) / std::max(1e-9, now - last_status);
+    const double lat = latencies_ms.empty() ? 0.0 : latencies_ms.back();
+    std::fprintf(stderr,
+                 "\rslam_live: %.1f Hz depth in, latency %.1f ms, dropped %zu depth / %zu rgb, "
+                 "rejected %zu encoder lines, queues: input %zu map %zu   ",
+                 rate, lat, queues.dropped_depth(), queues.dropped_color(),
+                 EncoderLineRejections(options.sources) + ticks.stats().tick_jumps, queues.Depth(),
+                 mapping ? mapping->QueueDepth() : 0);
+    last_status = now;
+    depth_at_last_status = depth_in;
+  };
   SourceEvent e;
   while (true) {
     if (!stopping && stop && stop->load()) {
       stopping = true;
       for (auto& s : options.sources) s->Stop();
     }
-    if (!queues.Pop(&e, options.reorder_wait_s)) break;
+    // Wakes up at least every 50 ms to look at the stop flag (set by the signal handler).
+    const InputQueues::PopResult popped = queues.Pop(&e, options.reorder_wait_s, 0.05);
+    if (popped == InputQueues::PopResult::kDone) break;
+    if (popped == InputQueues::PopResult::kIdle) {
+      PrintStatus(false);
+      continue;
+    }
     if (std::isnan(first_stamp)) first_stamp = e.stamp;
     last_stamp = std::isnan(last_stamp) ? e.stamp : std::max(last_stamp, e.stamp);
     switch (e.type) {
-      case EventType::kEncoder:
-        pipeline.OnEncoder(e.encoder);
+      case EventType::kEncoder: {
+        EncoderSample unwrapped;
+        if (ticks.Accept(e.encoder, &unwrapped)) pipeline.OnEncoder(unwrapped);
         break;
+      }
       case EventType::kDepth: {
         ++depth_in;
         arrival_by_stamp[e.depth.stamp] = e.arrival_wall_s;
@@ -392,22 +452,12 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
         pipeline.OnColor(std::move(e.color));
         break;
     }
-    const double now = SteadyNowS();
-    if (options.status_line && now - last_status >= 1.0) {
-      const double rate = (depth_in - depth_at_last_status) / (now - last_status);
-      const double lat = latencies_ms.empty() ? 0.0 : latencies_ms.back();
-      std::fprintf(stderr,
-                   "\rslam_live: %.1f Hz depth in, latency %.1f ms, dropped %zu depth / %zu rgb, "
-                   "queues: input %zu map %zu   ",
-                   rate, lat, queues.dropped_depth(), queues.dropped_color(), queues.Depth(),
-                   mapping ? mapping->QueueDepth() : 0);
-      last_status = now;
-      depth_at_last_status = depth_in;
-    }
+    PrintStatus(false);
     e = SourceEvent{};
   }
   queues.Close();
   for (std::thread& t : acquisition) t.join();
+  PrintStatus(true);
   if (options.status_line) std::fprintf(stderr, "\n");
   const std::string source_errors = queues.Errors();
 
@@ -426,7 +476,14 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   in.groundtruth = &gt;
   const map::ColorVoxelMap* map = mapping ? &mapping->map() : nullptr;
   json report = BuildReport(pipeline, map, in);
-  WriteSlamOutputs(options.out_dir, pipeline, map, gt, report, OutputOptions{});
+  const json encoder_streams = EncoderStreamReport(options.sources);
+  report["encoder_streams"] = encoder_streams;
+  report["encoder_line_rejections"] = EncoderLineRejections(options.sources);
+  const json tick_report = {{"accepted", ticks.stats().accepted},
+                            {"wraps", ticks.stats().wraps},
+                            {"rejected_jumps", ticks.stats().tick_jumps},
+                            {"resyncs", ticks.stats().resyncs}};
+  report["encoder_ticks"] = tick_report;
 
   json stats;
   stats["depth_frames_received"] = depth_in + queues.dropped_depth();
@@ -445,7 +502,14 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   stats["sensor_duration_s"] = in.duration_s;
   stats["interrupted"] = stopping;
   stats["source_errors"] = source_errors;
-  WriteFileAtomic((fs::path(options.out_dir) / "live_stats.json").string(), stats.dump(2) + "\n");
+  stats["encoder_streams"] = encoder_streams;
+  stats["encoder_line_rejections"] = EncoderLineRejections(options.sources);
+  stats["encoder_ticks"] = tick_report;
+  // One set with the other outputs (an interrupted live run still writes a complete set: the
+  // stop flag ends acquisition, not the writing).
+  OutputOptions oo;
+  oo.extra_json["live_stats.json"] = stats;
+  WriteSlamOutputs(options.out_dir, pipeline, map, gt, report, oo);
   if (!source_errors.empty()) {
     std::fprintf(stderr, "slam_live: %s\n", source_errors.c_str());
     return 1;

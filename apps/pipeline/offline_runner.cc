@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "apps/pipeline/output_set.h"
 #include "apps/pipeline/slam_outputs.h"
 #include "apps/pipeline/slam_pipeline.h"
 #include "backend/keyframe_graph_batch.h"
@@ -88,6 +89,7 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);
   size_t frames = 0;
   for (const RunEvent& e : run.events()) {
+    if (options.stop && options.stop->load()) throw Interrupted();
     switch (e.type) {
       case EventType::kEncoder:
         pipeline.OnEncoder(run.encoders()[e.index]);
@@ -138,9 +140,15 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   in.groundtruth = &gt;
   in.batch = batch_report;
   result.report = BuildReport(pipeline, pipeline.voxel_map(), in);
+  const EncoderTickStats& ticks = run.encoder_ticks();
+  result.report["encoder_ticks"] = {{"accepted", ticks.accepted},
+                                    {"wraps", ticks.wraps},
+                                    {"rejected_jumps", ticks.tick_jumps},
+                                    {"resyncs", ticks.resyncs}};
   OutputOptions oo;
   oo.write_map_files = options.write_map_files;
   oo.write_pngs = options.write_pngs;
+  oo.stop = options.stop;
   WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(), gt, result.report, oo);
   return result;
 }

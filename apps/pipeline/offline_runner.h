@@ -4,6 +4,7 @@
 // when the run turns out to be invalid halfway.
 #pragma once
 
+#include <atomic>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -28,6 +29,9 @@ struct OfflineOptions {
   bool build_map = true;  // false: no voxel map (benchmarks)
   bool write_map_files = true;
   bool write_pngs = true;
+  // Polled once per event and between output files; when set (SIGINT / SIGTERM) RunOffline
+  // throws Interrupted (apps/pipeline/output_set.h) and leaves the output folder as it was.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct OfflineResult {

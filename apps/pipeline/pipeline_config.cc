@@ -2,6 +2,7 @@
 
 #include "backend/estimator_config_io.h"
 #include "sensors/input_error.h"
+#include "sensors/landmark_map.h"
 #include "sensors/yaml_fields.h"
 
 namespace tofslam::pipeline {
@@ -20,6 +21,7 @@ std::string PipelineConfig::Validate() const {
   if (tag_detection != "predicted" && tag_detection != "always") {
     return "tag_detection must be predicted or always";
   }
+  if (!IsAprilTagFamilyName(tags.family)) return "tags: unknown tag family '" + tags.family + "'";
   std::string e = keyframes.Validate();
   if (!e.empty()) return e;
   if (icp_max_width_px < 16 || map_max_width_px < 16) return "*_max_width_px must be >= 16";
@@ -183,7 +185,12 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
   backend::ReadEstimatorSections(root, &c->estimator);
   root.Finish();
   const std::string err = c->Validate();
-  if (!err.empty()) throw InputError(path, 0, err);
+  if (!err.empty()) {
+    // The message starts with the section ("map: ...", "keyframes.min_...", "mode ..."): name
+    // the line of that key (the first line when it is not in the file).
+    const std::string key = err.substr(0, err.find_first_of(" .:"));
+    throw InputError(path, root.Has(key) ? root.LineOf(key) : 1, err);
+  }
 }
 
 }  // namespace tofslam::pipeline

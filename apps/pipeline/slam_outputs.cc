@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "apps/pipeline/output_set.h"
 #include "map/map_render.h"
 #include "sensors/atomic_file.h"
 #include "sensors/trajectory_metrics.h"
@@ -174,26 +175,29 @@ void WriteMapSnapshot(const std::string& out_dir, const map::ColorVoxelMap& map,
 void WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
                       const map::ColorVoxelMap* map, const std::vector<StampedPose>& gt,
                       const json& report, const OutputOptions& options) {
-  const fs::path out(out_dir);
+  OutputSet set(out_dir, options.stop);
   const std::string mode = pipeline.config().mode;
   const std::vector<StampedPose> trajectory = pipeline.FrameTrajectory();
-  WriteTumFile((out / "trajectory.tum").string(), trajectory, "tofslam " + mode + " trajectory");
-  WriteTumFile((out / "keyframes.tum").string(), pipeline.KeyframeTrajectory(),
+  WriteTumFile(set.Path("trajectory.tum"), trajectory, "tofslam " + mode + " trajectory");
+  WriteTumFile(set.Path("keyframes.tum"), pipeline.KeyframeTrajectory(),
                "tofslam " + mode + " keyframes");
   if (map) {
     if (options.write_map_files) {
-      map->WriteBt((out / "map.bt").string());
-      map->WriteOt((out / "map.ot").string());
-      map->WritePly((out / "map.ply").string());
+      map->WriteBt(set.Path("map.bt"));
+      map->WriteOt(set.Path("map.ot"));
+      map->WritePly(set.Path("map.ply"));
     }
     if (options.write_pngs) {
       const std::vector<map::TrajectoryOverlay> overlays = Overlays(gt, trajectory, mode);
       const std::string title = pipeline.run_config().name + " - " + mode;
-      map::RenderTopDownPng(*map, overlays, title, (out / "map_top.png").string());
-      map::RenderSidePng(*map, overlays, title, (out / "map_side.png").string());
+      map::RenderTopDownPng(*map, overlays, title, set.Path("map_top.png"));
+      map::RenderSidePng(*map, overlays, title, set.Path("map_side.png"));
     }
   }
-  WriteFileAtomic((out / "report.json").string(), report.dump(2) + "\n");
+  for (const auto& [name, content] : options.extra_json) {
+    WriteFileAtomic(set.Path(name), content.dump(2) + "\n");
+  }
+  set.Commit(report);
 }
 
 }  // namespace tofslam::pipeline

@@ -2,6 +2,8 @@
 // map_top.png, map_side.png and report.json -- each atomically (temporary name, then rename).
 #pragma once
 
+#include <atomic>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -31,9 +33,13 @@ nlohmann::json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMa
 struct OutputOptions {
   bool write_map_files = true;
   bool write_pngs = true;
+  // More JSON files of the set (slam_live's live_stats.json), written with the others.
+  std::map<std::string, nlohmann::json> extra_json;
+  const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM: throws Interrupted
 };
 
-// Writes every output into out_dir (which must exist).
+// Writes every output into out_dir as one all-or-nothing set (apps/pipeline/output_set.h):
+// report.json comes last and lists the files; stale files of an earlier set are removed.
 void WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
                       const map::ColorVoxelMap* map, const std::vector<StampedPose>& groundtruth,
                       const nlohmann::json& report, const OutputOptions& options);

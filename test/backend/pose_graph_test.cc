@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include "backend/pose_graph.h"
 #include "backend/pose_graph_optimizer.h"
@@ -59,6 +60,68 @@ TEST(PoseGraph, Se2ChainWithoutVerticesAndErrors) {
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 2);
+  }
+}
+
+// Issue 18 items 3, 5, 12: information matrices, self-loops, quaternions and connectivity are
+// checked when the file is read, with the line named.
+void ExpectG2oError(const std::string& text, int line, const std::string& what) {
+  const std::string path = ::testing::TempDir() + "/bad.g2o";
+  {
+    std::ofstream f(path);
+    f << text;
+  }
+  try {
+    ReadG2o(path);
+    FAIL() << "expected an InputError for " << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+TEST(PoseGraph, RejectsBadInformationSelfLoopsQuaternionsAndDisconnectedVertices) {
+  const std::string ok2 = "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n";
+  ExpectG2oError(ok2 + "EDGE_SE2 1 2 1 0 0 0 0 0 0 0 0\n", 2, "not positive definite");
+  ExpectG2oError(ok2 + "EDGE_SE2 1 2 1 0 0 -1 0 0 -1 0 -1\n", 2, "not positive definite");
+  ExpectG2oError(ok2 + "EDGE_SE2 1 1 1 0 0 1 0 0 1 0 1\n", 2, "connects a vertex to itself");
+  const std::string info6 = " 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n";
+  ExpectG2oError("VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
+                 "EDGE_SE3:QUAT 0 0 1 0 0 0 0 0 1" + info6, 3, "connects a vertex to itself");
+  ExpectG2oError("VERTEX_SE3:QUAT 0 0 0 0 0 0 0 0\n", 1, "quaternion");
+  ExpectG2oError("VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
+                 "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0 0" + info6, 3, "quaternion");
+  ExpectG2oError("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nVERTEX_SE2 7 2 0 0\n"
+                 "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n", 3, "vertex 7 is connected to vertex 0 by no chain");
+  ExpectG2oError("VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 5 1 0 0 1 0 0 1 0 1\n", 2, "refers to a vertex");
+}
+
+// Real data: intel.g2o with one edge's information zeroed is rejected at that edge's line.
+TEST(PoseGraph, IntelWithAZeroedInformationIsRejected) {
+  const std::string in = kDir + "/intel.g2o";
+  std::ifstream src(in);
+  if (!src) GTEST_SKIP() << "no " << in;
+  const std::string path = ::testing::TempDir() + "/intel_zeroed.g2o";
+  std::ofstream out(path);
+  std::string line;
+  int n = 0, zeroed_line = 0;
+  while (std::getline(src, line)) {
+    ++n;
+    if (!zeroed_line && line.rfind("EDGE_SE2", 0) == 0) {
+      std::istringstream s(line);
+      std::string tag, i, j, x, y, t;
+      s >> tag >> i >> j >> x >> y >> t;
+      line = tag + " " + i + " " + j + " " + x + " " + y + " " + t + " 0 0 0 0 0 0";
+      zeroed_line = n;
+    }
+    out << line << "\n";
+  }
+  out.close();
+  try {
+    ReadG2o(path);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), zeroed_line);
   }
 }
 

@@ -174,5 +174,58 @@ TEST(EncoderStreamDecoder, ArrivalTimeKeepsReadingsOfOneReadDistinct) {
   EXPECT_EQ(d.stats().non_monotonic, 0u);
 }
 
+// Issue 18 item 2: one far-future stamp must not kill the stream; it is rejected and counted.
+TEST(EncoderStreamDecoder, FarFutureStampIsRejectedAndTheStreamGoesOn) {
+  EncoderStreamDecoder d;
+  std::vector<EncoderSample> out;
+  d.Feed("10.00 100 100\n", 500.00, &out);
+  d.Feed("1000010 10000 10000\n", 500.01, &out);
+  for (int i = 1; i <= 20; ++i) {
+    d.Feed(std::to_string(10.0 + 0.01 * i) + " " + std::to_string(100 + i) + " 100\n",
+           500.0 + 0.01 * i, &out);
+  }
+  ASSERT_EQ(out.size(), 21u);
+  EXPECT_NEAR(out.back().stamp, 10.20, 1e-9);
+  EXPECT_EQ(d.stats().stamp_jumps, 1u);
+  EXPECT_EQ(d.stats().non_monotonic, 0u);
+  EXPECT_EQ(d.stats().rejected(), 1u);
+  EXPECT_EQ(d.stats().resyncs, 0u);
+  EXPECT_NE(d.stats().last_error.find("jumps implausibly far ahead"), std::string::npos);
+}
+
+// A rebooted board restarts its clock at 0: after resync_after_lines consistent readings the
+// decoder resyncs and the stamps continue the old time line by the receive clock.
+TEST(EncoderStreamDecoder, RebootedClockResyncsAfterConsistentLines) {
+  EncoderProtocolOptions o;
+  o.resync_after_lines = 3;
+  EncoderStreamDecoder d(o);
+  std::vector<EncoderSample> out;
+  for (int i = 0; i < 10; ++i) d.Feed(std::to_string(50.0 + 0.1 * i) + " 1 1\n", 0.1 * i, &out);
+  ASSERT_EQ(out.size(), 10u);
+  // Reboot at receive time 1.0: stamps 0.0, 0.1, 0.2, ...
+  for (int i = 0; i < 6; ++i) {
+    d.Feed(std::to_string(0.1 * i) + " 1 1\n", 1.0 + 0.1 * i, &out);
+  }
+  EXPECT_EQ(d.stats().non_monotonic, 2u);  // the first two, then the third resyncs
+  EXPECT_EQ(d.stats().resyncs, 1u);
+  ASSERT_EQ(out.size(), 14u);
+  for (size_t i = 1; i < out.size(); ++i) EXPECT_GT(out[i].stamp, out[i - 1].stamp) << i;
+  EXPECT_NEAR(out[10].stamp, 50.9 + 0.3, 1e-6);  // last accepted + receive time elapsed
+  EXPECT_NEAR(out[13].stamp, 50.9 + 0.6, 1e-6);
+}
+
+// Inconsistent garbage stamps never resync: each restarts the run of candidates.
+TEST(EncoderStreamDecoder, InconsistentBadStampsDoNotResync) {
+  EncoderStreamDecoder d;
+  std::vector<EncoderSample> out;
+  d.Feed("100.0 1 1\n", 0.0, &out);
+  const char* bad[] = {"5 1 1", "900000 1 1", "3 1 1", "800000 1 1", "1 1 1", "700000 1 1"};
+  for (int i = 0; i < 6; ++i) d.Feed(std::string(bad[i]) + "\n", 0.01 * (i + 1), &out);
+  d.Feed("100.1 2 2\n", 0.1, &out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(d.stats().resyncs, 0u);
+  EXPECT_EQ(d.stats().rejected(), 6u);
+}
+
 }  // namespace
 }  // namespace tofslam

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -121,8 +123,58 @@ TEST(RunReaderErrors, EmptyRun) {
   SaveRunConfig(dir + "/run.yaml", testing::SmallConfig());
   ExpectInputError([&] { RunReader::Open(dir); }, {"depth.txt:0:", "empty run"});
   WriteAll(dir + "/depth.txt", "# nothing\n");
-  ExpectInputError([&] { RunReader::Open(dir); }, {"depth.txt:0:", "empty run"});
+  ExpectInputError([&] { RunReader::Open(dir); }, {"depth.txt:1:", "lists no images"});
 }
+
+// Issue 18 items 12, 13: silent accepts and misleading messages of run directories.
+TEST(RunReaderErrors, EmptyIndexNextToOdometryIsAnError) {
+  const std::string dir = WriteTinyRun("emptyidx");
+  WriteAll(dir + "/depth.txt", "");
+  fs::remove(dir + "/amplitude.txt");
+  ExpectInputError([&] { RunReader::Open(dir); }, {"depth.txt:1:", "lists no images"});
+}
+
+TEST(RunReaderErrors, FolderWithoutRunYamlIsNotTakenForTum) {
+  const std::string dir = WriteTinyRun("notum");
+  fs::remove(dir + "/run.yaml");
+  fs::remove(dir + "/rgb.txt");
+  ExpectInputError([&] { RunReader::Open(dir); }, {"run.yaml:0:", "not a run directory"});
+}
+
+TEST(RunReaderErrors, RunYamlThatIsADirectory) {
+  const std::string dir = WriteTinyRun("yamldir");
+  fs::remove(dir + "/run.yaml");
+  fs::create_directory(dir + "/run.yaml");
+  ExpectInputError([&] { RunReader::Open(dir); }, {"run.yaml:0:", "is a directory"});
+}
+
+TEST(RunReaderErrors, RunYamlSemanticErrorsNameTheLine) {
+  const std::string dir = WriteTinyRun("yamlline");
+  const std::string good = ReadAll(dir + "/run.yaml");
+  // Duplicate key, non-scalar key, absurd focal length, unknown counter width.
+  WriteAll(dir + "/run.yaml", "name: a
+name: b
+" + good.substr(good.find("groundtruth_frame")));
+  ExpectInputError([&] { RunReader::Open(dir); }, {"run.yaml:2:", "name: duplicate key"});
+  WriteAll(dir + "/run.yaml", "[1, 2]: x
+" + good);
+  ExpectInputError([&] { RunReader::Open(dir); }, {"run.yaml:1:", "a key must be a plain name"});
+  std::string text = good;
+  const size_t fx = text.find("fx_px: ");
+  text.replace(fx, text.find(',', fx) == std::string::npos ? 0 : 0, "fx_px: 100000
+      ");
+  WriteAll(dir + "/run.yaml", std::regex_replace(good, std::regex("fx_px: [0-9.]+"), "fx_px: 100000"));
+  try {
+    RunReader::Open(dir);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_GT(e.line(), 0) << e.what();
+    EXPECT_NE(std::string(e.what()).find("field of view"), std::string::npos) << e.what();
+  }
+  WriteAll(dir + "/run.yaml", std::regex_replace(good, std::regex("counter_bits: 64"), "counter_bits: 7"));
+  ExpectInputError([&] { RunReader::Open(dir); }, {"counter_bits must be in 8..64"});
+}
+
 
 TEST(RunReaderErrors, UnparsableNumber) {
   const std::string dir = WriteTinyRun("nan");

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# libFuzzer targets for every reader (test/fuzz/, seed corpus in test/fuzz/corpus/<target>/).
+#   scripts/fuzz.sh TARGET SECONDS     build build-fuzz/ and fuzz one target for SECONDS
+#   scripts/fuzz.sh --all SECONDS      every target, SECONDS each (CI: 20)
+#   scripts/fuzz.sh --list             the targets
+# Installs clang and libclang-rt-14-dev when missing (only this script needs them). New inputs
+# found go to build-fuzz/corpus/<target>/ (not the repo); a crash stops with the reproducer in
+# build-fuzz/findings/ and a non-zero exit.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+TARGETS=(run_yaml index_files landmarks pipeline_config encoder_lines g2o tum mrclam png_header)
+
+if [ "${1:-}" = "--list" ]; then printf '%s\n' "${TARGETS[@]}"; exit 0; fi
+if [ $# -ne 2 ]; then
+  echo "usage: scripts/fuzz.sh TARGET|--all SECONDS   (targets: ${TARGETS[*]})" >&2
+  exit 2
+fi
+WHAT=$1
+SECONDS_EACH=$2
+[[ "$SECONDS_EACH" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be a whole number" >&2; exit 2; }
+
+missing=()
+for p in clang libclang-rt-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "fuzz: installing ${missing[*]}" >&2
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+scripts/setup.sh --deps-only
+
+BUILD=build-fuzz
+if [ ! -f "$BUILD/CMakeCache.txt" ]; then
+  # -O1 -g1: quick to build, still fast enough to fuzz; sanitizer reports with file:line.
+  CXX=clang++ cmake -S test/fuzz -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" >&2
+fi
+if [ "$WHAT" = "--all" ]; then
+  cmake --build "$BUILD" -j"${TOFSLAM_JOBS:-2}" >&2
+  run=("${TARGETS[@]}")
+else
+  printf '%s\n' "${TARGETS[@]}" | grep -qx "$WHAT" || { echo "fuzz.sh: unknown target $WHAT" >&2; exit 2; }
+  cmake --build "$BUILD" -j"${TOFSLAM_JOBS:-2}" --target "fuzz_$WHAT" >&2
+  run=("$WHAT")
+fi
+
+status=0
+for t in "${run[@]}"; do
+  corpus="$BUILD/corpus/$t"
+  mkdir -p "$corpus" "$BUILD/findings/$t"
+  log="$BUILD/fuzz_$t.log"
+  # -rss_limit_mb: a reader that allocates what a header announces is a finding, not an OOM kill;
+  # -timeout: one input taking over 5 s is a hang.
+  if ! "$BUILD/fuzz_$t" "$corpus" "test/fuzz/corpus/$t" -max_total_time="$SECONDS_EACH" \
+      -rss_limit_mb=1024 -timeout=5 -max_len=4096 -artifact_prefix="$BUILD/findings/$t/" \
+      -print_final_stats=1 > "$log" 2>&1; then
+    echo "fuzz: $t FAILED (reproducer in $BUILD/findings/$t/, log $log):" >&2
+    grep -E "ERROR|FINDING|SUMMARY|runtime error|uncaught" "$log" | head -5 >&2 || true
+    status=1
+  fi
+  execs=$(grep -oE "stat::number_of_executed_units: *[0-9]+" "$log" | grep -oE "[0-9]+$" || echo 0)
+  echo "fuzz: $t: $execs executions in ${SECONDS_EACH} s"
+done
+exit $status

@@ -1,0 +1,217 @@
+// The bad-input catalogue (issue 18): every CLI on a table of broken inputs. Each row checks the
+// exit code, that the message names what is wrong (file:line: field: what), and that --out holds
+// either its earlier complete set or nothing new. Then the interruption guarantees: slam_live
+// stops on SIGINT while no event arrives and writes a complete set with the rejected encoder
+// lines counted; a SIGKILLed --record is a valid run; slam_offline reruns replace stale files.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "test/sensors/test_run_fixture.h"
+
+namespace tofslam {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadAll;
+using testing::WriteAll;
+
+const std::string kBin = TOFSLAM_BIN_DIR;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout + stderr
+};
+
+Outcome Run(const std::string& command) {
+  const std::string log = testing::MakeTempDir("cmd") + "/log.txt";
+  const int status = std::system((command + " > " + log + " 2>&1").c_str());
+  Outcome o;
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  o.output = ReadAll(log);
+  return o;
+}
+
+std::set<std::string> Listing(const std::string& dir) {
+  std::set<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) names.insert(e.path().filename().string());
+  return names;
+}
+
+// A complete set: report.json lists files that all exist, and nothing else of tofslam's is there.
+void ExpectCompleteSet(const std::string& out) {
+  ASSERT_TRUE(fs::exists(out + "/report.json")) << out;
+  const nlohmann::json report = nlohmann::json::parse(ReadAll(out + "/report.json"));
+  ASSERT_TRUE(report.contains("output_files"));
+  std::set<std::string> listed;
+  for (const auto& n : report["output_files"]) {
+    listed.insert(n.get<std::string>());
+    EXPECT_TRUE(fs::exists(out + "/" + n.get<std::string>())) << n;
+  }
+  for (const std::string& name : Listing(out)) {
+    EXPECT_TRUE(listed.count(name) || name.rfind("sim_run", 0) == 0) << "stray file " << name;
+  }
+}
+
+struct Case {
+  std::string name;
+  std::function<std::string(const std::string& run, const std::string& out)> command;
+  std::vector<std::string> message;  // substrings of the output, in any order
+};
+
+TEST(BadInputCatalogue, EveryToolRejectsBrokenInputClearly) {
+  if (!fs::exists(kBin + "/slam_offline")) GTEST_SKIP() << "tools not built in " << kBin;
+  std::vector<Case> cases = {
+      {"missing run", [](auto, auto) { return kBin + "/run_info /nonexistent/run"; },
+       {"/nonexistent/run:0:", "does not exist"}},
+      {"empty depth.txt", [](auto run, auto) {
+         WriteAll(run + "/depth.txt", "# stamp path\n");
+         return kBin + "/run_info " + run; }, {"depth.txt:1:", "lists no images"}},
+      {"absurd focal length", [](auto run, auto) {
+         WriteAll(run + "/run.yaml", std::regex_replace(ReadAll(run + "/run.yaml"),
+                                                         std::regex("fx_px: 10\n"), "fx_px: 100000\n", std::regex_constants::format_first_only));
+         return kBin + "/run_info " + run; }, {"run.yaml:", "tof.intrinsics.fx_px", "field of view"}},
+      {"tiny focal length", [](auto run, auto out) {
+         WriteAll(run + "/run.yaml", std::regex_replace(ReadAll(run + "/run.yaml"),
+                                                         std::regex("fx_px: 10\n"), "fx_px: 0.001\n", std::regex_constants::format_first_only));
+         return kBin + "/slam_offline " + run + " --out " + out + " --no-progress"; }, {"field of view"}},
+      {"huge images", [](auto run, auto) {
+         WriteAll(run + "/run.yaml", std::regex_replace(ReadAll(run + "/run.yaml"),
+                                                         std::regex("width_px: 8\n"), "width_px: 100000\n", std::regex_constants::format_first_only));
+         return kBin + "/run_info " + run; }, {"width_px", "at most 16384"}},
+      {"no run.yaml", [](auto run, auto) {
+         fs::remove(run + "/run.yaml");
+         fs::remove(run + "/rgb.txt");
+         return kBin + "/run_info " + run; }, {"run.yaml:0:", "not a run directory"}},
+      {"unknown tag family", [](auto run, auto out) {
+         WriteAll(run + "/landmarks.yaml", "family: tag99zz\ntags: []\n");
+         return kBin + "/slam_offline " + run + " --no-progress --out " + out; },
+       {"landmarks.yaml:1:", "family", "unknown tag family 'tag99zz'"}},
+      {"negative landmark id", [](auto run, auto out) {
+         WriteAll(run + "/landmarks.yaml", "tags:\n  - {id: -5, T_world_tag: {translation_m: [0, 0, 0], quaternion_xyzw: [0, 0, 0, 1]}}\n");
+         return kBin + "/slam_offline " + run + " --no-progress --out " + out; },
+       {"landmarks.yaml:2:", "tags[0].id", "-5"}},
+      {"map resolution 1 mm", [](auto run, auto out) {
+         WriteAll(run + "/cfg.yaml", "mode: window\nmap:\n  resolution_m: 0.001\n");
+         return kBin + "/slam_offline " + run + " --no-progress --config " + run + "/cfg.yaml --out " + out; },
+       {"cfg.yaml:2:", "resolution_m must be in [0.01, 10]"}},
+      {"duplicate config key", [](auto run, auto out) {
+         WriteAll(run + "/cfg.yaml", "mode: window\nmode: kf\n");
+         return kBin + "/slam_offline " + run + " --no-progress --config " + run + "/cfg.yaml --out " + out; },
+       {"cfg.yaml:2:", "mode: duplicate key"}},
+      {"zero information", [](auto run, auto out) {
+         WriteAll(run + "/g.g2o", "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 0 0 0 0 0 0\n");
+         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o"; },
+       {"g.g2o:2:", "not positive definite"}},
+      {"self-loop edge", [](auto run, auto out) {
+         WriteAll(run + "/g.g2o", "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nEDGE_SE3:QUAT 0 0 1 0 0 0 0 0 1 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n");
+         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o"; },
+       {"g.g2o:2:", "connects a vertex to itself"}},
+      {"degenerate Sim(3)", [](auto run, auto) {
+         WriteAll(run + "/est.tum", "0.0 1 1 1 0 0 0 1\n0.1 1 1 1 0 0 0 1\n0.2 1 1 1 0 0 0 1\n0.3 1 1 1 0 0 0 1\n");
+         return kBin + "/trajectory_eval " + run + "/groundtruth.txt " + run + "/est.tum --sim3"; },
+       {"4 pairs associated", "Sim(3) alignment is degenerate"}},
+      {"negative duration", [](auto, auto out) {
+         return kBin + "/tofslam_simulate --scenario corridor_loop --seed 1 --duration -5 --out " + out + "/sim"; },
+       {"--duration"}},
+      {"negative rate", [](auto run, auto out) {
+         return kBin + "/slam_live --source replay:" + run + " --rate -1 --out " + out; }, {"--rate"}},
+      {"7-Scenes without intrinsics", [](auto run, auto out) {
+         const std::string src = run + "/7s";
+         fs::create_directories(src);
+         fs::copy_file(run + "/depth/" + Listing(run + "/depth").begin()->c_str(), src + "/frame-000000.depth.png");
+         return kBin + "/run_import --format 7scenes " + src + " " + out + "/imported"; },
+       {"camera-intrinsics.txt:0:", "missing"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string run = testing::WriteTinyRun("catalogue");
+    const std::string out = testing::MakeTempDir("catalogue-out");
+    WriteAll(out + "/report.json", "{\"earlier\": true}\n");  // an earlier set must stay as it was
+    const std::set<std::string> before = Listing(out);
+    const Outcome o = Run(c.command(run, out));
+    EXPECT_NE(o.exit_code, 0) << o.output;
+    EXPECT_LT(o.exit_code, 128) << "killed by a signal: " << o.output;
+    for (const std::string& m : c.message) EXPECT_NE(o.output.find(m), std::string::npos) << m << " in:\n" << o.output;
+    EXPECT_EQ(Listing(out), before) << "half output in " << out;
+    EXPECT_EQ(ReadAll(out + "/report.json"), "{\"earlier\": true}\n");
+  }
+}
+
+// All-or-nothing sets: a --no-map rerun removes the earlier maps; an output path that is a
+// directory fails with its name (not "Success").
+TEST(BadInputCatalogue, OutputSetsAreCompleteAndStaleFilesGo) {
+  if (!fs::exists(kBin + "/slam_offline")) GTEST_SKIP() << "tools not built in " << kBin;
+  const std::string run = testing::WriteTinyRun("sets");
+  const std::string out = testing::MakeTempDir("sets-out");
+  const std::string cmd = kBin + "/slam_offline " + run + " --no-progress --out " + out;
+  ASSERT_EQ(Run(cmd).exit_code, 0);
+  ExpectCompleteSet(out);
+  EXPECT_TRUE(fs::exists(out + "/map.bt"));
+  ASSERT_EQ(Run(cmd + " --no-map").exit_code, 0);
+  ExpectCompleteSet(out);
+  EXPECT_FALSE(fs::exists(out + "/map.bt"));
+  EXPECT_FALSE(fs::exists(out + "/map_top.png"));
+  // An orphan staging folder of a killed process is removed by the next run.
+  fs::create_directories(out + "/.tofslam-staging-999999999");
+  fs::create_directories(out + "/trajectory.tum.d");
+  fs::remove(out + "/keyframes.tum");
+  fs::create_directories(out + "/keyframes.tum");
+  const Outcome o = Run(cmd + " --no-map");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.output.find("keyframes.tum: is a directory"), std::string::npos) << o.output;
+  EXPECT_EQ(o.output.find("Success"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(out + "/.tofslam-staging-999999999"));
+}
+
+// slam_live with an idle UDP source stops within a second of SIGINT; a far-future stamp is
+// rejected, counted in live_stats.json and report.json, and later valid lines are accepted.
+TEST(BadInputCatalogue, SlamLiveStopsWhileIdleAndCountsRejectedLines) {
+  if (!fs::exists(kBin + "/slam_live")) GTEST_SKIP() << "tools not built in " << kBin;
+  const std::string run = testing::WriteTinyRun("live");
+  const std::string out = testing::MakeTempDir("live-out");
+  const int port = 20000 + ::getpid() % 20000;
+  const std::string udp = " > /dev/udp/127.0.0.1/" + std::to_string(port);
+  const std::string script =
+      "bash -c '" + kBin + "/slam_live --no-status --source udp:127.0.0.1:" + std::to_string(port) +
+      " --calibration " + run + "/run.yaml --out " + out + " & p=$!; sleep 1.5; " +
+      "printf \"10.00 0 0\\n\"" + udp + "; sleep 0.05; printf \"1000010 10000 10000\\n\"" + udp +
+      "; sleep 0.05; printf \"10.10 5 5\\n\"" + udp + "; sleep 0.05; printf \"10.20 10 10\\n\"" + udp +
+      "; sleep 1; t0=$(date +%s%N); kill -INT $p; wait $p; rc=$?; " +
+      "echo \"rc=$rc ms=$(( ($(date +%s%N) - t0) / 1000000 ))\"'";
+  const Outcome o = Run(script);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(o.output, m, std::regex("rc=(\\d+) ms=(\\d+)"))) << o.output;
+  EXPECT_EQ(m[1], "0") << o.output;
+  EXPECT_LT(std::stoi(m[2]), 1000) << "SIGINT took " << m[2] << " ms";
+  ExpectCompleteSet(out);
+  const nlohmann::json stats = nlohmann::json::parse(ReadAll(out + "/live_stats.json"));
+  EXPECT_EQ(stats["encoder_line_rejections"], 1) << stats.dump(2);
+  EXPECT_EQ(stats["encoder_ticks"]["accepted"], 3) << stats.dump(2);
+  const nlohmann::json report = nlohmann::json::parse(ReadAll(out + "/report.json"));
+  EXPECT_EQ(report["encoder_line_rejections"], 1);
+}
+
+// A SIGKILLed recording is a valid run up to its last flushed frame.
+TEST(BadInputCatalogue, KilledRecordingIsAValidRun) {
+  if (!fs::exists(kBin + "/slam_live")) GTEST_SKIP() << "tools not built in " << kBin;
+  const std::string run = testing::WriteTinyRun("rec");
+  const std::string out = testing::MakeTempDir("rec-out");
+  const std::string rec = out + "/recording";
+  const Outcome o = Run("bash -c '" + kBin + "/slam_live --no-status --rate 1 --source replay:" + run +
+                        " --out " + out + "/live --record " + rec + " & p=$!; sleep 0.7; kill -KILL $p; wait $p; true'");
+  ASSERT_TRUE(fs::exists(rec + "/run.yaml")) << o.output;
+  const Outcome info = Run(kBin + "/run_info " + rec);
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+}
+
+}  // namespace
+}  // namespace tofslam

@@ -1,0 +1,62 @@
+# The libFuzzer targets (scripts/fuzz.sh builds this as its own small project in build-fuzz/):
+# only the reader sources are compiled, with clang and -fsanitize=fuzzer,address,undefined.
+cmake_minimum_required(VERSION 3.20)
+project(tofslam_fuzz CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(yaml-cpp REQUIRED)
+
+set(SAN -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+set(SAN_LIB -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+
+# The readers: text tables, YAML, run directories, images, trajectories, encoder lines, g2o,
+# MR.CLAM.
+set(READER_SOURCES
+  sensors/atomic_file.cc sensors/calibration.cc sensors/encoder_line_protocol.cc
+  sensors/encoder_ticks.cc sensors/geometry.cc sensors/image_io.cc sensors/landmark_map.cc
+  sensors/run_config_io.cc sensors/run_reader.cc sensors/text_table.cc sensors/tum_io.cc
+  sensors/yaml_fields.cc backend/pose_graph.cc backend/mrclam_dataset.cc)
+list(TRANSFORM READER_SOURCES PREPEND ${ROOT}/)
+add_library(fuzz_readers STATIC ${READER_SOURCES})
+target_include_directories(fuzz_readers PUBLIC ${ROOT})
+target_compile_options(fuzz_readers PRIVATE ${SAN_LIB})
+target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
+
+set(TARGETS run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header)
+
+# The pipeline's --config reader needs the Validate() of every stage's config: those sources
+# too (the optional target; TOFSLAM_FUZZ_PIPELINE_CONFIG=OFF skips its heavier build).
+option(TOFSLAM_FUZZ_PIPELINE_CONFIG "Build the pipeline --config fuzz target" ON)
+if(TOFSLAM_FUZZ_PIPELINE_CONFIG)
+  find_package(apriltag REQUIRED)
+  find_package(octomap REQUIRED)
+  find_package(nanoflann REQUIRED)
+  find_package(TBB REQUIRED)
+  file(GLOB FRONTEND_SOURCES ${ROOT}/frontend/*.cc)
+  set(CONFIG_SOURCES apps/pipeline/pipeline_config.cc backend/estimator_config.cc
+    backend/estimator_config_io.cc map/color_voxel_map.cc)
+  list(TRANSFORM CONFIG_SOURCES PREPEND ${ROOT}/)
+  add_library(fuzz_config STATIC ${CONFIG_SOURCES} ${FRONTEND_SOURCES})
+  target_compile_options(fuzz_config PRIVATE ${SAN_LIB})
+  target_link_libraries(fuzz_config PUBLIC fuzz_readers apriltag::apriltag octomap octomath
+                        nanoflann::nanoflann TBB::tbb ${OpenCV_LIBS})
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+  target_link_libraries(fuzz_config PUBLIC ${OpenCV_LIBS})
+  list(APPEND TARGETS pipeline_config)
+endif()
+
+foreach(t ${TARGETS})
+  add_executable(fuzz_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${t}.cc)
+  target_compile_options(fuzz_${t} PRIVATE ${SAN})
+  target_link_options(fuzz_${t} PRIVATE ${SAN})
+  if(t STREQUAL "pipeline_config")
+    target_link_libraries(fuzz_${t} PRIVATE fuzz_config)
+  else()
+    target_link_libraries(fuzz_${t} PRIVATE fuzz_readers)
+  endif()
+endforeach()

@@ -1,0 +1,50 @@
+// Shared helpers of the libFuzzer targets (one per reader, scripts/fuzz.sh). Readers take paths,
+// so each input is written to a file in a private temporary folder first. A reader may reject an
+// input only with InputError ("file:line: what"); any other exception, a crash, a sanitizer
+// report or a hang is a finding.
+#pragma once
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace tofslam::fuzz {
+
+// A folder of its own for this process (removed at exit).
+inline const std::string& ScratchDir() {
+  static const std::string dir = [] {
+    std::string templ = (std::filesystem::temp_directory_path() / "tofslam-fuzz-XXXXXX").string();
+    if (::mkdtemp(templ.data()) == nullptr) std::abort();
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove_all(ScratchDir(), ec);
+    });
+    return templ;
+  }();
+  return dir;
+}
+
+inline std::string WriteInput(const std::string& name, const uint8_t* data, size_t size) {
+  const std::string path = ScratchDir() + "/" + name;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  return path;
+}
+
+inline void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+// A finding that is not a crash: print it and abort so libFuzzer keeps the input.
+[[noreturn]] inline void Finding(const std::string& what) {
+  std::fprintf(stderr, "FUZZ FINDING: %s\n", what.c_str());
+  std::abort();
+}
+
+}  // namespace tofslam::fuzz

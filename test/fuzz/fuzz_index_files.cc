@@ -1,0 +1,57 @@
+// A run directory's index files (RunReader::Open): the first byte picks which file the rest of
+// the input becomes (odometry.txt, depth.txt, amplitude.txt, rgb.txt, groundtruth.txt,
+// landmarks.yaml); run.yaml and the other files are small and valid.
+#include <filesystem>
+
+#include "sensors/input_error.h"
+#include "sensors/run_reader.h"
+#include "test/fuzz/fuzz_common.h"
+
+namespace {
+
+const char* kRunYaml = R"(name: fuzz
+tof:
+  intrinsics: {width_px: 8, height_px: 6, fx_px: 10, fy_px: 10, cx_px: 3.5, cy_px: 2.5}
+rgb:
+  intrinsics: {width_px: 8, height_px: 6, fx_px: 10, fy_px: 10, cx_px: 3.5, cy_px: 2.5}
+wheels: {counter_bits: 16}
+)";
+const char* kFiles[] = {"odometry.txt", "depth.txt", "amplitude.txt", "rgb.txt", "groundtruth.txt",
+                        "landmarks.yaml"};
+const char* kValid[] = {"0.0 0 0\n0.1 10 10\n", "0.0 depth/0.png\n0.1 depth/1.png\n",
+                        "0.0 a/0.png\n0.1 a/1.png\n", "0.05 rgb/0.png\n",
+                        "0.0 0 0 0 0 0 0 1\n0.1 0.1 0 0 0 0 0 1\n",
+                        "family: tag36h11\ntags: []\n"};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1) return 0;
+  namespace fs = std::filesystem;
+  const std::string dir = tofslam::fuzz::ScratchDir() + "/run";
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir);
+  tofslam::fuzz::WriteText(dir + "/run.yaml", kRunYaml);
+  const size_t pick = data[0] % 6;
+  for (size_t i = 0; i < 6; ++i) {
+    const std::string path = dir + "/" + kFiles[i];
+    if (i == pick) {
+      tofslam::fuzz::WriteText(path, std::string(reinterpret_cast<const char*>(data + 1), size - 1));
+    } else {
+      tofslam::fuzz::WriteText(path, kValid[i]);
+    }
+  }
+  try {
+    tofslam::RunOpenOptions o;
+    o.check_images_exist = false;
+    const tofslam::RunReader run = tofslam::RunReader::Open(dir, o);
+    for (size_t i = 1; i < run.encoders().size(); ++i) {
+      if (!(run.encoders()[i].stamp > run.encoders()[i - 1].stamp)) {
+        tofslam::fuzz::Finding("encoder stamps not increasing");
+      }
+    }
+  } catch (const tofslam::InputError&) {
+  }
+  return 0;
+}
