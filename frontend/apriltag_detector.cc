@@ -223,6 +223,22 @@ TagPoseEstimate EstimateTagPose(const TagDetection& detection, const CameraIntri
     out.reason = "tag size must be positive";
     return out;
   }
+  // libapriltag asserts (aborts) inside its SVD on absurd intrinsics or non-finite corners:
+  // never hand it those (the run.yaml reader rejects such cameras already).
+  if (const std::string bad = k.Validate(); !bad.empty()) {
+    out.reason = "invalid intrinsics: " + bad;
+    return out;
+  }
+  for (const Eigen::Vector2d& p : detection.corners_px) {
+    if (!p.allFinite()) {
+      out.reason = "non-finite corner";
+      return out;
+    }
+  }
+  if (!detection.H.allFinite()) {
+    out.reason = "non-finite homography";
+    return out;
+  }
   // Undistorted corners in a pinhole image with the same fx, fy, cx, cy.
   std::array<Eigen::Vector2d, 4> px = detection.corners_px;
   Eigen::Matrix3d H = detection.H;

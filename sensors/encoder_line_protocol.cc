@@ -146,9 +146,13 @@ bool EncoderStreamDecoder::CheckStamp(EncoderLineResult* r, double arrival_wall_
     stamp += alignment_s_;
   }
   stamp += resync_offset_s_;
+  if (!std::isfinite(stamp)) {
+    Reject(r, "stamp is not finite after adding the clock offsets", &stats_.parse_errors);
+    return false;
+  }
   if (have_last_ && options_.use_arrival_time && stamp <= last_stamp_) {
     // Several readings in one read share the arrival time: keep them ordered and distinct.
-    stamp = last_stamp_ + 1e-6;
+    stamp = std::max(last_stamp_ + 1e-6, std::nextafter(last_stamp_, HUGE_VAL));
   }
   const double elapsed = std::max(0.0, arrival_wall_s - last_arrival_s_);
   const bool behind = have_last_ && stamp <= last_stamp_;
@@ -167,10 +171,25 @@ bool EncoderStreamDecoder::CheckStamp(EncoderLineResult* r, double arrival_wall_
       return false;
     }
     // The sender's clock changed for good: continue the time line by the receive clock.
-    const double mapped = last_stamp_ + std::max(elapsed, 1e-6);
-    resync_offset_s_ += mapped - stamp;
+    // (nextafter: at huge stamps a small step is lost to rounding; found by fuzz_encoder_lines)
+    const double mapped =
+        std::max(last_stamp_ + std::max(elapsed, 1e-6), std::nextafter(last_stamp_, HUGE_VAL));
+    const double offset = resync_offset_s_ + (mapped - stamp);
+    if (!std::isfinite(offset)) {
+      Reject(r, "stamp cannot be mapped onto the receive clock", &stats_.parse_errors);
+      return false;
+    }
+    if (!std::isfinite(mapped)) {
+      Reject(r, "stamp cannot be mapped onto the receive clock", &stats_.parse_errors);
+      return false;
+    }
+    resync_offset_s_ = offset;
     stamp = mapped;
     ++stats_.resyncs;
+  }
+  if (!std::isfinite(stamp)) {
+    Reject(r, "stamp is not finite after adding the clock offsets", &stats_.parse_errors);
+    return false;
   }
   candidates_ = 0;
   have_last_ = true;

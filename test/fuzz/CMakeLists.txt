@@ -20,7 +20,8 @@ set(READER_SOURCES
   sensors/atomic_file.cc sensors/calibration.cc sensors/encoder_line_protocol.cc
   sensors/encoder_ticks.cc sensors/geometry.cc sensors/image_io.cc sensors/landmark_map.cc
   sensors/run_config_io.cc sensors/run_reader.cc sensors/text_table.cc sensors/tum_io.cc
-  sensors/yaml_fields.cc backend/pose_graph.cc backend/mrclam_dataset.cc)
+  sensors/yaml_fields.cc backend/pose_graph.cc backend/mrclam_dataset.cc
+  backend/measurement_models.cc)
 list(TRANSFORM READER_SOURCES PREPEND ${ROOT}/)
 add_library(fuzz_readers STATIC ${READER_SOURCES})
 target_include_directories(fuzz_readers PUBLIC ${ROOT})

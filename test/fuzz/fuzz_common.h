@@ -15,18 +15,20 @@
 
 namespace tofslam::fuzz {
 
-// A folder of its own for this process (removed at exit).
+// A folder of its own for this process (removed at exit; the string is never destroyed, so the
+// exit handler can still use it after static destruction).
 inline const std::string& ScratchDir() {
-  static const std::string dir = [] {
-    std::string templ = (std::filesystem::temp_directory_path() / "tofslam-fuzz-XXXXXX").string();
-    if (::mkdtemp(templ.data()) == nullptr) std::abort();
+  static const std::string* dir = [] {
+    auto* templ = new std::string(
+        (std::filesystem::temp_directory_path() / "tofslam-fuzz-XXXXXX").string());
+    if (::mkdtemp(templ->data()) == nullptr) std::abort();
     std::atexit([] {
       std::error_code ec;
       std::filesystem::remove_all(ScratchDir(), ec);
     });
     return templ;
   }();
-  return dir;
+  return *dir;
 }
 
 inline std::string WriteInput(const std::string& name, const uint8_t* data, size_t size) {

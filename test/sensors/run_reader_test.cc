@@ -152,17 +152,10 @@ TEST(RunReaderErrors, RunYamlSemanticErrorsNameTheLine) {
   const std::string dir = WriteTinyRun("yamlline");
   const std::string good = ReadAll(dir + "/run.yaml");
   // Duplicate key, non-scalar key, absurd focal length, unknown counter width.
-  WriteAll(dir + "/run.yaml", "name: a
-name: b
-" + good.substr(good.find("groundtruth_frame")));
+  WriteAll(dir + "/run.yaml", "name: a\nname: b\n" + good.substr(good.find("groundtruth_frame")));
   ExpectInputError([&] { RunReader::Open(dir); }, {"run.yaml:2:", "name: duplicate key"});
-  WriteAll(dir + "/run.yaml", "[1, 2]: x
-" + good);
+  WriteAll(dir + "/run.yaml", "? [1, 2]\n: x\n" + good);
   ExpectInputError([&] { RunReader::Open(dir); }, {"run.yaml:1:", "a key must be a plain name"});
-  std::string text = good;
-  const size_t fx = text.find("fx_px: ");
-  text.replace(fx, text.find(',', fx) == std::string::npos ? 0 : 0, "fx_px: 100000
-      ");
   WriteAll(dir + "/run.yaml", std::regex_replace(good, std::regex("fx_px: [0-9.]+"), "fx_px: 100000"));
   try {
     RunReader::Open(dir);
