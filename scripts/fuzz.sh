@@ -8,11 +8,13 @@
 # build-fuzz/findings/ and a non-zero exit.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-TARGETS=(run_yaml index_files landmarks pipeline_config encoder_lines g2o tum mrclam png_header)
+# pipeline_config is not in --all: it compiles all of frontend/ with the sanitizers (> 10 min).
+TARGETS=(run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header)
+ALL_TARGETS=("${TARGETS[@]}" pipeline_config)
 
-if [ "${1:-}" = "--list" ]; then printf '%s\n' "${TARGETS[@]}"; exit 0; fi
+if [ "${1:-}" = "--list" ]; then printf '%s\n' "${ALL_TARGETS[@]}"; exit 0; fi
 if [ $# -ne 2 ]; then
-  echo "usage: scripts/fuzz.sh TARGET|--all SECONDS   (targets: ${TARGETS[*]})" >&2
+  echo "usage: scripts/fuzz.sh TARGET|--all SECONDS   (targets: ${ALL_TARGETS[*]})" >&2
   exit 2
 fi
 WHAT=$1
@@ -37,11 +39,14 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   CXX=clang++ cmake -S test/fuzz -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" >&2
 fi
+if [ "$WHAT" = "pipeline_config" ]; then
+  cmake -S test/fuzz -B "$BUILD" -DTOFSLAM_FUZZ_PIPELINE_CONFIG=ON >&2
+fi
 if [ "$WHAT" = "--all" ]; then
-  cmake --build "$BUILD" -j"${TOFSLAM_JOBS:-2}" >&2
+  cmake --build "$BUILD" -j"${TOFSLAM_JOBS:-2}" --target $(printf 'fuzz_%s ' "${TARGETS[@]}") >&2
   run=("${TARGETS[@]}")
 else
-  printf '%s\n' "${TARGETS[@]}" | grep -qx "$WHAT" || { echo "fuzz.sh: unknown target $WHAT" >&2; exit 2; }
+  printf '%s\n' "${ALL_TARGETS[@]}" | grep -qx "$WHAT" || { echo "fuzz.sh: unknown target $WHAT" >&2; exit 2; }
   cmake --build "$BUILD" -j"${TOFSLAM_JOBS:-2}" --target "fuzz_$WHAT" >&2
   run=("$WHAT")
 fi

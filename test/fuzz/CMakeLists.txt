@@ -30,9 +30,10 @@ target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
 
 set(TARGETS run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header)
 
-# The pipeline's --config reader needs the Validate() of every stage's config: those sources
-# too (the optional target; TOFSLAM_FUZZ_PIPELINE_CONFIG=OFF skips its heavier build).
-option(TOFSLAM_FUZZ_PIPELINE_CONFIG "Build the pipeline --config fuzz target" ON)
+# The pipeline's --config reader needs the Validate() of every stage's config, i.e. all of
+# frontend/ and the map compiled with the sanitizers: over 10 min on 2 cores, too much for CI, so
+# it is off unless asked for (scripts/fuzz.sh pipeline_config SECONDS turns it on).
+option(TOFSLAM_FUZZ_PIPELINE_CONFIG "Build the pipeline --config fuzz target (heavy)" OFF)
 if(TOFSLAM_FUZZ_PIPELINE_CONFIG)
   find_package(apriltag REQUIRED)
   find_package(octomap REQUIRED)
