@@ -3,6 +3,7 @@
 #   scripts/setup.sh [--sanitize]     build into build/ (or build-asan/ with --sanitize)
 #   scripts/setup.sh --test-deps      also install what only tests need (chromium for the browser
 #                                     view test, ~300 MB), then build into build/
+#   scripts/setup.sh --deps-only      only install the packages (scripts/fuzz.sh builds its own tree)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,6 +26,8 @@ if ((${#missing[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 fi
+
+[ "${1:-}" = "--deps-only" ] && exit 0
 
 BUILD_DIR=build
 CMAKE_ARGS=()

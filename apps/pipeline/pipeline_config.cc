@@ -2,12 +2,16 @@
 
 #include "apps/pipeline/pipeline_config_fields.h"
 #include "sensors/input_error.h"
+#include "sensors/landmark_map.h"
 
 namespace tofslam::pipeline {
 
 std::string PipelineConfig::Validate() const {
   if (mode != "window" && mode != "kf" && mode != "odometry" && mode != "icp") {
     return "mode must be window, kf, odometry or icp (got '" + mode + "')";
+  }
+  if (!IsAprilTagFamilyName(tags.family)) {
+    return "tags: unknown tag family '" + tags.family + "'";
   }
   std::string e = KeyframeFrontendConfig::Validate();
   if (!e.empty()) return e;
@@ -23,7 +27,12 @@ std::string PipelineConfig::Validate() const {
 void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
   ReadConfigFile(path, c);
   const std::string err = c->Validate();
-  if (!err.empty()) throw InputError(path, 0, err);
+  if (!err.empty()) {
+    // The message starts with the section ("map: ...", "keyframes.min_...", "mode ..."): name
+    // the line of that key (the first line when it is not in the file).
+    const std::string key = err.substr(0, err.find_first_of(" .:"));
+    throw InputError(path, root.Has(key) ? root.LineOf(key) : 1, err);
+  }
 }
 
 void ApplyPipelineOverride(const std::string& key_value, PipelineConfig* c) {
