@@ -40,6 +40,13 @@ class Estimator {
   virtual std::vector<FinalizedKeyframe> TakeFinalized() = 0;   // newly final keyframes since the last call
   virtual void Finish() = 0;                                    // finalize everything left
   virtual EstimatorStats Stats() const = 0;
+  // A loop closure moved the map: re-express the state that is still open (not finalized) in the
+  // corrected world frame, x_new = T_new_old * x_old (a rigid correction; the window moves its
+  // marginalization prior with it). Returns false when the estimator cannot (default).
+  virtual bool ApplyCorrection(const Eigen::Isometry3d& T_worldnew_worldold) {
+    (void)T_worldnew_worldold;
+    return false;
+  }
 };
 
 struct EstimatorOptions {

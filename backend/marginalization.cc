@@ -170,6 +170,22 @@ bool MarginalizationPrior::Evaluate(double const* const* parameters, double* res
   return true;
 }
 
+void MarginalizationPrior::ApplyRigidCorrection(const Eigen::Isometry3d& T_new_old) {
+  const Eigen::Matrix3d R = T_new_old.linear();
+  const Eigen::Quaterniond q_c(R);
+  for (size_t i = 0; i < blocks_.size(); ++i) {
+    // Translations: dx_new = R dx_old. Orientations: vec(q q0⁻¹) is rotated by R as well.
+    J_.middleCols<3>(offsets_[i]) = J_.middleCols<3>(offsets_[i]) * R.transpose();
+    if (ambient_sizes_[i] == 3) {
+      x0_[i] = R * x0_[i] + T_new_old.translation();
+    } else if (ambient_sizes_[i] == 4) {
+      const Eigen::Quaterniond q0(x0_[i][3], x0_[i][0], x0_[i][1], x0_[i][2]);
+      const Eigen::Quaterniond q = (q_c * q0).normalized();
+      x0_[i] << q.x(), q.y(), q.z(), q.w();
+    }
+  }
+}
+
 MarginalizationPrior* MarginalizeLeadingBlocks(const LinearizedSystem& sys, int num_marginalized_blocks) {
   if (num_marginalized_blocks >= static_cast<int>(sys.blocks.size())) return nullptr;
   const int m = sys.offsets[num_marginalized_blocks];

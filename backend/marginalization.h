@@ -11,6 +11,7 @@
 #include <ceres/problem.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <vector>
 
 namespace tofslam::backend {
@@ -49,6 +50,10 @@ class MarginalizationPrior : public ceres::CostFunction {
                        Eigen::MatrixXd J, Eigen::VectorXd r0);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   const std::vector<double*>& blocks() const { return blocks_; }
+  // Re-expresses the prior after every block it constrains was moved rigidly in the world frame
+  // (x_new = T_new_old x_old; every 3-block a world translation, every 4-block a world
+  // orientation): x0 moves the same way and J is rotated so that J dx is unchanged.
+  void ApplyRigidCorrection(const Eigen::Isometry3d& T_new_old);
 
  private:
   std::vector<double*> blocks_;

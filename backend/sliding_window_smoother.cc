@@ -369,6 +369,21 @@ void SlidingWindowSmoother::Finish() {
 
 EstimatorStats SlidingWindowSmoother::Stats() const { return impl_->stats; }
 
+bool SlidingWindowSmoother::ApplyCorrection(const Eigen::Isometry3d& T_new_old) {
+  for (auto& v : impl_->window) v->Set(Orthonormalized(T_new_old * v->Get()));
+  for (auto& [id, v] : impl_->tags) v->Set(Orthonormalized(T_new_old * v->Get()));
+  std::vector<ceres::ResidualBlockId> residuals;
+  impl_->problem.GetResidualBlocks(&residuals);
+  for (ceres::ResidualBlockId id : residuals) {
+    const ceres::CostFunction* cost = impl_->problem.GetCostFunctionForResidualBlock(id);
+    if (auto* prior = dynamic_cast<const MarginalizationPrior*>(cost)) {
+      const_cast<MarginalizationPrior*>(prior)->ApplyRigidCorrection(T_new_old);
+    }
+  }
+  ++impl_->stats.factors["loop_corrections"];
+  return true;
+}
+
 std::map<int, Eigen::Isometry3d> SlidingWindowSmoother::TagLandmarks() const {
   std::map<int, Eigen::Isometry3d> out;
   for (const auto& [id, v] : impl_->tags) out[id] = v->Get();

@@ -27,6 +27,9 @@ class SlidingWindowSmoother : public Estimator {
   std::vector<FinalizedKeyframe> TakeFinalized() override;
   void Finish() override;
   EstimatorStats Stats() const override;
+  // Moves the window's poses, its unknown-tag landmarks and its marginalization prior
+  // (linearization point and Jacobian) rigidly by T_worldnew_worldold.
+  bool ApplyCorrection(const Eigen::Isometry3d& T_worldnew_worldold) override;
 
   // Estimated poses T_world_tag of the tags that are not in the landmark map.
   std::map<int, Eigen::Isometry3d> TagLandmarks() const;

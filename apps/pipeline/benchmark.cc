@@ -144,7 +144,8 @@ int RunBenchmark(const BenchmarkOptions& options) {
       std::string cmd = ShellQuote(slam_offline) + " " + ShellQuote(br.dir) + " --mode " + mode +
                         " --out " + ShellQuote(out) + " --no-progress";
       if (!options.with_map) cmd += " --no-map";
-      if (!options.config_path.empty()) cmd += " --config " + ShellQuote(options.config_path);
+      const std::string& config = br.config_path.empty() ? options.config_path : br.config_path;
+      if (!config.empty()) cmd += " --config " + ShellQuote(config);
       cmd += " > " + ShellQuote(out + "/stdout.txt") + " 2> " + ShellQuote(out + "/stderr.txt");
       const int rc = std::system(cmd.c_str());
       if (rc != 0) {
@@ -172,16 +173,17 @@ int RunBenchmark(const BenchmarkOptions& options) {
         "`window` received identical keyframe measurements is checked below (the "
         "`measurements_digest` of each report.json).\n\n"
      << "| run | mode | ATE RMSE (m) | max error (m) | RPE (m/m) | RPE (deg/m) | RPE 1 s (m) | "
-        "frame ms median | frame ms p95 | solve ms median | peak MB | landmark rejections |\n"
-     << "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+        "frame ms median | frame ms p95 | solve ms median | peak MB | landmark rejections | "
+        "loops accepted / false |\n"
+     << "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
   csv << "run,mode,ate_rmse_m,ate_max_m,rpe_trans_m_per_m,rpe_rot_deg_per_m,rpe_trans_rmse_m,"
          "frame_ms_median,frame_ms_p95,solve_ms_median,peak_rss_mb,keyframes,"
-         "landmark_rejections,measurements_digest\n";
+         "landmark_rejections,measurements_digest,loops_accepted,loops_false\n";
   std::map<std::string, std::map<std::string, std::string>> digests;
   for (const Cell& c : cells) {
     if (!c.ok) {
-      md << "| " << c.run << " | " << c.mode << " | failed | | | | | | | | | |\n";
-      csv << c.run << "," << c.mode << ",,,,,,,,,,,,\n";
+      md << "| " << c.run << " | " << c.mode << " | failed | | | | | | | | | | |\n";
+      csv << c.run << "," << c.mode << ",,,,,,,,,,,,,,\n";
       continue;
     }
     const json& r = c.report;
@@ -192,20 +194,30 @@ int RunBenchmark(const BenchmarkOptions& options) {
       }
     }
     const std::string digest = r.value("measurements_digest", std::string());
+    // Loop closures accepted by verification, and how many of them the ground truth calls false
+    // (relative pose > 10 cm or > 3 deg off); "-" without loop closing.
+    std::string loops = "-", loops_acc, loops_false;
+    if (r.contains("loop_closure") && r["loop_closure"].is_object()) {
+      const json& l = r["loop_closure"];
+      loops_acc = std::to_string(l.value("accepted", 0));
+      loops_false = l.contains("false_accepted") ? std::to_string(l.value("false_accepted", 0)) : "";
+      loops = loops_acc + " / " + (loops_false.empty() ? "?" : loops_false);
+    }
     digests[c.run][c.mode] = digest;
     md << "| " << c.run << " | " << c.mode << " | " << Fmt(Get(r, "ate_rmse_m"), "%.4f") << " | "
        << Fmt(Get(r, "ate_max_m")) << " | " << Fmt(Get(r, "rpe_trans_m_per_m"), "%.4f") << " | "
        << Fmt(Get(r, "rpe_rot_deg_per_m")) << " | " << Fmt(Get(r, "rpe_trans_rmse_m"), "%.4f")
        << " | " << Fmt(Get(r, "frame_ms_median"), "%.2f") << " | "
        << Fmt(Get(r, "frame_ms_p95"), "%.2f") << " | " << Fmt(Get(r, "solve_ms_median"), "%.2f")
-       << " | " << Fmt(Get(r, "peak_rss_mb"), "%.0f") << " | " << lm_rej << " |\n";
+       << " | " << Fmt(Get(r, "peak_rss_mb"), "%.0f") << " | " << lm_rej << " | " << loops << " |\n";
     csv << c.run << "," << c.mode << "," << Fmt(Get(r, "ate_rmse_m"), "%.6f") << ","
         << Fmt(Get(r, "ate_max_m"), "%.6f") << "," << Fmt(Get(r, "rpe_trans_m_per_m"), "%.6f")
         << "," << Fmt(Get(r, "rpe_rot_deg_per_m"), "%.6f") << ","
         << Fmt(Get(r, "rpe_trans_rmse_m"), "%.6f") << "," << Fmt(Get(r, "frame_ms_median"), "%.4f")
         << "," << Fmt(Get(r, "frame_ms_p95"), "%.4f") << ","
         << Fmt(Get(r, "solve_ms_median"), "%.4f") << "," << Fmt(Get(r, "peak_rss_mb"), "%.1f")
-        << "," << r.value("keyframes", 0) << "," << lm_rej << "," << digest << "\n";
+        << "," << r.value("keyframes", 0) << "," << lm_rej << "," << digest << "," << loops_acc << ","
+        << loops_false << "\n";
   }
   md << "\n";
   for (const auto& [run, by_mode] : digests) {

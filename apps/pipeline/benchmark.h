@@ -26,12 +26,14 @@ struct BenchmarkRun {
   std::vector<std::string> modes;   // empty: BenchmarkOptions::modes
   std::string mrclam_dir;           // MR.CLAM: run mrclam_benchmark instead of slam_offline
   int mrclam_robot = 1;
+  std::string config_path;          // this run's pipeline config (overrides BenchmarkOptions')
 };
 
 // Reads a suite YAML and simulates / imports what is missing into runs_dir. Entries:
 //   - {name: N, scenario: corridor_loop, seed: 1, args: ["--slip-burst", "30,5,0.3"], modes: [...]}
 //   - {name: N, import_7scenes: ../shared/data/7scenes_redkitchen_seq01, modes: [icp, window]}
 //   - {name: N, run: DIR}
+//   - any entry may add `config: FILE` (a pipeline config for its slam_offline runs, e.g. tags off)
 //   - {name: N, mrclam: ../shared/data/utias_mrclam_dataset6, robot: 1}
 // Paths are relative to the suite file's folder's parent (the repository root). Entries whose
 // data is absent are skipped with a message.

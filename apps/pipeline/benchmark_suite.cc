@@ -70,7 +70,7 @@ std::vector<BenchmarkRun> PrepareSuite(const std::string& suite_path, const std:
   for (const YAML::Node& n : list) {
     YamlObject e(n, suite_path, "runs[" + std::to_string(index++) + "]");
     BenchmarkRun br;
-    std::string scenario, import7, run, mrclam;
+    std::string scenario, import7, run, mrclam, config;
     int seed = 1;
     std::vector<std::string> args;
     e.Get("name", &br.name);
@@ -81,6 +81,11 @@ std::vector<BenchmarkRun> PrepareSuite(const std::string& suite_path, const std:
     e.Get("run", &run);
     e.Get("mrclam", &mrclam);
     e.Get("robot", &br.mrclam_robot);
+    e.Get("config", &config);
+    if (!config.empty()) {
+      br.config_path = resolve(config);
+      if (!fs::exists(br.config_path)) e.Fail("config", br.config_path + " does not exist");
+    }
     if (e.Has("args")) {
       for (const YAML::Node& a : n["args"]) args.push_back(a.as<std::string>());
     }

@@ -37,6 +37,8 @@ std::string PipelineConfig::Validate() const {
   if (!e.empty()) return "map: " + e;
   e = estimator.window.Validate();
   if (!e.empty()) return e;
+  e = loop_closure.Validate();
+  if (!e.empty()) return "loop_closure." + e;
   e = estimator.kf.Validate();
   if (!e.empty()) return e;
   return "";
@@ -62,6 +64,58 @@ void GetEnum(YamlObject& o, const std::string& key, Enum* value,
     known += (known.empty() ? "" : ", ") + n;
   }
   o.Fail(key, "expected one of " + known + ", got '" + s + "'");
+}
+
+// The `loop_closure` section; a bad value is reported at its own line.
+void ReadLoopClosure(YamlObject& root, LoopClosingConfig* c) {
+  if (!root.Has("loop_closure")) {
+    root.MarkUsed("loop_closure");
+    return;
+  }
+  YamlObject l = root.Child("loop_closure");
+  frontend::LoopClosureConfig& d = c->detector;
+  l.Get("enabled", &d.enabled);
+  l.Get("min_keyframe_separation", &d.min_keyframe_separation);
+  l.Get("min_travel_m", &d.min_travel_m);
+  l.Get("drift_floor_m", &d.drift_floor_m);
+  l.Get("drift_m_per_m", &d.drift_m_per_m);
+  l.Get("drift_floor_rad", &d.drift_floor_rad);
+  l.Get("drift_rad_per_m", &d.drift_rad_per_m);
+  l.Get("max_search_radius_m", &d.max_search_radius_m);
+  l.Get("min_search_overlap", &d.min_search_overlap);
+  l.Get("max_candidates", &d.max_candidates);
+  l.Get("sample_points", &d.sample_points);
+  l.Get("stage_max_correspondence_m", &d.stage_max_correspondence_m);
+  l.Get("stage_max_iterations", &d.stage_max_iterations);
+  l.Get("yaw_step_deg", &d.yaw_step_deg);
+  l.Get("yaw_steps", &d.yaw_steps);
+  l.Get("min_overlap", &d.min_overlap);
+  l.Get("overlap_tolerance_m", &d.overlap_tolerance_m);
+  l.Get("min_inlier_fraction", &d.min_inlier_fraction);
+  l.Get("max_rmse_m", &d.max_rmse_m);
+  l.Get("min_hessian_eigenvalue", &d.min_hessian_eigenvalue);
+  l.Get("max_prediction_bounds", &d.max_prediction_bounds);
+  l.Get("inject_false_loop_at_keyframe", &c->inject_false_loop_at_keyframe);
+  l.Get("inject_false_loop_gap", &c->inject_false_loop_gap);
+  YamlObject g = l.Child("graph");
+  g.Get("switch_prior_sigma", &c->graph.switch_prior_sigma);
+  g.Get("switch_off_below", &c->graph.switch_off_below);
+  g.Get("max_iterations", &c->graph.max_iterations);
+  g.Get("max_solve_time_s", &c->graph.max_solve_time_s);
+  g.Get("landmark_outlier_rounds", &c->graph.landmark_outlier_rounds);
+  g.Finish();
+  l.Finish();
+  const std::string e = c->Validate();
+  if (e.empty()) return;
+  // "field: problem" or "graph.field: problem": point at the field's own line.
+  const std::string field = e.substr(0, e.find(':'));
+  int line = root.LineOf("loop_closure");
+  if (field.rfind("graph.", 0) == 0) {
+    if (g.Has(field.substr(6))) line = g.LineOf(field.substr(6));
+  } else if (l.Has(field)) {
+    line = l.LineOf(field);
+  }
+  throw InputError(root.file(), line, "loop_closure." + e);
 }
 
 }  // namespace
@@ -181,6 +235,7 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     m.Finish();
   }
   backend::ReadEstimatorSections(root, &c->estimator);
+  ReadLoopClosure(root, &c->loop_closure);
   root.Finish();
   const std::string err = c->Validate();
   if (!err.empty()) throw InputError(path, 0, err);

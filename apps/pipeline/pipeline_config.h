@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "apps/pipeline/loop_closing.h"
 #include "backend/estimator.h"
 #include "frontend/depth_to_cloud.h"
 #include "frontend/icp_registration.h"
@@ -96,6 +97,9 @@ struct PipelineConfig {
   bool initial_pose_from_groundtruth = true;
   // Re-optimize every keyframe in one batch at the end and build the map from those poses.
   bool final_batch = false;
+  // Geometric loop closures and the global keyframe graph (window mode only; YAML section
+  // `loop_closure`, `enabled: false` for ablations).
+  LoopClosingConfig loop_closure;
 
   std::string Validate() const;
 };

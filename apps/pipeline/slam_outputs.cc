@@ -112,6 +112,9 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
                    {"accepted", pipeline.counters().icp_converged}};
   report["batch"] = in.batch;
   report["measurements_digest"] = MeasurementsDigest(pipeline.measurements());
+  report["loop_closure"] = pipeline.loop_closing()
+                               ? pipeline.loop_closing()->Report(in.groundtruth, pipeline.T_base_gtframe())
+                               : nullptr;
   report["ate_rmse_m"] = nullptr;
   if (in.groundtruth && !in.groundtruth->empty()) {
     const eval::TrajectoryErrors err =

@@ -98,6 +98,18 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
   estimator_options_.T_base_cam = T_base_cam_;
   estimator_options_.landmarks = lm;
   estimator_ = backend::CreateEstimator(config_.mode, estimator_options_);
+  if (config_.mode == "window" && config_.loop_closure.detector.enabled && config_.use_icp) {
+    frontend::DepthToCloudConfig loop_cloud = config_.icp_cloud;
+    loop_ = std::make_unique<LoopClosing>(
+        config_.loop_closure, estimator_options_, run_.tof, loop_cloud, config_.icp,
+        [this](const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b) {
+          // The same scaling and inflation as the keyframe-to-keyframe ICP factor.
+          return InflateRelativeInformation(
+              InformationCamToBase(config_.icp_information_scale * info_cam, T_base_cam_), T_a_b,
+              config_.landmark_extrinsic_sigma_rad, config_.icp_min_sigma_m,
+              config_.icp_min_sigma_rad);
+        });
+  }
   tracker_ = std::make_unique<FrontendPoseTracker>(estimator_options_.T_world_base_initial,
                                                    T_base_cam_);
   if (config_.build_map) map_ = std::make_unique<map::ColorVoxelMap>(config_.map);
@@ -362,6 +374,7 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
     ScopedStage s(&times_, "estimator");
     estimator_->AddKeyframe(m);
   }
+  if (loop_) loop_->OnKeyframe(m, kf.icp_cloud, estimator_.get(), &times_);
   ++counters_.keyframes;
   measurements_.push_back(m);
   keyframe_stamps_[kf.id] = t;
@@ -392,12 +405,12 @@ void SlamPipeline::InsertFinalized() {
     if (map_sink_ && !it->second.map_cloud.empty()) {
       map_sink_(f.keyframe_id, std::move(it->second.map_cloud), f.T_world_base * T_base_cam_);
       ++counters_.map_insertions;
-    } else if (map_ && !config_.final_batch && !it->second.map_cloud.empty()) {
+    } else if (map_ && !DeferMap() && !it->second.map_cloud.empty()) {
       ScopedStage s(&times_, "map_insert");
       map_->Insert(it->second.map_cloud, f.T_world_base * T_base_cam_);
       ++counters_.map_insertions;
     }
-    if (config_.final_batch) {
+    if (DeferMap()) {
       batch_clouds_[f.keyframe_id] = std::move(it->second.map_cloud);
     }
     unfinalized_.erase(it);
@@ -414,11 +427,20 @@ void SlamPipeline::Finish() {
   for (const auto& [id, T] : estimator_->Poses()) {
     if (!final_poses_.count(id)) final_poses_[id] = T;
   }
+  // The trajectory after the global graph's last optimization, and the map rebuilt from it.
+  if (loop_ && loop_->Finish(&times_)) {
+    for (const auto& [id, T] : loop_->Poses()) final_poses_[id] = T;
+  }
+  if (loop_ && !config_.final_batch) InsertDeferredClouds();
 }
 
 void SlamPipeline::ReplaceKeyframePoses(const std::map<int64_t, Eigen::Isometry3d>& poses) {
   for (const auto& [id, T] : poses) final_poses_[id] = T;
-  if (map_ && config_.final_batch) {
+  if (config_.final_batch) InsertDeferredClouds();
+}
+
+void SlamPipeline::InsertDeferredClouds() {
+  if (map_) {
     for (auto& [id, cloud] : batch_clouds_) {
       auto it = final_poses_.find(id);
       if (it == final_poses_.end() || cloud.empty()) continue;

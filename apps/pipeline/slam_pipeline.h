@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "apps/pipeline/frontend_pose_tracker.h"
+#include "apps/pipeline/loop_closing.h"
 #include "apps/pipeline/pipeline_config.h"
 #include "apps/pipeline/stage_timer.h"
 #include "backend/estimator.h"
@@ -86,6 +87,9 @@ class SlamPipeline {
   const RunConfig& run_config() const { return run_; }
   // Measurements handed to the estimator (for the final batch and for reports).
   const std::vector<KeyframeMeasurements>& measurements() const { return measurements_; }
+  // Loop closing (window mode with loop_closure.enabled), else nullptr.
+  const LoopClosing* loop_closing() const { return loop_.get(); }
+  Eigen::Isometry3d T_base_gtframe() const { return GtFrameOffset(); }
 
  private:
   struct Keyframe {
@@ -104,6 +108,10 @@ class SlamPipeline {
   void ProcessReadyFrames(bool flush);
   void ProcessDepth(const DepthFrame& frame);
   void InsertFinalized();
+  // Map clouds are kept and inserted at the end (final batch, or loop closing, which may move
+  // every keyframe) instead of as keyframes are finalized.
+  bool DeferMap() const { return config_.final_batch || (loop_ && !map_sink_); }
+  void InsertDeferredClouds();
   const ColorImage* NearestColor(double stamp);
   // Whether a known tag may be in view of either camera at T_world_cam (predicted by the
   // frontend's tracker, independent of the estimator), or the blind-detection interval has passed (for tags not in the map).
@@ -118,6 +126,7 @@ class SlamPipeline {
   std::unique_ptr<frontend::LandmarkObserver> observer_;
   backend::EstimatorOptions estimator_options_;
   std::unique_ptr<backend::Estimator> estimator_;
+  std::unique_ptr<LoopClosing> loop_;
   std::unique_ptr<FrontendPoseTracker> tracker_;  // for the tag-visibility test only
   CameraIntrinsics icp_grid_intrinsics_;
   std::unique_ptr<map::ColorVoxelMap> map_;

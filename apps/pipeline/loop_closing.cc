@@ -1,0 +1,196 @@
+#include "apps/pipeline/loop_closing.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "sensors/geometry.h"
+
+namespace tofslam::pipeline {
+
+using json = nlohmann::json;
+
+std::string LoopClosingConfig::Validate() const {
+  if (auto e = detector.Validate(); !e.empty()) return e;
+  if (auto e = graph.Validate(); !e.empty()) return "graph." + e;
+  if (inject_false_loop_at_keyframe < -1) return "inject_false_loop_at_keyframe: must be >= -1";
+  if (inject_false_loop_gap < 1) return "inject_false_loop_gap: must be >= 1";
+  return "";
+}
+
+LoopClosing::LoopClosing(const LoopClosingConfig& config, const backend::EstimatorOptions& estimator_options,
+                         const TofParameters& tof, const frontend::DepthToCloudConfig& icp_cloud,
+                         const frontend::IcpConfig& icp, InformationToBase information_to_base)
+    : config_(config),
+      detector_(config.detector, tof, icp_cloud, icp, estimator_options.T_base_cam),
+      graph_(estimator_options, config.graph),
+      information_to_base_(std::move(information_to_base)) {}
+
+LoopClosing::~LoopClosing() = default;
+
+bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
+                             backend::Estimator* estimator, StageTimes* times) {
+  const Eigen::Isometry3d T_world_cur = estimator->LatestPose();
+  graph_.AddKeyframe(m, T_world_cur);
+  if (!order_.empty()) {
+    if (m.has_icp) path_m_ += TranslationNorm(m.icp.T_a_b);
+    else if (m.has_odometry) path_m_ += TranslationNorm(m.odometry.T_a_b);
+  }
+  poses_[m.keyframe_id] = T_world_cur;
+  stamps_[m.keyframe_id] = m.stamp;
+  order_.push_back(m.keyframe_id);
+  int accepted_now = 0;
+  {
+    ScopedStage whole(nullptr, "");
+    const std::vector<frontend::LoopCandidate> candidates =
+        detector_.FindCandidates(m.keyframe_id, path_m_, T_world_cur, icp_cloud, poses_);
+    for (const frontend::LoopCandidate& c : candidates) {
+      Attempt a;
+      a.keyframe = m.keyframe_id;
+      a.candidate = c.keyframe_id;
+      a.stamp = m.stamp;
+      a.candidate_stamp = stamps_[c.keyframe_id];
+      a.travelled_m = c.travelled_m;
+      a.v = detector_.Verify(c, icp_cloud);
+      ++reasons_[a.v.reason];
+      if (a.v.accepted) {
+        backend::LoopConstraint loop;
+        loop.keyframe_a = c.keyframe_id;
+        loop.keyframe_b = m.keyframe_id;
+        loop.T_a_b = a.v.T_cand_cur_base;
+        loop.information = information_to_base_(a.v.icp.information, a.v.T_cand_cur_base);
+        a.loop_index = graph_.AddLoop(loop);
+        ++accepted_;
+        ++accepted_now;
+      }
+      attempts_.push_back(std::move(a));
+    }
+    detector_.AddKeyframe(m.keyframe_id, path_m_, icp_cloud);
+    search_ms_.push_back(whole.ElapsedMs());
+    if (times) times->Add("loop_search", search_ms_.back());
+  }
+  const int index = static_cast<int>(order_.size()) - 1;
+  if (index == config_.inject_false_loop_at_keyframe) {
+    InjectFalseLoop(m);
+    ++accepted_now;
+  }
+  if (accepted_now == 0) return false;
+  Optimize(estimator, m.keyframe_id, times);
+  return true;
+}
+
+void LoopClosing::InjectFalseLoop(const KeyframeMeasurements& m) {
+  const int index = static_cast<int>(order_.size()) - 1;
+  if (index < config_.inject_false_loop_gap) return;
+  Attempt a;
+  a.keyframe = m.keyframe_id;
+  a.candidate = order_[index - config_.inject_false_loop_gap];
+  a.stamp = m.stamp;
+  a.candidate_stamp = stamps_[a.candidate];
+  a.injected = true;
+  a.v.accepted = true;
+  a.v.reason = "injected";
+  backend::LoopConstraint loop;
+  loop.keyframe_a = a.candidate;
+  loop.keyframe_b = m.keyframe_id;
+  Vector6d sigma;
+  sigma << 0.01, 0.01, 0.01, 0.5 * M_PI / 180, 0.5 * M_PI / 180, 0.5 * M_PI / 180;
+  loop.information = sigma.cwiseAbs2().cwiseInverse().asDiagonal();
+  a.v.T_cand_cur_base = loop.T_a_b;
+  a.loop_index = graph_.AddLoop(loop);
+  ++reasons_["injected"];
+  attempts_.push_back(std::move(a));
+}
+
+void LoopClosing::Optimize(backend::Estimator* estimator, int64_t newest, StageTimes* times) {
+  ScopedStage s(times, "global_graph");
+  last_solve_ = graph_.Optimize();
+  if (!last_solve_.solved) return;
+  poses_ = graph_.Poses();
+  // The window continues from the corrected pose of the newest keyframe (rigid correction).
+  const Eigen::Isometry3d T_new_old = graph_.Pose(newest) * estimator->LatestPose().inverse();
+  estimator->ApplyCorrection(Orthonormalized(T_new_old));
+}
+
+bool LoopClosing::Finish(StageTimes* times) {
+  if (graph_.loops().empty()) return false;
+  ScopedStage s(times, "global_graph");
+  last_solve_ = graph_.Optimize();
+  return last_solve_.solved;
+}
+
+namespace {
+
+json PoseJson(const Eigen::Isometry3d& T) {
+  const Eigen::Quaterniond q(T.linear());
+  const Eigen::Vector3d t = T.translation();
+  return json::array({t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()});
+}
+
+}  // namespace
+
+json LoopClosing::Report(const std::vector<StampedPose>* gt, const Eigen::Isometry3d& T_base_gtframe) const {
+  const std::vector<double> switches = graph_.Switches();
+  const bool have_gt = gt && !gt->empty();
+  const Eigen::Isometry3d T_gtframe_base = T_base_gtframe.inverse();
+  json list = json::array();
+  int64_t false_accepted = 0, checked = 0, neutralised = 0;
+  double max_err_m = 0.0, max_err_deg = 0.0;
+  for (const Attempt& a : attempts_) {
+    json j = {{"keyframe", a.keyframe}, {"candidate", a.candidate}, {"stamp", a.stamp},
+              {"candidate_stamp", a.candidate_stamp}, {"accepted", a.v.accepted}, {"reason", a.v.reason}};
+    if (!a.injected) {
+      j["overlap"] = a.v.overlap;
+      j["inlier_fraction"] = a.v.inlier_fraction;
+      j["rmse_m"] = a.v.rmse_m;
+      j["min_hessian_eigenvalue"] = a.v.min_eigenvalue;
+      j["deviation_from_prediction_m"] = a.v.deviation_m;
+      j["deviation_from_prediction_deg"] = a.v.deviation_rad * 180.0 / M_PI;
+      j["travelled_m"] = a.travelled_m;
+    }
+    if (a.v.accepted) j["T_candidate_keyframe_base"] = PoseJson(a.v.T_cand_cur_base);
+    if (a.loop_index >= 0 && a.loop_index < static_cast<int>(switches.size())) {
+      const double s = switches[a.loop_index];
+      j["switch"] = s;
+      if (s < config_.graph.switch_off_below) ++neutralised;
+    }
+    if (have_gt && a.v.accepted) {
+      const Eigen::Isometry3d T_a = PoseAtStamp(*gt, a.candidate_stamp) * T_gtframe_base;
+      const Eigen::Isometry3d T_b = PoseAtStamp(*gt, a.stamp) * T_gtframe_base;
+      const Eigen::Isometry3d err = (T_a.inverse() * T_b).inverse() * a.v.T_cand_cur_base;
+      const double em = TranslationNorm(err), edeg = RotationAngle(err) * 180.0 / M_PI;
+      j["error_vs_groundtruth_m"] = em;
+      j["error_vs_groundtruth_deg"] = edeg;
+      const bool is_false = em > 0.10 || edeg > 3.0;
+      j["false"] = is_false;
+      if (!a.injected) {
+        ++checked;
+        if (is_false) ++false_accepted;
+        max_err_m = std::max(max_err_m, em);
+        max_err_deg = std::max(max_err_deg, edeg);
+      }
+    }
+    list.push_back(std::move(j));
+  }
+  json r = {{"enabled", config_.detector.enabled},
+            {"attempts", attempts_.size()},
+            {"accepted", accepted_},
+            {"reasons", reasons_},
+            {"neutralised_by_switch", neutralised},
+            {"global_solves", graph_.num_solves()},
+            {"last_solve_ms", last_solve_.solve_ms},
+            {"last_solve_landmark_outliers", last_solve_.landmark_outliers_removed},
+            {"stored_keyframes", detector_.size()},
+            {"stored_mb", detector_.MemoryBytes() / 1e6},
+            {"search_ms_median", StageTimes::Percentile(search_ms_, 0.5)},
+            {"search_ms_p95", StageTimes::Percentile(search_ms_, 0.95)},
+            {"closures", list}};
+  if (have_gt) {
+    r["false_accepted"] = false_accepted;
+    r["checked_against_groundtruth"] = checked;
+    r["max_error_vs_groundtruth_m"] = max_err_m;
+    r["max_error_vs_groundtruth_deg"] = max_err_deg;
+  }
+  return r;
+}
+
+}  // namespace tofslam::pipeline

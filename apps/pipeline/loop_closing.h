@@ -1,0 +1,89 @@
+// Loop closing in the pipeline: routes each keyframe to the loop-closure detector (frontend) and
+// the global keyframe graph (backend). On an accepted closure the graph is solved and the window
+// moved onto the corrected poses; at the end the graph's last solution is the trajectory.
+// Closures (accepted and rejected, with reasons) go to report.json, checked against the ground
+// truth when there is one.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "apps/pipeline/stage_timer.h"
+#include "backend/estimator.h"
+#include "backend/global_keyframe_graph.h"
+#include "frontend/loop_closure_detector.h"
+#include "sensors/tum_io.h"
+
+namespace tofslam::pipeline {
+
+struct LoopClosingConfig {
+  frontend::LoopClosureConfig detector;  // detector.enabled switches loop closing (window mode only)
+  backend::GlobalGraphConfig graph;
+  // Benchmark switch: at this keyframe index (>= 0) a wrong closure is added on purpose, claiming
+  // the keyframe sits where the keyframe inject_false_loop_gap keyframes earlier was (identity
+  // relative pose, with a confident information of 1 cm / 0.5 deg); -1: off.
+  int inject_false_loop_at_keyframe = -1;
+  int inject_false_loop_gap = 60;
+  std::string Validate() const;  // "" when valid, else "field: problem"
+};
+
+class LoopClosing {
+ public:
+  // Turns the frontend's ICP information (camera tangent, T_candcam_curcam) into the base-frame
+  // information of T_cand_cur_base, as the pipeline does for its keyframe-to-keyframe ICP.
+  using InformationToBase = std::function<Matrix6d(const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b_base)>;
+
+  LoopClosing(const LoopClosingConfig& config, const backend::EstimatorOptions& estimator_options,
+              const TofParameters& tof, const frontend::DepthToCloudConfig& icp_cloud, const frontend::IcpConfig& icp,
+              InformationToBase information_to_base);
+  ~LoopClosing();
+
+  // After `estimator` took keyframe m (its ICP cloud in the camera frame): records it, searches
+  // and verifies closures, and on acceptance solves the global graph and corrects the estimator.
+  // Returns true when the poses were corrected.
+  bool OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud, backend::Estimator* estimator,
+                  StageTimes* times);
+  // Solves the graph a last time when it holds a closure; returns whether Poses() should replace
+  // the estimator's trajectory.
+  bool Finish(StageTimes* times);
+  std::map<int64_t, Eigen::Isometry3d> Poses() const { return graph_.Poses(); }
+  int accepted() const { return accepted_; }
+
+  // Every attempt with its checks; with ground truth (T_world_gtframe, and T_base_gtframe to get
+  // the base), each accepted closure's error against the true relative pose and the count of
+  // false ones (> 10 cm or > 3 deg off).
+  nlohmann::json Report(const std::vector<StampedPose>* groundtruth, const Eigen::Isometry3d& T_base_gtframe) const;
+
+ private:
+  struct Attempt {
+    int64_t keyframe = 0, candidate = 0;
+    double stamp = 0.0, candidate_stamp = 0.0;
+    frontend::LoopVerification v;
+    double travelled_m = 0.0;
+    int loop_index = -1;  // in the graph, when accepted
+    bool injected = false;
+  };
+  void Optimize(backend::Estimator* estimator, int64_t newest, StageTimes* times);
+  void InjectFalseLoop(const KeyframeMeasurements& m);
+
+  LoopClosingConfig config_;
+  frontend::LoopClosureDetector detector_;
+  backend::GlobalKeyframeGraph graph_;
+  InformationToBase information_to_base_;
+  std::map<int64_t, Eigen::Isometry3d> poses_;  // current best T_world_base per keyframe
+  std::map<int64_t, double> stamps_;
+  std::vector<int64_t> order_;
+  double path_m_ = 0.0;
+  std::vector<Attempt> attempts_;
+  std::map<std::string, int64_t> reasons_;
+  int accepted_ = 0;
+  int pending_loops_ = 0;  // added since the last solve
+  std::vector<double> search_ms_;
+  backend::GlobalSolveSummary last_solve_;
+};
+
+}  // namespace tofslam::pipeline

@@ -1,0 +1,3 @@
+# Ablation: tags off and loop closing off (the window as it was before loop closures).
+use_landmarks: false
+loop_closure: {enabled: false}
