@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/pipeline/stage_timer.h"
+#include "sensors/stage_timer.h"
 #include "backend/estimator.h"
 #include "backend/global_keyframe_graph.h"
 #include "frontend/loop_closure_detector.h"
