@@ -16,3 +16,14 @@ runs:
   - {name: room, scenario: room, seed: 1}
   - {name: 7scenes, import_7scenes: ../shared/data/7scenes_redkitchen_seq01, modes: [icp, window]}
   - {name: mrclam_robot1, mrclam: ../shared/data/utias_mrclam_dataset6, robot: 1}
+  # Loop closing (issue 20): the corridor seeds with tags off (entries reuse the runs simulated
+  # above, so they must come after them), the same without loop closing (ablation), a wrong
+  # closure injected on purpose (compare with corridor_s1_notags), and 7-Scenes with loop closing
+  # (the window row of `7scenes` above already has it on by default).
+  - {name: corridor_s1_notags, run: datasets/runs/corridor_s1, config: datasets/configs/tags_off.yaml, modes: [icp, window]}
+  - {name: corridor_s2_notags, run: datasets/runs/corridor_s2, config: datasets/configs/tags_off.yaml, modes: [icp, window]}
+  - {name: corridor_s3_notags, run: datasets/runs/corridor_s3, config: datasets/configs/tags_off.yaml, modes: [icp, window]}
+  - {name: corridor_s4_notags, run: datasets/runs/corridor_s4, config: datasets/configs/tags_off.yaml, modes: [icp, window]}
+  - {name: corridor_s5_notags, run: datasets/runs/corridor_s5, config: datasets/configs/tags_off.yaml, modes: [icp, window]}
+  - {name: corridor_s1_notags_no_loops, run: datasets/runs/corridor_s1, config: datasets/configs/tags_off_no_loops.yaml, modes: [window]}
+  - {name: corridor_s1_notags_false_loop, run: datasets/runs/corridor_s1, config: datasets/configs/tags_off_false_loop.yaml, modes: [window]}

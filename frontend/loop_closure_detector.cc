@@ -41,6 +41,8 @@ std::string LoopClosureConfig::Validate() const {
   fraction("min_inlier_fraction", min_inlier_fraction);
   positive("max_rmse_m", max_rmse_m);
   non_negative("min_hessian_eigenvalue", min_hessian_eigenvalue);
+  if (e.tellp() == 0 && (min_constrained_directions < 1 || min_constrained_directions > 6))
+    e << "min_constrained_directions: must be in [1, 6]";
   positive("max_prediction_bounds", max_prediction_bounds);
   return e.str();
 }
@@ -205,6 +207,7 @@ LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c, const Point
   }
   v.T_cand_cur_base = T_base_cam_ * v.icp.T_target_source * T_cam_base_;
   v.min_eigenvalue = v.icp.hessian_eigenvalues.minCoeff();
+  for (int i = 0; i < 6; ++i) v.constrained_directions += v.icp.hessian_eigenvalues(i) >= config_.min_hessian_eigenvalue;
   const Eigen::Isometry3d dev = c.T_cand_cur_base_pred.inverse() * v.T_cand_cur_base;
   v.deviation_m = TranslationNorm(dev);
   v.deviation_rad = RotationAngle(dev);
@@ -219,7 +222,7 @@ LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c, const Point
   if (v.overlap < config_.min_overlap) v.reason = "overlap";
   else if (v.inlier_fraction < config_.min_inlier_fraction) v.reason = "inlier_fraction";
   else if (v.rmse_m > config_.max_rmse_m) v.reason = "rmse";
-  else if (v.min_eigenvalue < config_.min_hessian_eigenvalue) v.reason = "degenerate";
+  else if (v.constrained_directions < config_.min_constrained_directions) v.reason = "degenerate";
   else if (v.deviation_m > config_.max_prediction_bounds * c.bound_m ||
            v.deviation_rad > config_.max_prediction_bounds * c.bound_rad)
     v.reason = "inconsistent_with_prediction";

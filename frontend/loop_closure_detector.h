@@ -50,9 +50,14 @@ struct LoopClosureConfig {
   double overlap_tolerance_m = 0.05; // depth agreement for a point to count as overlapping there
   double min_inlier_fraction = 0.6;  // ICP inliers / selected source points
   double max_rmse_m = 0.03;          // ICP inlier RMSE
-  // Smallest eigenvalue of ICP's normalized Hessian (per point, rotation scaled by the range):
-  // a closure must constrain every direction (a flat wall does not).
+  // Hessian conditioning: at least min_constrained_directions eigenvalues of ICP's normalized
+  // Hessian (per point, rotation scaled by the range) must reach min_hessian_eigenvalue. A flat
+  // wall constrains 3 (its distance and the two tilts, which include the robot's heading); the
+  // others stay weak in the factor's information, as they are in the keyframe ICP factors. On the
+  // corridor the closures at the start of the loop see such a wall (eigenvalues ~3e-6 in 3
+  // directions), and the heading they fix is most of the drift.
   double min_hessian_eigenvalue = 0.004;
+  int min_constrained_directions = 3;
   // Prediction consistency: the verified relative pose within this many drift bounds of the
   // prediction.
   double max_prediction_bounds = 1.0;
@@ -74,6 +79,7 @@ struct LoopVerification {
   IcpResult icp;       // T_target_source = T_candcam_curcam, information in the current camera tangent
   Eigen::Isometry3d T_cand_cur_base = Eigen::Isometry3d::Identity();
   double overlap = 0.0, inlier_fraction = 0.0, rmse_m = 0.0, min_eigenvalue = 0.0;
+  int constrained_directions = 0;  // Hessian eigenvalues >= min_hessian_eigenvalue
   double deviation_m = 0.0, deviation_rad = 0.0;  // from the prediction
   int starts = 0;
 };

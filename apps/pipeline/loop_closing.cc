@@ -23,7 +23,8 @@ LoopClosing::LoopClosing(const LoopClosingConfig& config, const backend::Estimat
     : config_(config),
       detector_(config.detector, tof, icp_cloud, icp, estimator_options.T_base_cam),
       graph_(estimator_options, config.graph),
-      information_to_base_(std::move(information_to_base)) {}
+      information_to_base_(std::move(information_to_base)),
+      T_base_cam_(estimator_options.T_base_cam) {}
 
 LoopClosing::~LoopClosing() = default;
 
@@ -120,6 +121,17 @@ bool LoopClosing::Finish(StageTimes* times) {
 
 namespace {
 
+// The error (camera tangent) with its components along the degenerate directions removed.
+Vector6d ConstrainedPart(Vector6d e_cam, const std::vector<Vector6d>& degenerate) {
+  std::vector<Vector6d> basis;
+  for (Vector6d d : degenerate) {
+    for (const Vector6d& b : basis) d -= d.dot(b) * b;
+    if (d.norm() > 1e-9) basis.push_back(d.normalized());
+  }
+  for (const Vector6d& b : basis) e_cam -= e_cam.dot(b) * b;
+  return e_cam;
+}
+
 json PoseJson(const Eigen::Isometry3d& T) {
   const Eigen::Quaterniond q(T.linear());
   const Eigen::Vector3d t = T.translation();
@@ -160,13 +172,20 @@ json LoopClosing::Report(const std::vector<StampedPose>* gt, const Eigen::Isomet
       const double em = TranslationNorm(err), edeg = RotationAngle(err) * 180.0 / M_PI;
       j["error_vs_groundtruth_m"] = em;
       j["error_vs_groundtruth_deg"] = edeg;
-      const bool is_false = em > 0.10 || edeg > 3.0;
+      // δ_cam = Ad(T_cam_base) δ_base (right perturbations of the relative pose).
+      const Vector6d e_cam = AdjointSE3(T_base_cam_.inverse()) * LogSE3(err);
+      const Vector6d c = ConstrainedPart(e_cam, a.v.icp.degenerate_directions);
+      const double cm = c.head<3>().norm(), cdeg = c.tail<3>().norm() * 180.0 / M_PI;
+      j["constrained_error_m"] = cm;
+      j["constrained_error_deg"] = cdeg;
+      j["degenerate_directions"] = a.v.icp.degenerate_directions.size();
+      const bool is_false = a.injected ? (em > 0.10 || edeg > 3.0) : (cm > 0.10 || cdeg > 3.0);
       j["false"] = is_false;
       if (!a.injected) {
         ++checked;
         if (is_false) ++false_accepted;
-        max_err_m = std::max(max_err_m, em);
-        max_err_deg = std::max(max_err_deg, edeg);
+        max_err_m = std::max(max_err_m, cm);
+        max_err_deg = std::max(max_err_deg, cdeg);
       }
     }
     list.push_back(std::move(j));
@@ -187,8 +206,8 @@ json LoopClosing::Report(const std::vector<StampedPose>* gt, const Eigen::Isomet
   if (have_gt) {
     r["false_accepted"] = false_accepted;
     r["checked_against_groundtruth"] = checked;
-    r["max_error_vs_groundtruth_m"] = max_err_m;
-    r["max_error_vs_groundtruth_deg"] = max_err_deg;
+    r["max_constrained_error_m"] = max_err_m;
+    r["max_constrained_error_deg"] = max_err_deg;
   }
   return r;
 }

@@ -55,7 +55,9 @@ class LoopClosing {
 
   // Every attempt with its checks; with ground truth (T_world_gtframe, and T_base_gtframe to get
   // the base), each accepted closure's error against the true relative pose and the count of
-  // false ones (> 10 cm or > 3 deg off).
+  // false ones: > 10 cm or > 3 deg off in the directions the closure constrains (ICP's
+  // degenerate directions, where its information is nil and it keeps the prediction, are
+  // projected out; the full error is reported beside).
   nlohmann::json Report(const std::vector<StampedPose>* groundtruth, const Eigen::Isometry3d& T_base_gtframe) const;
 
  private:
@@ -84,6 +86,7 @@ class LoopClosing {
   int pending_loops_ = 0;  // added since the last solve
   std::vector<double> search_ms_;
   backend::GlobalSolveSummary last_solve_;
+  Eigen::Isometry3d T_base_cam_;
 };
 
 }  // namespace tofslam::pipeline

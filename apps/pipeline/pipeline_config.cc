@@ -73,6 +73,7 @@ void ReadLoopClosure(YamlObject& root, LoopClosingConfig* c) {
   l.Get("min_inlier_fraction", &d.min_inlier_fraction);
   l.Get("max_rmse_m", &d.max_rmse_m);
   l.Get("min_hessian_eigenvalue", &d.min_hessian_eigenvalue);
+  l.Get("min_constrained_directions", &d.min_constrained_directions);
   l.Get("max_prediction_bounds", &d.max_prediction_bounds);
   l.Get("inject_false_loop_at_keyframe", &c->inject_false_loop_at_keyframe);
   l.Get("inject_false_loop_gap", &c->inject_false_loop_gap);
