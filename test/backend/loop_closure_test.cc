@@ -195,31 +195,3 @@ TEST(GlobalGraphConfig, ValidateNamesTheField) {
 
 }  // namespace
 }  // namespace tofslam::backend
-namespace tofslam::backend {
-TEST(Sweep, DISABLED_Sigma) {
-  const testing::SyntheticRun run = DriftingCircle();
-  const int64_t first = run.keyframes.front().keyframe_id, last = run.keyframes.back().keyframe_id;
-  for (double sigma : {1.0, 0.3, 0.1, 0.05, 0.02}) {
-    for (int with_false = 0; with_false < 2; ++with_false) {
-      GlobalGraphConfig gc;
-      gc.switch_prior_sigma = sigma;
-      GlobalKeyframeGraph g(run.options, gc);
-      Eigen::Isometry3d T = run.options.T_world_base_initial;
-      for (const KeyframeMeasurements& m : run.keyframes) {
-        if (m.has_odometry) T = T * m.odometry.T_a_b;
-        g.AddKeyframe(m, T);
-      }
-      g.AddLoop(TrueLoop(run, first + 2, last));
-      if (with_false) {
-        LoopConstraint wrong = TrueLoop(run, first + 15, first + 45);
-        wrong.T_a_b = Eigen::Isometry3d::Identity();
-        g.AddLoop(wrong);
-      }
-      const GlobalSolveSummary s = g.Optimize();
-      std::printf("sigma %.2f false %d ate %.3f switches", sigma, with_false, Ate(g.Poses(), run.truth));
-      for (double x : s.switches) std::printf(" %.3f", x);
-      std::printf(" iters %d\n", s.iterations);
-    }
-  }
-}
-}  // namespace tofslam::backend
