@@ -4,6 +4,7 @@
 #pragma once
 
 #include "backend/estimator_config.h"
+#include "backend/global_keyframe_graph.h"
 #include "sensors/config_fields.h"
 
 namespace tofslam::backend {
@@ -43,6 +44,15 @@ void VisitFields(V& v, KalmanConfig& c) {
   v.Field("initial_sigma_m", c.initial_sigma_m);
   v.Field("initial_sigma_rad", c.initial_sigma_rad);
   v.Field("min_information_eigenvalue", c.min_information_eigenvalue);
+}
+
+template <class V>
+void VisitFields(V& v, GlobalGraphConfig& c) {
+  v.Field("switch_prior_sigma", c.switch_prior_sigma);
+  v.Field("switch_off_below", c.switch_off_below);
+  v.Field("max_iterations", c.max_iterations);
+  v.Field("max_solve_time_s", c.max_solve_time_s);
+  v.Field("landmark_outlier_rounds", c.landmark_outlier_rounds);
 }
 
 // The estimator sections of a config file: `window:` and `kf:`.

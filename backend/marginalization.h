@@ -13,6 +13,7 @@
 #include <ceres/problem.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <vector>
 
 namespace tofslam::backend {
@@ -54,6 +55,11 @@ class MarginalizationPrior : public ceres::CostFunction {
                        Eigen::VectorXd r0);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   const std::vector<double*>& blocks() const { return blocks_; }
+  // Re-expresses the prior after every block it constrains was moved rigidly in the world frame
+  // (x_new = T_new_old x_old; quaternion blocks are world orientations, Euclidean 3-blocks world
+  // translations, other blocks do not move): x0 moves the same way and J is rotated so that
+  // J dx is unchanged.
+  void ApplyRigidCorrection(const Eigen::Isometry3d& T_new_old);
 
  private:
   std::vector<double*> blocks_;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "frontend/keyframe_frontend.h"
+#include "frontend/loop_closure_detector.h"
 #include "sensors/config_fields.h"
 
 namespace tofslam::frontend {
@@ -143,6 +144,33 @@ void VisitFields(V& v, LandmarkObserverConfig& c) {
   v.Field("max_object_space_error", c.max_object_space_error);
   v.Section("covariance", c.covariance);
   v.Section("refine", c.refine);
+}
+
+// Loop-closure search and verification (keys flat in the pipeline's `loop_closure:` section).
+template <class V>
+void VisitFields(V& v, LoopClosureConfig& c) {
+  v.Field("enabled", c.enabled);
+  v.Field("min_keyframe_separation", c.min_keyframe_separation);
+  v.Field("min_travel_m", c.min_travel_m);
+  v.Field("drift_floor_m", c.drift_floor_m);
+  v.Field("drift_m_per_m", c.drift_m_per_m);
+  v.Field("drift_floor_rad", c.drift_floor_rad);
+  v.Field("drift_rad_per_m", c.drift_rad_per_m);
+  v.Field("max_search_radius_m", c.max_search_radius_m);
+  v.Field("min_search_overlap", c.min_search_overlap);
+  v.Field("max_candidates", c.max_candidates);
+  v.Field("sample_points", c.sample_points);
+  v.Field("stage_max_correspondence_m", c.stage_max_correspondence_m);
+  v.Field("stage_max_iterations", c.stage_max_iterations);
+  v.Field("yaw_step_deg", c.yaw_step_deg);
+  v.Field("yaw_steps", c.yaw_steps);
+  v.Field("min_overlap", c.min_overlap);
+  v.Field("overlap_tolerance_m", c.overlap_tolerance_m);
+  v.Field("min_inlier_fraction", c.min_inlier_fraction);
+  v.Field("max_rmse_m", c.max_rmse_m);
+  v.Field("min_hessian_eigenvalue", c.min_hessian_eigenvalue);
+  v.Field("min_constrained_directions", c.min_constrained_directions);
+  v.Field("max_prediction_bounds", c.max_prediction_bounds);
 }
 
 // The frontend's keys sit at the top level of the pipeline config (--config FILE).

@@ -287,9 +287,17 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
     last_keyframe_->target =
         std::make_shared<IcpTarget>(icp_->PrepareTarget(cloud, icp_grid_intrinsics_));
   }
+  result->icp_cloud_cam = std::move(cloud);
   result->keyframe_id = m.keyframe_id;
   result->T_kf_frame = Eigen::Isometry3d::Identity();
   result->keyframe = std::move(m);
+}
+
+Matrix6d KeyframeFrontend::IcpInformationToBase(const Matrix6d& info_cam,
+                                                const Eigen::Isometry3d& T_a_b) const {
+  return InflateRelativeInformation(
+      InformationCamToBase(config_.icp_information_scale * info_cam, T_base_cam_), T_a_b,
+      config_.landmark_extrinsic_sigma_rad, config_.icp_min_sigma_m, config_.icp_min_sigma_rad);
 }
 
 // Tag observations of a keyframe, when a tag may be in view, with the calibration error added.

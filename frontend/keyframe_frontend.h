@@ -122,6 +122,7 @@ struct FrameResult {
   Eigen::Isometry3d T_kf_frame = Eigen::Isometry3d::Identity();  // base frames
   std::optional<KeyframeMeasurements> keyframe;  // set when the frame became a keyframe
   PointCloud map_cloud_cam;  // a keyframe's coloured cloud for the map (when map clouds are on)
+  PointCloud icp_cloud_cam;  // a keyframe's ICP cloud (organized, camera frame), for loop closing
   std::vector<std::string> rejections;  // what this frame had rejected, by reason
 };
 
@@ -149,6 +150,11 @@ class KeyframeFrontend {
   const StageTimes& times() const { return times_; }
   const LandmarkObserverStats* landmark_stats() const;  // null without landmarks
   int icp_decimation() const { return config_.icp_cloud.decimation; }
+  // ICP information (camera tangent) of a relative pose T_a_b of the base -> the base-frame
+  // information of the keyframe ICP factor (scaling and inflation as for TrackFrame's ICP).
+  Matrix6d IcpInformationToBase(const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b) const;
+  // The ICP cloud configuration actually used (decimation resolved).
+  const DepthToCloudConfig& icp_cloud_config() const { return config_.icp_cloud; }
 
  private:
   struct LastKeyframe {

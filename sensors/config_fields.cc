@@ -1,15 +1,37 @@
 #include "sensors/config_fields.h"
 
+#include <vector>
+
 namespace tofslam {
 
 std::string YamlFieldReader::Path(const std::string& key) const {
   return o_.prefix().empty() ? key : o_.prefix() + "." + key;
 }
 
-std::string YamlFieldReader::Message(const std::string& key, const std::string& error) const {
+void YamlFieldReader::ThrowInvalid(const std::string& key, YamlObject& section,
+                                   const std::string& error) const {
   const std::string path = Path(key);
-  if (error.rfind(path + ".", 0) == 0 || error.rfind(key + ".", 0) == 0) return error;
-  return path + ": " + error;
+  // The error relative to the section: validators write "field: ...", some "key.field ...".
+  std::string rel = error;
+  if (rel.rfind(path + ".", 0) == 0) {
+    rel = rel.substr(path.size() + 1);
+  } else if (rel.rfind(key + ".", 0) == 0) {
+    rel = rel.substr(key.size() + 1);
+  }
+  const std::string field = rel.substr(0, rel.find_first_of(": "));
+  // Descend the dotted field through the section's nested maps to its own line (a chain, not
+  // assignment: assigning a YAML::Node writes into the document).
+  std::vector<YamlObject> chain{section};
+  std::string rest = field;
+  for (size_t dot; (dot = rest.find('.')) != std::string::npos; rest = rest.substr(dot + 1)) {
+    const std::string part = rest.substr(0, dot);
+    if (!chain.back().Has(part)) break;
+    chain.push_back(chain.back().Child(part));
+  }
+  if (!field.empty() && rest.find('.') == std::string::npos && chain.back().Has(rest)) {
+    throw InputError(o_.file(), chain.back().LineOf(rest), path + "." + rel);
+  }
+  throw InputError(o_.file(), o_.LineOf(key), path + ": " + error);
 }
 
 YAML::Node ConfigOverrideDocument(const std::string& key_value) {

@@ -82,14 +82,16 @@ class YamlFieldReader {
     child.Finish();
     if constexpr (config_detail::HasValidate<S>::value) {
       const std::string e = section.Validate();
-      if (present && !e.empty()) throw InputError(o_.file(), o_.LineOf(key), Message(key, e));
+      if (present && !e.empty()) ThrowInvalid(key, child, e);
     }
   }
 
  private:
   std::string Path(const std::string& key) const;
-  // The section's Validate() message, prefixed with its path unless it already names it.
-  std::string Message(const std::string& key, const std::string& error) const;
+  // A section's Validate() error at the line of the field it names ("field: ..." or
+  // "field.sub: ..."), else at the section's line; the message names the full path.
+  [[noreturn]] void ThrowInvalid(const std::string& key, YamlObject& section,
+                                 const std::string& error) const;
   YamlObject& o_;
 };
 

@@ -19,13 +19,18 @@ std::string PipelineConfig::Validate() const {
   if (!e.empty()) return "map: " + e;
   e = estimator.window.Validate();
   if (!e.empty()) return e;
+  e = loop_closure.Validate();
+  if (!e.empty()) return "loop_closure." + e;
   e = estimator.kf.Validate();
   if (!e.empty()) return e;
   return "";
 }
 
 void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
-  ReadConfigFile(path, c);
+  YamlObject root(LoadYamlFile(path), path);
+  YamlFieldReader reader(root);
+  VisitFields(reader, *c);
+  root.Finish();
   const std::string err = c->Validate();
   if (!err.empty()) {
     // The message starts with the section ("map: ...", "keyframes.min_...", "mode ..."): name

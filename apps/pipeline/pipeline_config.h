@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "apps/pipeline/loop_closing.h"
 #include "backend/estimator.h"
 #include "frontend/keyframe_frontend.h"
 #include "map/color_voxel_map.h"
@@ -23,6 +24,9 @@ struct PipelineConfig : frontend::KeyframeFrontendConfig {
   bool initial_pose_from_groundtruth = true;
   // Re-optimize every keyframe in one batch at the end and build the map from those poses.
   bool final_batch = false;
+  // Geometric loop closures and the global keyframe graph (window mode only; YAML section
+  // `loop_closure`, `enabled: false` for ablations).
+  LoopClosingConfig loop_closure;
 
   std::string Validate() const;
 };

@@ -10,6 +10,15 @@
 
 namespace tofslam::pipeline {
 
+// `loop_closure:` the detector's keys, the benchmark's false-loop switch and the `graph:` section.
+template <class V>
+void VisitFields(V& v, LoopClosingConfig& c) {
+  frontend::VisitFields(v, c.detector);
+  v.Field("inject_false_loop_at_keyframe", c.inject_false_loop_at_keyframe);
+  v.Field("inject_false_loop_gap", c.inject_false_loop_gap);
+  v.Section("graph", c.graph);
+}
+
 template <class V>
 void VisitFields(V& v, PipelineConfig& c) {
   v.Field("mode", c.mode);
@@ -19,6 +28,7 @@ void VisitFields(V& v, PipelineConfig& c) {
   backend::VisitEstimatorSections(v, c.estimator);
   v.Field("initial_pose_from_groundtruth", c.initial_pose_from_groundtruth);
   v.Field("final_batch", c.final_batch);
+  v.Section("loop_closure", c.loop_closure);
 }
 
 }  // namespace tofslam::pipeline

@@ -23,6 +23,14 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
       run_, lm, config_, estimator_options_.T_world_base_initial);
   if (config_.build_map) map_ = std::make_unique<map::ColorVoxelMap>(config_.map);
   frontend_->set_map_clouds(config_.build_map);
+  if (config_.mode == "window" && config_.loop_closure.detector.enabled && config_.use_icp) {
+    const frontend::KeyframeFrontend* f = frontend_.get();
+    loop_ = std::make_unique<LoopClosing>(
+        config_.loop_closure, estimator_options_, run_.tof, frontend_->icp_cloud_config(),
+        config_.icp, [f](const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b) {
+          return f->IcpInformationToBase(info_cam, T_a_b);
+        });
+  }
 }
 
 void SlamPipeline::SetMapSink(MapSink sink) {
@@ -91,6 +99,7 @@ void SlamPipeline::AddKeyframe(frontend::FrameResult result) {
     ScopedStage s(&times_, "estimator");
     estimator_->AddKeyframe(m);
   }
+  if (loop_) loop_->OnKeyframe(m, result.icp_cloud_cam, estimator_.get(), &times_);
   measurements_.push_back(m);
   keyframe_stamps_[m.keyframe_id] = m.stamp;
   unfinalized_clouds_[m.keyframe_id] = std::move(result.map_cloud_cam);
@@ -112,12 +121,12 @@ void SlamPipeline::InsertFinalized() {
     if (map_sink_ && !cloud.empty()) {
       map_sink_(f.keyframe_id, std::move(cloud), f.T_world_base * T_base_cam_);
       ++map_insertions_;
-    } else if (map_ && !config_.final_batch && !cloud.empty()) {
+    } else if (map_ && !DeferMap() && !cloud.empty()) {
       ScopedStage s(&times_, "map_insert");
       map_->Insert(cloud, f.T_world_base * T_base_cam_);
       ++map_insertions_;
     }
-    if (config_.final_batch) batch_clouds_[f.keyframe_id] = std::move(cloud);
+    if (DeferMap()) batch_clouds_[f.keyframe_id] = std::move(cloud);
     unfinalized_clouds_.erase(it);
   }
 }
@@ -132,11 +141,20 @@ void SlamPipeline::Finish() {
   for (const auto& [id, T] : estimator_->Poses()) {
     if (!final_poses_.count(id)) final_poses_[id] = T;
   }
+  // The trajectory after the global graph's last optimization, and the map rebuilt from it.
+  if (loop_ && loop_->Finish(&times_)) {
+    for (const auto& [id, T] : loop_->Poses()) final_poses_[id] = T;
+  }
+  if (loop_ && !config_.final_batch) InsertDeferredClouds();
 }
 
 void SlamPipeline::ReplaceKeyframePoses(const std::map<int64_t, Eigen::Isometry3d>& poses) {
   for (const auto& [id, T] : poses) final_poses_[id] = T;
-  if (map_ && config_.final_batch) {
+  if (config_.final_batch) InsertDeferredClouds();
+}
+
+void SlamPipeline::InsertDeferredClouds() {
+  if (map_) {
     for (auto& [id, cloud] : batch_clouds_) {
       auto it = final_poses_.find(id);
       if (it == final_poses_.end() || cloud.empty()) continue;

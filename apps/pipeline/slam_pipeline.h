@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/pipeline/loop_closing.h"
 #include "apps/pipeline/pipeline_config.h"
 #include "backend/estimator.h"
 #include "frontend/keyframe_frontend.h"
@@ -72,6 +73,9 @@ class SlamPipeline {
   const RunConfig& run_config() const { return run_; }
   // Measurements handed to the estimator (for the final batch and for reports).
   const std::vector<KeyframeMeasurements>& measurements() const { return measurements_; }
+  // Loop closing (window mode with loop_closure.enabled), else nullptr.
+  const LoopClosing* loop_closing() const { return loop_.get(); }
+  Eigen::Isometry3d T_base_gtframe() const { return GtFrameOffset(); }
 
  private:
   struct FrameRecord {
@@ -84,6 +88,10 @@ class SlamPipeline {
   void ProcessDepth(const DepthFrame& frame);
   void AddKeyframe(frontend::FrameResult result);
   void InsertFinalized();
+  // Map clouds are kept and inserted at the end (final batch, or loop closing, which may move
+  // every keyframe) instead of as keyframes are finalized.
+  bool DeferMap() const { return config_.final_batch || (loop_ && !map_sink_); }
+  void InsertDeferredClouds();
   Eigen::Isometry3d GtFrameOffset() const;  // T_base_gtframe
 
   RunConfig run_;
@@ -92,6 +100,7 @@ class SlamPipeline {
   std::unique_ptr<frontend::KeyframeFrontend> frontend_;
   backend::EstimatorOptions estimator_options_;
   std::unique_ptr<backend::Estimator> estimator_;
+  std::unique_ptr<LoopClosing> loop_;
   std::unique_ptr<map::ColorVoxelMap> map_;
   MapSink map_sink_;
 

@@ -109,7 +109,7 @@ TEST(PipelineConfig, BadSectionValueNamesFileAndLine) {
     LoadPipelineConfig(path, &c);
     FAIL() << "accepted a negative keyframe distance";
   } catch (const InputError& e) {
-    EXPECT_EQ(e.line(), 4) << e.what();
+    EXPECT_EQ(e.line(), 5) << e.what();
     EXPECT_NE(std::string(e.what()).find("keyframes.min_translation_m"), std::string::npos)
         << e.what();
   }
