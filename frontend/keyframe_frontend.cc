@@ -216,10 +216,7 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
     out.T_kf_frame = T_base;
     RelativePoseMeasurement m;
     m.T_a_b = T_base;
-    m.information = InflateRelativeInformation(
-        InformationCamToBase(config_.icp_information_scale * icp.information, T_base_cam_),
-        T_base, config_.landmark_extrinsic_sigma_rad, config_.icp_min_sigma_m,
-        config_.icp_min_sigma_rad);
+    m.information = IcpInformationToBase(icp.information, T_base);
     out.icp = m;
   }
   return out;
