@@ -67,7 +67,7 @@ void ViewFeed::Status(const SlamPipeline& pipeline, double frames_per_s, double 
   for (const auto& [reason, n] : c.rejections) s.rejections += n;
   for (const auto& [reason, n] : pipeline.estimator().Stats().rejections) s.rejections += n;
   s.keyframes = c.keyframes;
-  // Loop closures: no counter at the pipeline's interface yet (issue 20); reported as 0.
+  if (const LoopClosing* loop = pipeline.loop_closing()) s.loop_closures = loop->accepted();
   hub_->PublishStatus(s);
 }
 
