@@ -30,7 +30,7 @@ struct Outcome {
   std::string output;  // stdout + stderr
 };
 
-Outcome Run(const std::string& command) {
+Outcome RunCommand(const std::string& command) {
   const std::string log = testing::MakeTempDir("cmd") + "/log.txt";
   const int status = std::system((command + " > " + log + " 2>&1").c_str());
   Outcome o;
@@ -137,7 +137,7 @@ TEST(BadInputCatalogue, EveryToolRejectsBrokenInputClearly) {
     const std::string out = testing::MakeTempDir("catalogue-out");
     WriteAll(out + "/report.json", "{\"earlier\": true}\n");  // an earlier set must stay as it was
     const std::set<std::string> before = Listing(out);
-    const Outcome o = Run(c.command(run, out));
+    const Outcome o = RunCommand(c.command(run, out));
     EXPECT_NE(o.exit_code, 0) << o.output;
     EXPECT_LT(o.exit_code, 128) << "killed by a signal: " << o.output;
     for (const std::string& m : c.message) EXPECT_NE(o.output.find(m), std::string::npos) << m << " in:\n" << o.output;
@@ -153,10 +153,10 @@ TEST(BadInputCatalogue, OutputSetsAreCompleteAndStaleFilesGo) {
   const std::string run = testing::WriteTinyRun("sets");
   const std::string out = testing::MakeTempDir("sets-out");
   const std::string cmd = kBin + "/slam_offline " + run + " --no-progress --out " + out;
-  ASSERT_EQ(Run(cmd).exit_code, 0);
+  ASSERT_EQ(RunCommand(cmd).exit_code, 0);
   ExpectCompleteSet(out);
   EXPECT_TRUE(fs::exists(out + "/map.bt"));
-  ASSERT_EQ(Run(cmd + " --no-map").exit_code, 0);
+  ASSERT_EQ(RunCommand(cmd + " --no-map").exit_code, 0);
   ExpectCompleteSet(out);
   EXPECT_FALSE(fs::exists(out + "/map.bt"));
   EXPECT_FALSE(fs::exists(out + "/map_top.png"));
@@ -165,7 +165,7 @@ TEST(BadInputCatalogue, OutputSetsAreCompleteAndStaleFilesGo) {
   fs::create_directories(out + "/trajectory.tum.d");
   fs::remove(out + "/keyframes.tum");
   fs::create_directories(out + "/keyframes.tum");
-  const Outcome o = Run(cmd + " --no-map");
+  const Outcome o = RunCommand(cmd + " --no-map");
   EXPECT_EQ(o.exit_code, 1);
   EXPECT_NE(o.output.find("keyframes.tum: is a directory"), std::string::npos) << o.output;
   EXPECT_EQ(o.output.find("Success"), std::string::npos) << o.output;
@@ -187,7 +187,7 @@ TEST(BadInputCatalogue, SlamLiveStopsWhileIdleAndCountsRejectedLines) {
       "; sleep 0.05; printf \"10.10 5 5\\n\"" + udp + "; sleep 0.05; printf \"10.20 10 10\\n\"" + udp +
       "; sleep 1; t0=$(date +%s%N); kill -INT $p; wait $p; rc=$?; " +
       "echo \"rc=$rc ms=$(( ($(date +%s%N) - t0) / 1000000 ))\"'";
-  const Outcome o = Run(script);
+  const Outcome o = RunCommand(script);
   std::smatch m;
   ASSERT_TRUE(std::regex_search(o.output, m, std::regex("rc=(\\d+) ms=(\\d+)"))) << o.output;
   EXPECT_EQ(m[1], "0") << o.output;
@@ -206,10 +206,10 @@ TEST(BadInputCatalogue, KilledRecordingIsAValidRun) {
   const std::string run = testing::WriteTinyRun("rec");
   const std::string out = testing::MakeTempDir("rec-out");
   const std::string rec = out + "/recording";
-  const Outcome o = Run("bash -c '" + kBin + "/slam_live --no-status --rate 1 --source replay:" + run +
+  const Outcome o = RunCommand("bash -c '" + kBin + "/slam_live --no-status --rate 1 --source replay:" + run +
                         " --out " + out + "/live --record " + rec + " & p=$!; sleep 0.7; kill -KILL $p; wait $p; true'");
   ASSERT_TRUE(fs::exists(rec + "/run.yaml")) << o.output;
-  const Outcome info = Run(kBin + "/run_info " + rec);
+  const Outcome info = RunCommand(kBin + "/run_info " + rec);
   EXPECT_EQ(info.exit_code, 0) << info.output;
 }
 
