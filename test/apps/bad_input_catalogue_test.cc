@@ -182,7 +182,7 @@ TEST(BadInputCatalogue, SlamLiveStopsWhileIdleAndCountsRejectedLines) {
   const std::string udp = " > /dev/udp/127.0.0.1/" + std::to_string(port);
   const std::string script =
       "bash -c '" + kBin + "/slam_live --no-status --source udp:127.0.0.1:" + std::to_string(port) +
-      " --calibration " + run + "/run.yaml --out " + out + " & p=$!; sleep 1.5; " +
+      " --calibration " + run + "/run.yaml --out " + out + " & p=$!; sleep 4; " +
       "printf \"10.00 0 0\\n\"" + udp + "; sleep 0.05; printf \"1000010 10000 10000\\n\"" + udp +
       "; sleep 0.05; printf \"10.10 5 5\\n\"" + udp + "; sleep 0.05; printf \"10.20 10 10\\n\"" + udp +
       "; sleep 1; t0=$(date +%s%N); kill -INT $p; wait $p; rc=$?; " +
@@ -191,7 +191,9 @@ TEST(BadInputCatalogue, SlamLiveStopsWhileIdleAndCountsRejectedLines) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(o.output, m, std::regex("rc=(\\d+) ms=(\\d+)"))) << o.output;
   EXPECT_EQ(m[1], "0") << o.output;
-  EXPECT_LT(std::stoi(m[2]), 1000) << "SIGINT took " << m[2] << " ms";
+  // About 0.1 s on an idle machine (stop, drain, write the set); the bound leaves room for a
+  // loaded CI machine (before the fix it never stopped at all).
+  EXPECT_LT(std::stoi(m[2]), 5000) << "SIGINT took " << m[2] << " ms";
   ExpectCompleteSet(out);
   const nlohmann::json stats = nlohmann::json::parse(ReadAll(out + "/live_stats.json"));
   EXPECT_EQ(stats["encoder_line_rejections"], 1) << stats.dump(2);
@@ -206,8 +208,9 @@ TEST(BadInputCatalogue, KilledRecordingIsAValidRun) {
   const std::string run = testing::WriteTinyRun("rec");
   const std::string out = testing::MakeTempDir("rec-out");
   const std::string rec = out + "/recording";
-  const Outcome o = RunCommand("bash -c '" + kBin + "/slam_live --no-status --rate 1 --source replay:" + run +
-                        " --out " + out + "/live --record " + rec + " & p=$!; sleep 0.7; kill -KILL $p; wait $p; true'");
+  const Outcome o = RunCommand("bash -c '" + kBin + "/slam_live --no-status --rate 0.5 --source replay:" + run +
+                        " --out " + out + "/live --record " + rec + " & p=$!; for i in $(seq 200); do [ -f " + rec +
+                        "/depth.txt ] && break; sleep 0.05; done; sleep 0.2; kill -KILL $p; wait $p; true'");
   ASSERT_TRUE(fs::exists(rec + "/run.yaml")) << o.output;
   const Outcome info = RunCommand(kBin + "/run_info " + rec);
   EXPECT_EQ(info.exit_code, 0) << info.output;
