@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   app.add_option("--record", o.record_dir, "write everything received as a run directory");
   app.add_option("--depth-queue", o.depth_queue_capacity, "depth frames that may wait")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
+      ->check(CLI::PositiveNumber);
   app.add_option("--slow-mapping-ms", o.slow_mapping_ms, "test: extra ms per map insertion");
   app.add_flag("!--no-status", o.status_line, "no status line on stderr");
   CLI11_PARSE(app, argc, argv);
