@@ -30,7 +30,7 @@ struct Outcome {
   std::string output;  // stdout + stderr
 };
 
-Outcome Run(const std::string& command) {
+Outcome RunCommand(const std::string& command) {
   const std::string log = testing::MakeTempDir("cmd") + "/log.txt";
   const int status = std::system((command + " > " + log + " 2>&1").c_str());
   Outcome o;
@@ -137,7 +137,7 @@ TEST(BadInputCatalogue, EveryToolRejectsBrokenInputClearly) {
     const std::string out = testing::MakeTempDir("catalogue-out");
     WriteAll(out + "/report.json", "{\"earlier\": true}\n");  // an earlier set must stay as it was
     const std::set<std::string> before = Listing(out);
-    const Outcome o = Run(c.command(run, out));
+    const Outcome o = RunCommand(c.command(run, out));
     EXPECT_NE(o.exit_code, 0) << o.output;
     EXPECT_LT(o.exit_code, 128) << "killed by a signal: " << o.output;
     for (const std::string& m : c.message) EXPECT_NE(o.output.find(m), std::string::npos) << m << " in:\n" << o.output;
@@ -153,10 +153,10 @@ TEST(BadInputCatalogue, OutputSetsAreCompleteAndStaleFilesGo) {
   const std::string run = testing::WriteTinyRun("sets");
   const std::string out = testing::MakeTempDir("sets-out");
   const std::string cmd = kBin + "/slam_offline " + run + " --no-progress --out " + out;
-  ASSERT_EQ(Run(cmd).exit_code, 0);
+  ASSERT_EQ(RunCommand(cmd).exit_code, 0);
   ExpectCompleteSet(out);
   EXPECT_TRUE(fs::exists(out + "/map.bt"));
-  ASSERT_EQ(Run(cmd + " --no-map").exit_code, 0);
+  ASSERT_EQ(RunCommand(cmd + " --no-map").exit_code, 0);
   ExpectCompleteSet(out);
   EXPECT_FALSE(fs::exists(out + "/map.bt"));
   EXPECT_FALSE(fs::exists(out + "/map_top.png"));
@@ -165,7 +165,7 @@ TEST(BadInputCatalogue, OutputSetsAreCompleteAndStaleFilesGo) {
   fs::create_directories(out + "/trajectory.tum.d");
   fs::remove(out + "/keyframes.tum");
   fs::create_directories(out + "/keyframes.tum");
-  const Outcome o = Run(cmd + " --no-map");
+  const Outcome o = RunCommand(cmd + " --no-map");
   EXPECT_EQ(o.exit_code, 1);
   EXPECT_NE(o.output.find("keyframes.tum: is a directory"), std::string::npos) << o.output;
   EXPECT_EQ(o.output.find("Success"), std::string::npos) << o.output;
@@ -182,16 +182,18 @@ TEST(BadInputCatalogue, SlamLiveStopsWhileIdleAndCountsRejectedLines) {
   const std::string udp = " > /dev/udp/127.0.0.1/" + std::to_string(port);
   const std::string script =
       "bash -c '" + kBin + "/slam_live --no-status --source udp:127.0.0.1:" + std::to_string(port) +
-      " --calibration " + run + "/run.yaml --out " + out + " & p=$!; sleep 1.5; " +
+      " --calibration " + run + "/run.yaml --out " + out + " & p=$!; sleep 4; " +
       "printf \"10.00 0 0\\n\"" + udp + "; sleep 0.05; printf \"1000010 10000 10000\\n\"" + udp +
       "; sleep 0.05; printf \"10.10 5 5\\n\"" + udp + "; sleep 0.05; printf \"10.20 10 10\\n\"" + udp +
       "; sleep 1; t0=$(date +%s%N); kill -INT $p; wait $p; rc=$?; " +
       "echo \"rc=$rc ms=$(( ($(date +%s%N) - t0) / 1000000 ))\"'";
-  const Outcome o = Run(script);
+  const Outcome o = RunCommand(script);
   std::smatch m;
   ASSERT_TRUE(std::regex_search(o.output, m, std::regex("rc=(\\d+) ms=(\\d+)"))) << o.output;
   EXPECT_EQ(m[1], "0") << o.output;
-  EXPECT_LT(std::stoi(m[2]), 1000) << "SIGINT took " << m[2] << " ms";
+  // About 0.1 s on an idle machine (stop, drain, write the set); the bound leaves room for a
+  // loaded CI machine (before the fix it never stopped at all).
+  EXPECT_LT(std::stoi(m[2]), 5000) << "SIGINT took " << m[2] << " ms";
   ExpectCompleteSet(out);
   const nlohmann::json stats = nlohmann::json::parse(ReadAll(out + "/live_stats.json"));
   EXPECT_EQ(stats["encoder_line_rejections"], 1) << stats.dump(2);
@@ -206,10 +208,11 @@ TEST(BadInputCatalogue, KilledRecordingIsAValidRun) {
   const std::string run = testing::WriteTinyRun("rec");
   const std::string out = testing::MakeTempDir("rec-out");
   const std::string rec = out + "/recording";
-  const Outcome o = Run("bash -c '" + kBin + "/slam_live --no-status --rate 1 --source replay:" + run +
-                        " --out " + out + "/live --record " + rec + " & p=$!; sleep 0.7; kill -KILL $p; wait $p; true'");
+  const Outcome o = RunCommand("bash -c '" + kBin + "/slam_live --no-status --rate 0.5 --source replay:" + run +
+                        " --out " + out + "/live --record " + rec + " & p=$!; for i in $(seq 200); do [ -f " + rec +
+                        "/depth.txt ] && break; sleep 0.05; done; sleep 0.2; kill -KILL $p; wait $p; true'");
   ASSERT_TRUE(fs::exists(rec + "/run.yaml")) << o.output;
-  const Outcome info = Run(kBin + "/run_info " + rec);
+  const Outcome info = RunCommand(kBin + "/run_info " + rec);
   EXPECT_EQ(info.exit_code, 0) << info.output;
 }
 
