@@ -29,7 +29,7 @@ struct GlobalGraphConfig {
   // Landmark factors whose whitened chi2 at the solution exceeds the window's gate are removed
   // and the graph solved again (as the final batch does), up to this many rounds.
   int landmark_outlier_rounds = 1;
-  std::string Validate() const;  // "" when valid
+  std::string Validate() const;  // "" when valid, else "field: problem"
 };
 
 // A loop closure between two keyframes' base frames: T_a_b maps points of keyframe b's base
