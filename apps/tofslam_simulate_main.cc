@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Simulate a tofslam run (ToF depth + amplitude, colour, wheel encoders, tags)"};
   std::string scenario_name, out_dir;
   tofslam::sim::SimOptions opt;
-  std::vector<std::string> slips, gaps, moves, misids;
+  std::vector<std::string> slips, gaps, moves, misids, kidnaps;
   bool no_rgb = false, no_noise = false;
   app.add_option("--scenario", scenario_name,
                  "bundled scenario name (corridor_loop, calibration_floor, chessboard, room) or a "
@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
                  "move tag ID in the world by DX,DY,DZ metres (landmarks.yaml keeps the old pose): "
                  "ID,DX,DY,DZ");
   app.add_option("--misidentify", misids, "render tag ID with another id: ID,RENDERED_ID");
+  app.add_option("--kidnap", kidnaps,
+                 "kidnap: at START_S the robot is lifted and carried DISTANCE_M along its path "
+                 "(negative: back) during DURATION_S, encoders and cameras off: START_S,DURATION_S,DISTANCE_M");
   app.add_option("--survey-noise-m", opt.survey_noise_m,
                  "perturb landmarks.yaml positions (sigma per axis, m)");
   app.add_option("--survey-noise-deg", opt.survey_noise_deg,
@@ -78,6 +81,16 @@ int main(int argc, char** argv) {
     for (const std::string& s : misids) {
       if (!ParseNumbers(s, 2, &v)) throw std::invalid_argument("--misidentify '" + s + "': need ID,RENDERED_ID");
       opt.extra_faults.misidentified_tags.push_back({static_cast<int>(v[0]), static_cast<int>(v[1])});
+    }
+    for (const std::string& s : kidnaps) {
+      tofslam::sim::Kidnap k;
+      if (!ParseNumbers(s, 3, &v)) throw std::invalid_argument("--kidnap '" + s + "': need START,DURATION,DISTANCE");
+      k.start_s = v[0];
+      k.duration_s = v[1];
+      k.distance_m = v[2];
+      const std::string e = k.Validate();
+      if (!e.empty()) throw std::invalid_argument("--kidnap '" + s + "': " + e);
+      opt.extra_faults.kidnaps.push_back(k);
     }
     const std::string path = tofslam::sim::ResolveScenarioPath(scenario_name);
     if (path.empty()) {

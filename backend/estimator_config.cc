@@ -13,6 +13,16 @@ std::string RobustLossConfig::Validate(const std::string& prefix) const {
   return "";
 }
 
+std::string RelocalizationConfig::Validate(const std::string& prefix) const {
+  if (min_tags < 2) return prefix + ".min_tags: must be >= 2 (one tag: min_keyframes_single_tag)";
+  if (min_keyframes_single_tag < 2) return prefix + ".min_keyframes_single_tag: must be >= 2";
+  if (!Positive(agreement_m)) return prefix + ".agreement_m: must be > 0";
+  if (!Positive(agreement_deg) || agreement_deg >= 180) return prefix + ".agreement_deg: must be in (0, 180)";
+  if (!Positive(max_age_s)) return prefix + ".max_age_s: must be > 0";
+  if (max_lost_keyframes < 0 || max_lost_keyframes > 1000) return prefix + ".max_lost_keyframes: must be in [0, 1000]";
+  return "";
+}
+
 std::string WindowConfig::Validate() const {
   if (window_size < 2) return "window.window_size: must be >= 2";
   if (max_iterations < 1) return "window.max_iterations: must be >= 1";
@@ -29,6 +39,7 @@ std::string WindowConfig::Validate() const {
   if (!Positive(first_pose_sigma_rad)) return "window.first_pose_sigma_rad: must be > 0";
   if (!Positive(landmark_init_sigma_m)) return "window.landmark_init_sigma_m: must be > 0";
   if (!Positive(landmark_init_sigma_rad)) return "window.landmark_init_sigma_rad: must be > 0";
+  if (auto e = relocalization.Validate("window.relocalization"); !e.empty()) return e;
   return "";
 }
 
@@ -40,6 +51,7 @@ std::string KalmanConfig::Validate() const {
   if (!Positive(initial_sigma_m)) return "kf.initial_sigma_m: must be > 0";
   if (!Positive(initial_sigma_rad)) return "kf.initial_sigma_rad: must be > 0";
   if (!Positive(min_information_eigenvalue)) return "kf.min_information_eigenvalue: must be > 0";
+  if (auto e = relocalization.Validate("kf.relocalization"); !e.empty()) return e;
   return "";
 }
 

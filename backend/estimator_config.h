@@ -15,6 +15,24 @@ struct RobustLossConfig {
   std::string Validate(const std::string& prefix) const;
 };
 
+// Relocalization (backend/relocalization.h): a streak of rejected landmark fixes that agree with
+// each other re-anchors the estimate instead of being thrown away. Agreement: the fixes, moved to
+// the newest keyframe with the estimator's own relative motion, lie within agreement_m and
+// agreement_deg of each other (planar).
+struct RelocalizationConfig {
+  bool enabled = true;
+  int min_tags = 2;                  // distinct tags agreeing, or
+  int min_keyframes_single_tag = 4;  // one tag agreeing with itself over this many keyframes
+  double agreement_m = 0.2;
+  double agreement_deg = 5.0;
+  double max_age_s = 20.0;           // rejected fixes older than this (before the newest) are forgotten
+  // Window only: after a keyframe with no relative measurement at all (a kidnap: encoders and
+  // cameras off) the window keeps every keyframe since then, at most this many, until an absolute
+  // fix re-anchors them together (0: marginalize as usual).
+  int max_lost_keyframes = 60;
+  std::string Validate(const std::string& prefix) const;
+};
+
 struct WindowConfig {
   int window_size = 10;              // keyframes kept as variables; older ones are marginalized
   int max_iterations = 10;           // Levenberg-Marquardt iterations per update
@@ -42,6 +60,7 @@ struct WindowConfig {
   // Prior on the first keyframe when it was initialized from a landmark fix (the landmark anchors it).
   double landmark_init_sigma_m = 1.0;
   double landmark_init_sigma_rad = 1.0;
+  RelocalizationConfig relocalization;
   std::string Validate() const;
 };
 
@@ -60,6 +79,7 @@ struct KalmanConfig {
   double initial_sigma_rad = 0.001;
   // Regularization of (possibly rank-deficient) information matrices before inversion.
   double min_information_eigenvalue = 1e-9;
+  RelocalizationConfig relocalization;
   std::string Validate() const;
 };
 

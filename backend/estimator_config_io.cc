@@ -13,6 +13,27 @@ void ReadLoss(YamlObject& parent, const std::string& key, RobustLossConfig* loss
   o.Finish();
 }
 
+// `relocalization:` inside `window:` or `kf:`; an invalid value fails at its own line.
+void ReadRelocalization(YamlObject& parent, const std::string& prefix, RelocalizationConfig* c) {
+  if (!parent.Has("relocalization")) {
+    parent.MarkUsed("relocalization");
+    return;
+  }
+  YamlObject o = parent.Child("relocalization");
+  o.Get("enabled", &c->enabled);
+  o.Get("min_tags", &c->min_tags);
+  o.Get("min_keyframes_single_tag", &c->min_keyframes_single_tag);
+  o.Get("agreement_m", &c->agreement_m);
+  o.Get("agreement_deg", &c->agreement_deg);
+  o.Get("max_age_s", &c->max_age_s);
+  o.Get("max_lost_keyframes", &c->max_lost_keyframes);
+  o.Finish();
+  const std::string e = c->Validate(prefix);
+  if (e.empty()) return;
+  const std::string field = e.substr(prefix.size() + 1, e.find(':') - prefix.size() - 1);
+  o.Fail(field, e.substr(e.find(':') + 2));
+}
+
 }  // namespace
 
 void ReadEstimatorSections(YamlObject& root, EstimatorOptions* options) {
@@ -35,6 +56,7 @@ void ReadEstimatorSections(YamlObject& root, EstimatorOptions* options) {
     w.Get("first_pose_sigma_rad", &c.first_pose_sigma_rad);
     w.Get("landmark_init_sigma_m", &c.landmark_init_sigma_m);
     w.Get("landmark_init_sigma_rad", &c.landmark_init_sigma_rad);
+    ReadRelocalization(w, "window.relocalization", &c.relocalization);
     w.Finish();
     if (auto e = c.Validate(); !e.empty()) throw InputError(root.file(), root.LineOf("window"), e);
   }
@@ -48,6 +70,7 @@ void ReadEstimatorSections(YamlObject& root, EstimatorOptions* options) {
     k.Get("initial_sigma_m", &c.initial_sigma_m);
     k.Get("initial_sigma_rad", &c.initial_sigma_rad);
     k.Get("min_information_eigenvalue", &c.min_information_eigenvalue);
+    ReadRelocalization(k, "kf.relocalization", &c.relocalization);
     k.Finish();
     if (auto e = c.Validate(); !e.empty()) throw InputError(root.file(), root.LineOf("kf"), e);
   }

@@ -3,9 +3,11 @@
 //            scale_sigma}, landmark_loss: {...}, tag_gate_chi2,
 //            range_bearing_gate_chi2, gate_reopen_after, planar_prior, planar_sigma_z_m,
 //            planar_sigma_tilt_rad, first_pose_sigma_m, first_pose_sigma_rad,
-//            landmark_init_sigma_m, landmark_init_sigma_rad}
+//            landmark_init_sigma_m, landmark_init_sigma_rad, relocalization}
 //   kf:     {tag_gate_chi2, icp_gate_chi2, range_bearing_gate_chi2, gate_reopen_after,
-//            initial_sigma_m, initial_sigma_rad, min_information_eigenvalue}
+//            initial_sigma_m, initial_sigma_rad, min_information_eigenvalue, relocalization}
+//   relocalization: {enabled, min_tags, min_keyframes_single_tag, agreement_m, agreement_deg,
+//                    max_age_s, max_lost_keyframes (window only)}
 // A missing key keeps the default; an unknown key or an invalid value is an InputError naming
 // file:line and the field.
 #pragma once

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "backend/dead_reckoning.h"
 #include "backend/measurement_models.h"
@@ -24,15 +25,18 @@ Eigen::Matrix3d WorldCovariance(const Eigen::Matrix3d& base_cov, double yaw) {
 
 }  // namespace
 
-KalmanFilter::KalmanFilter(const EstimatorOptions& options) : options_(options) {}
+KalmanFilter::KalmanFilter(const EstimatorOptions& options)
+    : options_(options), streak_(options.kf.relocalization) {}
 
 Eigen::Isometry3d KalmanFilter::LatestPose() const { return Se2ToSe3(x_); }
 
 template <int M>
 bool KalmanFilter::Update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, 6>& H,
-                          const Eigen::Matrix<double, M, M>& R, double gate_chi2, const std::string& kind) {
+                          const Eigen::Matrix<double, M, M>& R, double gate_chi2, const std::string& kind,
+                          bool* passed) {
   Eigen::Matrix<double, M, M> S = H * Pa_ * H.transpose() + R;
   const double chi2 = y.dot(S.ldlt().solve(y));
+  if (passed) *passed = chi2 <= gate_chi2;
   int& run = consecutive_rejections_[kind];
   if (!std::isfinite(chi2)) {
     ++stats_.rejections[kind + "_invalid"];
@@ -62,11 +66,12 @@ bool KalmanFilter::Update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Mat
   return true;
 }
 
-void KalmanFilter::CorrectWithTag(const LandmarkObservation& obs) {
+bool KalmanFilter::CorrectWithTag(const LandmarkObservation& obs, int64_t keyframe_id, double stamp,
+                                  std::vector<RejectedFix>* rejected) {
   const Landmark* tag = options_.landmarks.Find(obs.tag_id);
   if (tag == nullptr) {
     ++stats_.rejections["landmark_unknown_id"];  // the filter keeps no landmark states
-    return;
+    return false;
   }
   // Eq. (6): absolute base pose from the tag, T_world_base = T_world_tag (T_base_cam T_cam_tag)^-1,
   // with its covariance propagated from the observation's information (base tangent), as a direct
@@ -81,7 +86,45 @@ void KalmanFilter::CorrectWithTag(const LandmarkObservation& obs) {
   y.z() = WrapAngle(y.z());
   Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
   H.rightCols<3>().setIdentity();
-  if (Update<3>(y, H, R, options_.kf.tag_gate_chi2, "landmark")) ++stats_.factors["landmark"];
+  bool passed = false;
+  if (Update<3>(y, H, R, options_.kf.tag_gate_chi2, "landmark", &passed)) ++stats_.factors["landmark"];
+  if (!passed) rejected->push_back({keyframe_id, stamp, obs, T_world_base});
+  return passed;
+}
+
+void KalmanFilter::UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
+                                const std::vector<RejectedFix>& rejected) {
+  if (any_passed) {
+    streak_.Clear();
+    return;
+  }
+  if (rejected.empty()) return;
+  for (const RejectedFix& f : rejected) streak_.Add(f);
+  std::map<int64_t, Eigen::Isometry3d> poses = poses_;
+  poses[m.keyframe_id] = Se2ToSe3(xa_.tail<3>());
+  const std::optional<RelocalizationFix> fix = streak_.Check(poses, m.keyframe_id);
+  if (!fix) return;
+  // Reset the current state onto the agreeing fixes, with the covariance of the most certain one
+  // (their mean is at least as good) and no correlation with the previous state.
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  double best_trace = std::numeric_limits<double>::infinity();
+  for (const RejectedFix& f : fix->agreeing) {
+    const Matrix6d cov = CovarianceFromInformation(f.observation.information, options_.kf.min_information_eigenvalue);
+    const Eigen::Vector3d z = Se3ToSe2(f.T_world_base_fix);
+    const Eigen::Matrix3d Rf =
+        WorldCovariance(PlanarBlock(BasePoseFromTagCovariance(options_.T_base_cam, f.observation.T_cam_tag, cov)), z.z());
+    if (Rf.trace() < best_trace) {
+      best_trace = Rf.trace();
+      R = Rf;
+    }
+  }
+  xa_.tail<3>() = Se3ToSe2(fix->T_world_base_newest);
+  Pa_.bottomRightCorner<3, 3>() = R;
+  Pa_.topRightCorner<3, 3>().setZero();
+  Pa_.bottomLeftCorner<3, 3>().setZero();
+  streak_.Clear();
+  consecutive_rejections_.clear();
+  ++stats_.factors["relocalization"];
 }
 
 void KalmanFilter::CorrectWithRangeBearing(const RangeBearingObservation& obs) {
@@ -134,7 +177,11 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
     predict = &m.icp;
     ++stats_.factors["icp"];
   } else if (poses_.size() > 0) {
+    // Nothing says how the robot moved (a kidnap, sensors off): the state is held with a
+    // covariance grown by 1 m and 1 rad, as the window's weak identity factor, so the next tag
+    // fix can bring it back.
     ++stats_.rejections["no_relative_measurement"];
+    Pa_.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity();
   }
   if (predict != nullptr) {
     const Eigen::Vector3d u = Se3ToSe2(predict->T_a_b);
@@ -171,7 +218,10 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
     if (Update<3>(y, H, R, options_.kf.icp_gate_chi2, "icp")) ++stats_.factors["icp"];
   }
   // 4. Absolute corrections.
-  for (const LandmarkObservation& obs : m.landmarks) CorrectWithTag(obs);
+  bool any_passed = false;
+  std::vector<RejectedFix> rejected;
+  for (const LandmarkObservation& obs : m.landmarks) any_passed |= CorrectWithTag(obs, m.keyframe_id, m.stamp, &rejected);
+  UpdateStreak(m, any_passed, rejected);
   for (const RangeBearingObservation& obs : m.range_bearing) CorrectWithRangeBearing(obs);
   // 5. Marginalize the clone: keep the current block.
   x_ = xa_.tail<3>();

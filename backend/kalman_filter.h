@@ -7,12 +7,16 @@
 //   4. correct with absolute landmark fixes: known tags through eq. (6), point landmarks through
 //      range and bearing; every correction is gated by its Mahalanobis distance;
 //   5. drop the clone.
+// Known-tag fixes rejected by the gate join a streak (backend/relocalization.h); when they agree
+// with each other the current state is reset onto them (relocalization) instead of waiting for the
+// gate to reopen.
 // The filter never revises the past, so every keyframe is final when it is added.
 #pragma once
 
 #include <Eigen/Core>
 
 #include "backend/estimator.h"
+#include "backend/relocalization.h"
 
 namespace tofslam::backend {
 
@@ -37,10 +41,15 @@ class KalmanFilter : public Estimator {
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
   // Gated EKF update of the augmented state xa = [x_prev; x_curr] with innovation y, Jacobian H
   // (m x 6) and noise R; `kind` names the counters. Returns whether it was applied.
+  // *passed (optional) tells whether the chi2 was inside the gate (not only reopened).
   template <int M>
   bool Update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, 6>& H,
-              const Eigen::Matrix<double, M, M>& R, double gate_chi2, const std::string& kind);
-  void CorrectWithTag(const LandmarkObservation& obs);
+              const Eigen::Matrix<double, M, M>& R, double gate_chi2, const std::string& kind,
+              bool* passed = nullptr);
+  // Returns whether the fix passed its gate; a rejected known-tag fix is appended to *rejected.
+  bool CorrectWithTag(const LandmarkObservation& obs, int64_t keyframe_id, double stamp,
+                      std::vector<RejectedFix>* rejected);
+  void UpdateStreak(const KeyframeMeasurements& m, bool any_passed, const std::vector<RejectedFix>& rejected);
   void CorrectWithRangeBearing(const RangeBearingObservation& obs);
 
   EstimatorOptions options_;
@@ -50,6 +59,7 @@ class KalmanFilter : public Estimator {
   Vector6 xa_ = Vector6::Zero();  // augmented state during one keyframe
   Matrix6 Pa_ = Matrix6::Identity();
   std::map<std::string, int> consecutive_rejections_;
+  RejectionStreak streak_;
   std::map<int64_t, Eigen::Isometry3d> poses_;
   std::vector<FinalizedKeyframe> pending_;
   EstimatorStats stats_;

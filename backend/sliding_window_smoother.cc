@@ -8,12 +8,15 @@
 #include <chrono>
 #include <climits>
 #include <deque>
+#include <optional>
+#include <set>
 
 #include "backend/dead_reckoning.h"
 #include "backend/landmark_factors.h"
 #include "backend/marginalization.h"
 #include "backend/measurement_models.h"
 #include "backend/pose_factors.h"
+#include "backend/relocalization.h"
 
 namespace tofslam::backend {
 namespace {
@@ -59,7 +62,8 @@ ceres::Problem::Options ProblemOptions() {
 }  // namespace
 
 struct SlidingWindowSmoother::Impl {
-  explicit Impl(const EstimatorOptions& o) : options(o), problem(ProblemOptions()) {}
+  explicit Impl(const EstimatorOptions& o)
+      : options(o), problem(ProblemOptions()), streak(o.window.relocalization) {}
 
   EstimatorOptions options;
   ceres::EigenQuaternionManifold quaternion_manifold;
@@ -73,6 +77,8 @@ struct SlidingWindowSmoother::Impl {
   std::map<std::string, int> consecutive_rejections;
   // Landmark residuals with their gate (for the batch's outlier removal).
   std::vector<std::pair<ceres::ResidualBlockId, std::string>> landmark_residuals;
+  RejectionStreak streak;  // known-tag fixes rejected since the last one that passed its gate
+  bool lost = false;       // a keyframe had no relative measurement and no absolute fix came since
 
   void AddPoseBlocks(PoseVar* v) {
     problem.AddParameterBlock(v->t, 3);
@@ -126,6 +132,9 @@ struct SlidingWindowSmoother::Impl {
   void AddLandmarks(const KeyframeMeasurements& m, PoseVar* pose, bool gate) {
     GateContext g;
     const WindowConfig& wc = options.window;
+    bool any_passed = false;
+    std::vector<RejectedFix> rejected;  // known tags of this keyframe that failed their gate
+    std::set<int> reopened;             // of those, added anyway (gate reopened)
     for (const LandmarkObservation& obs : m.landmarks) {
       std::vector<double*> params = {pose->t, pose->q};
       ceres::CostFunction* cost = nullptr;
@@ -157,10 +166,17 @@ struct SlidingWindowSmoother::Impl {
       double chi2 = 0.0;
       if (gate) {
         chi2 = InnovationChi2(&g, *cost, params);
+        const Landmark* known = options.landmarks.Find(obs.tag_id);
+        if (known && chi2 <= wc.tag_gate_chi2) any_passed = true;
+        if (known && !(chi2 <= wc.tag_gate_chi2)) {
+          rejected.push_back({m.keyframe_id, m.stamp, obs,
+                              BasePoseFromTag(known->T_world_tag, options.T_base_cam, obs.T_cam_tag)});
+        }
         if (!Accept(chi2, wc.tag_gate_chi2, "landmark")) {
           delete cost;
           continue;
         }
+        if (known && chi2 > wc.tag_gate_chi2) reopened.insert(obs.tag_id);
       }
       ceres::LossFunction* loss = MakeLoss(wc.landmark_loss);
       if (gate && chi2 > wc.tag_gate_chi2) {
@@ -178,7 +194,9 @@ struct SlidingWindowSmoother::Impl {
       }
       landmark_residuals.push_back({problem.AddResidualBlock(cost, loss, params), "landmark"});
       ++stats.factors["landmark"];
+      if (options.landmarks.Find(obs.tag_id)) lost = false;  // an absolute fix anchors the window again
     }
+    if (gate) UpdateStreak(m.keyframe_id, any_passed, rejected, reopened);
     for (const RangeBearingObservation& obs : m.range_bearing) {
       auto it = options.point_landmarks.find(obs.landmark_id);
       if (it == options.point_landmarks.end()) {
@@ -196,6 +214,60 @@ struct SlidingWindowSmoother::Impl {
           {problem.AddResidualBlock(cost, MakeLoss(wc.landmark_loss), params), "range_bearing"});
       ++stats.factors["range_bearing"];
     }
+  }
+
+  // Rejected fixes join the streak unless a tag passed its gate in this keyframe; an agreeing
+  // streak re-anchors the window (Relocalize).
+  void UpdateStreak(int64_t keyframe_id, bool any_passed, const std::vector<RejectedFix>& rejected,
+                    const std::set<int>& reopened) {
+    if (any_passed) {
+      streak.Clear();
+      return;
+    }
+    if (rejected.empty()) return;
+    for (const RejectedFix& f : rejected) streak.Add(f);
+    std::map<int64_t, Eigen::Isometry3d> poses = finalized;
+    for (const auto& v : window) poses[v->id] = v->Get();
+    const std::optional<RelocalizationFix> fix = streak.Check(poses, keyframe_id);
+    if (fix) Relocalize(*fix, keyframe_id, reopened);
+  }
+
+  // Moves the whole window onto the agreeing fixes (a world-frame correction of the newest pose),
+  // drops the marginalization prior (it anchors the old, wrong absolute pose; the relative
+  // factors inside the window stay) and adds the agreeing observations that are still in the
+  // window as landmark factors, which anchor the window from now on.
+  void Relocalize(const RelocalizationFix& fix, int64_t newest_id, const std::set<int>& reopened) {
+    std::map<int64_t, PoseVar*> by_id;
+    for (const auto& v : window) by_id[v->id] = v.get();
+    std::vector<std::pair<PoseVar*, const RejectedFix*>> anchors;
+    for (const RejectedFix& f : fix.agreeing) {
+      auto it = by_id.find(f.keyframe_id);
+      if (it == by_id.end()) continue;
+      if (f.keyframe_id == newest_id && reopened.count(f.observation.tag_id)) continue;  // already in
+      anchors.push_back({it->second, &f});
+    }
+    if (anchors.empty()) return;  // nothing left in the window to anchor it
+    const Eigen::Isometry3d correction = fix.T_world_base_newest * window.back()->Get().inverse();
+    for (auto& v : window) v->Set(Orthonormalized(correction * v->Get()));
+    std::vector<ceres::ResidualBlockId> all;
+    problem.GetResidualBlocks(&all);
+    for (ceres::ResidualBlockId id : all) {
+      if (dynamic_cast<const MarginalizationPrior*>(problem.GetCostFunctionForResidualBlock(id))) {
+        problem.RemoveResidualBlock(id);
+      }
+    }
+    for (const auto& [pose, f] : anchors) {
+      const Landmark* tag = options.landmarks.Find(f->observation.tag_id);
+      ceres::CostFunction* cost = KnownTagFactor::Create(options.T_base_cam, f->observation.T_cam_tag,
+                                                         f->observation.information, tag->T_world_tag);
+      landmark_residuals.push_back(
+          {problem.AddResidualBlock(cost, MakeLoss(options.window.landmark_loss), pose->t, pose->q), "landmark"});
+      ++stats.factors["landmark"];
+    }
+    streak.Clear();
+    consecutive_rejections.clear();
+    lost = false;
+    ++stats.factors["relocalization"];
   }
 
   void Add(const KeyframeMeasurements& m, const Eigen::Isometry3d* guess, bool gate) {
@@ -238,6 +310,7 @@ struct SlidingWindowSmoother::Impl {
         problem.AddResidualBlock(RelativePoseFactor::Create(Eigen::Isometry3d::Identity(), DiagonalInformation(1.0, 1.0)),
                                  nullptr, prev->t, prev->q, v->t, v->q);
         ++stats.rejections["no_relative_measurement"];
+        lost = options.window.relocalization.enabled && options.window.relocalization.max_lost_keyframes > 0;
       }
     }
     if (wc.planar_prior) {
@@ -308,7 +381,9 @@ void SlidingWindowSmoother::AddKeyframe(const KeyframeMeasurements& m) {
   const auto start = std::chrono::steady_clock::now();
   impl_->Add(m, nullptr, true);
   impl_->Solve(impl_->options.window.max_iterations, impl_->options.window.max_solve_time_s);
-  const int n = impl_->options.window.window_size;
+  // Lost (after a kidnap): hold the keyframes since then until an absolute fix re-anchors them.
+  const int size = impl_->options.window.window_size;
+  const int n = size > 0 && impl_->lost ? size + impl_->options.window.relocalization.max_lost_keyframes : size;
   while (n > 0 && static_cast<int>(impl_->window.size()) > n) impl_->MarginalizeOldest();
   impl_->stats.solve_ms.push_back(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());

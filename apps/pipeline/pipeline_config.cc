@@ -29,6 +29,8 @@ std::string PipelineConfig::Validate() const {
   }
   e = wheel_odometry.Validate();
   if (!e.empty()) return "wheel_odometry: " + e;
+  e = odometry_consistency.Validate();
+  if (!e.empty()) return "odometry_consistency." + e;
   e = icp.Validate();
   if (!e.empty()) return "icp: " + e;
   e = icp_cloud.Validate();
@@ -106,6 +108,19 @@ void LoadPipelineConfig(const std::string& path, PipelineConfig* c) {
     w.Get("sigma_z_m", &q.sigma_z_m);
     w.Get("sigma_roll_pitch_rad", &q.sigma_roll_pitch_rad);
     w.Finish();
+  }
+  {
+    YamlObject o = root.Child("odometry_consistency");
+    frontend::OdometryConsistencyConfig& q = c->odometry_consistency;
+    o.Get("enabled", &q.enabled);
+    o.Get("min_information_ratio", &q.min_information_ratio);
+    o.Get("false_alarm_probability", &q.false_alarm_probability);
+    o.Get("inflation_factor", &q.inflation_factor);
+    o.Get("max_encoder_gap_s", &q.max_encoder_gap_s);
+    o.Get("max_guess_extrapolation_s", &q.max_guess_extrapolation_s);
+    o.Finish();
+    // An invalid value fails at its own line ("field: what").
+    if (const std::string e = q.Validate(); !e.empty()) o.Fail(e.substr(0, e.find(':')), e.substr(e.find(':') + 2));
   }
   {
     YamlObject t = root.Child("tags");

@@ -10,6 +10,7 @@
 #include "frontend/depth_to_cloud.h"
 #include "frontend/icp_registration.h"
 #include "frontend/landmark_observer.h"
+#include "frontend/odometry_consistency.h"
 #include "frontend/wheel_odometry.h"
 #include "map/color_voxel_map.h"
 
@@ -70,6 +71,11 @@ struct PipelineConfig {
   // Largest disagreement accepted between ICP and the odometry guess (beyond: ICP rejected).
   double icp_max_deviation_m = 0.25;
   double icp_max_deviation_deg = 10.0;
+  // Wheel-slip / odometry-outlier detection against ICP (frontend/odometry_consistency.h): the
+  // odometry of a keyframe that disagrees with ICP where ICP observes well loses its information
+  // there (counted as "odometry_inconsistent_with_icp"); an encoder dropout drops it
+  // ("odometry_encoder_gap"). Every estimator mode gets the same, checked measurements.
+  frontend::OdometryConsistencyConfig odometry_consistency;
   frontend::TagDetectorConfig tags = DefaultTagConfig();
   // "predicted": detect tags only in keyframes where a known tag is predicted in view of a
   // camera, plus a blind detection every tag_blind_interval_s for tags not in the map;

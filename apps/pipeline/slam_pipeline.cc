@@ -77,6 +77,9 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
   T_cam_base_ = T_base_cam_.inverse();
   if (run_.has_wheels && config_.use_odometry) {
     wheels_ = std::make_unique<frontend::WheelOdometry>(run_.wheels, config_.wheel_odometry);
+    if (config_.odometry_consistency.enabled) {
+      encoder_gaps_ = std::make_unique<frontend::EncoderGapMonitor>(config_.odometry_consistency.max_encoder_gap_s);
+    }
   }
   if (config_.icp_cloud.decimation <= 1) {
     config_.icp_cloud.decimation =
@@ -121,6 +124,7 @@ nlohmann::json SlamPipeline::landmark_report() const {
 
 void SlamPipeline::OnEncoder(const EncoderSample& sample) {
   if (wheels_) wheels_->AddSample(sample);
+  if (encoder_gaps_) encoder_gaps_->Add(sample.stamp);
   last_encoder_stamp_ = std::max(last_encoder_stamp_, sample.stamp);
   ProcessReadyFrames(false);
 }
@@ -233,6 +237,13 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
   if (wheels_ && last_keyframe_) {
     odo = wheels_->Integrate(last_keyframe_->stamp, t);
     if (!odo.ok) ++counters_.rejections["odometry_" + odo.reason];
+    if (odo.ok && encoder_gaps_ && encoder_gaps_->GapWithin(last_keyframe_->stamp, t)) {
+      odo.ok = false;  // the wheels measured nothing while the encoders were off
+      if (!encoder_gap_counted_) ++counters_.rejections["odometry_encoder_gap"];
+      encoder_gap_counted_ = true;
+    } else {
+      encoder_gap_counted_ = false;
+    }
   }
 
   KeyframeMeasurements m;
@@ -260,7 +271,11 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
           icp_result.num_selected > 0
               ? static_cast<double>(icp_result.num_inliers) / icp_result.num_selected
               : 0.0;
-      if (!icp_result.converged) {
+      const frontend::OdometryConsistencyConfig& oc = config_.odometry_consistency;
+      if (!odo.ok && oc.enabled && oc.max_guess_extrapolation_s > 0 &&
+          t - prev_frame_stamp_ > oc.max_guess_extrapolation_s) {
+        ++counters_.rejections["icp_no_motion_guess"];
+      } else if (!icp_result.converged) {
         ++counters_.rejections["icp_not_converged"];
       } else if (inlier_fraction < config_.icp_min_inlier_fraction) {
         ++counters_.rejections["icp_few_inliers"];
@@ -317,7 +332,7 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
   if (odo.ok) {
     m.has_odometry = true;
     m.odometry.T_a_b = odo.T_a_b;
-    m.odometry.information = SafeInverse(odo.covariance);
+    m.odometry.information = CheckedOdometryInformation(odo, m);
   }
 
   const ColorImage* rgb = run_.has_rgb ? NearestColor(t) : nullptr;
@@ -377,6 +392,15 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame) {
   T_kflast_prev_frame_ = Eigen::Isometry3d::Identity();
   if (on_pose) on_pose(t, estimator_->LatestPose() * GtFrameOffset());
   InsertFinalized();
+}
+
+Matrix6d SlamPipeline::CheckedOdometryInformation(const frontend::WheelOdometry::Result& odo,
+                                                  const KeyframeMeasurements& m) {
+  if (!m.has_icp) return SafeInverse(odo.covariance);
+  const frontend::OdometryConsistencyResult r = frontend::CheckOdometryAgainstIcp(
+      odo.T_a_b, odo.covariance, m.icp.T_a_b, m.icp.information, config_.odometry_consistency);
+  if (!r.consistent) ++counters_.rejections["odometry_inconsistent_with_icp"];
+  return SafeInverse(r.odometry_covariance);
 }
 
 void SlamPipeline::InsertFinalized() {

@@ -23,6 +23,7 @@
 #include "frontend/depth_to_cloud.h"
 #include "frontend/icp_registration.h"
 #include "frontend/landmark_observer.h"
+#include "frontend/odometry_consistency.h"
 #include "frontend/wheel_odometry.h"
 #include "map/color_voxel_map.h"
 #include "sensors/calibration.h"
@@ -103,6 +104,10 @@ class SlamPipeline {
 
   void ProcessReadyFrames(bool flush);
   void ProcessDepth(const DepthFrame& frame);
+  // Slip detection (frontend/odometry_consistency.h): the keyframe's odometry information after
+  // comparing it with ICP's, counting a detection in the rejections.
+  Matrix6d CheckedOdometryInformation(const frontend::WheelOdometry::Result& odo,
+                                      const KeyframeMeasurements& m);
   void InsertFinalized();
   const ColorImage* NearestColor(double stamp);
   // Whether a known tag may be in view of either camera at T_world_cam (predicted by the
@@ -114,6 +119,7 @@ class SlamPipeline {
   PipelineConfig config_;
   Eigen::Isometry3d T_base_cam_, T_cam_base_;
   std::unique_ptr<frontend::WheelOdometry> wheels_;
+  std::unique_ptr<frontend::EncoderGapMonitor> encoder_gaps_;  // odometry across a dropout is void
   std::unique_ptr<frontend::IcpRegistration> icp_;
   std::unique_ptr<frontend::LandmarkObserver> observer_;
   backend::EstimatorOptions estimator_options_;
@@ -134,6 +140,7 @@ class SlamPipeline {
   LandmarkMap landmarks_;
   double last_blind_tag_detection_ = -1e300;
   double last_encoder_stamp_ = -1e300;
+  bool encoder_gap_counted_ = false;  // one count per dropout, not per frame
 
   std::optional<Keyframe> last_keyframe_;
   std::map<int64_t, Keyframe> unfinalized_;  // waiting for the estimator to finalize them

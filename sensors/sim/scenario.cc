@@ -375,6 +375,23 @@ std::vector<DepthGap> ReadDepthGaps(YamlObject& faults) {
   return out;
 }
 
+std::vector<Kidnap> ReadKidnaps(YamlObject& faults) {
+  std::vector<Kidnap> out;
+  YAML::Node holder;
+  for (const YAML::Node& n : faults.List("kidnaps", &holder)) {
+    YamlObject g(n, faults.file(), "faults.kidnaps[" + std::to_string(out.size()) + "]");
+    Kidnap k;
+    g.Get("start_s", &k.start_s);
+    g.Get("duration_s", &k.duration_s);
+    g.Get("distance_m", &k.distance_m);
+    const std::string e = k.Validate();
+    if (!e.empty()) g.Fail(e.substr(0, e.find(':')), e.substr(e.find(':') + 2));
+    g.Finish();
+    out.push_back(k);
+  }
+  return out;
+}
+
 Scenario LoadScenario(const std::string& path) {
   Scenario sc;
   sc.file = path;
@@ -469,6 +486,7 @@ Scenario LoadScenario(const std::string& path) {
     int i = 0;
     sc.faults.slip_bursts = ReadSlipBursts(f);
     sc.faults.depth_gaps = ReadDepthGaps(f);
+    sc.faults.kidnaps = ReadKidnaps(f);
     for (const YAML::Node& n : f.List("moved_landmarks", &holder)) {
       YamlObject g(n, path, "faults.moved_landmarks[" + std::to_string(i++) + "]");
       MovedLandmark m;

@@ -60,6 +60,7 @@ SimTruth LoadSimTruth(const std::string& path) {
     YamlObject f = root.Child("faults");
     t.slip_bursts = ReadSlipBursts(f);
     t.depth_gaps = ReadDepthGaps(f);
+    t.kidnaps = ReadKidnaps(f);
     f.Finish();
   }
   root.Finish();
@@ -120,6 +121,13 @@ std::string SimTruthToYaml(const SimTruth& t) {
   for (const DepthGap& g : t.depth_gaps) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "start_s" << YAML::Value << g.start_s
         << YAML::Key << "duration_s" << YAML::Value << g.duration_s << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "kidnaps" << YAML::Value << YAML::BeginSeq;
+  for (const Kidnap& k : t.kidnaps) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "start_s" << YAML::Value << k.start_s
+        << YAML::Key << "duration_s" << YAML::Value << k.duration_s << YAML::Key << "distance_m"
+        << YAML::Value << k.distance_m << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
   out << YAML::EndMap;

@@ -10,7 +10,8 @@
 //         (they differ under survey noise or a moved-landmark fault); rendered_id != id marks a
 //         mis-identified tag. Tag frame: see sensors/sim/scene.h (z into the tag).
 //   faults: {slip_bursts: [{start_s, duration_s, fraction, left, right}],
-//            depth_gaps: [{start_s, duration_s}]}
+//            depth_gaps: [{start_s, duration_s}],
+//            kidnaps: [{start_s, duration_s, distance_m}]}
 #pragma once
 
 #include <Eigen/Geometry>
@@ -45,6 +46,7 @@ struct SimTruth {
   std::vector<TagTruth> tags;
   std::vector<SlipBurst> slip_bursts;
   std::vector<DepthGap> depth_gaps;
+  std::vector<Kidnap> kidnaps;
 };
 
 // Throws InputError naming file, line and key.

@@ -57,10 +57,12 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
                                 x.moved_landmarks.end());
   faults.misidentified_tags.insert(faults.misidentified_tags.end(), x.misidentified_tags.begin(),
                                    x.misidentified_tags.end());
+  faults.kidnaps.insert(faults.kidnaps.end(), x.kidnaps.begin(), x.kidnaps.end());
   const double survey_m = opt.survey_noise_m >= 0 ? opt.survey_noise_m : sc.survey_noise_m;
   const double survey_deg = opt.survey_noise_deg >= 0 ? opt.survey_noise_deg : sc.survey_noise_deg;
   const Scene scene = PrepareScene(sc, faults, opt.seed, survey_m, survey_deg);
   const Trajectory trajectory = Trajectory::Build(sc.path);
+  const KidnappedPath motion(trajectory, faults.kidnaps);  // the path itself without kidnaps
   double duration = sc.duration_s > 0 ? sc.duration_s : trajectory.duration_s();
   if (opt.duration_s > 0) duration = std::min(duration, opt.duration_s);
   const uint64_t seed = static_cast<uint64_t>(opt.seed);
@@ -98,10 +100,16 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   WheelSimConfig wheels = sc.wheels;
   wheels.noise = opt.sensor_noise;
   wheels.slip_bursts = faults.slip_bursts;
+  wheels.kidnaps = faults.kidnaps;
   for (const EncoderSample& e : SimulateEncoders(trajectory, wheels, duration, seed)) {
     writer.AddEncoder(e);
-    writer.AddGroundTruth(e.stamp, trajectory.T_world_base(e.stamp));
     ++result.encoder_samples;
+  }
+  // Ground truth at the encoder stamps, also while the robot is carried (encoders off).
+  const long n_truth = static_cast<long>(std::floor(duration * wheels.truth.rate_hz + 1e-9));
+  for (long k = 0; k <= n_truth; ++k) {
+    const double t = static_cast<double>(k) / wheels.truth.rate_hz;
+    writer.AddGroundTruth(t, motion.T_world_base(t));
   }
 
   TofSimConfig tof_sim = sc.tof_sim;
@@ -115,7 +123,7 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   const long n_rgb =
       with_rgb ? static_cast<long>(std::floor(duration * sc.rgb.rate_hz + 1e-9)) + 1 : 0;
   const Eigen::Isometry3d T_cam_rgb = sc.T_cam_rgb;
-  auto cam_pose = [&](double t) { return trajectory.T_world_base(t) * sc.T_base_cam; };
+  auto cam_pose = [&](double t) { return motion.T_world_base(t) * sc.T_base_cam; };
 
   // Work in chunks of one second: colour frames render on worker threads (each into its own
   // slot with its own noise stream) while this thread renders and writes the ToF frames.
@@ -132,6 +140,7 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
         for (size_t i = static_cast<size_t>(w); i < images.size(); i += threads) {
           const long k = first + static_cast<long>(i);
           const double t = k / sc.rgb.rate_hz;
+          if (motion.Carried(t)) continue;  // cameras off while carried
           const std::vector<Quad> quads = moving ? scene.QuadsAt(t) : std::vector<Quad>();
           images[i].stamp = t;
           images[i].image = rgb.Render(moving ? quads : scene.quads, scene.materials,
@@ -141,14 +150,16 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
     }
     for (; next_tof < n_tof && (last || next_tof / sc.tof.rate_hz < chunk_end); ++next_tof) {
       const double t = next_tof / sc.tof.rate_hz;
-      if (faults.InDepthGap(t)) continue;
+      if (faults.InDepthGap(t) || motion.Carried(t)) continue;
       const std::vector<Quad> quads = moving ? scene.QuadsAt(t) : std::vector<Quad>();
       writer.AddDepth(tof.Render(moving ? quads : scene.quads, scene.materials, cam_pose(t), t,
                                  seed, static_cast<uint64_t>(next_tof)));
       ++result.depth_frames;
     }
     for (std::thread& th : workers) th.join();
-    for (const ColorImage& im : images) {
+    for (size_t i = 0; i < images.size(); ++i) {
+      const ColorImage& im = images[i];
+      if (motion.Carried(static_cast<double>(next_rgb + static_cast<long>(i)) / sc.rgb.rate_hz)) continue;
       writer.AddColor(im, /*jpeg=*/true);
       ++result.color_frames;
     }
@@ -184,6 +195,7 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   }
   truth.slip_bursts = faults.slip_bursts;
   truth.depth_gaps = faults.depth_gaps;
+  truth.kidnaps = faults.kidnaps;
   SaveSimTruth((fs::path(opt.out_dir) / "truth.yaml").string(), truth);
   writer.Close();
   return result;

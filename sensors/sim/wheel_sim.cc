@@ -27,10 +27,15 @@ std::vector<EncoderSample> SimulateEncoders(const Trajectory& trajectory,
   std::vector<EncoderSample> out;
   const long n = static_cast<long>(std::floor(end_s * w.rate_hz + 1e-9));
   double angle_left = 0.0, angle_right = 0.0;  // wheel rotation, radians
-  PathState prev = trajectory.At(0.0);
+  const KidnappedPath motion(trajectory, config.kidnaps);
+  PathState prev = motion.At(0.0);
   for (long k = 0; k <= n; ++k) {
     const double t = static_cast<double>(k) / w.rate_hz;
-    const PathState st = trajectory.At(t);
+    if (motion.Carried(t)) {
+      prev = motion.At(motion.CarryEnd(t));  // the wheels turn again from the put-down point
+      continue;
+    }
+    const PathState st = motion.At(t);
     if (k > 0) {
       const double ds = st.arc_length_m - prev.arc_length_m;
       const double dh = st.heading_change_rad - prev.heading_change_rad;

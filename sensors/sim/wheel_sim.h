@@ -15,6 +15,7 @@
 
 #include "sensors/calibration.h"
 #include "sensors/measurements.h"
+#include "sensors/sim/kidnap.h"
 #include "sensors/sim/trajectory.h"
 
 namespace tofslam::sim {
@@ -36,10 +37,11 @@ struct WheelSimConfig {
   double steering_noise_rad = 0.001;
   bool noise = true;  // false: no slip noise and no steering noise (bias and bursts stay)
   std::vector<SlipBurst> slip_bursts;
+  std::vector<Kidnap> kidnaps;  // no samples while carried; the ticks resume unchanged
   std::string Validate() const;
 };
 
-// Encoder samples at truth.rate_hz for stamps k / rate in [0, end_s].
+// Encoder samples at truth.rate_hz for stamps k / rate in [0, end_s] (none while kidnapped).
 std::vector<EncoderSample> SimulateEncoders(const Trajectory& trajectory,
                                             const WheelSimConfig& config, double end_s,
                                             uint64_t seed);

@@ -159,6 +159,9 @@ TEST(Estimators, GatesDoNotLockOut) {
   c.tag_keyframes = {2, 8, 14, 20, 26, 32};
   auto run = MakeCircleRun(c);
   run.options.T_world_base_initial = run.options.T_world_base_initial * Se2ToSe3(0.6, -0.4, 0.1);
+  // The reopening on its own (relocalization_test.cc covers re-anchoring on a rejection streak).
+  run.options.window.relocalization.enabled = false;
+  run.options.kf.relocalization.enabled = false;
   for (const std::string mode : {"window", "kf"}) {
     auto est = CreateEstimator(mode, run.options);
     for (const auto& m : run.keyframes) est->AddKeyframe(m);
