@@ -19,6 +19,7 @@ std::string RelocalizationConfig::Validate(const std::string& prefix) const {
   if (!Positive(agreement_m)) return prefix + ".agreement_m: must be > 0";
   if (!Positive(agreement_deg) || agreement_deg >= 180) return prefix + ".agreement_deg: must be in (0, 180)";
   if (!Positive(max_age_s)) return prefix + ".max_age_s: must be > 0";
+  if (!Positive(single_tag_max_correction_m)) return prefix + ".single_tag_max_correction_m: must be > 0";
   if (max_lost_keyframes < 0 || max_lost_keyframes > 1000) return prefix + ".max_lost_keyframes: must be in [0, 1000]";
   return "";
 }

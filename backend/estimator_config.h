@@ -22,7 +22,10 @@ struct RobustLossConfig {
 struct RelocalizationConfig {
   bool enabled = true;
   int min_tags = 2;                  // distinct tags agreeing, or
-  int min_keyframes_single_tag = 4;  // one tag agreeing with itself over this many keyframes
+  int min_keyframes_single_tag = 2;  // one tag agreeing with itself over this many keyframes
+  // A single tag re-anchors only this close to the estimate: a larger jump from one tag id is more
+  // likely a mis-identified (or moved) tag than a slip or a kidnap (two tags: no limit).
+  double single_tag_max_correction_m = 3.0;
   double agreement_m = 0.2;
   double agreement_deg = 5.0;
   double max_age_s = 20.0;           // rejected fixes older than this (before the newest) are forgotten

@@ -26,6 +26,7 @@ void ReadRelocalization(YamlObject& parent, const std::string& prefix, Relocaliz
   o.Get("agreement_m", &c->agreement_m);
   o.Get("agreement_deg", &c->agreement_deg);
   o.Get("max_age_s", &c->max_age_s);
+  o.Get("single_tag_max_correction_m", &c->single_tag_max_correction_m);
   o.Get("max_lost_keyframes", &c->max_lost_keyframes);
   o.Finish();
   const std::string e = c->Validate(prefix);

@@ -7,7 +7,8 @@
 //   kf:     {tag_gate_chi2, icp_gate_chi2, range_bearing_gate_chi2, gate_reopen_after,
 //            initial_sigma_m, initial_sigma_rad, min_information_eigenvalue, relocalization}
 //   relocalization: {enabled, min_tags, min_keyframes_single_tag, agreement_m, agreement_deg,
-//                    max_age_s, max_lost_keyframes (window only)}
+//                    max_age_s, single_tag_max_correction_m,
+//                    max_lost_keyframes (window only)}
 // A missing key keeps the default; an unknown key or an invalid value is an InputError naming
 // file:line and the field.
 #pragma once

@@ -56,9 +56,11 @@ std::optional<RelocalizationFix> RejectionStreak::Check(
       keyframes.insert(sources[j]->keyframe_id);
     }
     // 3. Enough: two or more tags, or one tag over min_keyframes_single_tag keyframes.
-    const bool enough = static_cast<int>(tags.size()) >= config_.min_tags ||
-                        static_cast<int>(keyframes.size()) >= config_.min_keyframes_single_tag;
-    if (!enough) continue;
+    const bool several_tags = static_cast<int>(tags.size()) >= config_.min_tags;
+    const bool one_tag = static_cast<int>(keyframes.size()) >= config_.min_keyframes_single_tag &&
+                         (moved[i].head<2>() - newest->second.translation().head<2>()).norm() <=
+                             config_.single_tag_max_correction_m;
+    if (!several_tags && !one_tag) continue;
     if (best && (static_cast<int>(tags.size()) < best->distinct_tags ||
                  (static_cast<int>(tags.size()) == best->distinct_tags && keyframes.size() <= best_keyframes))) {
       continue;

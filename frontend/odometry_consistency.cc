@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sensors/covariance.h"
+
 namespace tofslam::frontend {
 
 namespace {
@@ -20,13 +22,6 @@ double LowerRegularizedGamma(double a, double x) {
     if (term < sum * 1e-15) break;
   }
   return std::min(1.0, std::exp(a * std::log(x) - x - std::lgamma(a)) * sum);
-}
-
-Matrix6d SymmetricInverse(const Matrix6d& A) {
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (A + A.transpose()));
-  Vector6d ev = es.eigenvalues();
-  for (int i = 0; i < 6; ++i) ev[i] = 1.0 / std::max(ev[i], 1e-300);
-  return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
 }
 
 }  // namespace
@@ -93,7 +88,7 @@ OdometryConsistencyResult CheckOdometryAgainstIcp(const Eigen::Isometry3d& T_odo
   for (int k = 0; k < r.observed_dims; ++k) U.col(k) = es.eigenvectors().col(observed[k]);
   // 3. Mahalanobis distance of the difference in the observed subspace, with both covariances.
   const Vector6d y = L_inv * LogSE3(T_odometry.inverse() * T_icp);
-  const Matrix6d S_full = Matrix6d::Identity() + L_inv * SymmetricInverse(info_icp) * L_inv.transpose();
+  const Matrix6d S_full = Matrix6d::Identity() + L_inv * RegularizedInverse(info_icp) * L_inv.transpose();
   const Eigen::VectorXd z = U.transpose() * y;
   const Eigen::MatrixXd S = U.transpose() * S_full * U;
   r.chi2 = z.dot(S.ldlt().solve(z));

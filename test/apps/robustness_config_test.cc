@@ -52,7 +52,8 @@ TEST(RobustnessConfig, EveryKeyIsRead) {
                                        "  max_guess_extrapolation_s: 2\n"
                                        "window:\n"
                                        "  relocalization: {enabled: false, min_tags: 3, min_keyframes_single_tag: 6,\n"
-                                       "                   agreement_m: 0.1, agreement_deg: 2, max_age_s: 5}\n"
+                                       "                   agreement_m: 0.1, agreement_deg: 2, max_age_s: 5,\n"
+                                       "                   single_tag_max_correction_m: 1.5, max_lost_keyframes: 7}\n"
                                        "kf:\n"
                                        "  relocalization: {enabled: false, min_tags: 4}\n");
   PipelineConfig c;
@@ -71,6 +72,8 @@ TEST(RobustnessConfig, EveryKeyIsRead) {
   EXPECT_DOUBLE_EQ(w.agreement_m, 0.1);
   EXPECT_DOUBLE_EQ(w.agreement_deg, 2);
   EXPECT_DOUBLE_EQ(w.max_age_s, 5);
+  EXPECT_DOUBLE_EQ(w.single_tag_max_correction_m, 1.5);
+  EXPECT_EQ(w.max_lost_keyframes, 7);
   EXPECT_FALSE(c.estimator.kf.relocalization.enabled);
   EXPECT_EQ(c.estimator.kf.relocalization.min_tags, 4);
 }
@@ -93,6 +96,9 @@ TEST(RobustnessConfig, BadValuesNameFileLineAndField) {
       {"kf:\n  relocalization:\n    agreement_deg: 200\n", ":3: kf.relocalization.agreement_deg"},
       {"kf:\n  relocalization:\n    min_keyframes_single_tag: 1\n", ":3: kf.relocalization.min_keyframes_single_tag"},
       {"kf:\n  relocalization:\n    max_age_s: -1\n", ":3: kf.relocalization.max_age_s"},
+      {"window:\n  relocalization:\n    single_tag_max_correction_m: 0\n",
+       ":3: window.relocalization.single_tag_max_correction_m"},
+      {"window:\n  relocalization:\n    max_lost_keyframes: -1\n", ":3: window.relocalization.max_lost_keyframes"},
       {"kf:\n  relocalization:\n    enabled: maybe\n", ":3: kf.relocalization.enabled"},
   };
   int i = 0;

@@ -1,5 +1,5 @@
 // Relocalization after a rejection streak (backend/relocalization.h): a kidnapped estimate (one
-// keyframe's odometry 1.7 m wrong, with its usual tight information) rejects every tag that
+// keyframe's odometry 1.3 m and 9 deg wrong, with its usual tight information) rejects every tag that
 // follows; agreeing rejected fixes re-anchor the window and the Kalman filter, where without
 // relocalization (and with the gates' reopening switched off) they stay lost. Also the streak's
 // agreement rules on their own.
@@ -24,7 +24,7 @@ SyntheticRun KidnappedRun(const std::vector<int>& tag_keyframes) {
   c.tag_keyframes = tag_keyframes;
   SyntheticRun run = MakeCircleRun(c);
   KeyframeMeasurements& m = run.keyframes[kKidnapKeyframe];
-  m.odometry.T_a_b = m.odometry.T_a_b * Se2ToSe3(1.5, 0.8, 0.3);
+  m.odometry.T_a_b = m.odometry.T_a_b * Se2ToSe3(1.2, 0.6, 0.15);
   run.options.window.gate_reopen_after = 1000;  // only relocalization may bring it back
   run.options.kf.gate_reopen_after = 1000;
   return run;
@@ -96,10 +96,20 @@ TEST(Relocalization, StreakNeedsAgreement) {
   streak.Clear();
   EXPECT_FALSE(streak.Check(est, 9));
   // One tag: only from min_keyframes_single_tag keyframes on.
+  c.min_keyframes_single_tag = 4;
+  streak = RejectionStreak(c);
   for (int k = 1; k <= c.min_keyframes_single_tag; ++k) {
     EXPECT_FALSE(streak.Check(est, 9)) << k;
     streak.Add(Fix(k, 7, offset * est[k]));
   }
+  EXPECT_TRUE(streak.Check(est, 9));
+  // ... and only near the estimate: one tag saying "10 m away" is not trusted (a mis-identified
+  // tag), two agreeing tags are.
+  streak.Clear();
+  const Eigen::Isometry3d far = Se2ToSe3(10.0, 0.0, 0.0);
+  for (int k = 1; k <= 5; ++k) streak.Add(Fix(k, 7, far * est[k]));
+  EXPECT_FALSE(streak.Check(est, 9));
+  streak.Add(Fix(6, 8, far * est[6]));
   EXPECT_TRUE(streak.Check(est, 9));
   // Old fixes are forgotten.
   streak.Add(Fix(9, 7, offset * est[9]));
