@@ -16,6 +16,18 @@ void VisitFields(V& v, RobustLossConfig& c) {
 }
 
 template <class V>
+void VisitFields(V& v, RelocalizationConfig& c) {
+  v.Field("enabled", c.enabled);
+  v.Field("min_tags", c.min_tags);
+  v.Field("min_keyframes_single_tag", c.min_keyframes_single_tag);
+  v.Field("agreement_m", c.agreement_m);
+  v.Field("agreement_deg", c.agreement_deg);
+  v.Field("max_age_s", c.max_age_s);
+  v.Field("single_tag_max_correction_m", c.single_tag_max_correction_m);
+  v.Field("max_lost_keyframes", c.max_lost_keyframes);
+}
+
+template <class V>
 void VisitFields(V& v, WindowConfig& c) {
   v.Field("window_size", c.window_size);
   v.Field("max_iterations", c.max_iterations);
@@ -33,6 +45,7 @@ void VisitFields(V& v, WindowConfig& c) {
   v.Field("first_pose_sigma_rad", c.first_pose_sigma_rad);
   v.Field("landmark_init_sigma_m", c.landmark_init_sigma_m);
   v.Field("landmark_init_sigma_rad", c.landmark_init_sigma_rad);
+  v.Section("relocalization", c.relocalization);
 }
 
 template <class V>
@@ -44,6 +57,7 @@ void VisitFields(V& v, KalmanConfig& c) {
   v.Field("initial_sigma_m", c.initial_sigma_m);
   v.Field("initial_sigma_rad", c.initial_sigma_rad);
   v.Field("min_information_eigenvalue", c.min_information_eigenvalue);
+  v.Section("relocalization", c.relocalization);
 }
 
 template <class V>

@@ -146,6 +146,16 @@ void VisitFields(V& v, LandmarkObserverConfig& c) {
   v.Section("refine", c.refine);
 }
 
+template <class V>
+void VisitFields(V& v, OdometryConsistencyConfig& c) {
+  v.Field("enabled", c.enabled);
+  v.Field("min_information_ratio", c.min_information_ratio);
+  v.Field("false_alarm_probability", c.false_alarm_probability);
+  v.Field("inflation_factor", c.inflation_factor);
+  v.Field("max_encoder_gap_s", c.max_encoder_gap_s);
+  v.Field("max_guess_extrapolation_s", c.max_guess_extrapolation_s);
+}
+
 // Loop-closure search and verification (keys flat in the pipeline's `loop_closure:` section).
 template <class V>
 void VisitFields(V& v, LoopClosureConfig& c) {
@@ -181,6 +191,7 @@ void VisitFields(V& v, KeyframeFrontendConfig& c) {
   v.Field("use_icp", c.use_icp);
   v.Field("use_landmarks", c.use_landmarks);
   v.Section("wheel_odometry", c.wheel_odometry);
+  v.Section("odometry_consistency", c.odometry_consistency);
   v.Field("icp_max_width_px", c.icp_max_width_px);
   v.Section("icp_cloud", c.icp_cloud);
   v.Section("icp", c.icp);

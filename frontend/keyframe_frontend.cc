@@ -80,6 +80,8 @@ std::string KeyframeFrontendConfig::Validate() const {
   if (!e.empty()) return "icp: " + e;
   e = icp_cloud.Validate();
   if (!e.empty()) return "icp_cloud: " + e;
+  e = odometry_consistency.Validate();
+  if (!e.empty()) return "odometry_consistency." + e;
   return "";
 }
 
@@ -93,6 +95,9 @@ KeyframeFrontend::KeyframeFrontend(const RunConfig& run, const LandmarkMap& land
   T_cam_base_ = T_base_cam_.inverse();
   if (run_.has_wheels && config_.use_odometry) {
     wheels_ = std::make_unique<WheelOdometry>(run_.wheels, config_.wheel_odometry);
+    if (config_.odometry_consistency.enabled) {
+      encoder_gaps_ = std::make_unique<EncoderGapMonitor>(config_.odometry_consistency.max_encoder_gap_s);
+    }
   }
   if (config_.icp_cloud.decimation <= 1) {
     config_.icp_cloud.decimation =
@@ -115,6 +120,7 @@ const LandmarkObserverStats* KeyframeFrontend::landmark_stats() const {
 
 void KeyframeFrontend::AddEncoder(const EncoderSample& sample) {
   if (wheels_) wheels_->AddSample(sample);
+  if (encoder_gaps_) encoder_gaps_->Add(sample.stamp);
   last_encoder_stamp_ = std::max(last_encoder_stamp_, sample.stamp);
 }
 
@@ -159,6 +165,13 @@ FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame) {
   if (wheels_ && last_keyframe_) {
     odo = wheels_->Integrate(last_keyframe_->stamp, frame.stamp);
     if (!odo.ok) Reject("odometry_" + odo.reason, &result);
+    if (odo.ok && encoder_gaps_ && encoder_gaps_->GapWithin(last_keyframe_->stamp, frame.stamp)) {
+      odo.ok = false;  // the wheels measured nothing while the encoders were off
+      if (!encoder_gap_counted_) Reject("odometry_encoder_gap", &result);
+      encoder_gap_counted_ = true;
+    } else {
+      encoder_gap_counted_ = false;
+    }
   }
   const Tracking tracking = TrackFrame(cloud, odo, frame.stamp, &result);
   const bool is_keyframe = IsKeyframe(tracking.T_kf_frame, frame.stamp);
@@ -204,7 +217,11 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
   const Eigen::Isometry3d dev = guess_base.inverse() * T_base;
   const double inlier_fraction =
       icp.num_selected > 0 ? static_cast<double>(icp.num_inliers) / icp.num_selected : 0.0;
-  if (!icp.converged) {
+  const OdometryConsistencyConfig& oc = config_.odometry_consistency;
+  if (!odo.ok && oc.enabled && oc.max_guess_extrapolation_s > 0 &&
+      t - prev_frame_stamp_ > oc.max_guess_extrapolation_s) {
+    Reject("icp_no_motion_guess", result);  // a constant-velocity guess over a long gap means nothing
+  } else if (!icp.converged) {
     Reject("icp_not_converged", result);
   } else if (inlier_fraction < config_.icp_min_inlier_fraction) {
     Reject("icp_few_inliers", result);
@@ -220,6 +237,17 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
     out.icp = m;
   }
   return out;
+}
+
+// Slip / odometry-outlier detection (frontend/odometry_consistency.h): where ICP observes well
+// and disagrees, the odometry loses its information; where ICP is blind it is kept.
+Matrix6d KeyframeFrontend::CheckedOdometryInformation(const WheelOdometry::Result& odo,
+                                                      const KeyframeMeasurements& m, FrameResult* result) {
+  if (!m.has_icp) return RegularizedInverse(odo.covariance);
+  const OdometryConsistencyResult r = CheckOdometryAgainstIcp(odo.T_a_b, odo.covariance, m.icp.T_a_b,
+                                                              m.icp.information, config_.odometry_consistency);
+  if (!r.consistent) Reject("odometry_inconsistent_with_icp", result);
+  return RegularizedInverse(r.odometry_covariance);
 }
 
 // The first frame is always a keyframe; then on enough motion or time since the last one.
@@ -254,12 +282,12 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   if (odo.ok) {
     m.has_odometry = true;
     m.odometry.T_a_b = odo.T_a_b;
-    m.odometry.information = RegularizedInverse(odo.covariance);
   }
   if (tracking.icp) {
     m.has_icp = true;
     m.icp = *tracking.icp;
   }
+  if (odo.ok) m.odometry.information = CheckedOdometryInformation(odo, m, result);
   const ColorImage* rgb = run_.has_rgb ? NearestColor(t) : nullptr;
   Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
   if (rgb && wheels_) {

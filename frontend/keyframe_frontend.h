@@ -21,6 +21,7 @@
 #include "frontend/frontend_pose_tracker.h"
 #include "frontend/icp_registration.h"
 #include "frontend/landmark_observer.h"
+#include "frontend/odometry_consistency.h"
 #include "frontend/wheel_odometry.h"
 #include "sensors/calibration.h"
 #include "sensors/landmark_map.h"
@@ -86,6 +87,11 @@ struct KeyframeFrontendConfig {
   // Largest disagreement accepted between ICP and the odometry guess (beyond: ICP rejected).
   double icp_max_deviation_m = 0.25;
   double icp_max_deviation_deg = 10.0;
+  // Wheel-slip / odometry-outlier detection against ICP (frontend/odometry_consistency.h): the
+  // odometry of a keyframe that disagrees with ICP where ICP observes well loses its information
+  // there ("odometry_inconsistent_with_icp"); an encoder dropout voids it ("odometry_encoder_gap"),
+  // and ICP from a constant-velocity guess over a long frame gap is not used ("icp_no_motion_guess").
+  OdometryConsistencyConfig odometry_consistency;
   TagDetectorConfig tags = DefaultTagConfig();
   TagDetectionPolicy tag_detection = TagDetectionPolicy::kPredicted;
   double tag_blind_interval_s = 2.0;
@@ -177,6 +183,9 @@ class KeyframeFrontend {
                       FrameResult* result);
   Eigen::Isometry3d MotionGuess(const WheelOdometry::Result& odo, double t) const;
   bool IsKeyframe(const Eigen::Isometry3d& T_kf_frame, double t) const;
+  // Slip detection: the keyframe's odometry information after comparing it with ICP's.
+  Matrix6d CheckedOdometryInformation(const WheelOdometry::Result& odo, const KeyframeMeasurements& m,
+                                      FrameResult* result);
   void UpdateMotionModel(const Eigen::Isometry3d& T_kf_frame, double t);
   void MakeKeyframe(const DepthFrame& frame, PointCloud cloud, const WheelOdometry::Result& odo,
                     const Tracking& tracking, FrameResult* result);
@@ -196,6 +205,8 @@ class KeyframeFrontend {
   LandmarkMap landmarks_;
   Eigen::Isometry3d T_base_cam_, T_cam_base_;
   std::unique_ptr<WheelOdometry> wheels_;
+  std::unique_ptr<EncoderGapMonitor> encoder_gaps_;  // odometry across a dropout is void
+  bool encoder_gap_counted_ = false;                 // one count per dropout, not per frame
   std::unique_ptr<IcpRegistration> icp_;
   std::unique_ptr<LandmarkObserver> observer_;
   std::unique_ptr<FrontendPoseTracker> tracker_;  // for the tag-visibility test only
