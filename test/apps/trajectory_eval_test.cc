@@ -103,7 +103,10 @@ TEST_F(TrajectoryEvalApp, BadFilesGiveFileLineErrors) {
   }
   o = RunEval(dir_ + "/gt.tum " + dir_ + "/late.tum");
   EXPECT_NE(o.status, 0);
-  EXPECT_NE(o.out.find("pairs 0\n"), std::string::npos) << o.out;
+  // No metrics table full of nan (issue 18 item 13): the reason instead.
+  EXPECT_EQ(o.out.find("ate_rmse_m nan"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("only 0 estimated poses have a ground-truth stamp"), std::string::npos)
+      << o.out;
   EXPECT_NE(RunEval(dir_ + "/gt.tum " + dir_ + "/est.tum --max-dt -1").status, 0);
 }
 
