@@ -58,7 +58,7 @@ void ViewFeed::AfterDepth(const SlamPipeline& pipeline) {
 
 void ViewFeed::Status(const SlamPipeline& pipeline, double frames_per_s, double latency_ms,
                       int64_t dropped) {
-  const FrontendCounters& c = pipeline.counters();
+  const frontend::FrontendCounters& c = pipeline.counters();
   view::ViewStatus s;
   s.frames_per_s = frames_per_s;
   s.latency_ms = latency_ms;
