@@ -102,7 +102,7 @@ TEST(BadInputCatalogue, EveryToolRejectsBrokenInputClearly) {
       {"map resolution 1 mm", [](auto run, auto out) {
          WriteAll(run + "/cfg.yaml", "mode: window\nmap:\n  resolution_m: 0.001\n");
          return kBin + "/slam_offline " + run + " --no-progress --config " + run + "/cfg.yaml --out " + out; },
-       {"cfg.yaml:2:", "resolution_m must be in [0.01, 10]"}},
+       {"cfg.yaml:3:", "map.resolution_m must be in [0.01, 10]"}},
       {"duplicate config key", [](auto run, auto out) {
          WriteAll(run + "/cfg.yaml", "mode: window\nmode: kf\n");
          return kBin + "/slam_offline " + run + " --no-progress --config " + run + "/cfg.yaml --out " + out; },
