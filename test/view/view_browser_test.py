@@ -5,6 +5,7 @@ the pose a protocol client received, and that a screenshot is not blank.
 Skips (exit 0, message) when chromium is absent. Usage: view_browser_test.py BIN_DIR [SHOT.png]"""
 import asyncio
 import base64
+import collections
 import json
 import os
 import shutil
@@ -135,6 +136,11 @@ async def page_target(cdp_port):
     raise AssertionError('no DevTools page target')
 
 
+def is_robot_orange(c):
+    r, g, b = c
+    return r > 150 and r > g + 60 and g > b
+
+
 async def check(port, cdp_port, shot_path):
     t0 = time.time()
     client = asyncio.ensure_future(view_client.collect('ws://127.0.0.1:%d/ws' % port, timeout_s=120))
@@ -165,15 +171,23 @@ async def check(port, cdp_port, shot_path):
         with open(shot_path, 'wb') as f:
             f.write(shot)
     w, h, ch, rows = png_pixels(shot)
-    # Not blank: the 3D area (below the bars, left of the inset) has many colours, among them
-    # voxel colours that are not the background.
-    colours = set()
+    # Not blank: in the 3D area (below the bars, left of the inset) the map's voxels cover part of
+    # the picture in several shades: pixels far from the background (its most common colour),
+    # leaving out the orange robot marker, and more than a few distinct colours. (A count of
+    # colours alone depends on how many keyframes a loaded machine made.)
+    colours = collections.Counter()
     for y in range(120, h - 200, 4):
         r = rows[y]
         for x in range(0, w * 2 // 3, 4):
-            colours.add(bytes(r[x * ch:x * ch + 3]))
-    print('screenshot %dx%d, %d colours in the 3D area, %.1f s' % (w, h, len(colours), time.time() - t0))
-    assert len(colours) > 50, len(colours)
+            colours[bytes(r[x * ch:x * ch + 3])] += 1
+    background = colours.most_common(1)[0][0]
+    drawn = sum(n for c, n in colours.items()
+                if max(abs(a - b) for a, b in zip(c, background)) > 60 and not is_robot_orange(c))
+    drawn_fraction = drawn / sum(colours.values())
+    print('screenshot %dx%d, %d colours in the 3D area, %.1f%% drawn, %.1f s'
+          % (w, h, len(colours), 100 * drawn_fraction, time.time() - t0))
+    assert len(colours) > 20, len(colours)
+    assert drawn_fraction > 0.004, drawn_fraction
     print('OK: page shows %d voxels and pose %s' % (want_voxels, want_pose))
     return 0
 
