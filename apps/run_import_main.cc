@@ -1,31 +1,73 @@
-// run_import --format 7scenes SRC DST: converts other layouts into a tofslam run directory.
+// run_import --format 7scenes|rosbag SRC DST: converts other layouts into a tofslam run directory.
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cstdio>
 #include <iostream>
 
 #include "sensors/import_7scenes.h"
+#include "sensors/rosbag/rosbag_import.h"
+
+namespace {
+
+void Progress(const char* unit, size_t done, size_t total) {
+  std::fprintf(stderr, "\rrun_import: %zu/%zu %s", done, total, unit);
+  if (done == total) std::fprintf(stderr, "\n");
+}
+
+// "LEFT,RIGHT[,STEERING]" -> the three joint names.
+std::array<std::string, 3> SplitJoints(const std::string& s) {
+  std::array<std::string, 3> names;
+  size_t i = 0, start = 0;
+  for (size_t k = 0; k <= s.size() && i < 3; ++k) {
+    if (k == s.size() || s[k] == ',') names[i++] = s.substr(start, k - start), start = k + 1;
+  }
+  return names;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Convert a dataset into a tofslam run directory"};
-  std::string format = "7scenes", src, dst;
+  std::string format = "7scenes", src, dst, wheel_joints;
   double rate_hz = 30.0;
-  app.add_option("--format", format, "source layout")->check(CLI::IsMember({"7scenes"}));
   bool default_intrinsics = false;
-  app.add_option("--rate", rate_hz, "frame rate for stamps (Hz)")->check(CLI::PositiveNumber);
+  tofslam::RosbagImportOptions bag;
+  app.add_option("--format", format, "source layout: 7scenes (folder) or rosbag (ROS 1 .bag)")
+      ->check(CLI::IsMember({"7scenes", "rosbag"}));
+  app.add_option("--rate", rate_hz, "7scenes: frame rate for stamps (Hz)")->check(CLI::PositiveNumber);
   app.add_flag("--default-intrinsics", default_intrinsics,
-               "without camera-intrinsics.txt, use 7-Scenes' nominal 585 px calibration");
-  app.add_option("SRC", src, "source folder")->required();
+               "7scenes: without camera-intrinsics.txt, use the nominal 585 px calibration");
+  app.add_option("--depth-topic", bag.depth_topic, "rosbag: depth Image topic (default: by type)");
+  app.add_option("--amplitude-topic", bag.amplitude_topic, "rosbag: amplitude Image topic");
+  app.add_option("--color-topic", bag.color_topic, "rosbag: colour Image or CompressedImage topic");
+  app.add_option("--joint-state-topic", bag.joint_state_topic, "rosbag: JointState topic of the wheels");
+  app.add_option("--wheel-joints", wheel_joints, "rosbag: LEFT,RIGHT[,STEERING] joint names");
+  app.add_option("--groundtruth-topic", bag.groundtruth_topic, "rosbag: PoseStamped or Odometry ground truth");
+  app.add_flag("--groundtruth-is-camera", bag.groundtruth_is_camera,
+               "rosbag: the ground-truth poses are of the depth camera, not the base");
+  app.add_option("--base-frame", bag.base_frame, "rosbag: the robot's base frame in /tf");
+  app.add_option("--calibration", bag.calibration_yaml,
+                 "rosbag: run.yaml for what a bag does not carry (wheels, ToF range)");
+  app.add_option("--landmarks", bag.landmarks_yaml, "rosbag: landmarks.yaml to copy into the run");
+  app.add_option("--depth-scale", bag.depth_scale_per_m, "rosbag: depth PNG values per metre (0: automatic)");
+  app.add_option("SRC", src, "source folder (7scenes) or bag file (rosbag)")->required();
   app.add_option("DST", dst, "run directory to write")->required();
   CLI11_PARSE(app, argc, argv);
   try {
+    if (format == "rosbag") {
+      if (!wheel_joints.empty()) bag.wheel_joints = SplitJoints(wheel_joints);
+      bag.progress = [](size_t done, size_t total) { Progress("messages", done, total); };
+      const tofslam::RosbagImportResult r = tofslam::ImportRosbag(src, dst, bag);
+      std::cout << "imported " << r.depth_frames << " depth frames (" << r.depth_topic << "), "
+                << r.color_images << " colour images, " << r.encoder_samples << " wheel samples, "
+                << r.groundtruth_poses << " ground-truth poses into " << dst << "\n";
+      return 0;
+    }
     tofslam::Import7ScenesOptions options;
     options.rate_hz = rate_hz;
     options.default_intrinsics = default_intrinsics;
     options.progress = [](size_t done, size_t total) {
-      if (done % 50 == 0 || done == total) {
-        std::fprintf(stderr, "\rrun_import: %zu/%zu frames", done, total);
-        if (done == total) std::fprintf(stderr, "\n");
-      }
+      if (done % 50 == 0 || done == total) Progress("frames", done, total);
     };
     const size_t n = tofslam::Import7Scenes(src, dst, options);
     std::cout << "imported " << n << " frames into " << dst << "\n";

@@ -57,8 +57,9 @@ int main(int argc, char** argv) {
     if (!rep["ate_rmse_m"].is_null()) {
       std::printf("ate_rmse_m %.4f\n", rep["ate_rmse_m"].get<double>());
     }
-    std::printf("outputs in %s: trajectory.tum keyframes.tum %sreport.json\n", o.out_dir.c_str(),
-                o.build_map ? "map.bt map.ot map.ply map_top.png map_side.png " : "");
+    std::string files;
+    for (const auto& f : rep["output_files"]) files += " " + f.get<std::string>();
+    std::printf("outputs in %s:%s\n", o.out_dir.c_str(), files.c_str());
     return 0;
   } catch (const tofslam::pipeline::Interrupted& e) {
     std::cerr << "\nslam_offline: " << e.what() << "\n";

@@ -2,7 +2,7 @@
 # Installs the Debian packages tofslam needs (only when one is missing), then configures and builds.
 #   scripts/setup.sh [--sanitize]     build into build/ (or build-asan/ with --sanitize)
 #   scripts/setup.sh --test-deps      also install what only tests need (chromium for the browser
-#                                     view test, ~300 MB), then build into build/
+#                                     view test, ~300 MB; python3-rosbag), then build into build/
 #   scripts/setup.sh --deps-only      only install the packages (scripts/fuzz.sh builds its own tree)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,9 +10,12 @@ cd "$(dirname "$0")/.."
 PACKAGES=(cmake g++ make pkg-config libeigen3-dev libceres-dev libsuitesparse-dev libopencv-dev
   libapriltag-dev liboctomap-dev libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopenni2-dev
-  libcivetweb-dev libjs-three python3-websockets)  # the browser view (apps/view) and its tests
+  libcivetweb-dev libjs-three python3-websockets  # the browser view (apps/view) and its tests
+  librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev)  # ROS bags
 if [ "${1:-}" = "--test-deps" ]; then
-  PACKAGES+=(chromium)
+  # chromium: the browser view test; python3-rosbag + messages: the tests write ROS bags.
+  PACKAGES+=(chromium python3-rosbag python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
+    python3-tf2-msgs)
   shift
 fi
 

@@ -27,3 +27,4 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()
+add_subdirectory(rosbag)  # tofslam_rosbag: optional ROS 1 bag import

@@ -40,3 +40,17 @@ if(TOFSLAM_VIEW_SERVER)
     message(STATUS "view tests: OFF (needs python3-websockets; scripts/setup.sh installs it)")
   endif()
 endif()
+
+# ROS bag import end to end: bags written by Debian's python3-rosbag from a simulated run.
+if(TOFSLAM_HAVE_ROSBAG)
+  execute_process(COMMAND /usr/bin/python3 -c "import rosbag, sensor_msgs.msg, nav_msgs.msg, tf2_msgs.msg"
+                  RESULT_VARIABLE _no_python_rosbag OUTPUT_QUIET ERROR_QUIET)
+  if(_no_python_rosbag EQUAL 0)
+    add_test(NAME rosbag_import_test COMMAND /usr/bin/python3
+             ${CMAKE_CURRENT_SOURCE_DIR}/sensors/rosbag_import_test.py ${CMAKE_BINARY_DIR}/bin)
+    set_tests_properties(rosbag_import_test PROPERTIES TIMEOUT 600)
+  else()
+    message(STATUS "rosbag tests: OFF (needs python3-rosbag and the python3 message packages; "
+                   "scripts/setup.sh --test-deps installs them)")
+  endif()
+endif()

@@ -150,7 +150,7 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   oo.write_map_files = options.write_map_files;
   oo.write_pngs = options.write_pngs;
   oo.stop = options.stop;
-  WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(), gt, result.report, oo);
+  result.report = WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(), gt, result.report, oo);
   return result;
 }
 

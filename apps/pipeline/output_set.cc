@@ -21,7 +21,8 @@ constexpr const char* kStagingPrefix = ".tofslam-staging-";
 constexpr const char* kReport = "report.json";
 // Files any earlier tofslam output set may hold (older sets did not list their files).
 const char* const kKnownOutputs[] = {"trajectory.tum", "keyframes.tum", "map.bt",         "map.ot",
-                                     "map.ply",        "map_top.png",   "map_side.png",   "live_stats.json"};
+                                     "map.ply",        "map_top.png",   "map_side.png",   "live_stats.json",
+                                     "map_grid.pgm",   "map_grid.yaml", "map_grid.png"};
 
 bool ProcessAlive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
 
@@ -89,7 +90,7 @@ std::string OutputSet::Path(const std::string& name) {
   return (fs::path(staging_) / name).string();
 }
 
-void OutputSet::Commit(json report) {
+nlohmann::json OutputSet::Commit(json report) {
   if (stop_ && stop_->load()) throw Interrupted();
   const fs::path out(out_dir_);
   for (const std::string& name : names_) {
@@ -98,10 +99,11 @@ void OutputSet::Commit(json report) {
     }
   }
   std::error_code ec;
+  const std::set<std::string> previous = PreviousOutputs(out_dir_);  // read before it goes
   // From here on the set in OUT is incomplete until report.json is back.
   fs::remove(out / kReport, ec);
   const std::set<std::string> fresh(names_.begin(), names_.end());
-  for (const std::string& old : PreviousOutputs(out_dir_)) {
+  for (const std::string& old : previous) {
     if (!fresh.count(old) && fs::is_regular_file(out / old)) fs::remove(out / old, ec);
   }
   for (const std::string& name : names_) {
@@ -112,6 +114,7 @@ void OutputSet::Commit(json report) {
   files.push_back(kReport);
   report["output_files"] = files;
   WriteFileAtomic((out / kReport).string(), report.dump(2) + "\n");
+  return report;
 }
 
 void InvalidateOutputSet(const std::string& out_dir) {

@@ -27,8 +27,9 @@ class OutputSet {
   // Where to write the set's file `name` (a plain file name) before Commit(). Throws
   // Interrupted when the stop flag is set (so a signal stops between two files).
   std::string Path(const std::string& name);
-  // Moves every staged file into place, then writes report.json (+ "output_files").
-  void Commit(nlohmann::json report);
+  // Moves every staged file into place, then writes report.json (+ "output_files"); returns
+  // the report as written.
+  nlohmann::json Commit(nlohmann::json report);
   const std::string& out_dir() const { return out_dir_; }
 
  private:

@@ -17,6 +17,8 @@ std::string PipelineConfig::Validate() const {
   if (!e.empty()) return e;
   e = map.Validate();
   if (!e.empty()) return "map: " + e;
+  e = grid.Validate();
+  if (!e.empty()) return "grid: " + e;
   e = estimator.window.Validate();
   if (!e.empty()) return e;
   e = loop_closure.Validate();

@@ -9,6 +9,7 @@
 #include "backend/estimator.h"
 #include "frontend/keyframe_frontend.h"
 #include "map/color_voxel_map.h"
+#include "map/occupancy_grid.h"
 
 namespace tofslam::pipeline {
 
@@ -18,6 +19,7 @@ struct PipelineConfig : frontend::KeyframeFrontendConfig {
   std::string mode = "window";  // window | kf | odometry | icp
   bool build_map = true;
   map::VoxelMapConfig map;
+  map::OccupancyGridConfig grid;  // the 2D grid for navigation (map_grid.pgm/.yaml), from `map`
   backend::EstimatorOptions estimator;  // T_base_cam and landmarks come from the run
   // Use the run's first ground-truth pose as the start pose (the paper's robot starts at a
   // known position; the world frame is that of landmarks.yaml). Off: identity / first tag fix.

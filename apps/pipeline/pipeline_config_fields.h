@@ -25,6 +25,7 @@ void VisitFields(V& v, PipelineConfig& c) {
   frontend::VisitFields(v, static_cast<frontend::KeyframeFrontendConfig&>(c));
   v.Field("build_map", c.build_map);
   v.Section("map", c.map);
+  v.Section("grid", c.grid);
   backend::VisitEstimatorSections(v, c.estimator);
   v.Field("initial_pose_from_groundtruth", c.initial_pose_from_groundtruth);
   v.Field("final_batch", c.final_batch);

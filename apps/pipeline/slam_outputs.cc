@@ -10,6 +10,7 @@
 #include "apps/pipeline/pipeline_config_fields.h"
 #include "apps/pipeline/output_set.h"
 #include "map/map_render.h"
+#include "map/occupancy_grid_io.h"
 #include "sensors/atomic_file.h"
 #include "sensors/trajectory_metrics.h"
 
@@ -157,7 +158,26 @@ void WriteMapSnapshot(const std::string& out_dir, const map::ColorVoxelMap& map,
   map::RenderTopDownPng(map, overlays, title, (out / "map_top.png").string());
 }
 
-void WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
+namespace {
+
+// map_grid.{pgm,yaml} (ROS map_server) and map_grid.png; returns the grid's figures for the report.
+json WriteGrid(const map::ColorVoxelMap& map, const map::OccupancyGridConfig& config,
+               const std::vector<map::TrajectoryOverlay>& overlays, const std::string& title,
+               bool write_png, OutputSet* set) {
+  const map::OccupancyGrid grid = map::BuildOccupancyGrid(map, config);
+  map::WriteMapServerGrid(grid, set->Path("map_grid.pgm"), set->Path("map_grid.yaml"));
+  if (write_png) map::RenderOccupancyGridPng(grid, overlays, title + " - 2D grid", set->Path("map_grid.png"));
+  return {{"resolution_m", grid.resolution_m},
+          {"width_cells", grid.width},
+          {"height_cells", grid.height},
+          {"origin_m", {grid.origin_m.x(), grid.origin_m.y()}},
+          {"occupied_cells", grid.Count(map::OccupancyGrid::kOccupied)},
+          {"free_cells", grid.Count(map::OccupancyGrid::kFree)}};
+}
+
+}  // namespace
+
+json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
                       const map::ColorVoxelMap* map, const std::vector<StampedPose>& gt,
                       const json& report, const OutputOptions& options) {
   OutputSet set(out_dir, options.stop);
@@ -166,23 +186,27 @@ void WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
   WriteTumFile(set.Path("trajectory.tum"), trajectory, "tofslam " + mode + " trajectory");
   WriteTumFile(set.Path("keyframes.tum"), pipeline.KeyframeTrajectory(),
                "tofslam " + mode + " keyframes");
+  json full_report = report;
   if (map) {
+    const std::vector<map::TrajectoryOverlay> overlays = Overlays(gt, trajectory, mode);
+    const std::string title = pipeline.run_config().name + " - " + mode;
     if (options.write_map_files) {
       map->WriteBt(set.Path("map.bt"));
       map->WriteOt(set.Path("map.ot"));
       map->WritePly(set.Path("map.ply"));
     }
     if (options.write_pngs) {
-      const std::vector<map::TrajectoryOverlay> overlays = Overlays(gt, trajectory, mode);
-      const std::string title = pipeline.run_config().name + " - " + mode;
       map::RenderTopDownPng(*map, overlays, title, set.Path("map_top.png"));
       map::RenderSidePng(*map, overlays, title, set.Path("map_side.png"));
+    }
+    if (pipeline.config().grid.enabled && options.write_map_files) {
+      full_report["grid"] = WriteGrid(*map, pipeline.config().grid, overlays, title, options.write_pngs, &set);
     }
   }
   for (const auto& [name, content] : options.extra_json) {
     WriteFileAtomic(set.Path(name), content.dump(2) + "\n");
   }
-  set.Commit(report);
+  return set.Commit(full_report);
 }
 
 }  // namespace tofslam::pipeline

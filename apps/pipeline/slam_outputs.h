@@ -40,7 +40,8 @@ struct OutputOptions {
 
 // Writes every output into out_dir as one all-or-nothing set (apps/pipeline/output_set.h):
 // report.json comes last and lists the files; stale files of an earlier set are removed.
-void WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
+// Returns the report as written (with the grid's figures and "output_files").
+nlohmann::json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
                       const map::ColorVoxelMap* map, const std::vector<StampedPose>& groundtruth,
                       const nlohmann::json& report, const OutputOptions& options);
 

@@ -1,16 +1,19 @@
 // End to end: a short simulated run through slam_offline's RunOffline: trajectory near the
 // ground truth, map files that OctoMap's own readers load, occupied walls and a free interior,
-// a parsable PLY, a complete report -- and bad input that ends with a clear error and no output.
+// a 2D grid whose occupied cells lie on the scenario's walls, a parsable PLY, a complete report -- and bad input that ends with a clear error and no output.
 #include <gtest/gtest.h>
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "apps/pipeline/offline_runner.h"
+#include "map/occupancy_grid_io.h"
 #include "sensors/input_error.h"
 #include "sensors/sim/simulator.h"
 #include "sensors/tum_io.h"
@@ -24,6 +27,21 @@ namespace fs = std::filesystem;
 std::string TempDir(const std::string& tag) { return testing::MakeTempDir("e2e-" + tag); }
 
 const std::string& CorridorRun() { return testing::SimulatedCorridor(3, 12.0); }
+
+// Distance in the floor plane from p to the nearest wall (a vertical quad) of the scene.
+double DistanceToWall(const sim::Scene& scene, const Eigen::Vector2d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const sim::Quad& q : scene.quads) {
+    const bool u_vertical = std::abs(q.edge_u.z()) > 0.9 * q.edge_u.norm();
+    const bool v_vertical = std::abs(q.edge_v.z()) > 0.9 * q.edge_v.norm();
+    if (u_vertical == v_vertical) continue;  // floors, ceilings
+    const Eigen::Vector2d a = q.origin.head<2>();
+    const Eigen::Vector2d ab = (u_vertical ? q.edge_v : q.edge_u).head<2>();
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  return best;
+}
 
 TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   const std::string out = TempDir("out");
@@ -80,6 +98,43 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   EXPECT_GE(occupied, tested * 8 / 10) << occupied << "/" << tested;
   EXPECT_GE(free, tested * 9 / 10) << free << "/" << tested;
 
+  // The 2D grid (map_grid.yaml + .pgm, read back as map_server reads them) against the
+  // scenario's walls: occupied cells lie on a wall, free cells do not, and along the same rays
+  // the cell at the wall is occupied and the one half way is free.
+  const map::OccupancyGrid grid = map::ReadMapServerGrid(out + "/map_grid.yaml");
+  std::ifstream written_report(out + "/report.json");
+  const nlohmann::json written = nlohmann::json::parse(written_report, nullptr, false);
+  ASSERT_TRUE(written.contains("grid"));
+  EXPECT_EQ(written["grid"]["occupied_cells"].get<size_t>(), grid.Count(map::OccupancyGrid::kOccupied));
+  size_t on_wall = 0, free_on_wall = 0;
+  for (int y = 0; y < grid.height; ++y) {
+    for (int x = 0; x < grid.width; ++x) {
+      const double d = DistanceToWall(scene, grid.CellCenter(x, y));
+      if (grid.At(x, y) == map::OccupancyGrid::kOccupied && d < 0.1) ++on_wall;
+      if (grid.At(x, y) == map::OccupancyGrid::kFree && d < 0.02) ++free_on_wall;
+    }
+  }
+  const size_t grid_occupied = grid.Count(map::OccupancyGrid::kOccupied);
+  const size_t grid_free = grid.Count(map::OccupancyGrid::kFree);
+  EXPECT_GT(grid_occupied, 100u);
+  EXPECT_GE(on_wall, grid_occupied * 95 / 100) << on_wall << "/" << grid_occupied;
+  EXPECT_GT(grid_free, grid_occupied);
+  EXPECT_LE(free_on_wall, grid_free / 100) << free_on_wall << "/" << grid_free;
+  int grid_hits = 0, grid_free_mid = 0;
+  for (size_t i = 100; i < gt.size(); i += 100) {
+    const Eigen::Isometry3d T_world_cam = gt[i].pose * sc.T_base_cam;
+    const Eigen::Vector3d origin = T_world_cam.translation();
+    const Eigen::Vector3d dir = T_world_cam.linear().col(2).normalized();
+    const sim::RayHit hit = sim::Raycast(scene.quads, origin, dir);
+    if (!hit.hit || hit.range_m > 3.0) continue;
+    const Eigen::Vector3d wall = origin + dir * (hit.range_m + 0.02);
+    const Eigen::Vector3d mid = origin + dir * (0.5 * hit.range_m);
+    grid_hits += grid.AtWorld(wall.head<2>()) == map::OccupancyGrid::kOccupied;
+    grid_free_mid += grid.AtWorld(mid.head<2>()) == map::OccupancyGrid::kFree;
+  }
+  EXPECT_GE(grid_hits, tested * 8 / 10) << grid_hits << "/" << tested;
+  EXPECT_GE(grid_free_mid, tested * 9 / 10) << grid_free_mid << "/" << tested;
+
   // PLY: header vertex count matches the payload (binary little endian, 15 bytes per vertex).
   std::ifstream ply(out + "/map.ply", std::ios::binary);
   std::string line;
@@ -91,7 +146,7 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   }
   EXPECT_EQ(vertices, r.report["map"]["occupied_voxels"].get<size_t>());
   EXPECT_EQ(fs::file_size(out + "/map.ply"), header_bytes + vertices * 15);
-  for (const char* f : {"keyframes.tum", "map_top.png", "map_side.png"}) {
+  for (const char* f : {"keyframes.tum", "map_top.png", "map_side.png", "map_grid.pgm", "map_grid.png"}) {
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }
   for (const auto& e : fs::directory_iterator(out)) {

@@ -1,0 +1,288 @@
+"""ROS bag import end to end, with bags written by Debian's python3-rosbag from a simulated run:
+ - uncompressed, lz4 and bz2 bags import to the source run: depth and amplitude pixels equal,
+   colour JPEG bytes equal, wheel ticks and steering equal, ground truth within 1e-9, the same
+   calibration; slam_offline on the import gives the source run's trajectory;
+ - bad bags (truncated, no depth topic, an unknown encoding, NaN in a pose, repeated stamps)
+   are clear errors naming the topic and the message, and nothing is written.
+Usage: rosbag_import_test.py BIN_DIR (the build's bin/); run by ctest."""
+import array
+import math
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import unittest
+import zlib
+
+import rosbag
+import rospy
+import yaml
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
+from nav_msgs.msg import Odometry
+from tf2_msgs.msg import TFMessage
+
+BIN = None
+RUN = None  # a short simulated corridor run, made once
+TMP = tempfile.mkdtemp(prefix='rosbag-test-')
+
+
+def png_raw(path):
+    """A grey or RGB PNG (8 or 16 bits) -> (width, height, bytes per pixel, unfiltered bytes)."""
+    png = open(path, 'rb').read()
+    assert png[:8] == b'\x89PNG\r\n\x1a\n', path
+    pos, idat = 8, b''
+    while pos < len(png):
+        n, kind = struct.unpack('>I4s', png[pos:pos + 8])
+        data = png[pos + 8:pos + 8 + n]
+        if kind == b'IHDR':
+            width, height, depth, color = struct.unpack('>IIBB', data[:10])
+            assert color in (0, 2) and depth in (8, 16), (path, depth, color)
+            bpp = (1 if color == 0 else 3) * depth // 8
+        elif kind == b'IDAT':
+            idat += data
+        pos += 12 + n
+    raw, stride = zlib.decompress(idat), width * bpp
+    out, prev = bytearray(), bytearray(stride)
+    for y in range(height):
+        f = raw[y * (stride + 1)]
+        line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b, c = prev[i], (prev[i - bpp] if i >= bpp else 0)
+            if f == 1:
+                line[i] = (line[i] + a) & 255
+            elif f == 2:
+                line[i] = (line[i] + b) & 255
+            elif f == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        out += line
+        prev = line
+    return width, height, bpp, bytes(out)
+
+
+def mono16_le(path):
+    """A 16-bit grey PNG as little-endian bytes (ROS 16UC1, is_bigendian 0); 8-bit ones widened."""
+    w, h, bpp, raw = png_raw(path)
+    values = array.array('H')
+    if bpp == 2:
+        values.frombytes(raw)
+        if sys.byteorder == 'little':
+            values.byteswap()  # PNG stores big-endian
+    else:
+        values.extend(raw)
+    return w, h, values.tobytes()
+
+
+def read_index(run, name):
+    rows = []
+    with open(os.path.join(run, name)) as f:
+        for line in f:
+            if line.strip() and not line.startswith('#'):
+                rows.append(line.split())
+    return rows
+
+
+def stamp(t):
+    return rospy.Time.from_sec(float(t))
+
+
+def camera_info(k, frame, t):
+    m = CameraInfo()
+    m.header.stamp, m.header.frame_id = stamp(t), frame
+    m.width, m.height = k['width_px'], k['height_px']
+    m.distortion_model = 'plumb_bob'
+    m.D = list(k['distortion_k1_k2_p1_p2_k3'])
+    m.K = [k['fx_px'], 0, k['cx_px'], 0, k['fy_px'], k['cy_px'], 0, 0, 1]
+    return m
+
+
+def transform(parent, child, pose, t):
+    m = TransformStamped()
+    m.header.stamp, m.header.frame_id, m.child_frame_id = stamp(t), parent, child
+    (m.transform.translation.x, m.transform.translation.y, m.transform.translation.z) = pose['translation_m']
+    q = pose['quaternion_xyzw']
+    (m.transform.rotation.x, m.transform.rotation.y, m.transform.rotation.z, m.transform.rotation.w) = q
+    return m
+
+
+def write_bag(run, path, compression='none', gt_type='pose', mutate=None):
+    """The run as a robot's bag: /tof/depth (16UC1), /tof/amplitude, /rgb/image/compressed (JPEG
+    bytes as recorded), CameraInfo beside each, /joint_states (wheel angles + steering),
+    /tf_static (the mounts), ground truth on /groundtruth. mutate(topic, msg, index) may damage
+    one message (or return None to drop it)."""
+    cfg = yaml.safe_load(open(os.path.join(run, 'run.yaml')))
+    tpr = cfg['wheels']['ticks_per_revolution']
+    bag = rosbag.Bag(path, 'w', compression=compression)
+
+    def write(topic, msg, t, i):
+        if mutate:
+            msg = mutate(topic, msg, i)
+        if msg is not None:  # recorded 1 ms after its stamp (librosbag refuses record time 0)
+            bag.write(topic, msg, stamp(float(t) + 0.001))
+
+    write('/tf_static', TFMessage([transform('base_link', 'tof_optical', cfg['T_base_cam'], 0),
+                                   transform('tof_optical', 'rgb_optical', cfg['T_cam_rgb'], 0)]), 0, 0)
+    amplitude = {row[0]: row[1] for row in read_index(run, 'amplitude.txt')}
+    for i, (t, rel) in enumerate(read_index(run, 'depth.txt')):
+        w, h, data = mono16_le(os.path.join(run, rel))
+        img = Image(encoding='16UC1', width=w, height=h, step=2 * w, is_bigendian=0, data=data)
+        img.header.stamp, img.header.frame_id = stamp(t), 'tof_optical'
+        write('/tof/depth', img, t, i)
+        write('/tof/camera_info', camera_info(cfg['tof']['intrinsics'], 'tof_optical', t), t, i)
+        if t in amplitude:
+            w, h, data = mono16_le(os.path.join(run, amplitude[t]))
+            amp = Image(encoding='16UC1', width=w, height=h, step=2 * w, is_bigendian=0, data=data)
+            amp.header.stamp, amp.header.frame_id = stamp(t), 'tof_optical'
+            write('/tof/amplitude', amp, t, i)
+    for i, (t, rel) in enumerate(read_index(run, 'rgb.txt')):
+        img = CompressedImage(format='jpeg', data=open(os.path.join(run, rel), 'rb').read())
+        img.header.stamp, img.header.frame_id = stamp(t), 'rgb_optical'
+        write('/rgb/image/compressed', img, t, i)
+        write('/rgb/camera_info', camera_info(cfg['rgb']['intrinsics'], 'rgb_optical', t), t, i)
+    for i, row in enumerate(read_index(run, 'odometry.txt')):
+        js = JointState(name=['rear_left_wheel', 'rear_right_wheel', 'front_steering'])
+        js.header.stamp = stamp(row[0])
+        js.position = [int(row[1]) * 2 * math.pi / tpr, int(row[2]) * 2 * math.pi / tpr, float(row[3])]
+        write('/joint_states', js, row[0], i)
+    for i, row in enumerate(read_index(run, 'groundtruth.txt')):
+        if gt_type == 'pose':
+            m = PoseStamped()
+            pose = m.pose
+        else:
+            m = Odometry()
+            pose = m.pose.pose
+        m.header.stamp, m.header.frame_id = stamp(row[0]), 'world'
+        (pose.position.x, pose.position.y, pose.position.z) = map(float, row[1:4])
+        (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w) = map(float, row[4:8])
+        write('/groundtruth', m, row[0], i)
+    bag.close()
+    return path
+
+
+def run_import(bag, dst, *extra):
+    args = [BIN + '/run_import', '--format', 'rosbag', bag, dst,
+            '--calibration', os.path.join(RUN, 'run.yaml'), '--landmarks', os.path.join(RUN, 'landmarks.yaml')]
+    return subprocess.run(args + list(extra), capture_output=True, text=True, timeout=300)
+
+
+def make_run():
+    global RUN
+    if RUN is None:
+        RUN = os.path.join(TMP, 'corridor')
+        subprocess.run([BIN + '/tofslam_simulate', '--scenario', 'corridor_loop', '--seed', '2',
+                        '--duration', '8', '--out', RUN], check=True, capture_output=True)
+    return RUN
+
+
+def trajectory(run, out):
+    subprocess.run([BIN + '/slam_offline', run, '--out', out, '--set', 'window.max_solve_time_s=100'],
+                   check=True, capture_output=True, timeout=600)
+    return open(os.path.join(out, 'trajectory.tum')).read()
+
+
+class RosbagImportTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        make_run()
+
+    def assert_same_run(self, dst):
+        for index in ('depth.txt', 'amplitude.txt', 'rgb.txt'):
+            src_rows, dst_rows = read_index(RUN, index), read_index(dst, index)
+            self.assertEqual([r[0] for r in src_rows], [r[0] for r in dst_rows], index)
+            for (_, a), (_, b) in zip(src_rows, dst_rows):
+                if index == 'rgb.txt':
+                    self.assertEqual(open(os.path.join(RUN, a), 'rb').read(), open(os.path.join(dst, b), 'rb').read())
+                else:
+                    self.assertEqual(mono16_le(os.path.join(RUN, a)), mono16_le(os.path.join(dst, b)), a)
+        self.assertEqual(read_index(RUN, 'odometry.txt'), read_index(dst, 'odometry.txt'))
+        gt_src, gt_dst = read_index(RUN, 'groundtruth.txt'), read_index(dst, 'groundtruth.txt')
+        self.assertEqual(len(gt_src), len(gt_dst))
+        for a, b in zip(gt_src, gt_dst):
+            for x, y in zip(a, b):
+                self.assertAlmostEqual(float(x), float(y), delta=1e-9)
+        src_cfg, dst_cfg = (yaml.safe_load(open(os.path.join(d, 'run.yaml'))) for d in (RUN, dst))
+        for key in ('tof', 'rgb', 'wheels', 'groundtruth_frame'):
+            self.assertEqual(src_cfg[key], dst_cfg[key], key)
+        for key in ('T_base_cam', 'T_cam_rgb'):
+            for field in ('translation_m', 'quaternion_xyzw'):
+                for x, y in zip(src_cfg[key][field], dst_cfg[key][field]):
+                    self.assertAlmostEqual(x, y, delta=1e-9)
+
+    def test_bags_import_to_the_source_run_and_give_its_trajectory(self):
+        want = trajectory(RUN, os.path.join(TMP, 'slam-src'))
+        for compression in ('none', 'lz4', 'bz2'):
+            with self.subTest(compression=compression):
+                bag = write_bag(RUN, os.path.join(TMP, 'run-%s.bag' % compression), compression)
+                dst = os.path.join(TMP, 'import-%s' % compression)
+                r = run_import(bag, dst)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertIn('depth frames (/tof/depth)', r.stdout)
+                self.assert_same_run(dst)
+                if compression == 'lz4':
+                    self.assertEqual(trajectory(dst, os.path.join(TMP, 'slam-lz4')), want)
+
+    def test_odometry_ground_truth_and_chosen_topics(self):
+        bag = write_bag(RUN, os.path.join(TMP, 'odom-gt.bag'), gt_type='odometry')
+        dst = os.path.join(TMP, 'import-odom-gt')
+        # Odometry topics are not taken as ground truth unless named.
+        r = run_import(bag, dst, '--groundtruth-topic', '/groundtruth', '--depth-topic', '/tof/depth')
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(len(read_index(dst, 'groundtruth.txt')), len(read_index(RUN, 'groundtruth.txt')))
+
+    def assert_clear_error(self, bag, dst, *words, extra=()):
+        r = run_import(bag, dst, *extra)
+        self.assertNotEqual(r.returncode, 0)
+        for w in (bag,) + words:
+            self.assertIn(w, r.stderr)
+        self.assertFalse(os.path.exists(dst), 'a failed import wrote ' + dst)
+        self.assertEqual([p for p in os.listdir(TMP) if '.partial-' in p], [])
+        self.assertNotIn('Traceback', r.stderr)
+
+    def test_bad_bags_are_clear_errors_and_write_nothing(self):
+        good = write_bag(RUN, os.path.join(TMP, 'good.bag'))
+        truncated = os.path.join(TMP, 'truncated.bag')
+        data = open(good, 'rb').read()
+        open(truncated, 'wb').write(data[:len(data) // 2])
+        self.assert_clear_error(truncated, os.path.join(TMP, 'out-truncated'))
+
+        no_depth = write_bag(RUN, os.path.join(TMP, 'no-depth.bag'),
+                             mutate=lambda topic, m, i: None if topic == '/tof/depth' else m)
+        self.assert_clear_error(no_depth, os.path.join(TMP, 'out-no-depth'), 'no depth image topic',
+                                '/rgb/image/compressed (sensor_msgs/CompressedImage)')
+
+        def bad_encoding(topic, m, i):
+            if topic == '/tof/depth' and i == 3:
+                m.encoding = 'yuv422'
+            return m
+        self.assert_clear_error(write_bag(RUN, os.path.join(TMP, 'encoding.bag'), mutate=bad_encoding),
+                                os.path.join(TMP, 'out-encoding'), 'topic /tof/depth message 3', 'yuv422')
+
+        def nan_pose(topic, m, i):
+            if topic == '/groundtruth' and i == 5:
+                m.pose.pose.position.x = float('nan')
+            return m
+        self.assert_clear_error(write_bag(RUN, os.path.join(TMP, 'nan.bag'), gt_type='odometry', mutate=nan_pose),
+                                os.path.join(TMP, 'out-nan'), 'topic /groundtruth message 5', 'not finite',
+                                extra=('--groundtruth-topic', '/groundtruth'))
+
+        def repeated_stamp(topic, m, i):
+            if topic == '/joint_states' and i == 10:
+                m.header.stamp = rospy.Time.from_sec(0.05)
+            return m
+        self.assert_clear_error(write_bag(RUN, os.path.join(TMP, 'stamps.bag'), mutate=repeated_stamp),
+                                os.path.join(TMP, 'out-stamps'), 'topic /joint_states message 10', 'not after')
+
+
+if __name__ == '__main__':
+    BIN = sys.argv.pop(1)
+    try:
+        unittest.main(verbosity=2)
+    finally:
+        shutil.rmtree(TMP, ignore_errors=True)
