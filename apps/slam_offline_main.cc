@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   app.add_flag("--final-batch", o.final_batch,
                "re-optimize every keyframe in one batch at the end and map from those poses");
   app.add_flag("!--no-progress", o.progress, "no progress line on stderr");
+  app.add_option("--rosbag-out", o.rosbag_out,
+                 "also write the estimate (Path, Odometry, /tf) and the map (PointCloud2, MarkerArray) as a ROS bag");
   app.add_flag("!--no-map", o.build_map, "do not build the voxel map (trajectory and report only)");
   app.add_option("--fx", fx, "focal length (px) for TUM folders without run.yaml");
   CLI11_PARSE(app, argc, argv);

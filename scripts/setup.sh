@@ -11,11 +11,12 @@ PACKAGES=(cmake g++ make pkg-config libeigen3-dev libceres-dev libsuitesparse-de
   libapriltag-dev liboctomap-dev libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopenni2-dev
   libcivetweb-dev libjs-three python3-websockets  # the browser view (apps/view) and its tests
-  librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev)  # ROS bags
+  librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
+  libvisualization-msgs-dev)  # ROS bags (sensors/rosbag)
 if [ "${1:-}" = "--test-deps" ]; then
   # chromium: the browser view test; python3-rosbag + messages: the tests write ROS bags.
   PACKAGES+=(chromium python3-rosbag python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
-    python3-tf2-msgs)
+    python3-tf2-msgs python3-visualization-msgs)
   shift
 fi
 

@@ -10,6 +10,7 @@
 #include "apps/pipeline/slam_pipeline.h"
 #include "backend/keyframe_graph_batch.h"
 #include "sensors/atomic_file.h"
+#include "sensors/rosbag/rosbag_export.h"
 #include "sensors/geometry.h"
 #include "sensors/tum_io.h"
 
@@ -151,6 +152,7 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   oo.write_pngs = options.write_pngs;
   oo.stop = options.stop;
   result.report = WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(), gt, result.report, oo);
+  if (!options.rosbag_out.empty()) WriteRosbagExport(options.rosbag_out, RosbagExportOf(pipeline));
   return result;
 }
 

@@ -30,6 +30,7 @@ struct OfflineOptions {
   bool build_map = true;  // false: no voxel map (benchmarks)
   bool write_map_files = true;
   bool write_pngs = true;
+  std::string rosbag_out;  // also write the estimate and the map as a ROS bag (rviz) here
   // Polled once per event and between output files; when set (SIGINT / SIGTERM) RunOffline
   // throws Interrupted (apps/pipeline/output_set.h) and leaves the output folder as it was.
   const std::atomic<bool>* stop = nullptr;

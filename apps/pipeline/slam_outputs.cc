@@ -149,6 +149,18 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
   return report;
 }
 
+RosbagExportInput RosbagExportOf(const SlamPipeline& pipeline) {
+  RosbagExportInput in;
+  in.frames = pipeline.FrameTrajectory();
+  in.keyframes = pipeline.KeyframeTrajectory();
+  if (pipeline.run_config().groundtruth_frame == GroundTruthFrame::kCamera) in.base_frame = "camera";
+  if (const map::ColorVoxelMap* map = pipeline.voxel_map()) {
+    in.voxel_size_m = map->config().resolution_m;
+    for (const map::OccupiedVoxel& v : map->OccupiedVoxels()) in.voxels.push_back({v.center_m, v.rgb});
+  }
+  return in;
+}
+
 void WriteMapSnapshot(const std::string& out_dir, const map::ColorVoxelMap& map,
                       const std::vector<map::TrajectoryOverlay>& overlays,
                       const std::string& title) {

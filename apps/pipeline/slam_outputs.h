@@ -9,8 +9,9 @@
 #include <vector>
 
 #include "apps/pipeline/slam_pipeline.h"
-#include "sensors/stage_timer.h"
 #include "map/map_render.h"
+#include "sensors/rosbag/rosbag_export.h"
+#include "sensors/stage_timer.h"
 #include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
@@ -48,6 +49,9 @@ nlohmann::json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& 
 // Map snapshot for the operator: map.bt, map.ot and map_top.png.
 void WriteMapSnapshot(const std::string& out_dir, const map::ColorVoxelMap& map,
                       const std::vector<map::TrajectoryOverlay>& overlays, const std::string& title);
+
+// The estimate (frames and keyframes) and the occupied voxels, for WriteRosbagExport.
+RosbagExportInput RosbagExportOf(const SlamPipeline& pipeline);
 
 std::string MeasurementsDigest(const std::vector<KeyframeMeasurements>& measurements);
 double PeakRssMb();

@@ -1,11 +1,12 @@
-# tofslam_rosbag: ROS 1 bag import (run_import --format rosbag) on Debian's librosbag-dev and the
+# tofslam_rosbag: ROS 1 bag import (run_import --format rosbag) and export (--rosbag-out) on Debian's librosbag-dev and the
 # message packages, found without catkin (Debian's rosbag CMake config wants it). Optional: when
 # they are missing the library keeps its API and reports "built without ROS bag support".
-set(TOFSLAM_ROSBAG_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_import.cc)
+set(TOFSLAM_ROSBAG_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_import.cc ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_export.cc)
 find_path(ROSBAG_INCLUDE_DIR rosbag/bag.h)
 find_path(ROS_MSGS_INCLUDE_DIR NAMES sensor_msgs/Image.h nav_msgs/Odometry.h geometry_msgs/PoseStamped.h)
 find_path(TF2_MSGS_INCLUDE_DIR tf2_msgs/TFMessage.h)
 find_path(NAV_MSGS_INCLUDE_DIR nav_msgs/Odometry.h)
+find_path(VISUALIZATION_MSGS_INCLUDE_DIR visualization_msgs/MarkerArray.h)
 # rosbag/bag.h includes pluginlib, which Debian installs one folder deeper, with its ROS 2 helpers.
 find_path(ROS_PLUGINLIB_DIR pluginlib/class_loader.hpp PATH_SUFFIXES pluginlib)
 find_path(ROS_CLASS_LOADER_DIR class_loader/class_loader.hpp PATH_SUFFIXES class_loader)
@@ -23,7 +24,8 @@ foreach(name ${ROSBAG_LIB_NAMES})
     set(ROSBAG_FOUND OFF)
   endif()
 endforeach()
-foreach(dir ROSBAG_INCLUDE_DIR ROS_MSGS_INCLUDE_DIR TF2_MSGS_INCLUDE_DIR NAV_MSGS_INCLUDE_DIR ROS_PLUGINLIB_DIR
+foreach(dir ROSBAG_INCLUDE_DIR ROS_MSGS_INCLUDE_DIR TF2_MSGS_INCLUDE_DIR NAV_MSGS_INCLUDE_DIR
+    VISUALIZATION_MSGS_INCLUDE_DIR ROS_PLUGINLIB_DIR
     ROS_CLASS_LOADER_DIR ROS_RCPPUTILS_DIR ROS_RCUTILS_DIR ROS_AMENT_INDEX_DIR)
   if(NOT ${dir})
     set(ROSBAG_FOUND OFF)
@@ -41,11 +43,12 @@ if(ROSBAG_FOUND AND TOFSLAM_WITH_ROSBAG)
   set(TOFSLAM_HAVE_ROSBAG ON CACHE INTERNAL "ROS bag import is built")
   target_compile_definitions(tofslam_rosbag PRIVATE TOFSLAM_HAVE_ROSBAG)
   target_include_directories(tofslam_rosbag SYSTEM PRIVATE ${ROSBAG_INCLUDE_DIR} ${ROS_MSGS_INCLUDE_DIR}
-    ${TF2_MSGS_INCLUDE_DIR} ${NAV_MSGS_INCLUDE_DIR} ${ROS_PLUGINLIB_DIR} ${ROS_CLASS_LOADER_DIR}
+    ${TF2_MSGS_INCLUDE_DIR} ${NAV_MSGS_INCLUDE_DIR} ${VISUALIZATION_MSGS_INCLUDE_DIR} ${ROS_PLUGINLIB_DIR} ${ROS_CLASS_LOADER_DIR}
     ${ROS_RCPPUTILS_DIR} ${ROS_RCUTILS_DIR} ${ROS_AMENT_INDEX_DIR})
   target_link_libraries(tofslam_rosbag PRIVATE ${ROSBAG_LIBRARIES})
 else()
   message(STATUS "ROS bags: off (install librosbag-dev libsensor-msgs-dev libnav-msgs-dev "
-                 "libgeometry-msgs-dev libtf2-msgs-dev): run_import --format rosbag reports it is missing")
+                 "libgeometry-msgs-dev libtf2-msgs-dev libvisualization-msgs-dev): run_import --format rosbag "
+                 "and slam_offline --rosbag-out report it is missing")
   set(TOFSLAM_HAVE_ROSBAG OFF CACHE INTERNAL "ROS bag import is built")
 endif()

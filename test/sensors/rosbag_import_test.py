@@ -3,9 +3,11 @@
    colour JPEG bytes equal, wheel ticks and steering equal, ground truth within 1e-9, the same
    calibration; slam_offline on the import gives the source run's trajectory;
  - bad bags (truncated, no depth topic, an unknown encoding, NaN in a pose, repeated stamps)
-   are clear errors naming the topic and the message, and nothing is written.
+   are clear errors naming the topic and the message, and nothing is written;
+ - slam_offline --rosbag-out writes a bag python3-rosbag reads: message counts, frames, stamps.
 Usage: rosbag_import_test.py BIN_DIR (the build's bin/); run by ctest."""
 import array
+import json
 import math
 import os
 import shutil
@@ -227,6 +229,36 @@ class RosbagImportTest(unittest.TestCase):
                 self.assert_same_run(dst)
                 if compression == 'lz4':
                     self.assertEqual(trajectory(dst, os.path.join(TMP, 'slam-lz4')), want)
+
+    def test_exported_bag_reads_back_in_python_rosbag(self):
+        out, bag_path = os.path.join(TMP, 'slam-export'), os.path.join(TMP, 'estimate.bag')
+        subprocess.run([BIN + '/slam_offline', RUN, '--out', out, '--rosbag-out', bag_path, '--mode', 'kf'],
+                       check=True, capture_output=True, timeout=600)
+        frames = [float(r[0]) for r in read_index(out, 'trajectory.tum')]
+        keyframes = read_index(out, 'keyframes.tum')
+        report = json.load(open(os.path.join(out, 'report.json')))
+        with rosbag.Bag(bag_path) as bag:
+            info = bag.get_type_and_topic_info().topics
+            self.assertEqual(info['/tofslam/odometry'].message_count, len(frames))
+            self.assertEqual(info['/tf'].message_count, len(frames))
+            self.assertEqual(info['/tofslam/odometry'].msg_type, 'nav_msgs/Odometry')
+            for topic in ('/tofslam/path', '/tofslam/map_cloud', '/tofslam/map_markers'):
+                self.assertEqual(info[topic].message_count, 1, topic)
+            stamps = [m.header.stamp.to_sec() for _, m, _ in bag.read_messages('/tofslam/odometry')]
+            for a, b in zip(stamps, frames):
+                self.assertAlmostEqual(a, b, delta=1e-6)
+            _, odom, _ = next(bag.read_messages('/tofslam/odometry'))
+            self.assertEqual((odom.header.frame_id, odom.child_frame_id), ('map', 'base_link'))
+            _, path, _ = next(bag.read_messages('/tofslam/path'))
+            self.assertEqual(len(path.poses), len(keyframes))
+            last = keyframes[-1]
+            self.assertAlmostEqual(path.poses[-1].pose.position.x, float(last[1]), delta=1e-6)
+            _, cloud, _ = next(bag.read_messages('/tofslam/map_cloud'))
+            self.assertEqual(cloud.width * cloud.height, report['map']['occupied_voxels'])
+            self.assertEqual([f.name for f in cloud.fields], ['x', 'y', 'z', 'rgb'])
+            _, markers, _ = next(bag.read_messages('/tofslam/map_markers'))
+            self.assertEqual(len(markers.markers[0].points), report['map']['occupied_voxels'])
+            self.assertEqual(markers.markers[0].header.frame_id, 'map')
 
     def test_odometry_ground_truth_and_chosen_topics(self):
         bag = write_bag(RUN, os.path.join(TMP, 'odom-gt.bag'), gt_type='odometry')
