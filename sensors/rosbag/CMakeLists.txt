@@ -39,13 +39,16 @@ add_library(tofslam_rosbag STATIC ${TOFSLAM_ROSBAG_SOURCES})
 target_link_libraries(tofslam_rosbag PUBLIC tofslam_sensors)
 tofslam_warnings(tofslam_rosbag)
 if(ROSBAG_FOUND AND TOFSLAM_WITH_ROSBAG)
-  message(STATUS "ROS bags: ${ROSBAG_LIB_rosbag_storage} (run_import --format rosbag)")
+  message(STATUS "ROS bags: ${ROSBAG_LIB_rosbag_storage} (run_import --format rosbag, --rosbag-out)")
   set(TOFSLAM_HAVE_ROSBAG ON CACHE INTERNAL "ROS bag import is built")
+  # The ROS 1 headers and libraries, for this library and the import benchmark only.
+  add_library(tofslam_ros1 INTERFACE)
+  target_include_directories(tofslam_ros1 SYSTEM INTERFACE ${ROSBAG_INCLUDE_DIR} ${ROS_MSGS_INCLUDE_DIR}
+    ${TF2_MSGS_INCLUDE_DIR} ${NAV_MSGS_INCLUDE_DIR} ${VISUALIZATION_MSGS_INCLUDE_DIR} ${ROS_PLUGINLIB_DIR}
+    ${ROS_CLASS_LOADER_DIR} ${ROS_RCPPUTILS_DIR} ${ROS_RCUTILS_DIR} ${ROS_AMENT_INDEX_DIR})
+  target_link_libraries(tofslam_ros1 INTERFACE ${ROSBAG_LIBRARIES})
   target_compile_definitions(tofslam_rosbag PRIVATE TOFSLAM_HAVE_ROSBAG)
-  target_include_directories(tofslam_rosbag SYSTEM PRIVATE ${ROSBAG_INCLUDE_DIR} ${ROS_MSGS_INCLUDE_DIR}
-    ${TF2_MSGS_INCLUDE_DIR} ${NAV_MSGS_INCLUDE_DIR} ${VISUALIZATION_MSGS_INCLUDE_DIR} ${ROS_PLUGINLIB_DIR} ${ROS_CLASS_LOADER_DIR}
-    ${ROS_RCPPUTILS_DIR} ${ROS_RCUTILS_DIR} ${ROS_AMENT_INDEX_DIR})
-  target_link_libraries(tofslam_rosbag PRIVATE ${ROSBAG_LIBRARIES})
+  target_link_libraries(tofslam_rosbag PRIVATE tofslam_ros1)
 else()
   message(STATUS "ROS bags: off (install librosbag-dev libsensor-msgs-dev libnav-msgs-dev "
                  "libgeometry-msgs-dev libtf2-msgs-dev libvisualization-msgs-dev): run_import --format rosbag "

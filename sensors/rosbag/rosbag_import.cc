@@ -241,6 +241,13 @@ ImageU16 DepthFromImage(const sensor_msgs::Image& m, double scale_per_m, const M
   }
   ImageU16 out(static_cast<int>(m.width), static_cast<int>(m.height));
   const bool swap = m.is_bigendian != 0;
+  constexpr bool kLittleEndianHost = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+  if (!is_float && !swap && kLittleEndianHost && scale_per_m == 1000.0) {  // millimetres as they are
+    for (uint32_t y = 0; y < m.height; ++y) {
+      std::memcpy(&out.at(0, static_cast<int>(y)), m.data.data() + static_cast<size_t>(y) * m.step, 2 * m.width);
+    }
+    return out;
+  }
   for (uint32_t y = 0; y < m.height; ++y) {
     const uint8_t* row = m.data.data() + static_cast<size_t>(y) * m.step;
     for (uint32_t x = 0; x < m.width; ++x) {
@@ -272,6 +279,12 @@ ImageRgb8 ColorFromImage(const sensor_msgs::Image& m, const MessageRef& where) {
   }
   const bool bgr = m.encoding[0] == 'b';
   ImageRgb8 out(static_cast<int>(m.width), static_cast<int>(m.height));
+  if (m.encoding == "rgb8") {  // our layout: copy the rows
+    for (uint32_t y = 0; y < m.height; ++y) {
+      std::memcpy(out.px(0, static_cast<int>(y)), m.data.data() + static_cast<size_t>(y) * m.step, 3 * m.width);
+    }
+    return out;
+  }
   for (uint32_t y = 0; y < m.height; ++y) {
     const uint8_t* row = m.data.data() + static_cast<size_t>(y) * m.step;
     for (uint32_t x = 0; x < m.width; ++x) {
