@@ -185,6 +185,14 @@ std::string FrameOf(const rosbag::Bag& bag, const std::string& topic, bool compr
   return m ? m->header.frame_id : "";
 }
 
+// Messages per second of a topic (record times), or `fallback` with fewer than two messages.
+double TopicRateHz(const rosbag::Bag& bag, const std::string& topic, double fallback) {
+  if (topic.empty()) return fallback;
+  rosbag::View view(bag, rosbag::TopicQuery(topic), ros::Time(0, 0), ros::TIME_MAX);
+  const double span = (view.getEndTime() - view.getBeginTime()).toSec();
+  return view.size() >= 2 && span > 0.0 ? (view.size() - 1) / span : fallback;
+}
+
 // run.yaml from the template and what the bag carries: intrinsics and the mounts.
 RunConfig MakeConfig(const rosbag::Bag& bag, const Topics& topics, const TopicPlan& p,
                      const RosbagImportOptions& o, const std::string& path) {
@@ -204,6 +212,11 @@ RunConfig MakeConfig(const rosbag::Bag& bag, const Topics& topics, const TopicPl
   }
   if (!p.joints.empty() && !c.has_wheels) {
     throw InputError(path, 0, "topic " + p.joints + ": wheel ticks need the wheel geometry (give --calibration RUN.yaml with a wheels section)");
+  }
+  if (o.calibration_yaml.empty()) {  // a depth camera of any kind: rates from the bag, no phase wrap
+    c.tof.modulation_frequency_hz = 1e6;  // unambiguous range 150 m
+    c.tof.rate_hz = TopicRateHz(bag, p.depth, c.tof.rate_hz);
+    c.rgb.rate_hz = TopicRateHz(bag, p.color, c.rgb.rate_hz);
   }
   const RosbagTfTree tf = ReadTfTree(bag, topics);
   const std::string depth_frame = FrameOf(bag, p.depth, false);

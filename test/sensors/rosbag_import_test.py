@@ -260,6 +260,50 @@ class RosbagImportTest(unittest.TestCase):
             self.assertEqual(len(markers.markers[0].points), report['map']['occupied_voxels'])
             self.assertEqual(markers.markers[0].header.frame_id, 'map')
 
+    def test_tum_rgbd_layout_needs_no_flags(self):
+        """TUM RGB-D bags: 32FC1 metres (NaN where there is no measurement), rgb8 colour,
+        CameraInfo beside each image topic, /tf."""
+        bag_path, dst = os.path.join(TMP, 'tum.bag'), os.path.join(TMP, 'import-tum')
+        w, h, frames = 8, 6, 5
+        with rosbag.Bag(bag_path, 'w') as bag:
+            for k in range(frames):
+                t = 1305031102.0 + k / 30.0
+                depth = [float('nan') if (x + y + k) % 7 == 0 else 0.5 + 0.01 * x + 0.1 * y + 0.001 * k
+                         for y in range(h) for x in range(w)]
+                d = Image(encoding='32FC1', width=w, height=h, step=4 * w, is_bigendian=0,
+                          data=struct.pack('<%df' % len(depth), *depth))
+                d.header.stamp, d.header.frame_id = stamp(t), '/openni_depth_optical_frame'
+                c = Image(encoding='rgb8', width=w, height=h, step=3 * w,
+                          data=bytes((3 * i + k) % 256 for i in range(3 * w * h)))
+                c.header.stamp, c.header.frame_id = stamp(t + 0.01), '/openni_rgb_optical_frame'
+                k_info = {'width_px': w, 'height_px': h, 'fx_px': 10.0, 'fy_px': 10.0, 'cx_px': 3.5,
+                          'cy_px': 2.5, 'distortion_k1_k2_p1_p2_k3': [0, 0, 0, 0, 0]}
+                for topic, m in (('/camera/depth/image', d), ('/camera/rgb/image_color', c),
+                                 ('/camera/depth/camera_info', camera_info(k_info, d.header.frame_id, t)),
+                                 ('/camera/rgb/camera_info', camera_info(k_info, c.header.frame_id, t))):
+                    bag.write(topic, m, stamp(t + 0.02))
+        r = subprocess.run([BIN + '/run_import', '--format', 'rosbag', bag_path, dst],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        cfg = yaml.safe_load(open(os.path.join(dst, 'run.yaml')))
+        self.assertEqual(cfg['tof']['depth_scale_per_m'], 5000)
+        self.assertEqual(cfg['tof']['intrinsics']['fx_px'], 10.0)
+        self.assertAlmostEqual(cfg['tof']['rate_hz'], 30.0, delta=0.01)
+        rows = read_index(dst, 'depth.txt')
+        self.assertEqual(len(rows), frames)
+        self.assertAlmostEqual(float(rows[0][0]), 1305031102.0, delta=1e-6)
+        _, _, values = mono16_le(os.path.join(dst, rows[2][1]))
+        got = array.array('H')
+        got.frombytes(values)
+        for y in range(h):
+            for x in range(w):
+                want = 0 if (x + y + 2) % 7 == 0 else round((0.5 + 0.01 * x + 0.1 * y + 0.002) * 5000)
+                self.assertLessEqual(abs(got[y * w + x] - want), 1, (x, y))
+        colour = read_index(dst, 'rgb.txt')
+        self.assertEqual(len(colour), frames)
+        _, _, bpp, pixels = png_raw(os.path.join(dst, colour[1][1]))
+        self.assertEqual(pixels, bytes((3 * i + 1) % 256 for i in range(3 * w * h)))
+
     def test_odometry_ground_truth_and_chosen_topics(self):
         bag = write_bag(RUN, os.path.join(TMP, 'odom-gt.bag'), gt_type='odometry')
         dst = os.path.join(TMP, 'import-odom-gt')
