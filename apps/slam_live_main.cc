@@ -1,6 +1,7 @@
 // slam_live --source SPEC [--source SPEC ...] [--rate R] [--out DIR] ...
 // The slam_offline pipeline in real time on sensors that arrive when they arrive.
 //   replay:RUN            a logged run at --rate R times sensor time (1 = real time)
+//   rosbag:BAG            a ROS 1 bag (imported first, then replayed like a run)
 //   sim:SCENARIO          the simulator (run generated first, then replayed at sensor rate)
 //   openni2[:URI]         an OpenNI2 depth camera (Kinect, Xtion, Orbbec)
 //   v4l2:/dev/videoN      a colour camera through OpenCV's V4L2 capture
@@ -23,6 +24,7 @@
 #include "sensors/run_config_io.h"
 #include "sensors/run_reader.h"
 #include "sensors/source_factory.h"
+#include "apps/pipeline/bag_replay.h"
 #include "apps/pipeline/sim_live.h"
 
 namespace {
@@ -84,18 +86,23 @@ int main(int argc, char** argv) {
     }
     if (!landmarks_path.empty()) o.landmarks = tofslam::LoadLandmarkMap(landmarks_path);
     std::vector<std::shared_ptr<tofslam::RunReader>> runs;
+    std::vector<std::unique_ptr<tofslam::pipeline::BagReplayDir>> bags;
     tofslam::SourceOptions so;
     so.rate = rate;
     for (const std::string& spec : specs) {
       std::string run_dir;
       if (spec.rfind("replay:", 0) == 0) {
         run_dir = spec.substr(7);
+      } else if (spec.rfind("rosbag:", 0) == 0) {
+        bags.push_back(std::make_unique<tofslam::pipeline::BagReplayDir>(spec.substr(7), calibration,
+                                                                         landmarks_path));
+        run_dir = bags.back()->run_dir();
       } else if (spec.rfind("sim:", 0) == 0) {
         run_dir = tofslam::pipeline::SimulateForLive(spec.substr(4), seed, o.out_dir);
       }
       if (!run_dir.empty()) {
         auto run = std::make_shared<tofslam::RunReader>(tofslam::RunReader::Open(run_dir));
-        if (!have_config) {
+        if (!have_config || !bags.empty()) {  // a bag's import holds its intrinsics and mounts
           o.run_config = run->config();
           have_config = true;
         }

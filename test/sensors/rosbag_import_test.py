@@ -31,9 +31,19 @@ RUN = None  # a short simulated corridor run, made once
 TMP = tempfile.mkdtemp(prefix='rosbag-test-')
 
 
+def read_bytes(path):
+    with open(path, 'rb') as f:
+        return f.read()
+
+
+def load_yaml(path):
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
 def png_raw(path):
     """A grey or RGB PNG (8 or 16 bits) -> (width, height, bytes per pixel, unfiltered bytes)."""
-    png = open(path, 'rb').read()
+    png = read_bytes(path)
     assert png[:8] == b'\x89PNG\r\n\x1a\n', path
     pos, idat = 8, b''
     while pos < len(png):
@@ -119,7 +129,8 @@ def write_bag(run, path, compression='none', gt_type='pose', mutate=None):
     bytes as recorded), CameraInfo beside each, /joint_states (wheel angles + steering),
     /tf_static (the mounts), ground truth on /groundtruth. mutate(topic, msg, index) may damage
     one message (or return None to drop it)."""
-    cfg = yaml.safe_load(open(os.path.join(run, 'run.yaml')))
+    with open(os.path.join(run, 'run.yaml')) as f:
+        cfg = yaml.safe_load(f)
     tpr = cfg['wheels']['ticks_per_revolution']
     bag = rosbag.Bag(path, 'w', compression=compression)
 
@@ -144,7 +155,7 @@ def write_bag(run, path, compression='none', gt_type='pose', mutate=None):
             amp.header.stamp, amp.header.frame_id = stamp(t), 'tof_optical'
             write('/tof/amplitude', amp, t, i)
     for i, (t, rel) in enumerate(read_index(run, 'rgb.txt')):
-        img = CompressedImage(format='jpeg', data=open(os.path.join(run, rel), 'rb').read())
+        img = CompressedImage(format='jpeg', data=read_bytes(os.path.join(run, rel)))
         img.header.stamp, img.header.frame_id = stamp(t), 'rgb_optical'
         write('/rgb/image/compressed', img, t, i)
         write('/rgb/camera_info', camera_info(cfg['rgb']['intrinsics'], 'rgb_optical', t), t, i)
@@ -186,7 +197,8 @@ def make_run():
 def trajectory(run, out):
     subprocess.run([BIN + '/slam_offline', run, '--out', out, '--set', 'window.max_solve_time_s=100'],
                    check=True, capture_output=True, timeout=600)
-    return open(os.path.join(out, 'trajectory.tum')).read()
+    with open(os.path.join(out, 'trajectory.tum')) as f:
+        return f.read()
 
 
 class RosbagImportTest(unittest.TestCase):
@@ -200,7 +212,7 @@ class RosbagImportTest(unittest.TestCase):
             self.assertEqual([r[0] for r in src_rows], [r[0] for r in dst_rows], index)
             for (_, a), (_, b) in zip(src_rows, dst_rows):
                 if index == 'rgb.txt':
-                    self.assertEqual(open(os.path.join(RUN, a), 'rb').read(), open(os.path.join(dst, b), 'rb').read())
+                    self.assertEqual(read_bytes(os.path.join(RUN, a)), read_bytes(os.path.join(dst, b)))
                 else:
                     self.assertEqual(mono16_le(os.path.join(RUN, a)), mono16_le(os.path.join(dst, b)), a)
         self.assertEqual(read_index(RUN, 'odometry.txt'), read_index(dst, 'odometry.txt'))
@@ -209,7 +221,7 @@ class RosbagImportTest(unittest.TestCase):
         for a, b in zip(gt_src, gt_dst):
             for x, y in zip(a, b):
                 self.assertAlmostEqual(float(x), float(y), delta=1e-9)
-        src_cfg, dst_cfg = (yaml.safe_load(open(os.path.join(d, 'run.yaml'))) for d in (RUN, dst))
+        src_cfg, dst_cfg = (load_yaml(os.path.join(d, 'run.yaml')) for d in (RUN, dst))
         for key in ('tof', 'rgb', 'wheels', 'groundtruth_frame'):
             self.assertEqual(src_cfg[key], dst_cfg[key], key)
         for key in ('T_base_cam', 'T_cam_rgb'):
@@ -236,7 +248,8 @@ class RosbagImportTest(unittest.TestCase):
                        check=True, capture_output=True, timeout=600)
         frames = [float(r[0]) for r in read_index(out, 'trajectory.tum')]
         keyframes = read_index(out, 'keyframes.tum')
-        report = json.load(open(os.path.join(out, 'report.json')))
+        with open(os.path.join(out, 'report.json')) as f:
+            report = json.load(f)
         with rosbag.Bag(bag_path) as bag:
             info = bag.get_type_and_topic_info().topics
             self.assertEqual(info['/tofslam/odometry'].message_count, len(frames))
@@ -285,7 +298,7 @@ class RosbagImportTest(unittest.TestCase):
         r = subprocess.run([BIN + '/run_import', '--format', 'rosbag', bag_path, dst],
                            capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stderr)
-        cfg = yaml.safe_load(open(os.path.join(dst, 'run.yaml')))
+        cfg = load_yaml(os.path.join(dst, 'run.yaml'))
         self.assertEqual(cfg['tof']['depth_scale_per_m'], 5000)
         self.assertEqual(cfg['tof']['intrinsics']['fx_px'], 10.0)
         self.assertAlmostEqual(cfg['tof']['rate_hz'], 30.0, delta=0.01)
@@ -303,6 +316,23 @@ class RosbagImportTest(unittest.TestCase):
         self.assertEqual(len(colour), frames)
         _, _, bpp, pixels = png_raw(os.path.join(dst, colour[1][1]))
         self.assertEqual(pixels, bytes((3 * i + 1) % 256 for i in range(3 * w * h)))
+
+    def test_slam_live_replays_a_bag(self):
+        bag = write_bag(RUN, os.path.join(TMP, 'live.bag'), 'lz4')
+        out = os.path.join(TMP, 'live-out')
+        r = subprocess.run([BIN + '/slam_live', '--source', 'rosbag:' + bag, '--rate', '0', '--out', out,
+                            '--no-status', '--calibration', os.path.join(RUN, 'run.yaml'),
+                            '--landmarks', os.path.join(RUN, 'landmarks.yaml')],
+                           capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        # Live runs may drop frames on a loaded machine: the poses are of a subset of the frames.
+        stamps = [r[0] for r in read_index(out, 'trajectory.tum')]
+        self.assertGreater(len(stamps), 20)
+        self.assertTrue(set(stamps) <= set(r[0] for r in read_index(RUN, 'depth.txt')))
+        with open(os.path.join(out, 'report.json')) as f:
+            report = json.load(f)
+        self.assertLess(report['ate_rmse_m'], 0.1)
+        self.assertEqual([p for p in os.listdir(tempfile.gettempdir()) if p.startswith('tofslam-bag-')], [])
 
     def test_odometry_ground_truth_and_chosen_topics(self):
         bag = write_bag(RUN, os.path.join(TMP, 'odom-gt.bag'), gt_type='odometry')
@@ -324,8 +354,9 @@ class RosbagImportTest(unittest.TestCase):
     def test_bad_bags_are_clear_errors_and_write_nothing(self):
         good = write_bag(RUN, os.path.join(TMP, 'good.bag'))
         truncated = os.path.join(TMP, 'truncated.bag')
-        data = open(good, 'rb').read()
-        open(truncated, 'wb').write(data[:len(data) // 2])
+        data = read_bytes(good)
+        with open(truncated, 'wb') as f:
+            f.write(data[:len(data) // 2])
         self.assert_clear_error(truncated, os.path.join(TMP, 'out-truncated'))
 
         no_depth = write_bag(RUN, os.path.join(TMP, 'no-depth.bag'),
