@@ -28,6 +28,26 @@ std::string TempDir(const std::string& tag) { return testing::MakeTempDir("e2e-"
 
 const std::string& CorridorRun() { return testing::SimulatedCorridor(3, 12.0); }
 
+// A true viewing ray of the camera that hits the inner wall within 3 m: a point just behind the
+// wall's surface and the point half way (the simulator's own ray caster gives the wall).
+struct WallRay {
+  Eigen::Vector3d wall, mid;
+};
+
+std::vector<WallRay> WallRays(const sim::Scene& scene, const Eigen::Isometry3d& T_base_cam,
+                              const std::vector<StampedPose>& gt) {
+  std::vector<WallRay> rays;
+  for (size_t i = 100; i < gt.size(); i += 100) {
+    const Eigen::Isometry3d T_world_cam = gt[i].pose * T_base_cam;
+    const Eigen::Vector3d origin = T_world_cam.translation();
+    const Eigen::Vector3d dir = T_world_cam.linear().col(2).normalized();
+    const sim::RayHit hit = sim::Raycast(scene.quads, origin, dir);
+    if (!hit.hit || hit.range_m > 3.0) continue;
+    rays.push_back({origin + dir * (hit.range_m + 0.02), origin + dir * (0.5 * hit.range_m)});
+  }
+  return rays;
+}
+
 // Distance in the floor plane from p to the nearest wall (a vertical quad) of the scene.
 double DistanceToWall(const sim::Scene& scene, const Eigen::Vector2d& p) {
   double best = std::numeric_limits<double>::infinity();
@@ -75,22 +95,16 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   ASSERT_NE(color_tree, nullptr);
 
   // The camera looks at the inner wall: along each true viewing ray the voxel at the wall is
-  // occupied and the voxel half way is free (the simulator's own ray caster gives the wall).
+  // occupied and the voxel half way is free.
   sim::Scenario sc = sim::LoadScenario(sim::ResolveScenarioPath("corridor_loop"));
   const sim::Scene scene = sim::PrepareScene(sc, sc.faults, 3, 0.0, 0.0);
   const std::vector<StampedPose> gt = ReadTumFile(CorridorRun() + "/groundtruth.txt");
-  int occupied = 0, free = 0, tested = 0;
-  for (size_t i = 100; i < gt.size(); i += 100) {
-    const Eigen::Isometry3d T_world_cam = gt[i].pose * sc.T_base_cam;
-    const Eigen::Vector3d origin = T_world_cam.translation();
-    const Eigen::Vector3d dir = T_world_cam.linear().col(2).normalized();
-    const sim::RayHit hit = sim::Raycast(scene.quads, origin, dir);
-    if (!hit.hit || hit.range_m > 3.0) continue;
-    ++tested;
-    const Eigen::Vector3d wall = origin + dir * (hit.range_m + 0.02);
-    const Eigen::Vector3d mid = origin + dir * (0.5 * hit.range_m);
-    const octomap::OcTreeNode* nw = bt.search(wall.x(), wall.y(), wall.z());
-    const octomap::OcTreeNode* nm = bt.search(mid.x(), mid.y(), mid.z());
+  const std::vector<WallRay> rays = WallRays(scene, sc.T_base_cam, gt);
+  int occupied = 0, free = 0;
+  const int tested = static_cast<int>(rays.size());
+  for (const WallRay& r : rays) {
+    const octomap::OcTreeNode* nw = bt.search(r.wall.x(), r.wall.y(), r.wall.z());
+    const octomap::OcTreeNode* nm = bt.search(r.mid.x(), r.mid.y(), r.mid.z());
     if (nw && bt.isNodeOccupied(nw)) ++occupied;
     if (nm && !bt.isNodeOccupied(nm)) ++free;
   }
@@ -121,16 +135,9 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   EXPECT_GT(grid_free, grid_occupied);
   EXPECT_LE(free_on_wall, grid_free / 100) << free_on_wall << "/" << grid_free;
   int grid_hits = 0, grid_free_mid = 0;
-  for (size_t i = 100; i < gt.size(); i += 100) {
-    const Eigen::Isometry3d T_world_cam = gt[i].pose * sc.T_base_cam;
-    const Eigen::Vector3d origin = T_world_cam.translation();
-    const Eigen::Vector3d dir = T_world_cam.linear().col(2).normalized();
-    const sim::RayHit hit = sim::Raycast(scene.quads, origin, dir);
-    if (!hit.hit || hit.range_m > 3.0) continue;
-    const Eigen::Vector3d wall = origin + dir * (hit.range_m + 0.02);
-    const Eigen::Vector3d mid = origin + dir * (0.5 * hit.range_m);
-    grid_hits += grid.AtWorld(wall.head<2>()) == map::OccupancyGrid::kOccupied;
-    grid_free_mid += grid.AtWorld(mid.head<2>()) == map::OccupancyGrid::kFree;
+  for (const WallRay& r : rays) {
+    grid_hits += grid.AtWorld(r.wall.head<2>()) == map::OccupancyGrid::kOccupied;
+    grid_free_mid += grid.AtWorld(r.mid.head<2>()) == map::OccupancyGrid::kFree;
   }
   EXPECT_GE(grid_hits, tested * 8 / 10) << grid_hits << "/" << tested;
   EXPECT_GE(grid_free_mid, tested * 9 / 10) << grid_free_mid << "/" << tested;

@@ -41,7 +41,8 @@ if(TOFSLAM_FUZZ_PIPELINE_CONFIG)
   find_package(TBB REQUIRED)
   file(GLOB FRONTEND_SOURCES ${ROOT}/frontend/*.cc)
   set(CONFIG_SOURCES apps/pipeline/pipeline_config.cc backend/estimator_config.cc
-    backend/estimator_config_io.cc map/color_voxel_map.cc)
+    backend/estimator_config_io.cc map/color_voxel_map.cc map/occupancy_grid.cc sensors/config_fields.cc
+    sensors/covariance.cc)
   list(TRANSFORM CONFIG_SOURCES PREPEND ${ROOT}/)
   add_library(fuzz_config STATIC ${CONFIG_SOURCES} ${FRONTEND_SOURCES})
   target_compile_options(fuzz_config PRIVATE ${SAN_LIB})

@@ -16,7 +16,6 @@ import subprocess
 import sys
 import tempfile
 import unittest
-import zlib
 
 import rosbag
 import rospy
@@ -25,6 +24,9 @@ from geometry_msgs.msg import PoseStamped, TransformStamped
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from nav_msgs.msg import Odometry
 from tf2_msgs.msg import TFMessage
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+import png_decode  # noqa: E402
 
 BIN = None
 RUN = None  # a short simulated corridor run, made once
@@ -42,41 +44,9 @@ def load_yaml(path):
 
 
 def png_raw(path):
-    """A grey or RGB PNG (8 or 16 bits) -> (width, height, bytes per pixel, unfiltered bytes)."""
-    png = read_bytes(path)
-    assert png[:8] == b'\x89PNG\r\n\x1a\n', path
-    pos, idat = 8, b''
-    while pos < len(png):
-        n, kind = struct.unpack('>I4s', png[pos:pos + 8])
-        data = png[pos + 8:pos + 8 + n]
-        if kind == b'IHDR':
-            width, height, depth, color = struct.unpack('>IIBB', data[:10])
-            assert color in (0, 2) and depth in (8, 16), (path, depth, color)
-            bpp = (1 if color == 0 else 3) * depth // 8
-        elif kind == b'IDAT':
-            idat += data
-        pos += 12 + n
-    raw, stride = zlib.decompress(idat), width * bpp
-    out, prev = bytearray(), bytearray(stride)
-    for y in range(height):
-        f = raw[y * (stride + 1)]
-        line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b, c = prev[i], (prev[i - bpp] if i >= bpp else 0)
-            if f == 1:
-                line[i] = (line[i] + a) & 255
-            elif f == 2:
-                line[i] = (line[i] + b) & 255
-            elif f == 3:
-                line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        out += line
-        prev = line
-    return width, height, bpp, bytes(out)
+    """A PNG file -> (width, height, bytes per pixel, raw bytes)."""
+    w, h, bpp, _, raw = png_decode.png_raw(read_bytes(path))
+    return w, h, bpp, raw
 
 
 def mono16_le(path):

@@ -9,16 +9,16 @@ import collections
 import json
 import os
 import shutil
-import struct
 import subprocess
 import sys
 import tempfile
 import time
 import urllib.request
-import zlib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import view_client  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+import png_decode  # noqa: E402
 import websockets  # noqa: E402
 from view_server_test import free_port, wait_listening  # noqa: E402
 
@@ -29,41 +29,10 @@ CHROMIUM_FLAGS = ['--headless', '--no-sandbox', '--enable-unsafe-swiftshader', '
 
 def png_pixels(png):
     """RGB(A) 8-bit PNG -> (width, height, channels, rows of bytes): enough to judge blankness."""
-    assert png[:8] == b'\x89PNG\r\n\x1a\n'
-    pos, idat, width = 8, b'', None
-    while pos < len(png):
-        n, kind = struct.unpack('>I4s', png[pos:pos + 8])
-        data = png[pos + 8:pos + 8 + n]
-        if kind == b'IHDR':
-            width, height, depth, color = struct.unpack('>IIBB', data[:10])
-            assert depth == 8 and color in (2, 6), (depth, color)
-            ch = 3 if color == 2 else 4
-        elif kind == b'IDAT':
-            idat += data
-        pos += 12 + n
-    raw = zlib.decompress(idat)
+    width, height, bpp, ch, raw = png_decode.png_raw(png)
+    assert bpp == ch, 'want an 8-bit image'
     stride = width * ch
-    rows, prev = [], bytearray(stride)
-    for y in range(height):
-        f = raw[y * (stride + 1)]
-        line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - ch] if i >= ch else 0
-            b = prev[i]
-            c = prev[i - ch] if i >= ch else 0
-            if f == 1:
-                line[i] = (line[i] + a) & 255
-            elif f == 2:
-                line[i] = (line[i] + b) & 255
-            elif f == 3:
-                line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(bytes(line))
-        prev = line
-    return width, height, ch, rows
+    return width, height, ch, [raw[y * stride:(y + 1) * stride] for y in range(height)]
 
 
 class Cdp:
