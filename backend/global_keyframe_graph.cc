@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "backend/ceres_problem_parts.h"
 #include "backend/dead_reckoning.h"
 #include "backend/landmark_factors.h"
 #include "backend/loop_closure_factors.h"
@@ -26,46 +27,6 @@ std::string GlobalGraphConfig::Validate() const {
   else if (landmark_outlier_rounds < 0) e << "landmark_outlier_rounds: must be >= 0";
   return e.str();
 }
-
-namespace {
-
-struct PoseBlock {
-  double t[3] = {0, 0, 0};
-  double q[4] = {0, 0, 0, 1};  // x y z w
-  void Set(const Eigen::Isometry3d& T) {
-    Eigen::Map<Eigen::Vector3d> tm(t);
-    tm = T.translation();
-    Eigen::Map<Eigen::Quaterniond> qm(q);
-    qm = Eigen::Quaterniond(T.linear()).normalized();
-  }
-  Eigen::Isometry3d Get() const {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Map<const Eigen::Quaterniond>(q).normalized().toRotationMatrix();
-    T.translation() = Eigen::Map<const Eigen::Vector3d>(t);
-    return T;
-  }
-};
-
-ceres::LossFunction* MakeLoss(const RobustLossConfig& c) {
-  if (c.type == "huber") return new ceres::HuberLoss(c.scale_sigma);
-  if (c.type == "cauchy") return new ceres::CauchyLoss(c.scale_sigma);
-  return nullptr;
-}
-
-Matrix6d DiagonalInformation(double sigma_m, double sigma_rad) {
-  Vector6d d;
-  d << Eigen::Vector3d::Constant(1.0 / (sigma_m * sigma_m)), Eigen::Vector3d::Constant(1.0 / (sigma_rad * sigma_rad));
-  return d.asDiagonal();
-}
-
-ceres::Problem::Options ProblemOptions() {
-  ceres::Problem::Options o;
-  o.enable_fast_removal = true;
-  o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  return o;
-}
-
-}  // namespace
 
 struct GlobalKeyframeGraph::Impl {
   Impl(const EstimatorOptions& o, const GlobalGraphConfig& c) : options(o), config(c), problem(ProblemOptions()) {}

@@ -1,0 +1,57 @@
+// The pieces every Ceres problem of the backend builds from (the sliding window and the global
+// keyframe graph): a pose as translation + quaternion parameter blocks, the configured robust
+// loss, a diagonal information matrix, and the problem options. Backend-internal: only the .cc
+// files that define problems include it.
+#pragma once
+
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+
+#include <Eigen/Geometry>
+
+#include "backend/estimator_config.h"  // RobustLossConfig
+#include "sensors/geometry.h"         // Matrix6d, Vector6d
+
+namespace tofslam::backend {
+
+// A pose's parameter blocks: t (3) and q (4, x y z w, on Ceres' quaternion manifold).
+struct PoseBlock {
+  double t[3] = {0, 0, 0};
+  double q[4] = {0, 0, 0, 1};
+  void Set(const Eigen::Isometry3d& T) {
+    Eigen::Map<Eigen::Vector3d> tm(t);
+    tm = T.translation();
+    Eigen::Map<Eigen::Quaterniond> qm(q);
+    qm = Eigen::Quaterniond(T.linear()).normalized();
+  }
+  Eigen::Isometry3d Get() const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Map<const Eigen::Quaterniond>(q).normalized().toRotationMatrix();
+    T.translation() = Eigen::Map<const Eigen::Vector3d>(t);
+    return T;
+  }
+};
+
+// nullptr (squared loss) unless the config names huber or cauchy; the problem owns the loss.
+inline ceres::LossFunction* MakeLoss(const RobustLossConfig& c) {
+  if (c.type == "huber") return new ceres::HuberLoss(c.scale_sigma);
+  if (c.type == "cauchy") return new ceres::CauchyLoss(c.scale_sigma);
+  return nullptr;
+}
+
+// Information of independent translation (m) and rotation (rad) errors.
+inline Matrix6d DiagonalInformation(double sigma_m, double sigma_rad) {
+  Vector6d d;
+  d << Eigen::Vector3d::Constant(1.0 / (sigma_m * sigma_m)), Eigen::Vector3d::Constant(1.0 / (sigma_rad * sigma_rad));
+  return d.asDiagonal();
+}
+
+// Fast block removal (windows slide); one quaternion manifold shared by all poses, not owned.
+inline ceres::Problem::Options ProblemOptions() {
+  ceres::Problem::Options o;
+  o.enable_fast_removal = true;
+  o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return o;
+}
+
+}  // namespace tofslam::backend
