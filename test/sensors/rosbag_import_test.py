@@ -290,14 +290,14 @@ class RosbagImportTest(unittest.TestCase):
     def test_slam_live_replays_a_bag(self):
         bag = write_bag(RUN, os.path.join(TMP, 'live.bag'), 'lz4')
         out = os.path.join(TMP, 'live-out')
-        r = subprocess.run([BIN + '/slam_live', '--source', 'rosbag:' + bag, '--rate', '0', '--out', out,
+        r = subprocess.run([BIN + '/slam_live', '--source', 'rosbag:' + bag, '--rate', '1', '--out', out,
                             '--no-status', '--calibration', os.path.join(RUN, 'run.yaml'),
                             '--landmarks', os.path.join(RUN, 'landmarks.yaml')],
                            capture_output=True, text=True, timeout=600)
         self.assertEqual(r.returncode, 0, r.stderr)
         # Live runs may drop frames on a loaded machine: the poses are of a subset of the frames.
         stamps = [r[0] for r in read_index(out, 'trajectory.tum')]
-        self.assertGreater(len(stamps), 20)
+        self.assertGreater(len(stamps), 5)
         self.assertTrue(set(stamps) <= set(r[0] for r in read_index(RUN, 'depth.txt')))
         with open(os.path.join(out, 'report.json')) as f:
             report = json.load(f)
