@@ -52,6 +52,7 @@ using Topics = std::map<std::string, std::string>;  // topic -> message type
 // The topics the import reads, with the types that decide how.
 struct TopicPlan {
   std::string depth, amplitude, color, depth_info, color_info, joints, groundtruth;
+  std::string depth_encoding;  // of the first depth message
   bool color_compressed = false;
 };
 
@@ -87,12 +88,19 @@ Topics ListTopics(const rosbag::Bag& bag) {
   return topics;
 }
 
-std::string FirstImageEncoding(const rosbag::Bag& bag, const std::string& topic) {
+template <class M>
+boost::shared_ptr<M> FirstMessage(const rosbag::Bag& bag, const std::string& topic) {
+  if (topic.empty()) return nullptr;
   rosbag::View view(bag, rosbag::TopicQuery(topic), ros::Time(0, 0), ros::TIME_MAX);
   for (const rosbag::MessageInstance& m : view) {
-    if (auto img = m.instantiate<sensor_msgs::Image>()) return img->encoding;
+    if (auto msg = m.instantiate<M>()) return msg;
   }
-  return "";
+  return nullptr;
+}
+
+std::string FirstImageEncoding(const rosbag::Bag& bag, const std::string& topic) {
+  const auto img = FirstMessage<sensor_msgs::Image>(bag, topic);
+  return img ? img->encoding : "";
 }
 
 // The one candidate, the flag's choice (which must exist with an accepted type), or an error.
@@ -130,9 +138,10 @@ std::string InfoTopicFor(const Topics& topics, const std::string& image_topic) {
 TopicPlan FindTopics(const rosbag::Bag& bag, const Topics& topics, const RosbagImportOptions& o,
                      const std::string& path) {
   std::vector<std::string> depth, amplitude, color, compressed, joints, poses;
+  std::map<std::string, std::string> encodings;
   for (const auto& [topic, type] : topics) {
     if (type == "sensor_msgs/Image") {
-      const std::string e = FirstImageEncoding(bag, topic);
+      const std::string e = encodings[topic] = FirstImageEncoding(bag, topic);
       if (IsDepthEncoding(e)) (NamesAmplitude(topic) ? amplitude : depth).push_back(topic);
       if (IsColorEncoding(e)) color.push_back(topic);
     }
@@ -148,19 +157,10 @@ TopicPlan FindTopics(const rosbag::Bag& bag, const Topics& topics, const RosbagI
   p.color_compressed = !p.color.empty() && topics.at(p.color) == "sensor_msgs/CompressedImage";
   p.joints = Choose("JointState", o.joint_state_topic, "--joint-state-topic", joints, topics, path, false);
   p.groundtruth = Choose("ground-truth pose", o.groundtruth_topic, "--groundtruth-topic", poses, topics, path, false);
+  p.depth_encoding = encodings[p.depth];
   p.depth_info = InfoTopicFor(topics, p.depth);
   p.color_info = InfoTopicFor(topics, p.color);
   return p;
-}
-
-template <class M>
-boost::shared_ptr<M> FirstMessage(const rosbag::Bag& bag, const std::string& topic) {
-  if (topic.empty()) return nullptr;
-  rosbag::View view(bag, rosbag::TopicQuery(topic), ros::Time(0, 0), ros::TIME_MAX);
-  for (const rosbag::MessageInstance& m : view) {
-    if (auto msg = m.instantiate<M>()) return msg;
-  }
-  return nullptr;
 }
 
 CameraIntrinsics IntrinsicsFrom(const sensor_msgs::CameraInfo& info, const MessageRef& where) {
@@ -444,9 +444,8 @@ class MessageReader {
     for (const rosbag::MessageInstance& m : view) {
       const MessageRef where{path_, plan_.amplitude, index++};
       const auto img = Instantiate<sensor_msgs::Image>(m, where);
-      const double stamp = stamps.Next(img->header.stamp, where);
+      stamps.Next(img->header.stamp, where);
       amplitude_[img->header.stamp.toNSec()] = DepthFromImage(*img, 1000.0, where);  // raw values
-      (void)stamp;
     }
   }
 
@@ -532,7 +531,7 @@ RosbagImportResult ImportRosbag(const std::string& bag_path, const std::string& 
     RunConfig config = MakeConfig(bag, topics, plan, options, bag_path);
     if (options.depth_scale_per_m > 0.0) {
       config.tof.depth_scale_per_m = options.depth_scale_per_m;
-    } else if (FirstImageEncoding(bag, plan.depth) == "32FC1") {
+    } else if (plan.depth_encoding == "32FC1") {
       config.tof.depth_scale_per_m = 5000.0;
     }
     StagingDir staging(dst_dir);
