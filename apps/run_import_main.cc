@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
   app.add_option("--amplitude-topic", bag.amplitude_topic, "rosbag: amplitude Image topic");
   app.add_option("--color-topic", bag.color_topic, "rosbag: colour Image or CompressedImage topic");
   app.add_option("--joint-state-topic", bag.joint_state_topic, "rosbag: JointState topic of the wheels");
+  app.add_option("--odometry-topic", bag.odometry_topic,
+                 "rosbag: nav_msgs/Odometry used as the robot's odometry (default: the one Odometry "
+                 "topic, when the bag has no JointState)");
   app.add_option("--wheel-joints", wheel_joints, "rosbag: LEFT,RIGHT[,STEERING] joint names");
   app.add_option("--groundtruth-topic", bag.groundtruth_topic, "rosbag: PoseStamped or Odometry ground truth");
   app.add_flag("--groundtruth-is-camera", bag.groundtruth_is_camera,
@@ -60,6 +63,8 @@ int main(int argc, char** argv) {
       const tofslam::RosbagImportResult r = tofslam::ImportRosbag(src, dst, bag);
       std::cout << "imported " << r.depth_frames << " depth frames (" << r.depth_topic << "), "
                 << r.color_images << " colour images, " << r.encoder_samples << " wheel samples, "
+                << r.odometry_poses << " odometry poses"
+                << (r.odometry_topic.empty() ? "" : " (" + r.odometry_topic + ")") << ", "
                 << r.groundtruth_poses << " ground-truth poses into " << dst << "\n";
       return 0;
     }

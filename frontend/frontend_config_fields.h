@@ -27,6 +27,18 @@ void VisitFields(V& v, WheelOdometryConfig& c) {
 }
 
 template <class V>
+void VisitFields(V& v, PoseOdometryConfig& c) {
+  v.Field("translation_noise_m_per_sqrt_m", c.translation_noise_m_per_sqrt_m);
+  v.Field("rotation_noise_rad_per_sqrt_m", c.rotation_noise_rad_per_sqrt_m);
+  v.Field("rotation_noise_rad_per_sqrt_rad", c.rotation_noise_rad_per_sqrt_rad);
+  v.Field("planar", c.planar);
+  v.Field("sigma_z_m", c.sigma_z_m);
+  v.Field("sigma_roll_pitch_rad", c.sigma_roll_pitch_rad);
+  v.Field("sigma_floor_m", c.sigma_floor_m);
+  v.Field("sigma_floor_rad", c.sigma_floor_rad);
+}
+
+template <class V>
 void VisitFields(V& v, DepthToCloudConfig& c) {
   v.Field("flying_pixel_window_px", c.flying_pixel_window_px);
   v.Field("flying_pixel_max_jump_m", c.flying_pixel_max_jump_m);
@@ -56,6 +68,9 @@ inline constexpr EnumNames<RobustKernel> kRobustKernelNames = {
 inline constexpr EnumNames<PointSelectionMethod> kPointSelectionNames = {
     {"smooth", PointSelectionMethod::kNormalSpaceSmooth},
     {"buckets", PointSelectionMethod::kNormalSpaceBuckets}};
+inline constexpr EnumNames<OdometrySource> kOdometrySourceNames = {
+    {"auto", OdometrySource::kAuto}, {"ticks", OdometrySource::kTicks}, {"poses", OdometrySource::kPoses}};
+
 inline constexpr EnumNames<TagDetectionPolicy> kTagDetectionNames = {
     {"predicted", TagDetectionPolicy::kPredicted}, {"always", TagDetectionPolicy::kAlways}};
 
@@ -190,7 +205,9 @@ void VisitFields(V& v, KeyframeFrontendConfig& c) {
   v.Field("use_odometry", c.use_odometry);
   v.Field("use_icp", c.use_icp);
   v.Field("use_landmarks", c.use_landmarks);
+  v.Enum("odometry_source", c.odometry_source, kOdometrySourceNames);
   v.Section("wheel_odometry", c.wheel_odometry);
+  v.Section("pose_odometry", c.pose_odometry);
   v.Section("odometry_consistency", c.odometry_consistency);
   v.Field("icp_max_width_px", c.icp_max_width_px);
   v.Section("icp_cloud", c.icp_cloud);

@@ -76,6 +76,8 @@ std::string KeyframeFrontendConfig::Validate() const {
   }
   e = wheel_odometry.Validate();
   if (!e.empty()) return "wheel_odometry: " + e;
+  e = pose_odometry.Validate();
+  if (!e.empty()) return "pose_odometry: " + e;
   e = icp.Validate();
   if (!e.empty()) return "icp: " + e;
   e = icp_cloud.Validate();
@@ -93,8 +95,17 @@ KeyframeFrontend::KeyframeFrontend(const RunConfig& run, const LandmarkMap& land
   if (!err.empty()) throw std::invalid_argument("frontend config: " + err);
   T_base_cam_ = run_.T_base_cam;
   T_cam_base_ = T_base_cam_.inverse();
-  if (run_.has_wheels && config_.use_odometry) {
+  const bool ticks = run_.has_wheels && config_.odometry_source != OdometrySource::kPoses;
+  const bool poses = run_.has_odometry_increments &&
+                     (config_.odometry_source == OdometrySource::kPoses || !ticks);
+  if (config_.use_odometry && ticks) {
     wheels_ = std::make_unique<WheelOdometry>(run_.wheels, config_.wheel_odometry);
+    odometry_ = wheels_.get();
+  } else if (config_.use_odometry && poses) {
+    pose_odometry_ = std::make_unique<PoseOdometry>(config_.pose_odometry);
+    odometry_ = pose_odometry_.get();
+  }
+  if (odometry_) {
     if (config_.odometry_consistency.enabled) {
       encoder_gaps_ = std::make_unique<EncoderGapMonitor>(config_.odometry_consistency.max_encoder_gap_s);
     }
@@ -119,13 +130,21 @@ const LandmarkObserverStats* KeyframeFrontend::landmark_stats() const {
 }
 
 void KeyframeFrontend::AddEncoder(const EncoderSample& sample) {
-  if (wheels_) wheels_->AddSample(sample);
+  if (!wheels_) return;
+  wheels_->AddSample(sample);
+  if (encoder_gaps_) encoder_gaps_->Add(sample.stamp);
+  last_encoder_stamp_ = std::max(last_encoder_stamp_, sample.stamp);
+}
+
+void KeyframeFrontend::AddOdometryPose(const OdometryPoseSample& sample) {
+  if (!pose_odometry_) return;
+  pose_odometry_->AddSample(sample);
   if (encoder_gaps_) encoder_gaps_->Add(sample.stamp);
   last_encoder_stamp_ = std::max(last_encoder_stamp_, sample.stamp);
 }
 
 bool KeyframeFrontend::OdometryReady(double stamp) const {
-  return !wheels_ || last_encoder_stamp_ >= stamp;
+  return !odometry_ || last_encoder_stamp_ >= stamp;
 }
 
 void KeyframeFrontend::AddColor(ColorImage image) {
@@ -161,9 +180,9 @@ FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame) {
     cloud = DepthToCloud(frame, run_.tof, config_.icp_cloud);
     if (cloud.empty()) Reject("empty_cloud", &result);
   }
-  WheelOdometry::Result odo;
-  if (wheels_ && last_keyframe_) {
-    odo = wheels_->Integrate(last_keyframe_->stamp, frame.stamp);
+  OdometryIncrement odo;
+  if (odometry_ && last_keyframe_) {
+    odo = odometry_->Integrate(last_keyframe_->stamp, frame.stamp);
     if (!odo.ok) Reject("odometry_" + odo.reason, &result);
     if (odo.ok && encoder_gaps_ && encoder_gaps_->GapWithin(last_keyframe_->stamp, frame.stamp)) {
       odo.ok = false;  // the wheels measured nothing while the encoders were off
@@ -187,7 +206,7 @@ FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame) {
   return result;
 }
 
-Eigen::Isometry3d KeyframeFrontend::MotionGuess(const WheelOdometry::Result& odo, double t) const {
+Eigen::Isometry3d KeyframeFrontend::MotionGuess(const OdometryIncrement& odo, double t) const {
   if (odo.ok) return odo.T_a_b;
   if (velocity_dt_ > 0) {
     const double k = (t - prev_frame_stamp_) / velocity_dt_;
@@ -199,7 +218,7 @@ Eigen::Isometry3d KeyframeFrontend::MotionGuess(const WheelOdometry::Result& odo
 // ICP from the motion guess, accepted when it converged, kept enough inliers and agrees with the
 // odometry; its information goes to the base frame with the extrinsic error and floors added.
 KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
-                                                        const WheelOdometry::Result& odo,
+                                                        const OdometryIncrement& odo,
                                                         double t, FrameResult* result) {
   Tracking out;
   if (!last_keyframe_) return out;
@@ -241,7 +260,7 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
 
 // Slip / odometry-outlier detection (frontend/odometry_consistency.h): where ICP observes well
 // and disagrees, the odometry loses its information; where ICP is blind it is kept.
-Matrix6d KeyframeFrontend::CheckedOdometryInformation(const WheelOdometry::Result& odo,
+Matrix6d KeyframeFrontend::CheckedOdometryInformation(const OdometryIncrement& odo,
                                                       const KeyframeMeasurements& m, FrameResult* result) {
   if (!m.has_icp) return RegularizedInverse(odo.covariance);
   const OdometryConsistencyResult r = CheckOdometryAgainstIcp(odo.T_a_b, odo.covariance, m.icp.T_a_b,
@@ -273,7 +292,7 @@ void KeyframeFrontend::UpdateMotionModel(const Eigen::Isometry3d& T_kf_frame, do
 // A new keyframe: odometry and ICP measurements, tags, the coloured map cloud, the tracker's
 // update, and the keyframe's cloud prepared as the next ICP target.
 void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
-                                    const WheelOdometry::Result& odo, const Tracking& tracking,
+                                    const OdometryIncrement& odo, const Tracking& tracking,
                                     FrameResult* result) {
   const double t = frame.stamp;
   KeyframeMeasurements m;
@@ -290,8 +309,8 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   if (odo.ok) m.odometry.information = CheckedOdometryInformation(odo, m, result);
   const ColorImage* rgb = run_.has_rgb ? NearestColor(t) : nullptr;
   Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
-  if (rgb && wheels_) {
-    const WheelOdometry::Result r = wheels_->Integrate(t, rgb->stamp);
+  if (rgb && odometry_) {
+    const OdometryIncrement r = odometry_->Integrate(t, rgb->stamp);
     if (r.ok) T_camdepth_camrgb = T_cam_base_ * r.T_a_b * T_base_cam_;
   }
   m.landmarks = ObserveTags(frame, cloud, rgb, T_camdepth_camrgb, tracking.T_kf_frame);
@@ -305,7 +324,7 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
                                                        kConstantVelocitySigmaRad));
   tracker_->AddKeyframe(tracking.T_kf_frame, motion_covariance, m.landmarks, landmarks_);
   ++counters_.keyframes;
-  if (wheels_) wheels_->DropBefore(t - kEncoderHistoryS);
+  if (odometry_) odometry_->DropBefore(t - kEncoderHistoryS);
   {
     ScopedStage s(&times_, "icp_target");
     last_keyframe_ = LastKeyframe{m.keyframe_id, t, nullptr};

@@ -22,6 +22,7 @@
 #include "frontend/icp_registration.h"
 #include "frontend/landmark_observer.h"
 #include "frontend/odometry_consistency.h"
+#include "frontend/pose_odometry.h"
 #include "frontend/wheel_odometry.h"
 #include "sensors/calibration.h"
 #include "sensors/landmark_map.h"
@@ -44,6 +45,10 @@ struct KeyframePolicy {
 // kAlways every keyframe.
 enum class TagDetectionPolicy { kPredicted, kAlways };
 
+// Which odometry a run's keyframes get when it has both wheel ticks (odometry.txt) and reported
+// poses (odometry_increments.txt): kAuto prefers the raw ticks.
+enum class OdometrySource { kAuto, kTicks, kPoses };
+
 // Tag detection in the pipeline: quad detection on a 2x decimated image (edges are refined at
 // full resolution), about 4x faster than full resolution on 640x480 at equal corner accuracy.
 inline TagDetectorConfig DefaultTagConfig() {
@@ -57,6 +62,7 @@ struct KeyframeFrontendConfig {
   bool use_odometry = true;   // wheel encoders, when the run has them
   bool use_icp = true;        // ICP between keyframes
   bool use_landmarks = true;  // AprilTag observations
+  OdometrySource odometry_source = OdometrySource::kAuto;
   // Wheel odometry covariance: besides the random walks of run.yaml (noise_fraction,
   // steering_noise_rad), the residual calibration uncertainty of a robot measured by hand: a
   // steering zero known to 0.3 deg, wheel radii to 2 % (common) and 0.5 % (right vs left).
@@ -67,6 +73,9 @@ struct KeyframeFrontendConfig {
     w.differential_scale_sigma = 0.005;
     return w;
   }();
+  // Odometry from reported poses (nav_msgs/Odometry): its noise model for readings without
+  // covariance. The defaults are a little weaker than the wheel model's total for the same path.
+  PoseOdometryConfig pose_odometry;
   // ICP input: decimate large depth images to at most this width (64x48 PMD frames stay as is).
   int icp_max_width_px = 160;
   DepthToCloudConfig icp_cloud;
@@ -142,6 +151,7 @@ class KeyframeFrontend {
   ~KeyframeFrontend();
 
   void AddEncoder(const EncoderSample& sample);
+  void AddOdometryPose(const OdometryPoseSample& sample);
   void AddColor(ColorImage image);
   // A colour image that is decoded only if a keyframe uses it (offline runs: most are not).
   void AddColorLazy(double stamp, std::function<ColorImage()> load);
@@ -179,15 +189,15 @@ class KeyframeFrontend {
     std::optional<RelativePoseMeasurement> icp;
   };
 
-  Tracking TrackFrame(const PointCloud& cloud, const WheelOdometry::Result& odo, double t,
+  Tracking TrackFrame(const PointCloud& cloud, const OdometryIncrement& odo, double t,
                       FrameResult* result);
-  Eigen::Isometry3d MotionGuess(const WheelOdometry::Result& odo, double t) const;
+  Eigen::Isometry3d MotionGuess(const OdometryIncrement& odo, double t) const;
   bool IsKeyframe(const Eigen::Isometry3d& T_kf_frame, double t) const;
   // Slip detection: the keyframe's odometry information after comparing it with ICP's.
-  Matrix6d CheckedOdometryInformation(const WheelOdometry::Result& odo, const KeyframeMeasurements& m,
+  Matrix6d CheckedOdometryInformation(const OdometryIncrement& odo, const KeyframeMeasurements& m,
                                       FrameResult* result);
   void UpdateMotionModel(const Eigen::Isometry3d& T_kf_frame, double t);
-  void MakeKeyframe(const DepthFrame& frame, PointCloud cloud, const WheelOdometry::Result& odo,
+  void MakeKeyframe(const DepthFrame& frame, PointCloud cloud, const OdometryIncrement& odo,
                     const Tracking& tracking, FrameResult* result);
   std::vector<LandmarkObservation> ObserveTags(const DepthFrame& frame, const PointCloud& cloud,
                                                const ColorImage* rgb,
@@ -204,7 +214,9 @@ class KeyframeFrontend {
   KeyframeFrontendConfig config_;
   LandmarkMap landmarks_;
   Eigen::Isometry3d T_base_cam_, T_cam_base_;
-  std::unique_ptr<WheelOdometry> wheels_;
+  std::unique_ptr<WheelOdometry> wheels_;         // ticks, when the run has wheels
+  std::unique_ptr<PoseOdometry> pose_odometry_;  // reported poses, when the run has them
+  OdometryModel* odometry_ = nullptr;            // the one the keyframes use (or none)
   std::unique_ptr<EncoderGapMonitor> encoder_gaps_;  // odometry across a dropout is void
   bool encoder_gap_counted_ = false;                 // one count per dropout, not per frame
   std::unique_ptr<IcpRegistration> icp_;

@@ -24,6 +24,7 @@
 #include <deque>
 #include <string>
 
+#include "frontend/odometry_model.h"
 #include "sensors/calibration.h"
 #include "sensors/geometry.h"
 #include "sensors/measurements.h"
@@ -50,27 +51,20 @@ struct WheelOdometryConfig {
   std::string Validate() const;
 };
 
-class WheelOdometry {
+class WheelOdometry : public OdometryModel {
  public:
+  using Result = OdometryIncrement;
+
   explicit WheelOdometry(const WheelParameters& params, const WheelOdometryConfig& config = {});
 
   // Stamps must increase strictly; a sample that does not is ignored and counted (never thrown).
   void AddSample(const EncoderSample& sample);
   // True when the stored samples bracket [min(t0,t1), max(t0,t1)].
-  bool CanIntegrate(double t0, double t1) const;
-
-  struct Result {
-    bool ok = false;
-    std::string reason;  // why not ok ("no samples", "t0 before first sample", ...)
-    Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();  // T_base(t0)_base(t1)
-    Matrix6d covariance = Matrix6d::Zero();                    // in frame base(t1)
-    double distance_m = 0.0;  // path length of the base origin (absolute, forward + backward)
-  };
+  bool CanIntegrate(double t0, double t1) const override;
   // Motion of the base between t0 and t1 (t1 < t0 gives the inverse motion).
-  Result Integrate(double t0, double t1) const;
-
+  Result Integrate(double t0, double t1) const override;
   // Forgets samples no longer needed for stamps >= t (keeps the last one at or before t).
-  void DropBefore(double t);
+  void DropBefore(double t) override;
 
   size_t size() const { return samples_.size(); }
   size_t rejected_samples() const { return rejected_samples_; }

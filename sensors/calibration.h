@@ -99,6 +99,9 @@ struct RunConfig {
   ColorCameraParameters rgb;
   bool has_wheels = false;
   WheelParameters wheels;
+  // Not a run.yaml key: set by the run reader when the run has odometry_increments.txt (reported
+  // odometry instead of, or besides, wheel ticks).
+  bool has_odometry_increments = false;
   Eigen::Isometry3d T_base_cam = Eigen::Isometry3d::Identity();  // ToF camera in the robot base
   Eigen::Isometry3d T_cam_rgb = Eigen::Isometry3d::Identity();   // colour camera in the ToF frame
 

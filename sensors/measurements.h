@@ -24,6 +24,16 @@ struct EncoderSample {
   double steering_rad = 0.0;
 };
 
+// One reading of an odometry that reports poses instead of ticks (nav_msgs/Odometry; a run's
+// odometry_increments.txt composed from its first line): the pose of the base in the odometry's
+// own frame, and the covariance of the increment since the previous reading (tangent of the base
+// at this stamp). An all-zero covariance means the source gave none (a configured model is used).
+struct OdometryPoseSample {
+  double stamp = 0.0;
+  Eigen::Isometry3d T_odom_base = Eigen::Isometry3d::Identity();
+  Matrix6d increment_covariance = Matrix6d::Zero();
+};
+
 // One ToF frame: depth in PNG units (metres = value / depth_scale_per_m, 0 = invalid) and the
 // optional amplitude image of the same size.
 struct DepthFrame {

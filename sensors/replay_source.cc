@@ -33,6 +33,9 @@ bool ReplaySource::Next(SourceEvent* event) {
     case EventType::kEncoder:
       out.encoder = run_.encoders()[e.index];
       break;
+    case EventType::kOdometryPose:
+      out.odometry_pose = run_.odometry_poses()[e.index];
+      break;
     case EventType::kDepth:
       out.depth = run_.LoadDepthFrame(e.index);  // may throw InputError
       break;

@@ -27,7 +27,9 @@ class ReplaySource : public Source {
   // bad event is consumed, so a runner that catches the error may call Next() again to go on.
   bool Next(SourceEvent* event) override;
   void Stop() override;
-  bool ProvidesEncoders() const override { return !run_.encoders().empty(); }
+  bool ProvidesEncoders() const override {
+    return !run_.encoders().empty() || !run_.odometry_poses().empty();
+  }
   bool ProvidesDepth() const override { return !run_.depth().empty(); }
   bool ProvidesColor() const override { return !run_.rgb().empty(); }
 

@@ -6,6 +6,7 @@
 #include "sensors/encoder_ticks.h"
 #include "sensors/image_io.h"
 #include "sensors/input_error.h"
+#include "sensors/odometry_increments.h"
 #include "sensors/run_config_io.h"
 #include "sensors/text_table.h"
 
@@ -115,9 +116,11 @@ RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options)
     r.config_.rgb.intrinsics = r.config_.tof.intrinsics;
     r.config_.rgb.rate_hz = 30.0;
   }
-  if (!fs::exists(root / "depth.txt") && !fs::exists(root / "odometry.txt")) {
+  if (!fs::exists(root / "depth.txt") && !fs::exists(root / "odometry.txt") &&
+      !fs::exists(root / "odometry_increments.txt")) {
     throw InputError((root / "depth.txt").string(), 0,
-                     "empty run: neither depth.txt nor odometry.txt exists");
+                     "empty run: neither depth.txt nor odometry.txt (nor odometry_increments.txt) "
+                     "exists");
   }
   if (fs::exists(root / "depth.txt")) {
     r.depth_ = ReadImageList(dir, "depth.txt", options.check_images_exist);
@@ -159,19 +162,27 @@ RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options)
       }
     }
   }
+  if (fs::exists(root / "odometry_increments.txt")) {
+    r.odometry_poses_ = ReadOdometryIncrements((root / "odometry_increments.txt").string());
+    r.config_.has_odometry_increments = true;
+  }
   if (fs::exists(root / "groundtruth.txt")) {
     r.groundtruth_ = ReadTumFile((root / "groundtruth.txt").string());
   }
   if (fs::exists(root / "landmarks.yaml")) {
     r.landmarks_ = LoadLandmarkMap((root / "landmarks.yaml").string());
   }
-  if (r.depth_.empty() && r.encoders_.empty()) {
+  if (r.depth_.empty() && r.encoders_.empty() && r.odometry_poses_.empty()) {
     throw InputError((root / "depth.txt").string(), 0, "empty run: no depth frames and no odometry");
   }
 
-  r.events_.reserve(r.encoders_.size() + r.depth_.size() + r.rgb_.size());
+  r.events_.reserve(r.encoders_.size() + r.odometry_poses_.size() + r.depth_.size() +
+                    r.rgb_.size());
   for (size_t i = 0; i < r.encoders_.size(); ++i) {
     r.events_.push_back({EventType::kEncoder, r.encoders_[i].stamp, i});
+  }
+  for (size_t i = 0; i < r.odometry_poses_.size(); ++i) {
+    r.events_.push_back({EventType::kOdometryPose, r.odometry_poses_[i].stamp, i});
   }
   for (size_t i = 0; i < r.depth_.size(); ++i) {
     r.events_.push_back({EventType::kDepth, r.depth_[i].stamp, i});

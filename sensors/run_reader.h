@@ -31,9 +31,10 @@ struct ImageEntry {
   int line = 0;
 };
 
-enum class EventType { kEncoder, kDepth, kColor };
+// The order is the tie-break at equal stamps (odometry before the depth frame it reaches).
+enum class EventType { kEncoder, kOdometryPose, kDepth, kColor };
 
-// A time-ordered event; `index` points into encoders(), depth() or rgb().
+// A time-ordered event; `index` points into encoders(), odometry_poses(), depth() or rgb().
 struct RunEvent {
   EventType type = EventType::kEncoder;
   double stamp = 0.0;
@@ -52,6 +53,9 @@ class RunReader {
   // Unwrapped (wheels.counter_bits), without the samples rejected as impossible tick jumps.
   const std::vector<EncoderSample>& encoders() const { return encoders_; }
   const EncoderTickStats& encoder_ticks() const { return encoder_ticks_; }
+  // odometry_increments.txt composed into poses of the base in the odometry frame (an odometry
+  // that reports motion, such as nav_msgs/Odometry, instead of ticks).
+  const std::vector<OdometryPoseSample>& odometry_poses() const { return odometry_poses_; }
   const std::vector<ImageEntry>& depth() const { return depth_; }
   const std::vector<ImageEntry>& amplitude() const { return amplitude_; }
   const std::vector<ImageEntry>& rgb() const { return rgb_; }
@@ -73,6 +77,7 @@ class RunReader {
   std::optional<LandmarkMap> landmarks_;
   std::vector<EncoderSample> encoders_;
   EncoderTickStats encoder_ticks_;
+  std::vector<OdometryPoseSample> odometry_poses_;
   std::vector<ImageEntry> depth_, amplitude_, rgb_;
   std::vector<StampedPose> groundtruth_;
   std::vector<RunEvent> events_;

@@ -81,6 +81,13 @@ RunSummary SummarizeRun(const RunReader& run) {
                                   }),
                                   c.has_wheels ? c.wheels.rate_hz : 0.0));
   }
+  if (!run.odometry_poses().empty()) {
+    s.streams.push_back(Summarize("odometry_increments",
+                                  Stamps(run.odometry_poses(), [](const OdometryPoseSample& e) {
+                                    return e.stamp;
+                                  }),
+                                  0.0));
+  }
   if (!run.groundtruth().empty()) {
     s.streams.push_back(Summarize(
         "groundtruth", Stamps(run.groundtruth(), [](const StampedPose& p) { return p.stamp; }),

@@ -5,6 +5,7 @@
 
 #include "sensors/atomic_file.h"
 #include "sensors/image_io.h"
+#include "sensors/odometry_increments.h"
 #include "sensors/run_config_io.h"
 #include "sensors/text_table.h"
 
@@ -25,7 +26,7 @@ void RunWriter::SetLandmarks(const LandmarkMap& map) {
 }
 
 RunWriter::~RunWriter() {
-  for (Index* i : {&odometry_, &depth_, &amplitude_, &rgb_}) {
+  for (Index* i : {&odometry_, &odometry_increments_, &depth_, &amplitude_, &rgb_}) {
     if (i->file) std::fclose(i->file);
   }
 }
@@ -58,6 +59,14 @@ void RunWriter::AddEncoder(const EncoderSample& s) {
                      std::to_string(s.right_ticks);
   if (s.has_steering) line += " " + FormatDouble(s.steering_rad);
   Append(&odometry_, line + "\n");
+}
+
+void RunWriter::AddOdometryPose(const OdometryPoseSample& s) {
+  const Eigen::Isometry3d T_prev_curr =
+      last_T_odom_base_ ? last_T_odom_base_->inverse() * s.T_odom_base : s.T_odom_base;
+  last_T_odom_base_ = s.T_odom_base;
+  Append(&odometry_increments_,
+         FormatOdometryIncrementLine(s.stamp, T_prev_curr, s.increment_covariance) + "\n");
 }
 
 void RunWriter::AddDepth(const DepthFrame& frame) {
@@ -116,6 +125,7 @@ void RunWriter::Close() {
   WriteIndex(amplitude_);
   WriteIndex(rgb_);
   WriteIndex(odometry_);
+  WriteIndex(odometry_increments_);
   if (!groundtruth_.empty()) {
     WriteTumFile((root / "groundtruth.txt").string(), groundtruth_,
                  config_.groundtruth_frame == GroundTruthFrame::kBase ? "ground truth T_world_base"

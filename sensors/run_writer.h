@@ -28,6 +28,9 @@ class RunWriter {
 
   void SetLandmarks(const LandmarkMap& map);  // written at once when streaming
   void AddEncoder(const EncoderSample& sample);
+  // A reported odometry pose: written as its increment from the previous one
+  // (sensors/odometry_increments.h).
+  void AddOdometryPose(const OdometryPoseSample& sample);
   // Amplitude may be empty; when given it is written as an 8-bit PNG if every value fits.
   void AddDepth(const DepthFrame& frame);
   // Colour images are written as PNG (lossless) unless jpeg is requested.
@@ -54,6 +57,11 @@ class RunWriter {
 
   bool streaming_ = false;
   Index odometry_{"odometry.txt", "# stamp left_ticks right_ticks [steering_rad]\n", "", nullptr};
+  Index odometry_increments_{"odometry_increments.txt",
+                             "# stamp dx dy dz qx qy qz qw [var_x var_y var_z var_roll var_pitch "
+                             "var_yaw]\n",
+                             "", nullptr};
+  std::optional<Eigen::Isometry3d> last_T_odom_base_;
   Index depth_{"depth.txt", "# stamp path\n", "", nullptr};
   Index amplitude_{"amplitude.txt", "# stamp path\n", "", nullptr};
   Index rgb_{"rgb.txt", "# stamp path\n", "", nullptr};

@@ -26,6 +26,7 @@ struct SourceEvent {
   double arrival_wall_s = 0.0;  // steady-clock seconds when the event became available
   // Exactly the member matching `type` is filled (its own stamp equals `stamp`).
   EncoderSample encoder;
+  OdometryPoseSample odometry_pose;
   DepthFrame depth;
   ColorImage color;
 };

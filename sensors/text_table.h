@@ -25,7 +25,7 @@ long long ParseInt(const std::string& file, int line, const std::string& field_n
 void RequireFieldCount(const std::string& file, const TextRow& row, size_t min, size_t max,
                        const std::string& layout);
 
-// Formats a double with enough digits to round-trip (%.17g trimmed) / fixed stamps (%.6f).
+// Formats a double with 9 significant digits (%.9g) / fixed stamps (%.6f).
 std::string FormatDouble(double v);
 std::string FormatStamp(double stamp);
 

@@ -51,7 +51,7 @@ class InputQueues {
   void Push(size_t i, SourceEvent e) {
     std::unique_lock<std::mutex> lock(mu_);
     SourceQueue& q = queues_[i];
-    if (e.type == EventType::kEncoder) {
+    if (e.type == EventType::kEncoder || e.type == EventType::kOdometryPose) {
       space_.wait(lock, [&] { return q.events.size() < kMaxEncoderBacklog || closing_; });
     } else {
       const bool is_depth = e.type == EventType::kDepth;
@@ -397,6 +397,7 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
             std::lock_guard<std::mutex> lock(record_mu);
             switch (e.type) {
               case EventType::kEncoder: recorder->AddEncoder(e.encoder); break;
+              case EventType::kOdometryPose: recorder->AddOdometryPose(e.odometry_pose); break;
               case EventType::kDepth: recorder->AddDepth(e.depth); break;
               case EventType::kColor: recorder->AddColor(e.color, true); break;
             }
@@ -455,6 +456,9 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
         if (ticks.Accept(e.encoder, &unwrapped)) pipeline.OnEncoder(unwrapped);
         break;
       }
+      case EventType::kOdometryPose:
+        pipeline.OnOdometryPose(e.odometry_pose);
+        break;
       case EventType::kDepth: {
         ++depth_in;
         arrival_by_stamp[e.depth.stamp] = e.arrival_wall_s;

@@ -96,6 +96,9 @@ OfflineResult RunOffline(const OfflineOptions& options) {
       case EventType::kEncoder:
         pipeline.OnEncoder(run.encoders()[e.index]);
         break;
+      case EventType::kOdometryPose:
+        pipeline.OnOdometryPose(run.odometry_poses()[e.index]);
+        break;
       case EventType::kDepth: {
         ScopedStage whole(nullptr, "");
         DepthFrame f;

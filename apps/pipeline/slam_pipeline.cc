@@ -13,9 +13,10 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
   T_base_cam_ = run_.T_base_cam;
   const LandmarkMap lm = landmarks.value_or(LandmarkMap{});
   estimator_options_ = config_.estimator;
-  // The planar-motion prior holds for wheeled robots; a run without wheel encoders (hand-held
-  // RGB-D, 7-Scenes) moves in 6 DoF.
-  if (!run_.has_wheels) estimator_options_.window.planar_prior = false;
+  // The planar-motion prior holds for wheeled robots; a run without wheel odometry (hand-held
+  // RGB-D, 7-Scenes) moves in 6 DoF, and so does one whose reported odometry is not planar.
+  const bool planar_odometry = run_.has_odometry_increments && config_.pose_odometry.planar;
+  if (!run_.has_wheels && !planar_odometry) estimator_options_.window.planar_prior = false;
   estimator_options_.T_base_cam = T_base_cam_;
   estimator_options_.landmarks = lm;
   estimator_ = backend::CreateEstimator(config_.mode, estimator_options_);
@@ -59,6 +60,11 @@ nlohmann::json SlamPipeline::landmark_report() const {
 
 void SlamPipeline::OnEncoder(const EncoderSample& sample) {
   frontend_->AddEncoder(sample);
+  ProcessReadyFrames(false);
+}
+
+void SlamPipeline::OnOdometryPose(const OdometryPoseSample& sample) {
+  frontend_->AddOdometryPose(sample);
   ProcessReadyFrames(false);
 }
 

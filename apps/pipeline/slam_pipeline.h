@@ -36,6 +36,7 @@ class SlamPipeline {
   ~SlamPipeline();
 
   void OnEncoder(const EncoderSample& sample);
+  void OnOdometryPose(const OdometryPoseSample& sample);
   void OnDepth(DepthFrame frame);
   void OnColor(ColorImage image);
   // A colour image that is decoded only if a keyframe uses it (offline runs: most are not).

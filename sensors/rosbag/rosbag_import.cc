@@ -51,7 +51,7 @@ using Topics = std::map<std::string, std::string>;  // topic -> message type
 
 // The topics the import reads, with the types that decide how.
 struct TopicPlan {
-  std::string depth, amplitude, color, depth_info, color_info, joints, groundtruth;
+  std::string depth, amplitude, color, depth_info, color_info, joints, odometry, groundtruth;
   std::string depth_encoding;  // of the first depth message
   bool color_compressed = false;
 };
@@ -137,7 +137,7 @@ std::string InfoTopicFor(const Topics& topics, const std::string& image_topic) {
 
 TopicPlan FindTopics(const rosbag::Bag& bag, const Topics& topics, const RosbagImportOptions& o,
                      const std::string& path) {
-  std::vector<std::string> depth, amplitude, color, compressed, joints, poses;
+  std::vector<std::string> depth, amplitude, color, compressed, joints, poses, odometry;
   std::map<std::string, std::string> encodings;
   for (const auto& [topic, type] : topics) {
     if (type == "sensor_msgs/Image") {
@@ -148,6 +148,7 @@ TopicPlan FindTopics(const rosbag::Bag& bag, const Topics& topics, const RosbagI
     if (type == "sensor_msgs/CompressedImage") compressed.push_back(topic);
     if (type == "sensor_msgs/JointState") joints.push_back(topic);
     if (type == "geometry_msgs/PoseStamped") poses.push_back(topic);
+    if (type == "nav_msgs/Odometry" && topic != o.groundtruth_topic) odometry.push_back(topic);
   }
   TopicPlan p;
   p.depth = Choose("depth image", o.depth_topic, "--depth-topic", depth, topics, path, true);
@@ -157,6 +158,8 @@ TopicPlan FindTopics(const rosbag::Bag& bag, const Topics& topics, const RosbagI
   p.color_compressed = !p.color.empty() && topics.at(p.color) == "sensor_msgs/CompressedImage";
   p.joints = Choose("JointState", o.joint_state_topic, "--joint-state-topic", joints, topics, path, false);
   p.groundtruth = Choose("ground-truth pose", o.groundtruth_topic, "--groundtruth-topic", poses, topics, path, false);
+  if (!p.joints.empty() && o.odometry_topic.empty()) odometry.clear();  // ticks are the odometry
+  p.odometry = Choose("Odometry", o.odometry_topic, "--odometry-topic", odometry, topics, path, false);
   p.depth_encoding = encodings[p.depth];
   p.depth_info = InfoTopicFor(topics, p.depth);
   p.color_info = InfoTopicFor(topics, p.color);
@@ -213,6 +216,7 @@ RunConfig MakeConfig(const rosbag::Bag& bag, const Topics& topics, const TopicPl
   if (!p.joints.empty() && !c.has_wheels) {
     throw InputError(path, 0, "topic " + p.joints + ": wheel ticks need the wheel geometry (give --calibration RUN.yaml with a wheels section)");
   }
+  if (p.joints.empty()) c.has_wheels = false;  // the template's wheels describe ticks the run has not
   if (o.calibration_yaml.empty()) {  // a depth camera of any kind: rates from the bag, no phase wrap
     c.tof.modulation_frequency_hz = 1e6;  // unambiguous range 150 m
     c.tof.rate_hz = TopicRateHz(bag, p.depth, c.tof.rate_hz);
@@ -410,7 +414,7 @@ class MessageReader {
     if (!plan_.joints.empty()) joints_ = WheelJoints(bag_, plan_.joints, o_, path_);
     ReadAmplitude();
     std::vector<std::string> topics{plan_.depth};
-    for (const std::string& t : {plan_.color, plan_.joints, plan_.groundtruth}) {
+    for (const std::string& t : {plan_.color, plan_.joints, plan_.odometry, plan_.groundtruth}) {
       if (!t.empty()) topics.push_back(t);
     }
     rosbag::View view(bag_, rosbag::TopicQuery(topics), ros::Time(0, 0), ros::TIME_MAX);
@@ -421,10 +425,12 @@ class MessageReader {
       if (m.getTopic() == plan_.depth) AddDepth(m, where);
       else if (m.getTopic() == plan_.color) AddColor(m, where);
       else if (m.getTopic() == plan_.joints) AddJoints(m, where);
+      else if (m.getTopic() == plan_.odometry) AddOdometry(m, where);
       else AddGroundTruth(m, where);
       if (o_.progress && (++done % 100 == 0 || done == total)) o_.progress(done, total);
     }
     result_.depth_topic = plan_.depth, result_.color_topic = plan_.color;
+    result_.odometry_topic = plan_.odometry;
     return result_;
   }
 
@@ -492,6 +498,25 @@ class MessageReader {
     ++result_.encoder_samples;
   }
 
+  // The pose of child_frame_id in the odometry frame; its twist covariance (ROS order x y z, rot
+  // x y z = our tangent order) over the interval since the previous message.
+  void AddOdometry(const rosbag::MessageInstance& m, const MessageRef& where) {
+    const auto od = Instantiate<nav_msgs::Odometry>(m, where);
+    OdometryPoseSample s;
+    const std::optional<double> previous = last_odometry_stamp_;
+    s.stamp = odometry_stamps_.Next(od->header.stamp, where);
+    last_odometry_stamp_ = s.stamp;
+    s.T_odom_base = PoseFromMsg(od->pose.pose, where);
+    Vector6d var;
+    for (int i = 0; i < 6; ++i) var(i) = od->twist.covariance[static_cast<size_t>(7 * i)];
+    if (!var.allFinite() || (var.array() < 0).any()) {
+      where.Fail("the twist covariance has a negative or non-finite variance");
+    }
+    if (previous) s.increment_covariance = (var * (s.stamp - *previous)).asDiagonal();
+    writer_->AddOdometryPose(s);
+    ++result_.odometry_poses;
+  }
+
   void AddGroundTruth(const rosbag::MessageInstance& m, const MessageRef& where) {
     if (const auto ps = m.instantiate<geometry_msgs::PoseStamped>()) {
       writer_->AddGroundTruth(gt_stamps_.Next(ps->header.stamp, where), PoseFromMsg(ps->pose, where));
@@ -513,7 +538,8 @@ class MessageReader {
   std::array<std::string, 3> joints_;
   std::map<uint64_t, ImageU16> amplitude_;  // by header stamp (ns)
   std::map<std::string, size_t> counts_;
-  StampCheck depth_stamps_, color_stamps_, joint_stamps_, gt_stamps_;
+  StampCheck depth_stamps_, color_stamps_, joint_stamps_, odometry_stamps_, gt_stamps_;
+  std::optional<double> last_odometry_stamp_;
   RosbagImportResult result_;
 };
 

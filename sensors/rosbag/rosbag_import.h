@@ -1,7 +1,7 @@
 // Converts a ROS 1 bag (what robots with a depth camera and wheels log) into a run directory:
 // depth, amplitude and colour images, CameraInfo intrinsics, T_base_cam from /tf_static (or
-// /tf), wheel ticks from sensor_msgs/JointState, ground truth from a PoseStamped or Odometry
-// topic. Topics are found by message type (flags choose when there are several); the TUM RGB-D
+// /tf), wheel ticks from sensor_msgs/JointState or reported odometry from nav_msgs/Odometry
+// (odometry_increments.txt), ground truth from a PoseStamped or Odometry topic or from /tf. Topics are found by message type (flags choose when there are several); the TUM RGB-D
 // layout needs no flags. Built on Debian's librosbag (uncompressed, bz2 and lz4 bags); a build
 // without it keeps the API and reports "built without ROS bag support".
 #pragma once
@@ -17,6 +17,11 @@ struct RosbagImportOptions {
   // names amplitude, intensity or ir; colour: rgb8 / bgr8 / mono8 Image or CompressedImage).
   std::string depth_topic, amplitude_topic, color_topic;
   std::string joint_state_topic;  // wheel positions (rad) -> ticks
+  // nav_msgs/Odometry -> odometry_increments.txt (its twist covariance, read as the velocity's
+  // variance over one second, gives the increments' variances: var = var_twist * dt / 1 s; an
+  // all-zero covariance leaves the pipeline's noise model). Empty: the one Odometry topic that is
+  // not the ground truth, when the bag has no JointState.
+  std::string odometry_topic;
   std::string groundtruth_topic;  // PoseStamped or Odometry; empty: the one PoseStamped topic
   bool groundtruth_is_camera = false;  // the poses are of the depth camera, not of base_frame
   std::string base_frame = "base_link";
@@ -35,8 +40,9 @@ struct RosbagImportOptions {
 
 struct RosbagImportResult {
   size_t depth_frames = 0, amplitude_frames = 0, color_images = 0, encoder_samples = 0;
+  size_t odometry_poses = 0;
   size_t groundtruth_poses = 0;
-  std::string depth_topic, color_topic;  // the topics used
+  std::string depth_topic, color_topic, odometry_topic;  // the topics used
 };
 
 // False when this build has no ROS bag support (then ImportRosbag throws).

@@ -42,6 +42,9 @@ TEST(ReplaySource, DeliversEveryEventInOrderWithPayloads) {
         EXPECT_EQ(e.encoder.right_ticks, static_cast<int64_t>(encoders) * 11);
         ++encoders;
         break;
+      case EventType::kOdometryPose:
+        ADD_FAILURE() << "the run has no odometry_increments.txt";
+        break;
       case EventType::kDepth:
         EXPECT_DOUBLE_EQ(e.depth.stamp, e.stamp);
         ASSERT_EQ(e.depth.depth.width, 8);

@@ -2,6 +2,7 @@
  - uncompressed, lz4 and bz2 bags import to the source run: depth and amplitude pixels equal,
    colour JPEG bytes equal, wheel ticks and steering equal, ground truth within 1e-9, the same
    calibration; slam_offline on the import gives the source run's trajectory;
+ - nav_msgs/Odometry instead of ticks: the same poses, the ATE within 10 % of the ticks run;
  - bad bags (truncated, no depth topic, an unknown encoding, NaN in a pose, repeated stamps)
    are clear errors naming the topic and the message, and nothing is written;
  - slam_offline --rosbag-out writes a bag python3-rosbag reads: message counts, frames, stamps.
@@ -94,11 +95,31 @@ def transform(parent, child, pose, t):
     return m
 
 
-def write_bag(run, path, compression='none', gt_type='pose', mutate=None):
+def ackermann_poses(run, cfg):
+    """The wheel odometry of the run's ticks as poses (x, y, yaw) per encoder line: exact arcs of
+    the Ackermann model (frontend/wheel_odometry.h), what a robot's odometry node would publish."""
+    w = cfg['wheels']
+    mpt_l = 2 * math.pi * w['left_wheel_radius_m'] / w['ticks_per_revolution']
+    mpt_r = 2 * math.pi * w['right_wheel_radius_m'] / w['ticks_per_revolution']
+    rows = read_index(run, 'odometry.txt')
+    x = y = yaw = 0.0
+    out = [(rows[0][0], x, y, yaw)]
+    for a, b in zip(rows, rows[1:]):
+        d = 0.5 * ((int(b[1]) - int(a[1])) * mpt_l + (int(b[2]) - int(a[2])) * mpt_r)
+        phi = d * math.tan(0.5 * (float(a[3]) + float(b[3]))) / w['wheelbase_m']
+        dx, dy = (d, 0.0) if abs(phi) < 1e-12 else (d * math.sin(phi) / phi, d * (1 - math.cos(phi)) / phi)
+        x, y = x + math.cos(yaw) * dx - math.sin(yaw) * dy, y + math.sin(yaw) * dx + math.cos(yaw) * dy
+        yaw += phi
+        out.append((b[0], x, y, yaw))
+    return out
+
+
+def write_bag(run, path, compression='none', gt_type='pose', mutate=None, odometry=None):
     """The run as a robot's bag: /tof/depth (16UC1), /tof/amplitude, /rgb/image/compressed (JPEG
-    bytes as recorded), CameraInfo beside each, /joint_states (wheel angles + steering),
-    /tf_static (the mounts), ground truth on /groundtruth. mutate(topic, msg, index) may damage
-    one message (or return None to drop it)."""
+    bytes as recorded), CameraInfo beside each, /joint_states (wheel angles + steering), or with
+    odometry='zero'/'twist' nav_msgs/Odometry on /odom instead (no covariance / a twist
+    covariance), /tf_static (the mounts), ground truth on /groundtruth. mutate(topic, msg, index)
+    may damage one message (or return None to drop it)."""
     with open(os.path.join(run, 'run.yaml')) as f:
         cfg = yaml.safe_load(f)
     tpr = cfg['wheels']['ticks_per_revolution']
@@ -129,7 +150,15 @@ def write_bag(run, path, compression='none', gt_type='pose', mutate=None):
         img.header.stamp, img.header.frame_id = stamp(t), 'rgb_optical'
         write('/rgb/image/compressed', img, t, i)
         write('/rgb/camera_info', camera_info(cfg['rgb']['intrinsics'], 'rgb_optical', t), t, i)
-    for i, row in enumerate(read_index(run, 'odometry.txt')):
+    for i, (t, x, y, yaw) in enumerate(ackermann_poses(run, cfg) if odometry else []):
+        m = Odometry(child_frame_id='base_link')
+        m.header.stamp, m.header.frame_id = stamp(t), 'odom'
+        m.pose.pose.position.x, m.pose.pose.position.y = x, y
+        m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        if odometry == 'twist':
+            m.twist.covariance = [0.01 if r == c else 0.0 for r in range(6) for c in range(6)]
+        write('/odom', m, t, i)
+    for i, row in enumerate([] if odometry else read_index(run, 'odometry.txt')):
         js = JointState(name=['rear_left_wheel', 'rear_right_wheel', 'front_steering'])
         js.header.stamp = stamp(row[0])
         js.position = [int(row[1]) * 2 * math.pi / tpr, int(row[2]) * 2 * math.pi / tpr, float(row[3])]
@@ -162,6 +191,13 @@ def make_run():
         subprocess.run([BIN + '/tofslam_simulate', '--scenario', 'corridor_loop', '--seed', '2',
                         '--duration', '8', '--out', RUN], check=True, capture_output=True)
     return RUN
+
+
+def slam_ate(run, out):
+    subprocess.run([BIN + '/slam_offline', run, '--out', out, '--set', 'window.max_solve_time_s=100'],
+                   check=True, capture_output=True, timeout=600)
+    with open(os.path.join(out, 'report.json')) as f:
+        return json.load(f)['ate_rmse_m']
 
 
 def trajectory(run, out):
@@ -312,6 +348,43 @@ class RosbagImportTest(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(len(read_index(dst, 'groundtruth.txt')), len(read_index(RUN, 'groundtruth.txt')))
 
+    def test_odometry_messages_instead_of_ticks(self):
+        """nav_msgs/Odometry (the ticks' wheel odometry as poses) -> odometry_increments.txt: the
+        same poses, and slam_offline within 10 % of the ticks run's ATE."""
+        bag = write_bag(RUN, os.path.join(TMP, 'odom.bag'), odometry='zero')
+        dst = os.path.join(TMP, 'import-odom')
+        r = run_import(bag, dst)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn('odometry poses (/odom)', r.stdout)
+        self.assertFalse(os.path.exists(os.path.join(dst, 'odometry.txt')))
+        self.assertNotIn('wheels', load_yaml(os.path.join(dst, 'run.yaml')))
+        rows = read_index(dst, 'odometry_increments.txt')
+        with open(os.path.join(RUN, 'run.yaml')) as f:
+            want = ackermann_poses(RUN, yaml.safe_load(f))
+        self.assertEqual(len(rows), len(want))
+        x = y = yaw = 0.0
+        for row, (t, wx, wy, wyaw) in zip(rows, want):
+            self.assertEqual(len(row), 8)  # no covariance given: none written
+            dx, dy = float(row[1]), float(row[2])
+            x, y = x + math.cos(yaw) * dx - math.sin(yaw) * dy, y + math.sin(yaw) * dx + math.cos(yaw) * dy
+            yaw += 2 * math.atan2(float(row[6]), float(row[7]))
+            self.assertEqual(row[0], t)
+            self.assertAlmostEqual(x, wx, delta=1e-9)
+            self.assertAlmostEqual(y, wy, delta=1e-9)
+        ticks_ate = slam_ate(RUN, os.path.join(TMP, 'slam-ticks'))
+        odom_ate = slam_ate(dst, os.path.join(TMP, 'slam-odom'))
+        print('ATE ticks %.4f m, Odometry messages %.4f m' % (ticks_ate, odom_ate))
+        self.assertLessEqual(odom_ate, 1.1 * ticks_ate)
+
+        # A real (twist) covariance becomes the increments' variances: 0.01 m^2/s^2 * dt.
+        twist = write_bag(RUN, os.path.join(TMP, 'odom-twist.bag'), odometry='twist')
+        dst = os.path.join(TMP, 'import-odom-twist')
+        self.assertEqual(run_import(twist, dst).returncode, 0)
+        rows = read_index(dst, 'odometry_increments.txt')
+        self.assertEqual(len(rows[1]), 14)
+        dt = float(rows[1][0]) - float(rows[0][0])
+        self.assertAlmostEqual(float(rows[1][8]), 0.01 * dt, delta=1e-12)
+
     def assert_clear_error(self, bag, dst, *words, extra=()):
         r = run_import(bag, dst, *extra)
         self.assertNotEqual(r.returncode, 0)
@@ -348,6 +421,14 @@ class RosbagImportTest(unittest.TestCase):
         self.assert_clear_error(write_bag(RUN, os.path.join(TMP, 'nan.bag'), gt_type='odometry', mutate=nan_pose),
                                 os.path.join(TMP, 'out-nan'), 'topic /groundtruth message 5', 'not finite',
                                 extra=('--groundtruth-topic', '/groundtruth'))
+
+        def nan_odometry(topic, m, i):
+            if topic == '/odom' and i == 7:
+                m.pose.pose.orientation.w = float('nan')
+            return m
+        self.assert_clear_error(write_bag(RUN, os.path.join(TMP, 'nan-odom.bag'), odometry='zero',
+                                          mutate=nan_odometry),
+                                os.path.join(TMP, 'out-nan-odom'), 'topic /odom message 7', 'not finite')
 
         def repeated_stamp(topic, m, i):
             if topic == '/joint_states' and i == 10:

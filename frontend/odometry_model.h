@@ -1,0 +1,32 @@
+// The odometry the keyframe frontend integrates between any two stamps, whatever measures it:
+// wheel ticks (wheel_odometry.h) or reported poses (pose_odometry.h).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+
+#include "sensors/geometry.h"
+
+namespace tofslam::frontend {
+
+// Motion of the base between two stamps, with its covariance.
+struct OdometryIncrement {
+  bool ok = false;
+  std::string reason;  // why not ok ("no samples", "t0 before first sample", ...)
+  Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();  // T_base(t0)_base(t1)
+  Matrix6d covariance = Matrix6d::Zero();                    // in frame base(t1)
+  double distance_m = 0.0;  // path length of the base origin (absolute, forward + backward)
+};
+
+class OdometryModel {
+ public:
+  virtual ~OdometryModel() = default;
+  // True when the stored samples bracket [min(t0,t1), max(t0,t1)].
+  virtual bool CanIntegrate(double t0, double t1) const = 0;
+  // Motion of the base between t0 and t1 (t1 < t0 gives the inverse motion).
+  virtual OdometryIncrement Integrate(double t0, double t1) const = 0;
+  // Forgets samples no longer needed for stamps >= t (keeps the last one at or before t).
+  virtual void DropBefore(double t) = 0;
+};
+
+}  // namespace tofslam::frontend
