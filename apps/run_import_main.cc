@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
                  "topic, when the bag has no JointState)");
   app.add_option("--wheel-joints", wheel_joints, "rosbag: LEFT,RIGHT[,STEERING] joint names");
   app.add_option("--groundtruth-topic", bag.groundtruth_topic, "rosbag: PoseStamped or Odometry ground truth");
+  app.add_option("--groundtruth-tf", bag.groundtruth_tf,
+                 "rosbag: PARENT:CHILD, ground truth from the /tf transforms PARENT -> CHILD");
   app.add_flag("--groundtruth-is-camera", bag.groundtruth_is_camera,
                "rosbag: the ground-truth poses are of the depth camera, not the base");
   app.add_option("--base-frame", bag.base_frame, "rosbag: the robot's base frame in /tf");

@@ -52,6 +52,7 @@ using Topics = std::map<std::string, std::string>;  // topic -> message type
 // The topics the import reads, with the types that decide how.
 struct TopicPlan {
   std::string depth, amplitude, color, depth_info, color_info, joints, odometry, groundtruth;
+  std::string gt_tf_parent, gt_tf_child;  // ground truth from /tf (both set) instead of a topic
   std::string depth_encoding;  // of the first depth message
   bool color_compressed = false;
 };
@@ -135,6 +136,23 @@ std::string InfoTopicFor(const Topics& topics, const std::string& image_topic) {
   return "";
 }
 
+// --groundtruth-tf PARENT:CHILD: the /tf topic is the ground truth (no topic flag beside it).
+void GroundTruthFromTf(const RosbagImportOptions& o, const Topics& topics, const std::string& path,
+                       TopicPlan* p) {
+  const size_t colon = o.groundtruth_tf.find(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == o.groundtruth_tf.size()) {
+    throw InputError(path, 0, "--groundtruth-tf '" + o.groundtruth_tf + "' is not PARENT:CHILD");
+  }
+  if (!o.groundtruth_topic.empty()) {
+    throw InputError(path, 0, "give either --groundtruth-topic or --groundtruth-tf, not both");
+  }
+  if (!topics.count("/tf")) throw InputError(path, 0, "--groundtruth-tf: the bag has no /tf topic");
+  auto clean = [](std::string f) { return !f.empty() && f[0] == '/' ? f.substr(1) : f; };
+  p->gt_tf_parent = clean(o.groundtruth_tf.substr(0, colon));
+  p->gt_tf_child = clean(o.groundtruth_tf.substr(colon + 1));
+  p->groundtruth = "/tf";
+}
+
 TopicPlan FindTopics(const rosbag::Bag& bag, const Topics& topics, const RosbagImportOptions& o,
                      const std::string& path) {
   std::vector<std::string> depth, amplitude, color, compressed, joints, poses, odometry;
@@ -160,6 +178,7 @@ TopicPlan FindTopics(const rosbag::Bag& bag, const Topics& topics, const RosbagI
   p.groundtruth = Choose("ground-truth pose", o.groundtruth_topic, "--groundtruth-topic", poses, topics, path, false);
   if (!p.joints.empty() && o.odometry_topic.empty()) odometry.clear();  // ticks are the odometry
   p.odometry = Choose("Odometry", o.odometry_topic, "--odometry-topic", odometry, topics, path, false);
+  if (!o.groundtruth_tf.empty()) GroundTruthFromTf(o, topics, path, &p);
   p.depth_encoding = encodings[p.depth];
   p.depth_info = InfoTopicFor(topics, p.depth);
   p.color_info = InfoTopicFor(topics, p.color);
@@ -517,7 +536,26 @@ class MessageReader {
     ++result_.odometry_poses;
   }
 
+  // The transforms PARENT -> CHILD of one /tf message (frames compared without a leading '/').
+  void AddGroundTruthTf(const rosbag::MessageInstance& m, const MessageRef& where) {
+    const auto tf = Instantiate<tf2_msgs::TFMessage>(m, where);
+    auto clean = [](const std::string& f) { return !f.empty() && f[0] == '/' ? f.substr(1) : f; };
+    for (const geometry_msgs::TransformStamped& t : tf->transforms) {
+      if (clean(t.header.frame_id) != plan_.gt_tf_parent || clean(t.child_frame_id) != plan_.gt_tf_child) {
+        continue;
+      }
+      geometry_msgs::Pose pose;
+      pose.position.x = t.transform.translation.x;
+      pose.position.y = t.transform.translation.y;
+      pose.position.z = t.transform.translation.z;
+      pose.orientation = t.transform.rotation;
+      writer_->AddGroundTruth(gt_stamps_.Next(t.header.stamp, where), PoseFromMsg(pose, where));
+      ++result_.groundtruth_poses;
+    }
+  }
+
   void AddGroundTruth(const rosbag::MessageInstance& m, const MessageRef& where) {
+    if (!plan_.gt_tf_parent.empty()) return AddGroundTruthTf(m, where);
     if (const auto ps = m.instantiate<geometry_msgs::PoseStamped>()) {
       writer_->AddGroundTruth(gt_stamps_.Next(ps->header.stamp, where), PoseFromMsg(ps->pose, where));
     } else if (const auto od = m.instantiate<nav_msgs::Odometry>()) {
@@ -566,6 +604,10 @@ RosbagImportResult ImportRosbag(const std::string& bag_path, const std::string& 
     const RosbagImportResult result =
         MessageReader(bag, plan, config, options, bag_path, &writer, staging.path()).Read();
     if (result.depth_frames == 0) throw InputError(bag_path, 0, "topic " + plan.depth + " has no messages");
+    if (!plan.gt_tf_parent.empty() && result.groundtruth_poses == 0) {
+      throw InputError(bag_path, 0, "--groundtruth-tf: /tf has no transform " + plan.gt_tf_parent +
+                                        " -> " + plan.gt_tf_child);
+    }
     writer.Close();
     staging.Commit();
     return result;

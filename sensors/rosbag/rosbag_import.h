@@ -23,6 +23,9 @@ struct RosbagImportOptions {
   // not the ground truth, when the bag has no JointState.
   std::string odometry_topic;
   std::string groundtruth_topic;  // PoseStamped or Odometry; empty: the one PoseStamped topic
+  // "PARENT:CHILD": ground truth from the /tf transforms PARENT -> CHILD (a motion-capture
+  // frame, e.g. world:kinect), instead of a topic. One direct transform, not a chain.
+  std::string groundtruth_tf;
   bool groundtruth_is_camera = false;  // the poses are of the depth camera, not of base_frame
   std::string base_frame = "base_link";
   // Joint names of the left and right (encoder) wheels and, for Ackermann robots, the steering

@@ -301,6 +301,11 @@ class RosbagImportTest(unittest.TestCase):
                                  ('/camera/depth/camera_info', camera_info(k_info, d.header.frame_id, t)),
                                  ('/camera/rgb/camera_info', camera_info(k_info, c.header.frame_id, t))):
                     bag.write(topic, m, stamp(t + 0.02))
+                mocap = transform('/world', '/kinect', {'translation_m': [1.0 + 0.1 * k, 2.0, 1.5],
+                                                        'quaternion_xyzw': [0, 0, 0, 1]}, t)
+                other = transform('/kinect', '/openni_camera', {'translation_m': [0, 0, 0.1],
+                                                                'quaternion_xyzw': [0, 0, 0, 1]}, t)
+                bag.write('/tf', TFMessage([other, mocap]), stamp(t + 0.02))
         r = subprocess.run([BIN + '/run_import', '--format', 'rosbag', bag_path, dst],
                            capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stderr)
@@ -322,6 +327,23 @@ class RosbagImportTest(unittest.TestCase):
         self.assertEqual(len(colour), frames)
         _, _, bpp, pixels = png_raw(os.path.join(dst, colour[1][1]))
         self.assertEqual(pixels, bytes((3 * i + 1) % 256 for i in range(3 * w * h)))
+        self.assertFalse(os.path.exists(os.path.join(dst, 'groundtruth.txt')))
+
+        # Ground truth from /tf: the motion-capture transforms /world -> /kinect.
+        dst_tf = os.path.join(TMP, 'import-tum-tf')
+        r = subprocess.run([BIN + '/run_import', '--format', 'rosbag', bag_path, dst_tf,
+                            '--groundtruth-tf', 'world:/kinect', '--groundtruth-is-camera'],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        gt = read_index(dst_tf, 'groundtruth.txt')
+        self.assertEqual(len(gt), frames)
+        self.assertAlmostEqual(float(gt[3][1]), 1.3, delta=1e-9)
+        self.assertEqual(load_yaml(os.path.join(dst_tf, 'run.yaml'))['groundtruth_frame'], 'cam')
+        r = subprocess.run([BIN + '/run_import', '--format', 'rosbag', bag_path, dst_tf + '-x',
+                            '--groundtruth-tf', 'world:base_link'], capture_output=True, text=True, timeout=120)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn('/tf has no transform world -> base_link', r.stderr)
+        self.assertFalse(os.path.exists(dst_tf + '-x'))
 
     def test_slam_live_replays_a_bag(self):
         bag = write_bag(RUN, os.path.join(TMP, 'live.bag'), 'lz4')
