@@ -9,8 +9,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # pipeline_config is not in --all: it compiles all of frontend/ with the sanitizers (> 10 min).
+# rosbag is, when the ROS 1 bag libraries are installed (test/fuzz/CMakeLists.txt says so).
 TARGETS=(run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header)
-ALL_TARGETS=("${TARGETS[@]}" pipeline_config)
+ALL_TARGETS=("${TARGETS[@]}" rosbag pipeline_config)
 
 if [ "${1:-}" = "--list" ]; then printf '%s\n' "${ALL_TARGETS[@]}"; exit 0; fi
 if [ $# -ne 2 ]; then
@@ -39,6 +40,11 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   CXX=clang++ cmake -S test/fuzz -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" >&2
 fi
+if cmake --build "$BUILD" --target help 2>/dev/null | grep -w fuzz_rosbag >/dev/null; then
+  TARGETS+=(rosbag)
+else
+  echo "fuzz: rosbag target off (no ROS 1 bag libraries; scripts/setup.sh installs them)" >&2
+fi
 if [ "$WHAT" = "pipeline_config" ]; then
   cmake -S test/fuzz -B "$BUILD" -DTOFSLAM_FUZZ_PIPELINE_CONFIG=ON >&2
 fi
@@ -56,10 +62,16 @@ for t in "${run[@]}"; do
   corpus="$BUILD/corpus/$t"
   mkdir -p "$corpus" "$BUILD/findings/$t"
   log="$BUILD/fuzz_$t.log"
+  max_len=4096
+  export LSAN_OPTIONS=""
+  if [ "$t" = "rosbag" ]; then
+    max_len=65536  # a bag's connection records hold the message definitions
+    export LSAN_OPTIONS="suppressions=$PWD/test/fuzz/lsan_librosbag.supp"
+  fi
   # -rss_limit_mb: a reader that allocates what a header announces is a finding, not an OOM kill;
   # -timeout: one input taking over 5 s is a hang.
   if ! "$BUILD/fuzz_$t" "$corpus" "test/fuzz/corpus/$t" -max_total_time="$SECONDS_EACH" \
-      -rss_limit_mb=1024 -timeout=5 -max_len=4096 -artifact_prefix="$BUILD/findings/$t/" \
+      -rss_limit_mb=1024 -timeout=5 -max_len=$max_len -artifact_prefix="$BUILD/findings/$t/" \
       -print_final_stats=1 > "$log" 2>&1; then
     echo "fuzz: $t FAILED (reproducer in $BUILD/findings/$t/, log $log):" >&2
     grep -E "ERROR|FINDING|SUMMARY|runtime error|uncaught" "$log" | head -5 >&2 || true

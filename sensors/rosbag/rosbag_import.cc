@@ -39,6 +39,7 @@ RosbagImportResult ImportRosbag(const std::string&, const std::string&, const Ro
 #include "sensors/image_io.h"
 #include "sensors/input_error.h"
 #include "sensors/landmark_map.h"
+#include "sensors/rosbag/rosbag_record_check.h"
 #include "sensors/rosbag/rosbag_tf_tree.h"
 #include "sensors/run_config_io.h"
 #include "sensors/run_writer.h"
@@ -588,6 +589,7 @@ bool RosbagSupported() { return true; }
 RosbagImportResult ImportRosbag(const std::string& bag_path, const std::string& dst_dir,
                                 const RosbagImportOptions& options) {
   if (!fs::is_regular_file(bag_path)) throw InputError(bag_path, 0, "no such bag file");
+  CheckRosbagRecords(bag_path);  // librosbag trusts the lengths and offsets a bag announces
   try {
     rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
     const Topics topics = ListTopics(bag);

@@ -20,8 +20,8 @@ set(READER_SOURCES
   sensors/atomic_file.cc sensors/calibration.cc sensors/encoder_line_protocol.cc
   sensors/encoder_ticks.cc sensors/geometry.cc sensors/image_io.cc sensors/landmark_map.cc
   sensors/run_config_io.cc sensors/run_reader.cc sensors/text_table.cc sensors/tum_io.cc
-  sensors/yaml_fields.cc backend/pose_graph.cc backend/mrclam_dataset.cc
-  backend/measurement_models.cc)
+  sensors/yaml_fields.cc sensors/odometry_increments.cc backend/pose_graph.cc
+  backend/mrclam_dataset.cc backend/measurement_models.cc)
 list(TRANSFORM READER_SOURCES PREPEND ${ROOT}/)
 add_library(fuzz_readers STATIC ${READER_SOURCES})
 target_include_directories(fuzz_readers PUBLIC ${ROOT})
@@ -29,6 +29,24 @@ target_compile_options(fuzz_readers PRIVATE ${SAN_LIB})
 target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
 
 set(TARGETS run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header)
+
+# The ROS bag import, when Debian's ROS 1 bag libraries are installed (librosbag itself is not
+# instrumented: a crash inside it still stops the fuzzer, a bad read it does not see).
+include(${ROOT}/cmake/TofslamRos1.cmake)
+if(ROSBAG_FOUND)
+  tofslam_ros1_target()
+  set(ROSBAG_SOURCES sensors/rosbag/rosbag_import.cc sensors/rosbag/rosbag_tf_tree.cc
+    sensors/rosbag/rosbag_record_check.cc
+    sensors/run_writer.cc)
+  list(TRANSFORM ROSBAG_SOURCES PREPEND ${ROOT}/)
+  add_library(fuzz_rosbag_lib STATIC ${ROSBAG_SOURCES})
+  target_compile_options(fuzz_rosbag_lib PRIVATE ${SAN_LIB})
+  target_compile_definitions(fuzz_rosbag_lib PRIVATE TOFSLAM_HAVE_ROSBAG)
+  target_link_libraries(fuzz_rosbag_lib PUBLIC fuzz_readers tofslam_ros1)
+  list(APPEND TARGETS rosbag)
+else()
+  message(STATUS "fuzz_rosbag: off (no ROS 1 bag libraries)")
+endif()
 
 # The pipeline's --config reader needs the Validate() of every stage's config, i.e. all of
 # frontend/ and the map compiled with the sanitizers: over 10 min on 2 cores, too much for CI, so
@@ -59,6 +77,8 @@ foreach(t ${TARGETS})
   target_link_options(fuzz_${t} PRIVATE ${SAN})
   if(t STREQUAL "pipeline_config")
     target_link_libraries(fuzz_${t} PRIVATE fuzz_config)
+  elseif(t STREQUAL "rosbag")
+    target_link_libraries(fuzz_${t} PRIVATE fuzz_rosbag_lib)
   else()
     target_link_libraries(fuzz_${t} PRIVATE fuzz_readers)
   endif()

@@ -423,6 +423,11 @@ class RosbagImportTest(unittest.TestCase):
         with open(truncated, 'wb') as f:
             f.write(data[:len(data) // 2])
         self.assert_clear_error(truncated, os.path.join(TMP, 'out-truncated'))
+        # A record length librosbag would allocate (4 GiB) is refused before it opens the bag.
+        huge = os.path.join(TMP, 'huge-header.bag')
+        with open(huge, 'wb') as f:
+            f.write(data[:13] + b'\xf0\xff\xff\xff' + data[17:])
+        self.assert_clear_error(huge, os.path.join(TMP, 'out-huge'), 'byte 13:', 'runs past the end')
 
         no_depth = write_bag(RUN, os.path.join(TMP, 'no-depth.bag'),
                              mutate=lambda topic, m, i: None if topic == '/tof/depth' else m)
