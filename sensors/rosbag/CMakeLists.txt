@@ -6,7 +6,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/TofslamRos1.cmake)
 option(TOFSLAM_WITH_ROSBAG "ROS 1 bag import when librosbag-dev is installed" ON)
 if(ROSBAG_FOUND AND TOFSLAM_WITH_ROSBAG)
   list(APPEND TOFSLAM_ROSBAG_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_tf_tree.cc
-       ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_record_check.cc)
+       ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_record_check.cc ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_message_check.cc)
 endif()
 add_library(tofslam_rosbag STATIC ${TOFSLAM_ROSBAG_SOURCES})
 target_link_libraries(tofslam_rosbag PUBLIC tofslam_sensors)

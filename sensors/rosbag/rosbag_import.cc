@@ -39,6 +39,7 @@ RosbagImportResult ImportRosbag(const std::string&, const std::string&, const Ro
 #include "sensors/image_io.h"
 #include "sensors/input_error.h"
 #include "sensors/landmark_map.h"
+#include "sensors/rosbag/rosbag_message_check.h"
 #include "sensors/rosbag/rosbag_record_check.h"
 #include "sensors/rosbag/rosbag_tf_tree.h"
 #include "sensors/run_config_io.h"
@@ -94,8 +95,14 @@ template <class M>
 boost::shared_ptr<M> FirstMessage(const rosbag::Bag& bag, const std::string& topic) {
   if (topic.empty()) return nullptr;
   rosbag::View view(bag, rosbag::TopicQuery(topic), ros::Time(0, 0), ros::TIME_MAX);
+  size_t index = 0;
   for (const rosbag::MessageInstance& m : view) {
-    if (auto msg = m.instantiate<M>()) return msg;
+    std::string error;
+    if (auto msg = DecodeChecked<M>(m, &error)) return msg;
+    if (!error.empty()) {
+      throw InputError(bag.getFileName(), 0, "topic " + topic + " message " + std::to_string(index) + ": " + error);
+    }
+    ++index;
   }
   return nullptr;
 }
@@ -457,7 +464,9 @@ class MessageReader {
  private:
   template <class M>
   boost::shared_ptr<M> Instantiate(const rosbag::MessageInstance& m, const MessageRef& where) {
-    auto msg = m.instantiate<M>();
+    std::string error;
+    auto msg = DecodeChecked<M>(m, &error);
+    if (!error.empty()) where.Fail(error);
     if (!msg) where.Fail("cannot be read as " + m.getDataType());
     return msg;
   }
@@ -557,9 +566,13 @@ class MessageReader {
 
   void AddGroundTruth(const rosbag::MessageInstance& m, const MessageRef& where) {
     if (!plan_.gt_tf_parent.empty()) return AddGroundTruthTf(m, where);
-    if (const auto ps = m.instantiate<geometry_msgs::PoseStamped>()) {
+    std::string error;
+    const auto ps = DecodeChecked<geometry_msgs::PoseStamped>(m, &error);
+    const auto od = ps || !error.empty() ? nullptr : DecodeChecked<nav_msgs::Odometry>(m, &error);
+    if (!error.empty()) where.Fail(error);
+    if (ps) {
       writer_->AddGroundTruth(gt_stamps_.Next(ps->header.stamp, where), PoseFromMsg(ps->pose, where));
-    } else if (const auto od = m.instantiate<nav_msgs::Odometry>()) {
+    } else if (od) {
       writer_->AddGroundTruth(gt_stamps_.Next(od->header.stamp, where), PoseFromMsg(od->pose.pose, where));
     } else {
       where.Fail("ground truth must be geometry_msgs/PoseStamped or nav_msgs/Odometry, not " + m.getDataType());

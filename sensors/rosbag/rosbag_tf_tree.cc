@@ -5,6 +5,10 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
+#include <string>
+
+#include "sensors/input_error.h"
+#include "sensors/rosbag/rosbag_message_check.h"
 #include <vector>
 
 namespace tofslam {
@@ -47,8 +51,15 @@ RosbagTfTree ReadTfTree(const rosbag::Bag& bag, const std::map<std::string, std:
     const auto it = topics.find(name);
     if (it == topics.end()) continue;
     rosbag::View view(bag, rosbag::TopicQuery(std::string(name)), ros::Time(0, 0), ros::TIME_MAX);
+    size_t index = 0;
     for (const rosbag::MessageInstance& m : view) {
-      const auto msg = m.instantiate<tf2_msgs::TFMessage>();
+      std::string error;
+      const auto msg = DecodeChecked<tf2_msgs::TFMessage>(m, &error);
+      if (!error.empty()) {
+        throw InputError(bag.getFileName(), 0, std::string("topic ") + name + " message " +
+                                                   std::to_string(index) + ": " + error);
+      }
+      ++index;
       if (!msg) continue;
       for (const auto& t : msg->transforms) {
         const auto& r = t.transform.rotation;

@@ -36,7 +36,7 @@ include(${ROOT}/cmake/TofslamRos1.cmake)
 if(ROSBAG_FOUND)
   tofslam_ros1_target()
   set(ROSBAG_SOURCES sensors/rosbag/rosbag_import.cc sensors/rosbag/rosbag_tf_tree.cc
-    sensors/rosbag/rosbag_record_check.cc
+    sensors/rosbag/rosbag_record_check.cc sensors/rosbag/rosbag_message_check.cc
     sensors/run_writer.cc)
   list(TRANSFORM ROSBAG_SOURCES PREPEND ${ROOT}/)
   add_library(fuzz_rosbag_lib STATIC ${ROSBAG_SOURCES})
