@@ -159,7 +159,7 @@ class RecordWalker {
     if (!fields.count("conn") || !fields.count("topic")) Fail(record, "a connection without 'conn' and 'topic'");
     if (data_len > kMaxHeaderBytes) Fail(record, "a connection header of " + std::to_string(data_len) + " bytes");
     const Fields header = ParseFields(Read(data, data_len), data);
-    for (const char* name : {"topic", "type", "md5sum", "message_definition"}) {
+    for (const char* name : {"type", "md5sum", "message_definition"}) {
       if (!header.count(name)) Fail(record, std::string("a connection without '") + name + "'");
     }
   }
