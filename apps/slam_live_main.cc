@@ -62,7 +62,6 @@ int main(int argc, char** argv) {
   app.add_option("--depth-queue", o.depth_queue_capacity, "depth frames that may wait")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--slow-mapping-ms", o.slow_mapping_ms, "test: extra ms per map insertion");
   app.add_flag("!--no-status", o.status_line, "no status line on stderr");
   std::string serve, token;
   double serve_linger_s = 0.0;

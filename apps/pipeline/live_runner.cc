@@ -166,10 +166,9 @@ class InputQueues {
 // of losing map content or growing memory).
 class MappingThread {
  public:
-  MappingThread(const map::VoxelMapConfig& config, size_t capacity, double slow_ms,
-                double snapshot_every_s, std::string out_dir, std::string title,
-                view::ViewHub* view)
-      : map_(config), capacity_(capacity), slow_ms_(slow_ms), snapshot_every_s_(snapshot_every_s),
+  MappingThread(const map::VoxelMapConfig& config, size_t capacity, double snapshot_every_s,
+                std::string out_dir, std::string title, view::ViewHub* view)
+      : map_(config), capacity_(capacity), snapshot_every_s_(snapshot_every_s),
         out_dir_(std::move(out_dir)), title_(std::move(title)), view_(view),
         thread_([this] { Loop(); }) {}
   ~MappingThread() { Join(); }
@@ -224,9 +223,6 @@ class MappingThread {
       if (view_) view_->PublishMapChanges(map_.TakeChanges());
       ++insertions_;
       positions_.push_back(item.T_world_cam.translation());
-      if (slow_ms_ > 0) {
-        std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(slow_ms_ * 1e3)));
-      }
       if (snapshot_every_s_ > 0 &&
           std::chrono::steady_clock::now() - last_snapshot >
               std::chrono::duration<double>(snapshot_every_s_)) {
@@ -247,7 +243,7 @@ class MappingThread {
 
   map::ColorVoxelMap map_;
   size_t capacity_;
-  double slow_ms_, snapshot_every_s_;
+  double snapshot_every_s_;
   std::string out_dir_, title_;
   view::ViewHub* view_;
   std::mutex mu_;
@@ -342,7 +338,7 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   if (config.build_map && options.snapshot_every_s > 0) InvalidateOutputSet(options.out_dir);
   if (config.build_map) {
     mapping = std::make_unique<MappingThread>(config.map, options.map_queue_capacity,
-                                              options.slow_mapping_ms, options.snapshot_every_s,
+                                              options.snapshot_every_s,
                                               options.out_dir, options.run_name + " (live)",
                                               options.view);
     pipeline.SetMapSink([&mapping](int64_t, PointCloud cloud, const Eigen::Isometry3d& T) {

@@ -39,7 +39,6 @@ struct LiveOptions {
   bool poses_to_stdout = false;      // TUM lines of the current pose
   std::string pose_udp;              // "HOST:PORT" (loopback or the operator's machine)
   std::string record_dir;            // write everything received as a run directory
-  double slow_mapping_ms = 0.0;      // test hook: extra time per map insertion
   bool status_line = true;           // status on stderr every second
   double reorder_wait_s = 0.05;      // how long an event waits for earlier ones of other sources
   view::ViewHub* view = nullptr;     // --serve: the browser view, fed map changes, poses, images
