@@ -5,9 +5,9 @@
 // and the intrinsics errors (the simulator's run.yaml intrinsics are the true ones).
 // The board: --board COLSxROWS / --square-m, else truth.yaml's chessboard, else the bundled
 // chessboard scenario's 5x4 inner corners of 8 cm.
-#include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -33,8 +33,10 @@ struct Options {
   double square_m = 0.0;
   // Defaults: those of RgbTofCalibrationConfig.
   int upsample = frontend::RgbTofCalibrationConfig{}.amplitude_upsample;
-  std::string tof_distortion = frontend::ToString(frontend::RgbTofCalibrationConfig{}.tof_distortion);
-  std::string rgb_distortion = frontend::ToString(frontend::RgbTofCalibrationConfig{}.rgb_distortion);
+  std::string tof_distortion =
+      frontend::ToString(frontend::RgbTofCalibrationConfig{}.tof_distortion);
+  std::string rgb_distortion =
+      frontend::ToString(frontend::RgbTofCalibrationConfig{}.rgb_distortion);
   int min_views = frontend::RgbTofCalibrationConfig{}.min_views;
   double max_still_motion_px = frontend::RgbTofCalibrationConfig{}.max_still_motion_px;
   bool stereo_fix_intrinsics = false;
@@ -58,9 +60,10 @@ double MaxPixelError(const CameraIntrinsics& truth, const CameraIntrinsics& est)
 
 void PrintIntrinsicsErrors(const char* name, const CameraIntrinsics& truth,
                            const CameraIntrinsics& est) {
-  std::printf("%s_fx_error_px %.4f\n%s_fy_error_px %.4f\n%s_cx_error_px %.4f\n%s_cy_error_px %.4f\n",
-              name, est.fx_px - truth.fx_px, name, est.fy_px - truth.fy_px, name,
-              est.cx_px - truth.cx_px, name, est.cy_px - truth.cy_px);
+  std::printf(
+      "%s_fx_error_px %.4f\n%s_fy_error_px %.4f\n%s_cx_error_px %.4f\n%s_cy_error_px %.4f\n", name,
+      est.fx_px - truth.fx_px, name, est.fy_px - truth.fy_px, name, est.cx_px - truth.cx_px, name,
+      est.cy_px - truth.cy_px);
   std::printf("%s_max_pixel_error_px %.4f\n", name, MaxPixelError(truth, est));
 }
 
@@ -80,8 +83,10 @@ int Run(const Options& o) {
   if (!o.board.empty()) {
     int c = 0, r = 0;
     char x = 0, extra = 0;
-    if (std::sscanf(o.board.c_str(), "%d%c%d%c", &c, &x, &r, &extra) != 3 || (x != 'x' && x != 'X')) {
-      std::fprintf(stderr, "calibrate_rgb_tof: --board: expected COLSxROWS (inner corners), got '%s'\n",
+    if (std::sscanf(o.board.c_str(), "%d%c%d%c", &c, &x, &r, &extra) != 3 ||
+        (x != 'x' && x != 'X')) {
+      std::fprintf(stderr,
+                   "calibrate_rgb_tof: --board: expected COLSxROWS (inner corners), got '%s'\n",
                    o.board.c_str());
       return 2;
     }
@@ -105,7 +110,8 @@ int Run(const Options& o) {
     std::fprintf(stderr, "calibrate_rgb_tof: %s\n", err.c_str());
     return 2;
   }
-  std::fprintf(stderr, "calibrate_rgb_tof: board %dx%d inner corners, %.4f m squares; %zu colour images\n",
+  std::fprintf(stderr,
+               "calibrate_rgb_tof: board %dx%d inner corners, %.4f m squares; %zu colour images\n",
                cfg.board.inner_cols, cfg.board.inner_rows, cfg.board.square_m, run.rgb().size());
   const frontend::RgbTofCalibrationResult r = frontend::CalibrateRgbTof(run, cfg, [](double f) {
     std::fprintf(stderr, "\rcalibrate_rgb_tof: detecting %3.0f%%", 100.0 * f);
@@ -139,9 +145,10 @@ int Run(const Options& o) {
   EmitPose(out, r.T_cam_rgb);
   out << YAML::EndMap;
   char header[256];
-  std::snprintf(header, sizeof(header),
-                "# calibrate_rgb_tof: %d views; RMS reprojection tof %.3f px, rgb %.3f px, stereo %.3f px\n",
-                r.views, r.tof_rms_px, r.rgb_rms_px, r.stereo_rms_px);
+  std::snprintf(
+      header, sizeof(header),
+      "# calibrate_rgb_tof: %d views; RMS reprojection tof %.3f px, rgb %.3f px, stereo %.3f px\n",
+      r.views, r.tof_rms_px, r.rgb_rms_px, r.stereo_rms_px);
   const std::string text = std::string(header) + "# run: " + o.run_dir + "\n" + out.c_str() + "\n";
   if (!o.out_path.empty()) {
     WriteFileAtomic(o.out_path, text);
@@ -169,16 +176,21 @@ int Run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Colour-ToF registration (intrinsics of both cameras and T_cam_rgb) from a chessboard run"};
+  CLI::App app{
+      "Colour-ToF registration (intrinsics of both cameras and T_cam_rgb) from a chessboard run"};
   Options o;
   app.add_option("RUN", o.run_dir, "run directory")->required();
   app.add_option("--out", o.out_path, "output YAML (default: stdout)");
-  app.add_option("--run-yaml", o.run_yaml_path, "also write a complete run.yaml with the new calibration");
+  app.add_option("--run-yaml", o.run_yaml_path,
+                 "also write a complete run.yaml with the new calibration");
   app.add_option("--board", o.board, "inner corners COLSxROWS (default: truth.yaml, else 5x4)");
   app.add_option("--square-m", o.square_m, "square edge, metres (default: truth.yaml, else 0.08)");
-  app.add_option("--upsample", o.upsample, "amplitude upsampling before detection")->capture_default_str();
-  app.add_option("--tof-distortion", o.tof_distortion, "none|k1|k1k2|k1k2p1p2|full")->capture_default_str();
-  app.add_option("--rgb-distortion", o.rgb_distortion, "none|k1|k1k2|k1k2p1p2|full")->capture_default_str();
+  app.add_option("--upsample", o.upsample, "amplitude upsampling before detection")
+      ->capture_default_str();
+  app.add_option("--tof-distortion", o.tof_distortion, "none|k1|k1k2|k1k2p1p2|full")
+      ->capture_default_str();
+  app.add_option("--rgb-distortion", o.rgb_distortion, "none|k1|k1k2|k1k2p1p2|full")
+      ->capture_default_str();
   app.add_option("--min-views", o.min_views, "fewer still views with the board in both: error")
       ->capture_default_str();
   app.add_option("--max-still-motion-px", o.max_still_motion_px,
@@ -186,8 +198,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--stereo-fix-intrinsics", o.stereo_fix_intrinsics,
                "stereoCalibrate keeps the per-camera intrinsics (default: joint refinement)");
-  app.add_flag("!--no-model-selection", o.select_models,
-               "fit exactly the given distortion models (default: the lowest-BIC model up to them)");
+  app.add_flag(
+      "!--no-model-selection", o.select_models,
+      "fit exactly the given distortion models (default: the lowest-BIC model up to them)");
   app.add_flag("--fix-principal-point", o.fix_principal_point,
                "keep run.yaml's principal points (weak view sets)");
   CLI11_PARSE(app, argc, argv);

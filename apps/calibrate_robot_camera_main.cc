@@ -2,9 +2,9 @@
 // (paper section 2; frontend/robot_camera_calibration.h). Writes a YAML with a T_base_cam block
 // that run.yaml accepts, prints the residuals and, when the run has truth.yaml,
 // "rotation_error_deg VALUE".
-#include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>

@@ -22,10 +22,13 @@ void OnSignal(int) { g_stop.store(true); }
 int main(int argc, char** argv) {
   CLI::App app{"serve a saved coloured voxel map (.ot) to a web browser"};
   std::string map_path, trajectory_path, serve = "8080", token;
-  app.add_option("map", map_path, "ColorOcTree .ot file (map.ot)")->required()->check(CLI::ExistingFile);
+  app.add_option("map", map_path, "ColorOcTree .ot file (map.ot)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--trajectory", trajectory_path, "TUM trajectory to draw (T_world_base)")
       ->check(CLI::ExistingFile);
-  app.add_option("--serve", serve, "[HOST:]PORT (HOST defaults to 127.0.0.1)")->capture_default_str();
+  app.add_option("--serve", serve, "[HOST:]PORT (HOST defaults to 127.0.0.1)")
+      ->capture_default_str();
   app.add_option("--token", token, "access token (else env TOFSLAM_VIEW_TOKEN)");
   CLI11_PARSE(app, argc, argv);
 

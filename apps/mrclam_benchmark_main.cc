@@ -36,7 +36,8 @@ int Run(const Args& a) {
   const backend::MrclamData data = backend::LoadMrclam(a.dir, a.robot);
   const std::vector<KeyframeMeasurements> keyframes = backend::MrclamKeyframes(data, a.noise);
   std::cerr << "mrclam_benchmark: robot " << a.robot << ": " << keyframes.size() << " keyframes, "
-            << data.sightings.size() << " landmark sightings (" << data.skipped_sightings << " of robots skipped)\n";
+            << data.sightings.size() << " landmark sightings (" << data.skipped_sightings
+            << " of robots skipped)\n";
   backend::EstimatorOptions options;
   options.point_landmarks = data.landmarks;
   options.has_initial_pose = true;
@@ -56,7 +57,8 @@ int Run(const Args& a) {
     auto est = backend::CreateEstimator(mode, options);
     for (size_t i = 0; i < keyframes.size(); ++i) {
       est->AddKeyframe(keyframes[i]);
-      if (i % 200 == 0) std::cerr << "\r" << mode << " " << i << "/" << keyframes.size() << std::flush;
+      if (i % 200 == 0)
+        std::cerr << "\r" << mode << " " << i << "/" << keyframes.size() << std::flush;
     }
     est->Finish();
     std::cerr << "\r" << mode << " done            \n";
@@ -67,9 +69,10 @@ int Run(const Args& a) {
     const eval::TrajectoryErrors err = eval::EvaluateTrajectory(gt, traj, eo);
     std::printf("%s ate_rmse_m %.4f\n", mode.c_str(), err.ate_rmse_m);
     const backend::EstimatorStats stats = est->Stats();
-    std::printf("%s ate_max_m %.4f\n%s solve_ms_median %.3f\n", mode.c_str(), err.ate_max_m, mode.c_str(),
-                Median(stats.solve_ms));
-    for (const auto& [k, v] : stats.factors) std::printf("%s factors.%s %lld\n", mode.c_str(), k.c_str(), static_cast<long long>(v));
+    std::printf("%s ate_max_m %.4f\n%s solve_ms_median %.3f\n", mode.c_str(), err.ate_max_m,
+                mode.c_str(), Median(stats.solve_ms));
+    for (const auto& [k, v] : stats.factors)
+      std::printf("%s factors.%s %lld\n", mode.c_str(), k.c_str(), static_cast<long long>(v));
     for (const auto& [k, v] : stats.rejections)
       std::printf("%s rejections.%s %lld\n", mode.c_str(), k.c_str(), static_cast<long long>(v));
   }
@@ -84,14 +87,16 @@ int main(int argc, char** argv) {
   app.add_option("dir", a.dir, "MR.CLAM dataset folder")->required()->check(CLI::ExistingDirectory);
   app.add_option("--robot", a.robot, "robot number (Robot{N}_*.dat)")->check(CLI::Range(1, 5));
   app.add_option("--window-size", a.window_size, "window keyframes")->check(CLI::Range(2, 1000));
-  app.add_option("--config", a.config, "estimator YAML (backend/estimator_config_io.h)")->check(CLI::ExistingFile);
+  app.add_option("--config", a.config, "estimator YAML (backend/estimator_config_io.h)")
+      ->check(CLI::ExistingFile);
   app.add_option("--sigma-range", a.noise.sigma_range_m, "range sigma, m");
   app.add_option("--sigma-bearing", a.noise.sigma_bearing_rad, "bearing sigma, rad");
   app.add_option("--alpha-forward", a.noise.alpha_forward, "odometry forward noise, m per m");
   app.add_option("--alpha-turn", a.noise.alpha_turn, "odometry turn noise, rad per rad");
   app.add_option("--rate-rad", a.noise.rate_rad, "odometry heading random walk, rad/sqrt(s)");
   app.add_option("--rate-m", a.noise.rate_m, "odometry position random walk, m/sqrt(s)");
-  app.add_option("--keyframe-interval", a.noise.max_keyframe_interval_s, "max seconds between keyframes");
+  app.add_option("--keyframe-interval", a.noise.max_keyframe_interval_s,
+                 "max seconds between keyframes");
   CLI11_PARSE(app, argc, argv);
   try {
     return Run(a);

@@ -20,23 +20,25 @@ struct Args {
 
 int Run(const Args& a) {
   const tofslam::backend::PoseGraph graph = tofslam::backend::ReadG2o(a.in);
-  std::cerr << "pose_graph_optimize: " << a.in << ": " << graph.vertices.size() << " vertices, " << graph.edges.size()
-            << " edges, " << graph.dimension << "D; optimizing " << a.options.cost << " from " << a.options.init << "\n";
+  std::cerr << "pose_graph_optimize: " << a.in << ": " << graph.vertices.size() << " vertices, "
+            << graph.edges.size() << " edges, " << graph.dimension << "D; optimizing "
+            << a.options.cost << " from " << a.options.init << "\n";
   const tofslam::backend::PoseGraphResult r = tofslam::backend::OptimizePoseGraph(graph, a.options);
   // Never write a graph the optimizer broke (the reader's checks should make this impossible).
   for (const auto& [id, T] : r.poses) {
     if (!T.matrix().allFinite()) {
-      throw std::runtime_error("the optimization produced a non-finite pose for vertex " + std::to_string(id) +
-                               "; " + a.out + " not written");
+      throw std::runtime_error("the optimization produced a non-finite pose for vertex " +
+                               std::to_string(id) + "; " + a.out + " not written");
     }
   }
   tofslam::backend::WriteG2o(a.out, graph, r.poses);
-  std::printf("vertices %zu\nedges %zu\ncost %s\ninit %s\n", graph.vertices.size(), graph.edges.size(),
-              a.options.cost.c_str(), a.options.init.c_str());
+  std::printf("vertices %zu\nedges %zu\ncost %s\ninit %s\n", graph.vertices.size(),
+              graph.edges.size(), a.options.cost.c_str(), a.options.init.c_str());
   std::printf("initial_F %.6g\ninitial_chi2 %.6g\n", r.initial_F, r.initial_chi2);
-  std::printf("F %.6g\nchi2 %.6g\nobjective %.6g\n", r.F, r.chi2, a.options.cost == "chordal" ? r.F : r.chi2);
-  std::printf("iterations %d\nconverged %d\ninit_s %.3f\nsolve_s %.3f\n", r.iterations, r.converged ? 1 : 0, r.init_s,
-              r.solve_s);
+  std::printf("F %.6g\nchi2 %.6g\nobjective %.6g\n", r.F, r.chi2,
+              a.options.cost == "chordal" ? r.F : r.chi2);
+  std::printf("iterations %d\nconverged %d\ninit_s %.3f\nsolve_s %.3f\n", r.iterations,
+              r.converged ? 1 : 0, r.init_s, r.solve_s);
   return 0;
 }
 
@@ -49,7 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("out", a.out, "output .g2o")->required();
   app.add_option("--cost", a.options.cost, "objective: chi2 (g2o) or chordal (SE-Sync F)")
       ->check(CLI::IsMember({"chi2", "chordal"}));
-  app.add_option("--init", a.options.init, "initialization: chordal relaxation or the file's vertices")
+  app.add_option("--init", a.options.init,
+                 "initialization: chordal relaxation or the file's vertices")
       ->check(CLI::IsMember({"chordal", "file"}));
   app.add_option("--max-iterations", a.options.max_iterations, "Levenberg-Marquardt iterations");
   CLI11_PARSE(app, argc, argv);

@@ -34,18 +34,22 @@ int main(int argc, char** argv) {
   tofslam::RosbagImportOptions bag;
   app.add_option("--format", format, "source layout: 7scenes (folder) or rosbag (ROS 1 .bag)")
       ->check(CLI::IsMember({"7scenes", "rosbag"}));
-  app.add_option("--rate", rate_hz, "7scenes: frame rate for stamps (Hz)")->check(CLI::PositiveNumber);
+  app.add_option("--rate", rate_hz, "7scenes: frame rate for stamps (Hz)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--default-intrinsics", default_intrinsics,
                "7scenes: without camera-intrinsics.txt, use the nominal 585 px calibration");
   app.add_option("--depth-topic", bag.depth_topic, "rosbag: depth Image topic (default: by type)");
   app.add_option("--amplitude-topic", bag.amplitude_topic, "rosbag: amplitude Image topic");
   app.add_option("--color-topic", bag.color_topic, "rosbag: colour Image or CompressedImage topic");
-  app.add_option("--joint-state-topic", bag.joint_state_topic, "rosbag: JointState topic of the wheels");
-  app.add_option("--odometry-topic", bag.odometry_topic,
-                 "rosbag: nav_msgs/Odometry used as the robot's odometry (default: the one Odometry "
-                 "topic, when the bag has no JointState)");
+  app.add_option("--joint-state-topic", bag.joint_state_topic,
+                 "rosbag: JointState topic of the wheels");
+  app.add_option(
+      "--odometry-topic", bag.odometry_topic,
+      "rosbag: nav_msgs/Odometry used as the robot's odometry (default: the one Odometry "
+      "topic, when the bag has no JointState)");
   app.add_option("--wheel-joints", wheel_joints, "rosbag: LEFT,RIGHT[,STEERING] joint names");
-  app.add_option("--groundtruth-topic", bag.groundtruth_topic, "rosbag: PoseStamped or Odometry ground truth");
+  app.add_option("--groundtruth-topic", bag.groundtruth_topic,
+                 "rosbag: PoseStamped or Odometry ground truth");
   app.add_option("--groundtruth-tf", bag.groundtruth_tf,
                  "rosbag: PARENT:CHILD, ground truth from the /tf transforms PARENT -> CHILD");
   app.add_flag("--groundtruth-is-camera", bag.groundtruth_is_camera,
@@ -54,7 +58,8 @@ int main(int argc, char** argv) {
   app.add_option("--calibration", bag.calibration_yaml,
                  "rosbag: run.yaml for what a bag does not carry (wheels, ToF range)");
   app.add_option("--landmarks", bag.landmarks_yaml, "rosbag: landmarks.yaml to copy into the run");
-  app.add_option("--depth-scale", bag.depth_scale_per_m, "rosbag: depth PNG values per metre (0: automatic)");
+  app.add_option("--depth-scale", bag.depth_scale_per_m,
+                 "rosbag: depth PNG values per metre (0: automatic)");
   app.add_option("SRC", src, "source folder (7scenes) or bag file (rosbag)")->required();
   app.add_option("DST", dst, "run directory to write")->required();
   CLI11_PARSE(app, argc, argv);

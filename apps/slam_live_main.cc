@@ -12,20 +12,20 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
-#include <thread>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
+#include "apps/pipeline/bag_replay.h"
 #include "apps/pipeline/live_runner.h"
+#include "apps/pipeline/sim_live.h"
 #include "apps/pipeline/view_feed.h"
 #include "apps/view/view_server.h"
 #include "sensors/replay_source.h"
 #include "sensors/run_config_io.h"
 #include "sensors/run_reader.h"
 #include "sensors/source_factory.h"
-#include "apps/pipeline/bag_replay.h"
-#include "apps/pipeline/sim_live.h"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", o.out_dir, "output directory")->capture_default_str();
   app.add_option("--mode", o.mode, "window, kf, odometry or icp")
       ->check(CLI::IsMember({"window", "kf", "odometry", "icp"}));
-  app.add_option("--config", o.config_path, "pipeline configuration YAML")->check(CLI::ExistingFile);
+  app.add_option("--config", o.config_path, "pipeline configuration YAML")
+      ->check(CLI::ExistingFile);
   app.add_option("--set", o.overrides,
                  "KEY.PATH=VALUE: one config field, as in the YAML (e.g. icp.max_iterations=20)");
   app.add_option("--calibration", calibration, "run.yaml with the device calibration")
@@ -93,8 +94,8 @@ int main(int argc, char** argv) {
       if (spec.rfind("replay:", 0) == 0) {
         run_dir = spec.substr(7);
       } else if (spec.rfind("rosbag:", 0) == 0) {
-        bags.push_back(std::make_unique<tofslam::pipeline::BagReplayDir>(spec.substr(7), calibration,
-                                                                         landmarks_path));
+        bags.push_back(std::make_unique<tofslam::pipeline::BagReplayDir>(
+            spec.substr(7), calibration, landmarks_path));
         run_dir = bags.back()->run_dir();
       } else if (spec.rfind("sim:", 0) == 0) {
         run_dir = tofslam::pipeline::SimulateForLive(spec.substr(4), seed, o.out_dir);

@@ -3,8 +3,8 @@
 // Runs the SLAM pipeline on a logged run and writes trajectory, keyframes, map and report.
 #include <CLI/CLI.hpp>
 #include <atomic>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -17,14 +17,16 @@ void OnSignal(int) { g_stop.store(true); }
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"tofslam on a logged run: trajectory.tum, keyframes.tum, map.{bt,ot,ply}, "
-               "map_top.png, map_side.png, report.json"};
+  CLI::App app{
+      "tofslam on a logged run: trajectory.tum, keyframes.tum, map.{bt,ot,ply}, "
+      "map_top.png, map_side.png, report.json"};
   tofslam::pipeline::OfflineOptions o;
   double fx = 0;
   app.add_option("RUN", o.run_dir, "run directory (or TUM / imported 7-Scenes folder)")->required();
   app.add_option("--mode", o.mode, "estimator: window (default), kf, odometry, icp")
       ->check(CLI::IsMember({"window", "kf", "odometry", "icp"}));
-  app.add_option("--config", o.config_path, "pipeline configuration YAML")->check(CLI::ExistingFile);
+  app.add_option("--config", o.config_path, "pipeline configuration YAML")
+      ->check(CLI::ExistingFile);
   app.add_option("--set", o.overrides,
                  "KEY.PATH=VALUE: one config field, as in the YAML (e.g. icp.max_iterations=20)");
   app.add_option("--out", o.out_dir, "output directory")->capture_default_str();
@@ -32,7 +34,8 @@ int main(int argc, char** argv) {
                "re-optimize every keyframe in one batch at the end and map from those poses");
   app.add_flag("!--no-progress", o.progress, "no progress line on stderr");
   app.add_option("--rosbag-out", o.rosbag_out,
-                 "also write the estimate (Path, Odometry, /tf) and the map (PointCloud2, MarkerArray) as a ROS bag");
+                 "also write the estimate (Path, Odometry, /tf) and the map (PointCloud2, "
+                 "MarkerArray) as a ROS bag");
   app.add_flag("!--no-map", o.build_map, "do not build the voxel map (trajectory and report only)");
   app.add_option("--fx", fx, "focal length (px) for TUM folders without run.yaml");
   CLI11_PARSE(app, argc, argv);

@@ -55,7 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--misidentify", misids, "render tag ID with another id: ID,RENDERED_ID");
   app.add_option("--kidnap", kidnaps,
                  "kidnap: at START_S the robot is lifted and carried DISTANCE_M along its path "
-                 "(negative: back) during DURATION_S, encoders and cameras off: START_S,DURATION_S,DISTANCE_M");
+                 "(negative: back) during DURATION_S, encoders and cameras off: "
+                 "START_S,DURATION_S,DISTANCE_M");
   app.add_option("--survey-noise-m", opt.survey_noise_m,
                  "perturb landmarks.yaml positions (sigma per axis, m)");
   app.add_option("--survey-noise-deg", opt.survey_noise_deg,
@@ -64,7 +65,8 @@ int main(int argc, char** argv) {
   try {
     std::vector<double> v;
     for (const std::string& s : slips) {
-      if (!ParseNumbers(s, 3, &v)) throw std::invalid_argument("--slip-burst '" + s + "': need START,DURATION,FRACTION");
+      if (!ParseNumbers(s, 3, &v))
+        throw std::invalid_argument("--slip-burst '" + s + "': need START,DURATION,FRACTION");
       tofslam::sim::SlipBurst b;
       b.start_s = v[0];
       b.duration_s = v[1];
@@ -72,21 +74,26 @@ int main(int argc, char** argv) {
       opt.extra_faults.slip_bursts.push_back(b);
     }
     for (const std::string& s : gaps) {
-      if (!ParseNumbers(s, 2, &v)) throw std::invalid_argument("--depth-gap '" + s + "': need START,DURATION");
+      if (!ParseNumbers(s, 2, &v))
+        throw std::invalid_argument("--depth-gap '" + s + "': need START,DURATION");
       opt.extra_faults.depth_gaps.push_back({v[0], v[1]});
     }
     for (const std::string& s : moves) {
-      if (!ParseNumbers(s, 4, &v)) throw std::invalid_argument("--move-landmark '" + s + "': need ID,DX,DY,DZ");
+      if (!ParseNumbers(s, 4, &v))
+        throw std::invalid_argument("--move-landmark '" + s + "': need ID,DX,DY,DZ");
       opt.extra_faults.moved_landmarks.push_back(
           {static_cast<int>(v[0]), Eigen::Vector3d(v[1], v[2], v[3])});
     }
     for (const std::string& s : misids) {
-      if (!ParseNumbers(s, 2, &v)) throw std::invalid_argument("--misidentify '" + s + "': need ID,RENDERED_ID");
-      opt.extra_faults.misidentified_tags.push_back({static_cast<int>(v[0]), static_cast<int>(v[1])});
+      if (!ParseNumbers(s, 2, &v))
+        throw std::invalid_argument("--misidentify '" + s + "': need ID,RENDERED_ID");
+      opt.extra_faults.misidentified_tags.push_back(
+          {static_cast<int>(v[0]), static_cast<int>(v[1])});
     }
     for (const std::string& s : kidnaps) {
       tofslam::sim::Kidnap k;
-      if (!ParseNumbers(s, 3, &v)) throw std::invalid_argument("--kidnap '" + s + "': need START,DURATION,DISTANCE");
+      if (!ParseNumbers(s, 3, &v))
+        throw std::invalid_argument("--kidnap '" + s + "': need START,DURATION,DISTANCE");
       k.start_s = v[0];
       k.duration_s = v[1];
       k.distance_m = v[2];
@@ -96,7 +103,8 @@ int main(int argc, char** argv) {
     }
     const std::string path = tofslam::sim::ResolveScenarioPath(scenario_name);
     if (path.empty()) {
-      throw std::invalid_argument("scenario '" + scenario_name + "' is neither a file nor a bundled scenario in " +
+      throw std::invalid_argument("scenario '" + scenario_name +
+                                  "' is neither a file nor a bundled scenario in " +
                                   tofslam::sim::BundledScenarioDir());
     }
     const tofslam::sim::Scenario scenario = tofslam::sim::LoadScenario(path);

@@ -10,7 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "backend/estimator_config.h"  // RobustLossConfig
-#include "sensors/geometry.h"         // Matrix6d, Vector6d
+#include "sensors/geometry.h"          // Matrix6d, Vector6d
 
 namespace tofslam::backend {
 
@@ -42,7 +42,8 @@ inline ceres::LossFunction* MakeLoss(const RobustLossConfig& c) {
 // Information of independent translation (m) and rotation (rad) errors.
 inline Matrix6d DiagonalInformation(double sigma_m, double sigma_rad) {
   Vector6d d;
-  d << Eigen::Vector3d::Constant(1.0 / (sigma_m * sigma_m)), Eigen::Vector3d::Constant(1.0 / (sigma_rad * sigma_rad));
+  d << Eigen::Vector3d::Constant(1.0 / (sigma_m * sigma_m)),
+      Eigen::Vector3d::Constant(1.0 / (sigma_rad * sigma_rad));
   return d.asDiagonal();
 }
 

@@ -10,7 +10,8 @@ namespace tofslam::backend {
 
 std::vector<std::string> EstimatorModes() { return {"window", "kf", "odometry", "icp"}; }
 
-std::unique_ptr<Estimator> CreateEstimator(const std::string& mode, const EstimatorOptions& options) {
+std::unique_ptr<Estimator> CreateEstimator(const std::string& mode,
+                                           const EstimatorOptions& options) {
   if (mode == "window") {
     if (auto e = options.window.Validate(); !e.empty()) throw std::invalid_argument(e);
     return std::make_unique<SlidingWindowSmoother>(options);
@@ -19,7 +20,8 @@ std::unique_ptr<Estimator> CreateEstimator(const std::string& mode, const Estima
     if (auto e = options.kf.Validate(); !e.empty()) throw std::invalid_argument(e);
     return std::make_unique<KalmanFilter>(options);
   }
-  if (mode == "odometry") return std::make_unique<DeadReckoning>(DeadReckoning::Primary::kOdometry, options);
+  if (mode == "odometry")
+    return std::make_unique<DeadReckoning>(DeadReckoning::Primary::kOdometry, options);
   if (mode == "icp") return std::make_unique<DeadReckoning>(DeadReckoning::Primary::kIcp, options);
   throw std::invalid_argument("unknown estimator mode '" + mode + "' (window, kf, odometry, icp)");
 }

@@ -25,20 +25,24 @@ struct FinalizedKeyframe {
 };
 
 struct EstimatorStats {
-  std::map<std::string, int64_t> factors;     // "odometry", "icp", "landmark", "range_bearing", "planar", "prior"
-  std::map<std::string, int64_t> rejections;  // reason -> count ("landmark_chi2", "landmark_unknown_id", ...)
-  std::vector<double> solve_ms;               // one per AddKeyframe
+  std::map<std::string, int64_t>
+      factors;  // "odometry", "icp", "landmark", "range_bearing", "planar", "prior"
+  std::map<std::string, int64_t>
+      rejections;                // reason -> count ("landmark_chi2", "landmark_unknown_id", ...)
+  std::vector<double> solve_ms;  // one per AddKeyframe
 };
 
 class Estimator {
  public:
   virtual ~Estimator() = default;
-  virtual std::string Name() const = 0;                        // "window", "kf", "odometry", "icp"
+  virtual std::string Name() const = 0;                         // "window", "kf", "odometry", "icp"
   virtual void AddKeyframe(const KeyframeMeasurements& m) = 0;  // in stamp order
-  virtual Eigen::Isometry3d LatestPose() const = 0;             // T_world_base of the newest keyframe
-  virtual std::map<int64_t, Eigen::Isometry3d> Poses() const = 0;  // every keyframe, finalized included
-  virtual std::vector<FinalizedKeyframe> TakeFinalized() = 0;   // newly final keyframes since the last call
-  virtual void Finish() = 0;                                    // finalize everything left
+  virtual Eigen::Isometry3d LatestPose() const = 0;  // T_world_base of the newest keyframe
+  virtual std::map<int64_t, Eigen::Isometry3d> Poses()
+      const = 0;  // every keyframe, finalized included
+  virtual std::vector<FinalizedKeyframe>
+  TakeFinalized() = 0;        // newly final keyframes since the last call
+  virtual void Finish() = 0;  // finalize everything left
   virtual EstimatorStats Stats() const = 0;
   // A loop closure moved the map: re-express the state that is still open (not finalized) in the
   // corrected world frame, x_new = T_new_old * x_old (a rigid correction; the window moves its
@@ -50,9 +54,11 @@ class Estimator {
 };
 
 struct EstimatorOptions {
-  Eigen::Isometry3d T_base_cam = Eigen::Isometry3d::Identity();  // landmark observations are T_cam_tag
-  LandmarkMap landmarks;                                         // known tags, may be empty
-  std::map<int, Eigen::Vector2d> point_landmarks;  // known point landmarks (range-bearing), may be empty
+  Eigen::Isometry3d T_base_cam =
+      Eigen::Isometry3d::Identity();  // landmark observations are T_cam_tag
+  LandmarkMap landmarks;              // known tags, may be empty
+  std::map<int, Eigen::Vector2d>
+      point_landmarks;  // known point landmarks (range-bearing), may be empty
   // Else: identity, or the first landmark fix when a known tag is seen in the first keyframe.
   bool has_initial_pose = false;
   Eigen::Isometry3d T_world_base_initial = Eigen::Isometry3d::Identity();
@@ -62,7 +68,8 @@ struct EstimatorOptions {
 
 // Modes: "window", "kf", "odometry", "icp". Throws std::invalid_argument on an unknown mode or an
 // invalid configuration.
-std::unique_ptr<Estimator> CreateEstimator(const std::string& mode, const EstimatorOptions& options);
+std::unique_ptr<Estimator> CreateEstimator(const std::string& mode,
+                                           const EstimatorOptions& options);
 
 // Names accepted by CreateEstimator.
 std::vector<std::string> EstimatorModes();

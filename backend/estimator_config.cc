@@ -8,7 +8,8 @@ bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 }  // namespace
 
 std::string RobustLossConfig::Validate(const std::string& prefix) const {
-  if (type != "none" && type != "huber" && type != "cauchy") return prefix + ".type: must be none, huber or cauchy";
+  if (type != "none" && type != "huber" && type != "cauchy")
+    return prefix + ".type: must be none, huber or cauchy";
   if (!Positive(scale_sigma)) return prefix + ".scale_sigma: must be > 0";
   return "";
 }
@@ -17,10 +18,13 @@ std::string RelocalizationConfig::Validate(const std::string& prefix) const {
   if (min_tags < 2) return prefix + ".min_tags: must be >= 2 (one tag: min_keyframes_single_tag)";
   if (min_keyframes_single_tag < 2) return prefix + ".min_keyframes_single_tag: must be >= 2";
   if (!Positive(agreement_m)) return prefix + ".agreement_m: must be > 0";
-  if (!Positive(agreement_deg) || agreement_deg >= 180) return prefix + ".agreement_deg: must be in (0, 180)";
+  if (!Positive(agreement_deg) || agreement_deg >= 180)
+    return prefix + ".agreement_deg: must be in (0, 180)";
   if (!Positive(max_age_s)) return prefix + ".max_age_s: must be > 0";
-  if (!Positive(single_tag_max_correction_m)) return prefix + ".single_tag_max_correction_m: must be > 0";
-  if (max_lost_keyframes < 0 || max_lost_keyframes > 1000) return prefix + ".max_lost_keyframes: must be in [0, 1000]";
+  if (!Positive(single_tag_max_correction_m))
+    return prefix + ".single_tag_max_correction_m: must be > 0";
+  if (max_lost_keyframes < 0 || max_lost_keyframes > 1000)
+    return prefix + ".max_lost_keyframes: must be in [0, 1000]";
   return "";
 }
 
@@ -28,7 +32,8 @@ std::string WindowConfig::Validate() const {
   if (window_size < 2) return "window.window_size: must be >= 2";
   if (max_iterations < 1) return "window.max_iterations: must be >= 1";
   if (!Positive(max_solve_time_s)) return "window.max_solve_time_s: must be > 0";
-  if (linear_solver != "dense" && linear_solver != "sparse") return "window.linear_solver: must be dense or sparse";
+  if (linear_solver != "dense" && linear_solver != "sparse")
+    return "window.linear_solver: must be dense or sparse";
   if (auto e = icp_loss.Validate("window.icp_loss"); !e.empty()) return e;
   if (auto e = landmark_loss.Validate("window.landmark_loss"); !e.empty()) return e;
   if (!Positive(tag_gate_chi2)) return "window.tag_gate_chi2: must be > 0";

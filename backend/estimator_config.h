@@ -28,7 +28,7 @@ struct RelocalizationConfig {
   double single_tag_max_correction_m = 3.0;
   double agreement_m = 0.2;
   double agreement_deg = 5.0;
-  double max_age_s = 20.0;           // rejected fixes older than this (before the newest) are forgotten
+  double max_age_s = 20.0;  // rejected fixes older than this (before the newest) are forgotten
   // Window only: after a keyframe with no relative measurement at all (a kidnap: encoders and
   // cameras off) the window keeps every keyframe since then, at most this many, until an absolute
   // fix re-anchors them together (0: marginalize as usual).
@@ -37,9 +37,9 @@ struct RelocalizationConfig {
 };
 
 struct WindowConfig {
-  int window_size = 10;              // keyframes kept as variables; older ones are marginalized
-  int max_iterations = 10;           // Levenberg-Marquardt iterations per update
-  double max_solve_time_s = 0.05;    // Ceres time budget per update
+  int window_size = 10;            // keyframes kept as variables; older ones are marginalized
+  int max_iterations = 10;         // Levenberg-Marquardt iterations per update
+  double max_solve_time_s = 0.05;  // Ceres time budget per update
   // "sparse" (SuiteSparse SPARSE_NORMAL_CHOLESKY) or "dense" (DENSE_NORMAL_CHOLESKY). bench/
   // backend_bench (BM_WindowUpdate/0 dense, /1 sparse) measured 1.70 ms dense, 1.32 ms sparse per
   // 10-keyframe update here: sparse is the default.
@@ -48,10 +48,11 @@ struct WindowConfig {
   RobustLossConfig landmark_loss{"cauchy", 2.0};
   // chi2 gate of a landmark observation against the prediction (innovation covariance includes the
   // window's marginal covariance of the pose): 6-dof tag poses and 2-dof range-bearing sightings.
-  double tag_gate_chi2 = 22.46;          // chi2(6) at 99.9 %
+  double tag_gate_chi2 = 22.46;            // chi2(6) at 99.9 %
   double range_bearing_gate_chi2 = 13.82;  // chi2(2) at 99.9 %
   // No gate may lock the estimator out: after this many consecutive rejections the next
-  // observation is accepted anyway (robust loss still applies) and counted as "landmark_gate_reopened".
+  // observation is accepted anyway (robust loss still applies) and counted as
+  // "landmark_gate_reopened".
   int gate_reopen_after = 4;
   // Soft planar-motion prior on every keyframe (z, roll, pitch); off for 6-DoF platforms.
   bool planar_prior = true;
@@ -60,7 +61,8 @@ struct WindowConfig {
   // Prior on the first keyframe (gauge), when the initial pose is given or defaults to identity.
   double first_pose_sigma_m = 0.001;
   double first_pose_sigma_rad = 0.001;
-  // Prior on the first keyframe when it was initialized from a landmark fix (the landmark anchors it).
+  // Prior on the first keyframe when it was initialized from a landmark fix (the landmark anchors
+  // it).
   double landmark_init_sigma_m = 1.0;
   double landmark_init_sigma_rad = 1.0;
   RelocalizationConfig relocalization;
@@ -70,7 +72,7 @@ struct WindowConfig {
 struct KalmanConfig {
   // Mahalanobis gates (chi2 with 3 dof for the planar tag fix and the ICP displacement, 2 dof for
   // range-bearing).
-  double tag_gate_chi2 = 16.27;            // chi2(3) at 99.9 %
+  double tag_gate_chi2 = 16.27;  // chi2(3) at 99.9 %
   double icp_gate_chi2 = 16.27;
   double range_bearing_gate_chi2 = 13.82;  // chi2(2) at 99.9 %
   // After this many consecutive rejections the next measurement is applied with its covariance

@@ -20,16 +20,22 @@ namespace tofslam::backend {
 
 std::string GlobalGraphConfig::Validate() const {
   std::ostringstream e;
-  if (!(switch_prior_sigma > 0) || !std::isfinite(switch_prior_sigma)) e << "switch_prior_sigma: must be > 0";
-  else if (!(switch_off_below >= 0 && switch_off_below <= 1)) e << "switch_off_below: must be in [0, 1]";
-  else if (max_iterations < 1) e << "max_iterations: must be >= 1";
-  else if (!(max_solve_time_s > 0)) e << "max_solve_time_s: must be > 0";
-  else if (landmark_outlier_rounds < 0) e << "landmark_outlier_rounds: must be >= 0";
+  if (!(switch_prior_sigma > 0) || !std::isfinite(switch_prior_sigma))
+    e << "switch_prior_sigma: must be > 0";
+  else if (!(switch_off_below >= 0 && switch_off_below <= 1))
+    e << "switch_off_below: must be in [0, 1]";
+  else if (max_iterations < 1)
+    e << "max_iterations: must be >= 1";
+  else if (!(max_solve_time_s > 0))
+    e << "max_solve_time_s: must be > 0";
+  else if (landmark_outlier_rounds < 0)
+    e << "landmark_outlier_rounds: must be >= 0";
   return e.str();
 }
 
 struct GlobalKeyframeGraph::Impl {
-  Impl(const EstimatorOptions& o, const GlobalGraphConfig& c) : options(o), config(c), problem(ProblemOptions()) {}
+  Impl(const EstimatorOptions& o, const GlobalGraphConfig& c)
+      : options(o), config(c), problem(ProblemOptions()) {}
 
   EstimatorOptions options;
   GlobalGraphConfig config;
@@ -53,9 +59,10 @@ struct GlobalKeyframeGraph::Impl {
     const WindowConfig& wc = options.window;
     for (const LandmarkObservation& obs : m.landmarks) {
       if (const Landmark* tag = options.landmarks.Find(obs.tag_id)) {
-        landmark_residuals.push_back(problem.AddResidualBlock(
-            KnownTagFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information, tag->T_world_tag),
-            MakeLoss(wc.landmark_loss), pose->t, pose->q));
+        landmark_residuals.push_back(
+            problem.AddResidualBlock(KnownTagFactor::Create(options.T_base_cam, obs.T_cam_tag,
+                                                            obs.information, tag->T_world_tag),
+                                     MakeLoss(wc.landmark_loss), pose->t, pose->q));
       } else {
         auto it = tags.find(obs.tag_id);
         if (it == tags.end()) {
@@ -65,8 +72,8 @@ struct GlobalKeyframeGraph::Impl {
           it = tags.emplace(obs.tag_id, std::move(v)).first;
         }
         landmark_residuals.push_back(problem.AddResidualBlock(
-            TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information), MakeLoss(wc.landmark_loss),
-            pose->t, pose->q, it->second->t, it->second->q));
+            TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information),
+            MakeLoss(wc.landmark_loss), pose->t, pose->q, it->second->t, it->second->q));
       }
       ++stats.factors["landmark"];
     }
@@ -74,7 +81,8 @@ struct GlobalKeyframeGraph::Impl {
       auto it = options.point_landmarks.find(obs.landmark_id);
       if (it == options.point_landmarks.end()) continue;
       landmark_residuals.push_back(problem.AddResidualBlock(
-          RangeBearingFactor::Create(it->second, obs.range_m, obs.bearing_rad, obs.sigma_range_m, obs.sigma_bearing_rad),
+          RangeBearingFactor::Create(it->second, obs.range_m, obs.bearing_rad, obs.sigma_range_m,
+                                     obs.sigma_bearing_rad),
           MakeLoss(wc.landmark_loss), pose->t, pose->q));
       ++stats.factors["range_bearing"];
     }
@@ -84,18 +92,19 @@ struct GlobalKeyframeGraph::Impl {
   void AddRelative(const KeyframeMeasurements& m, PoseBlock* prev, PoseBlock* cur) {
     const WindowConfig& wc = options.window;
     if (m.has_odometry) {
-      problem.AddResidualBlock(RelativePoseFactor::Create(m.odometry.T_a_b, m.odometry.information), nullptr, prev->t,
-                               prev->q, cur->t, cur->q);
+      problem.AddResidualBlock(RelativePoseFactor::Create(m.odometry.T_a_b, m.odometry.information),
+                               nullptr, prev->t, prev->q, cur->t, cur->q);
       ++stats.factors["odometry"];
     }
     if (m.has_icp) {
-      problem.AddResidualBlock(RelativePoseFactor::Create(m.icp.T_a_b, m.icp.information), MakeLoss(wc.icp_loss),
-                               prev->t, prev->q, cur->t, cur->q);
+      problem.AddResidualBlock(RelativePoseFactor::Create(m.icp.T_a_b, m.icp.information),
+                               MakeLoss(wc.icp_loss), prev->t, prev->q, cur->t, cur->q);
       ++stats.factors["icp"];
     }
     if (!m.has_odometry && !m.has_icp) {
-      problem.AddResidualBlock(RelativePoseFactor::Create(Eigen::Isometry3d::Identity(), DiagonalInformation(1.0, 1.0)),
-                               nullptr, prev->t, prev->q, cur->t, cur->q);
+      problem.AddResidualBlock(
+          RelativePoseFactor::Create(Eigen::Isometry3d::Identity(), DiagonalInformation(1.0, 1.0)),
+          nullptr, prev->t, prev->q, cur->t, cur->q);
     }
   }
 
@@ -108,7 +117,8 @@ struct GlobalKeyframeGraph::Impl {
       const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
       Eigen::VectorXd r(cost->num_residuals());
       cost->Evaluate(params.data(), r.data(), nullptr);
-      const double gate = r.size() == 2 ? options.window.range_bearing_gate_chi2 : options.window.tag_gate_chi2;
+      const double gate =
+          r.size() == 2 ? options.window.range_bearing_gate_chi2 : options.window.tag_gate_chi2;
       if (!(r.squaredNorm() <= gate)) {
         problem.RemoveResidualBlock(id);
         ++stats.rejections["global_landmark_chi2"];
@@ -135,13 +145,15 @@ struct GlobalKeyframeGraph::Impl {
   }
 };
 
-GlobalKeyframeGraph::GlobalKeyframeGraph(const EstimatorOptions& options, const GlobalGraphConfig& config)
+GlobalKeyframeGraph::GlobalKeyframeGraph(const EstimatorOptions& options,
+                                         const GlobalGraphConfig& config)
     : impl_(std::make_unique<Impl>(options, config)) {
   if (auto e = config.Validate(); !e.empty()) throw std::invalid_argument("global graph: " + e);
 }
 GlobalKeyframeGraph::~GlobalKeyframeGraph() = default;
 
-void GlobalKeyframeGraph::AddKeyframe(const KeyframeMeasurements& m, const Eigen::Isometry3d& guess) {
+void GlobalKeyframeGraph::AddKeyframe(const KeyframeMeasurements& m,
+                                      const Eigen::Isometry3d& guess) {
   Impl& g = *impl_;
   auto p = std::make_unique<PoseBlock>();
   PoseBlock* cur = p.get();
@@ -151,8 +163,9 @@ void GlobalKeyframeGraph::AddKeyframe(const KeyframeMeasurements& m, const Eigen
     const Eigen::Isometry3d T0 = InitialPose(g.options, m, &from_landmark);
     cur->Set(T0);
     g.AddPoseBlocks(cur);
-    const Matrix6d info = from_landmark ? DiagonalInformation(wc.landmark_init_sigma_m, wc.landmark_init_sigma_rad)
-                                        : DiagonalInformation(wc.first_pose_sigma_m, wc.first_pose_sigma_rad);
+    const Matrix6d info =
+        from_landmark ? DiagonalInformation(wc.landmark_init_sigma_m, wc.landmark_init_sigma_rad)
+                      : DiagonalInformation(wc.first_pose_sigma_m, wc.first_pose_sigma_rad);
     g.problem.AddResidualBlock(PosePriorFactor::Create(T0, info), nullptr, cur->t, cur->q);
     ++g.stats.factors["prior"];
   } else {
@@ -161,8 +174,9 @@ void GlobalKeyframeGraph::AddKeyframe(const KeyframeMeasurements& m, const Eigen
     g.AddRelative(m, g.poses.at(g.last_id).get(), cur);
   }
   if (wc.planar_prior) {
-    g.problem.AddResidualBlock(PlanarPriorFactor::Create(wc.planar_sigma_z_m, wc.planar_sigma_tilt_rad), nullptr,
-                               cur->t, cur->q);
+    g.problem.AddResidualBlock(
+        PlanarPriorFactor::Create(wc.planar_sigma_z_m, wc.planar_sigma_tilt_rad), nullptr, cur->t,
+        cur->q);
   }
   g.AddLandmarks(m, cur);
   g.last_id = m.keyframe_id;
@@ -180,8 +194,8 @@ int GlobalKeyframeGraph::AddLoop(const LoopConstraint& loop) {
   g.problem.AddParameterBlock(s, 1);
   g.problem.SetParameterLowerBound(s, 0, 0.0);
   g.problem.SetParameterUpperBound(s, 0, 1.0);
-  g.problem.AddResidualBlock(SwitchableLoopFactor::Create(loop.T_a_b, loop.information), nullptr, a->t, a->q, b->t,
-                             b->q, s);
+  g.problem.AddResidualBlock(SwitchableLoopFactor::Create(loop.T_a_b, loop.information), nullptr,
+                             a->t, a->q, b->t, b->q, s);
   g.problem.AddResidualBlock(SwitchPriorFactor::Create(g.config.switch_prior_sigma), nullptr, s);
   g.loops.push_back(loop);
   ++g.stats.factors["loop"];
@@ -206,7 +220,8 @@ GlobalSolveSummary GlobalKeyframeGraph::Optimize() {
   out.final_cost = s.final_cost;
   out.solved = s.IsSolutionUsable();
   out.switches = Switches();
-  out.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  out.solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   g.stats.solve_ms.push_back(out.solve_ms);
   ++g.solves;
   return out;

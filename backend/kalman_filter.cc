@@ -31,9 +31,10 @@ KalmanFilter::KalmanFilter(const EstimatorOptions& options)
 Eigen::Isometry3d KalmanFilter::LatestPose() const { return Se2ToSe3(x_); }
 
 template <int M>
-bool KalmanFilter::Update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, 6>& H,
-                          const Eigen::Matrix<double, M, M>& R, double gate_chi2, const std::string& kind,
-                          bool* passed) {
+bool KalmanFilter::Update(const Eigen::Matrix<double, M, 1>& y,
+                          const Eigen::Matrix<double, M, 6>& H,
+                          const Eigen::Matrix<double, M, M>& R, double gate_chi2,
+                          const std::string& kind, bool* passed) {
   Eigen::Matrix<double, M, M> S = H * Pa_ * H.transpose() + R;
   const double chi2 = y.dot(S.ldlt().solve(y));
   if (passed) *passed = chi2 <= gate_chi2;
@@ -78,16 +79,18 @@ bool KalmanFilter::CorrectWithTag(const LandmarkObservation& obs, int64_t keyfra
   // planar observation z = (x, y, yaw) of the current state.
   const Eigen::Isometry3d T_world_base =
       BasePoseFromTag(tag->T_world_tag, options_.T_base_cam, obs.T_cam_tag);
-  const Matrix6d cov_tag = RegularizedInverse(obs.information, options_.kf.min_information_eigenvalue);
+  const Matrix6d cov_tag =
+      RegularizedInverse(obs.information, options_.kf.min_information_eigenvalue);
   const Eigen::Vector3d z = Se3ToSe2(T_world_base);
-  const Eigen::Matrix3d R =
-      WorldCovariance(PlanarBlock(BasePoseFromTagCovariance(options_.T_base_cam, obs.T_cam_tag, cov_tag)), z.z());
+  const Eigen::Matrix3d R = WorldCovariance(
+      PlanarBlock(BasePoseFromTagCovariance(options_.T_base_cam, obs.T_cam_tag, cov_tag)), z.z());
   Eigen::Vector3d y = z - xa_.tail<3>();
   y.z() = WrapAngle(y.z());
   Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
   H.rightCols<3>().setIdentity();
   bool passed = false;
-  if (Update<3>(y, H, R, options_.kf.tag_gate_chi2, "landmark", &passed)) ++stats_.factors["landmark"];
+  if (Update<3>(y, H, R, options_.kf.tag_gate_chi2, "landmark", &passed))
+    ++stats_.factors["landmark"];
   if (!passed) rejected->push_back({keyframe_id, stamp, obs, T_world_base});
   return passed;
 }
@@ -109,10 +112,12 @@ void KalmanFilter::UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   double best_trace = std::numeric_limits<double>::infinity();
   for (const RejectedFix& f : fix->agreeing) {
-    const Matrix6d cov = RegularizedInverse(f.observation.information, options_.kf.min_information_eigenvalue);
+    const Matrix6d cov =
+        RegularizedInverse(f.observation.information, options_.kf.min_information_eigenvalue);
     const Eigen::Vector3d z = Se3ToSe2(f.T_world_base_fix);
-    const Eigen::Matrix3d Rf =
-        WorldCovariance(PlanarBlock(BasePoseFromTagCovariance(options_.T_base_cam, f.observation.T_cam_tag, cov)), z.z());
+    const Eigen::Matrix3d Rf = WorldCovariance(
+        PlanarBlock(BasePoseFromTagCovariance(options_.T_base_cam, f.observation.T_cam_tag, cov)),
+        z.z());
     if (Rf.trace() < best_trace) {
       best_trace = Rf.trace();
       R = Rf;
@@ -147,10 +152,11 @@ void KalmanFilter::CorrectWithRangeBearing(const RangeBearingObservation& obs) {
   H(1, 3) = dy / q;
   H(1, 4) = -dx / q;
   H(1, 5) = -1.0;
-  const Eigen::Matrix2d R =
-      Eigen::Vector2d(obs.sigma_range_m * obs.sigma_range_m, obs.sigma_bearing_rad * obs.sigma_bearing_rad)
-          .asDiagonal();
-  if (Update<2>(y, H, R, options_.kf.range_bearing_gate_chi2, "range_bearing")) ++stats_.factors["range_bearing"];
+  const Eigen::Matrix2d R = Eigen::Vector2d(obs.sigma_range_m * obs.sigma_range_m,
+                                            obs.sigma_bearing_rad * obs.sigma_bearing_rad)
+                                .asDiagonal();
+  if (Update<2>(y, H, R, options_.kf.range_bearing_gate_chi2, "range_bearing"))
+    ++stats_.factors["range_bearing"];
 }
 
 void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
@@ -191,7 +197,8 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
     const double c = std::cos(xp.z()), s = std::sin(xp.z());
     F(0, 2) = -s * u.x() - c * u.y();
     F(1, 2) = c * u.x() - s * u.y();
-    const Eigen::Matrix3d Q = WorldCovariance(PlanarBlock(RegularizedInverse(predict->information, min_eig)), xc.z());
+    const Eigen::Matrix3d Q =
+        WorldCovariance(PlanarBlock(RegularizedInverse(predict->information, min_eig)), xc.z());
     xa_.tail<3>() = xc;
     Pa_.bottomRightCorner<3, 3>() = F * P_ * F.transpose() + Q;
     Pa_.topRightCorner<3, 3>() = P_ * F.transpose();
@@ -214,13 +221,15 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
     H.block<2, 2>(0, 3) << c, s, -s, c;
     H(2, 5) = 1.0;
     // The ICP noise is in the current base tangent; in x_prev's frame it is rotated by z's yaw.
-    const Eigen::Matrix3d R = WorldCovariance(PlanarBlock(RegularizedInverse(m.icp.information, min_eig)), z.z());
+    const Eigen::Matrix3d R =
+        WorldCovariance(PlanarBlock(RegularizedInverse(m.icp.information, min_eig)), z.z());
     if (Update<3>(y, H, R, options_.kf.icp_gate_chi2, "icp")) ++stats_.factors["icp"];
   }
   // 4. Absolute corrections.
   bool any_passed = false;
   std::vector<RejectedFix> rejected;
-  for (const LandmarkObservation& obs : m.landmarks) any_passed |= CorrectWithTag(obs, m.keyframe_id, m.stamp, &rejected);
+  for (const LandmarkObservation& obs : m.landmarks)
+    any_passed |= CorrectWithTag(obs, m.keyframe_id, m.stamp, &rejected);
   UpdateStreak(m, any_passed, rejected);
   for (const RangeBearingObservation& obs : m.range_bearing) CorrectWithRangeBearing(obs);
   // 5. Marginalize the clone: keep the current block.

@@ -49,7 +49,8 @@ class KalmanFilter : public Estimator {
   // Returns whether the fix passed its gate; a rejected known-tag fix is appended to *rejected.
   bool CorrectWithTag(const LandmarkObservation& obs, int64_t keyframe_id, double stamp,
                       std::vector<RejectedFix>* rejected);
-  void UpdateStreak(const KeyframeMeasurements& m, bool any_passed, const std::vector<RejectedFix>& rejected);
+  void UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
+                    const std::vector<RejectedFix>& rejected);
   void CorrectWithRangeBearing(const RangeBearingObservation& obs);
 
   EstimatorOptions options_;

@@ -20,8 +20,8 @@ namespace tofslam::backend {
 namespace internal {
 template <typename T>
 void TagError(const T* tb, const T* qb, const T* tt, const T* qt, const Eigen::Vector3d& p_bc,
-              const Eigen::Quaterniond& q_bc, const Eigen::Vector3d& p_ct_meas, const Eigen::Quaterniond& q_ct_meas,
-              const Matrix6d& sqrt_info, T* residual) {
+              const Eigen::Quaterniond& q_bc, const Eigen::Vector3d& p_ct_meas,
+              const Eigen::Quaterniond& q_ct_meas, const Matrix6d& sqrt_info, T* residual) {
   Eigen::Map<const Eigen::Matrix<T, 3, 1>> p_wb(tb), p_wt(tt);
   Eigen::Map<const Eigen::Quaternion<T>> q_wb(qb), q_wt(qt);
   const Eigen::Quaternion<T> q_wc = q_wb * q_bc.template cast<T>();
@@ -39,7 +39,8 @@ void TagError(const T* tb, const T* qb, const T* tt, const T* qt, const Eigen::V
 }  // namespace internal
 
 struct TagObservationData {
-  TagObservationData(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag, const Matrix6d& information)
+  TagObservationData(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag,
+                     const Matrix6d& information)
       : p_bc(T_base_cam.translation()),
         q_bc(Eigen::Quaterniond(T_base_cam.linear()).normalized()),
         p_ct(T_cam_tag.translation()),
@@ -55,19 +56,23 @@ struct TagObservationData {
 // Known tag: parameters (t_world_base, q_world_base).
 struct KnownTagFactor {
   KnownTagFactor(const TagObservationData& d, const Eigen::Isometry3d& T_world_tag)
-      : data(d), p_wt(T_world_tag.translation()), q_wt(Eigen::Quaterniond(T_world_tag.linear()).normalized()) {}
+      : data(d),
+        p_wt(T_world_tag.translation()),
+        q_wt(Eigen::Quaterniond(T_world_tag.linear()).normalized()) {}
 
   template <typename T>
   bool operator()(const T* tb, const T* qb, T* residual) const {
     const Eigen::Matrix<T, 3, 1> pt = p_wt.template cast<T>();
     const Eigen::Quaternion<T> qt = q_wt.template cast<T>();
-    internal::TagError(tb, qb, pt.data(), qt.coeffs().data(), data.p_bc, data.q_bc, data.p_ct, data.q_ct,
-                       data.sqrt_info, residual);
+    internal::TagError(tb, qb, pt.data(), qt.coeffs().data(), data.p_bc, data.q_bc, data.p_ct,
+                       data.q_ct, data.sqrt_info, residual);
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag,
-                                     const Matrix6d& information, const Eigen::Isometry3d& T_world_tag) {
+  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_base_cam,
+                                     const Eigen::Isometry3d& T_cam_tag,
+                                     const Matrix6d& information,
+                                     const Eigen::Isometry3d& T_world_tag) {
     return new ceres::AutoDiffCostFunction<KnownTagFactor, 6, 3, 4>(
         new KnownTagFactor(TagObservationData(T_base_cam, T_cam_tag, information), T_world_tag));
   }
@@ -83,11 +88,13 @@ struct TagLandmarkFactor {
 
   template <typename T>
   bool operator()(const T* tb, const T* qb, const T* tt, const T* qt, T* residual) const {
-    internal::TagError(tb, qb, tt, qt, data.p_bc, data.q_bc, data.p_ct, data.q_ct, data.sqrt_info, residual);
+    internal::TagError(tb, qb, tt, qt, data.p_bc, data.q_bc, data.p_ct, data.q_ct, data.sqrt_info,
+                       residual);
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag,
+  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_base_cam,
+                                     const Eigen::Isometry3d& T_cam_tag,
                                      const Matrix6d& information) {
     return new ceres::AutoDiffCostFunction<TagLandmarkFactor, 6, 3, 4, 3, 4>(
         new TagLandmarkFactor(TagObservationData(T_base_cam, T_cam_tag, information)));
@@ -97,9 +104,13 @@ struct TagLandmarkFactor {
 };
 
 struct RangeBearingFactor {
-  RangeBearingFactor(const Eigen::Vector2d& landmark_xy, double range_m, double bearing_rad, double sigma_range_m,
-                     double sigma_bearing_rad)
-      : l(landmark_xy), range(range_m), bearing(bearing_rad), inv_sr(1.0 / sigma_range_m), inv_sb(1.0 / sigma_bearing_rad) {}
+  RangeBearingFactor(const Eigen::Vector2d& landmark_xy, double range_m, double bearing_rad,
+                     double sigma_range_m, double sigma_bearing_rad)
+      : l(landmark_xy),
+        range(range_m),
+        bearing(bearing_rad),
+        inv_sr(1.0 / sigma_range_m),
+        inv_sb(1.0 / sigma_bearing_rad) {}
 
   template <typename T>
   bool operator()(const T* t, const T* qv, T* residual) const {
@@ -117,10 +128,11 @@ struct RangeBearingFactor {
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Vector2d& landmark_xy, double range_m, double bearing_rad,
-                                     double sigma_range_m, double sigma_bearing_rad) {
-    return new ceres::AutoDiffCostFunction<RangeBearingFactor, 2, 3, 4>(
-        new RangeBearingFactor(landmark_xy, range_m, bearing_rad, sigma_range_m, sigma_bearing_rad));
+  static ceres::CostFunction* Create(const Eigen::Vector2d& landmark_xy, double range_m,
+                                     double bearing_rad, double sigma_range_m,
+                                     double sigma_bearing_rad) {
+    return new ceres::AutoDiffCostFunction<RangeBearingFactor, 2, 3, 4>(new RangeBearingFactor(
+        landmark_xy, range_m, bearing_rad, sigma_range_m, sigma_bearing_rad));
   }
 
   const Eigen::Vector2d l;

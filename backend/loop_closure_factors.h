@@ -15,7 +15,8 @@
 namespace tofslam::backend {
 
 // Switched relative pose between keyframes a (older) and b (newer):
-//   r = s · sqrt_info · e,   e = [R_ab_meas^T (p_ab_pred - p_ab_meas); 2 vec(q_ab_meas^-1 q_ab_pred)]
+//   r = s · sqrt_info · e,   e = [R_ab_meas^T (p_ab_pred - p_ab_meas); 2 vec(q_ab_meas^-1
+//   q_ab_pred)]
 // e is RelativePoseFactor's error (≈ Log(T_ab_meas^-1 T_ab_pred), b's tangent, metres and
 // radians); parameters (t_a, q_a, t_b, q_b, s).
 struct SwitchableLoopFactor {
@@ -23,7 +24,8 @@ struct SwitchableLoopFactor {
       : relative(T_a_b, sqrt_information) {}
 
   template <typename T>
-  bool operator()(const T* ta, const T* qa, const T* tb, const T* qb, const T* s, T* residual) const {
+  bool operator()(const T* ta, const T* qa, const T* tb, const T* qb, const T* s,
+                  T* residual) const {
     if (!relative(ta, qa, tb, qb, residual)) return false;
     for (int i = 0; i < 6; ++i) residual[i] *= s[0];
     return true;

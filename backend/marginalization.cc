@@ -14,8 +14,9 @@ namespace {
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // Evaluates one residual block: whitened residual and ambient Jacobians (row-major, Ceres layout).
-bool EvaluateCost(const ceres::Problem& problem, const ceres::CostFunction* cost, const std::vector<double*>* params,
-                  Eigen::VectorXd* r, std::vector<RowMajorMatrix>* J_ambient) {
+bool EvaluateCost(const ceres::Problem& problem, const ceres::CostFunction* cost,
+                  const std::vector<double*>* params, Eigen::VectorXd* r,
+                  std::vector<RowMajorMatrix>* J_ambient) {
   const int m = cost->num_residuals();
   r->resize(m);
   J_ambient->resize(params->size());
@@ -27,14 +28,16 @@ bool EvaluateCost(const ceres::Problem& problem, const ceres::CostFunction* cost
   return cost->Evaluate(params->data(), r->data(), jac_ptrs.data()) && r->allFinite();
 }
 
-bool EvaluateBlock(const ceres::Problem& problem, ceres::ResidualBlockId id, std::vector<double*>* params,
-                   Eigen::VectorXd* r, std::vector<RowMajorMatrix>* J_ambient) {
+bool EvaluateBlock(const ceres::Problem& problem, ceres::ResidualBlockId id,
+                   std::vector<double*>* params, Eigen::VectorXd* r,
+                   std::vector<RowMajorMatrix>* J_ambient) {
   problem.GetParameterBlocksForResidualBlock(id, params);
   return EvaluateCost(problem, problem.GetCostFunctionForResidualBlock(id), params, r, J_ambient);
 }
 
 // Ambient -> tangent Jacobian of one block: J_amb * PlusJacobian(x).
-Eigen::MatrixXd ToTangent(const ceres::Problem& problem, double* block, const RowMajorMatrix& J_amb) {
+Eigen::MatrixXd ToTangent(const ceres::Problem& problem, double* block,
+                          const RowMajorMatrix& J_amb) {
   const ceres::Manifold* manifold = problem.GetManifold(block);
   if (manifold == nullptr) return J_amb;
   RowMajorMatrix plus(manifold->AmbientSize(), manifold->TangentSize());
@@ -50,7 +53,8 @@ int LinearizedSystem::IndexOf(const double* block) const {
   return -1;
 }
 
-LinearizedSystem Linearize(const ceres::Problem& problem, const std::vector<ceres::ResidualBlockId>& residuals,
+LinearizedSystem Linearize(const ceres::Problem& problem,
+                           const std::vector<ceres::ResidualBlockId>& residuals,
                            const std::vector<double*>& leading) {
   LinearizedSystem sys;
   int dim = 0;
@@ -60,10 +64,12 @@ LinearizedSystem Linearize(const ceres::Problem& problem, const std::vector<cere
     sys.offsets.push_back(dim);
     const int ts = problem.ParameterBlockTangentSize(block);
     const ceres::Manifold* manifold = problem.GetManifold(block);
-    const bool quaternion = dynamic_cast<const ceres::EigenQuaternionManifold*>(manifold) != nullptr;
+    const bool quaternion =
+        dynamic_cast<const ceres::EigenQuaternionManifold*>(manifold) != nullptr;
     if (manifold != nullptr && !quaternion) {
-      throw std::logic_error("marginalization: a parameter block with a manifold other than "
-                             "EigenQuaternionManifold");
+      throw std::logic_error(
+          "marginalization: a parameter block with a manifold other than "
+          "EigenQuaternionManifold");
     }
     sys.tangent_sizes.push_back(ts);
     sys.ambient_sizes.push_back(problem.ParameterBlockSize(block));
@@ -93,7 +99,8 @@ LinearizedSystem Linearize(const ceres::Problem& problem, const std::vector<cere
     for (size_t i = 0; i < params.size(); ++i) {
       const int idx = sys.IndexOf(params[i]);
       if (idx < 0) continue;  // constant block
-      J.middleCols(sys.offsets[idx], sys.tangent_sizes[idx]) = ToTangent(problem, params[i], J_amb[i]);
+      J.middleCols(sys.offsets[idx], sys.tangent_sizes[idx]) =
+          ToTangent(problem, params[i], J_amb[i]);
     }
     J *= w;
     r *= w;
@@ -103,29 +110,34 @@ LinearizedSystem Linearize(const ceres::Problem& problem, const std::vector<cere
   return sys;
 }
 
-bool TangentJacobian(const ceres::Problem& problem, ceres::ResidualBlockId id, const LinearizedSystem& system,
-                     Eigen::VectorXd* residual, Eigen::MatrixXd* J) {
+bool TangentJacobian(const ceres::Problem& problem, ceres::ResidualBlockId id,
+                     const LinearizedSystem& system, Eigen::VectorXd* residual,
+                     Eigen::MatrixXd* J) {
   std::vector<double*> params;
   problem.GetParameterBlocksForResidualBlock(id, &params);
-  return TangentJacobian(problem, *problem.GetCostFunctionForResidualBlock(id), params, system, residual, J);
+  return TangentJacobian(problem, *problem.GetCostFunctionForResidualBlock(id), params, system,
+                         residual, J);
 }
 
-bool TangentJacobian(const ceres::Problem& problem, const ceres::CostFunction& cost, const std::vector<double*>& params,
-                     const LinearizedSystem& system, Eigen::VectorXd* residual, Eigen::MatrixXd* J) {
+bool TangentJacobian(const ceres::Problem& problem, const ceres::CostFunction& cost,
+                     const std::vector<double*>& params, const LinearizedSystem& system,
+                     Eigen::VectorXd* residual, Eigen::MatrixXd* J) {
   std::vector<RowMajorMatrix> J_amb;
   if (!EvaluateCost(problem, &cost, &params, residual, &J_amb)) return false;
   *J = Eigen::MatrixXd::Zero(residual->size(), system.Dim());
   for (size_t i = 0; i < params.size(); ++i) {
     const int idx = system.IndexOf(params[i]);
     if (idx < 0) continue;
-    J->middleCols(system.offsets[idx], system.tangent_sizes[idx]) = ToTangent(problem, params[i], J_amb[i]);
+    J->middleCols(system.offsets[idx], system.tangent_sizes[idx]) =
+        ToTangent(problem, params[i], J_amb[i]);
   }
   return true;
 }
 
-MarginalizationPrior::MarginalizationPrior(std::vector<double*> blocks, std::vector<int> ambient_sizes,
-                                           std::vector<bool> quaternion,
-                                           std::vector<int> offsets, Eigen::MatrixXd J, Eigen::VectorXd r0)
+MarginalizationPrior::MarginalizationPrior(std::vector<double*> blocks,
+                                           std::vector<int> ambient_sizes,
+                                           std::vector<bool> quaternion, std::vector<int> offsets,
+                                           Eigen::MatrixXd J, Eigen::VectorXd r0)
     : blocks_(std::move(blocks)),
       ambient_sizes_(std::move(ambient_sizes)),
       quaternion_(std::move(quaternion)),
@@ -139,7 +151,8 @@ MarginalizationPrior::MarginalizationPrior(std::vector<double*> blocks, std::vec
   }
 }
 
-bool MarginalizationPrior::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+bool MarginalizationPrior::Evaluate(double const* const* parameters, double* residuals,
+                                    double** jacobians) const {
   Eigen::VectorXd dx(J_.cols());
   std::vector<Eigen::Matrix<double, 3, 4>> D(blocks_.size());
   std::vector<double> signs(blocks_.size(), 1.0);
@@ -198,17 +211,20 @@ void MarginalizationPrior::ApplyRigidCorrection(const Eigen::Isometry3d& T_new_o
   }
 }
 
-MarginalizationPrior* MarginalizeLeadingBlocks(const LinearizedSystem& sys, int num_marginalized_blocks) {
+MarginalizationPrior* MarginalizeLeadingBlocks(const LinearizedSystem& sys,
+                                               int num_marginalized_blocks) {
   if (num_marginalized_blocks >= static_cast<int>(sys.blocks.size())) return nullptr;
   const int m = sys.offsets[num_marginalized_blocks];
   const int n = sys.Dim() - m;
-  const Eigen::MatrixXd Hmm = 0.5 * (sys.H.topLeftCorner(m, m) + sys.H.topLeftCorner(m, m).transpose());
+  const Eigen::MatrixXd Hmm =
+      0.5 * (sys.H.topLeftCorner(m, m) + sys.H.topLeftCorner(m, m).transpose());
   // Pseudo-inverse of H_mm: directions the dropped blocks never constrained carry no information.
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_m(Hmm);
   const double tol_m = std::max(1e-12, 1e-10 * eig_m.eigenvalues().cwiseAbs().maxCoeff());
   Eigen::VectorXd inv = eig_m.eigenvalues();
   for (int i = 0; i < inv.size(); ++i) inv(i) = inv(i) > tol_m ? 1.0 / inv(i) : 0.0;
-  const Eigen::MatrixXd Hmm_inv = eig_m.eigenvectors() * inv.asDiagonal() * eig_m.eigenvectors().transpose();
+  const Eigen::MatrixXd Hmm_inv =
+      eig_m.eigenvectors() * inv.asDiagonal() * eig_m.eigenvectors().transpose();
   const Eigen::MatrixXd Hrm = sys.H.bottomLeftCorner(n, m);
   Eigen::MatrixXd Hs = sys.H.bottomRightCorner(n, n) - Hrm * Hmm_inv * Hrm.transpose();
   const Eigen::VectorXd bs = sys.b.tail(n) - Hrm * Hmm_inv * sys.b.head(m);
@@ -229,10 +245,13 @@ MarginalizationPrior* MarginalizeLeadingBlocks(const LinearizedSystem& sys, int 
     r0(k) = v.dot(bs) / std::sqrt(lambda);
   }
   std::vector<double*> blocks(sys.blocks.begin() + num_marginalized_blocks, sys.blocks.end());
-  std::vector<int> ambient(sys.ambient_sizes.begin() + num_marginalized_blocks, sys.ambient_sizes.end());
-  std::vector<bool> quaternion(sys.quaternion.begin() + num_marginalized_blocks, sys.quaternion.end());
+  std::vector<int> ambient(sys.ambient_sizes.begin() + num_marginalized_blocks,
+                           sys.ambient_sizes.end());
+  std::vector<bool> quaternion(sys.quaternion.begin() + num_marginalized_blocks,
+                               sys.quaternion.end());
   std::vector<int> offsets;
-  for (size_t i = num_marginalized_blocks; i < sys.blocks.size(); ++i) offsets.push_back(sys.offsets[i] - m);
+  for (size_t i = num_marginalized_blocks; i < sys.blocks.size(); ++i)
+    offsets.push_back(sys.offsets[i] - m);
   return new MarginalizationPrior(std::move(blocks), std::move(ambient), std::move(quaternion),
                                   std::move(offsets), std::move(J), std::move(r0));
 }

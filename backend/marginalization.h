@@ -20,8 +20,8 @@ namespace tofslam::backend {
 
 // A dense linear system over parameter blocks in tangent coordinates.
 struct LinearizedSystem {
-  std::vector<double*> blocks;   // in column order
-  std::vector<int> offsets;      // tangent offset of each block
+  std::vector<double*> blocks;  // in column order
+  std::vector<int> offsets;     // tangent offset of each block
   std::vector<int> tangent_sizes;
   std::vector<int> ambient_sizes;
   std::vector<bool> quaternion;  // the block has an EigenQuaternionManifold (else Euclidean)
@@ -34,16 +34,18 @@ struct LinearizedSystem {
 // Linearizes `residuals` of `problem` at the current parameter values. Blocks of `leading` come
 // first (in that order), the others follow in the order they are met. Constant blocks are left
 // out. Robust losses are applied as a sqrt(ρ') reweighting of residual and Jacobian.
-LinearizedSystem Linearize(const ceres::Problem& problem, const std::vector<ceres::ResidualBlockId>& residuals,
+LinearizedSystem Linearize(const ceres::Problem& problem,
+                           const std::vector<ceres::ResidualBlockId>& residuals,
                            const std::vector<double*>& leading);
 
 // Jacobian of the residual block in the tangent space of its (non-constant) parameter blocks:
 // whitened residual r (loss not applied) and J with columns ordered like `system`.
-bool TangentJacobian(const ceres::Problem& problem, ceres::ResidualBlockId id, const LinearizedSystem& system,
-                     Eigen::VectorXd* residual, Eigen::MatrixXd* J);
-// The same for a cost function not (yet) in the problem, over blocks that are in it.
-bool TangentJacobian(const ceres::Problem& problem, const ceres::CostFunction& cost, const std::vector<double*>& params,
+bool TangentJacobian(const ceres::Problem& problem, ceres::ResidualBlockId id,
                      const LinearizedSystem& system, Eigen::VectorXd* residual, Eigen::MatrixXd* J);
+// The same for a cost function not (yet) in the problem, over blocks that are in it.
+bool TangentJacobian(const ceres::Problem& problem, const ceres::CostFunction& cost,
+                     const std::vector<double*>& params, const LinearizedSystem& system,
+                     Eigen::VectorXd* residual, Eigen::MatrixXd* J);
 
 // The linear prior described above.
 class MarginalizationPrior : public ceres::CostFunction {
@@ -53,7 +55,8 @@ class MarginalizationPrior : public ceres::CostFunction {
   MarginalizationPrior(std::vector<double*> blocks, std::vector<int> ambient_sizes,
                        std::vector<bool> quaternion, std::vector<int> offsets, Eigen::MatrixXd J,
                        Eigen::VectorXd r0);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
   const std::vector<double*>& blocks() const { return blocks_; }
   // Re-expresses the prior after every block it constrains was moved rigidly in the world frame
   // (x_new = T_new_old x_old; quaternion blocks are world orientations, Euclidean 3-blocks world
@@ -73,6 +76,7 @@ class MarginalizationPrior : public ceres::CostFunction {
 
 // Eliminates the first `num_marginalized_blocks` blocks of `system` (Schur complement) and returns
 // the prior over the remaining blocks, or nullptr when nothing informative remains.
-MarginalizationPrior* MarginalizeLeadingBlocks(const LinearizedSystem& system, int num_marginalized_blocks);
+MarginalizationPrior* MarginalizeLeadingBlocks(const LinearizedSystem& system,
+                                               int num_marginalized_blocks);
 
 }  // namespace tofslam::backend

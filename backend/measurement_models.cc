@@ -12,7 +12,8 @@ Matrix6d SqrtInformation(const Matrix6d& information) {
   return s.asDiagonal() * eig.eigenvectors().transpose();
 }
 
-Matrix6d BasePoseFromTagCovariance(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag,
+Matrix6d BasePoseFromTagCovariance(const Eigen::Isometry3d& T_base_cam,
+                                   const Eigen::Isometry3d& T_cam_tag,
                                    const Matrix6d& tag_covariance) {
   const Matrix6d Ad = AdjointSE3(T_base_cam * T_cam_tag);
   return Ad * tag_covariance * Ad.transpose();

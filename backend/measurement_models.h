@@ -20,7 +20,8 @@ Matrix6d SqrtInformation(const Matrix6d& information);
 // The fix itself, eq. (6), is BasePoseFromTag (sensors/landmark_map.h).
 // Covariance of that fix in the base tangent (right perturbation of T_world_base), first order:
 // T_cam_tag·Exp(δ) gives T_world_base·Exp(-Ad(T_base_tag) δ).
-Matrix6d BasePoseFromTagCovariance(const Eigen::Isometry3d& T_base_cam, const Eigen::Isometry3d& T_cam_tag,
+Matrix6d BasePoseFromTagCovariance(const Eigen::Isometry3d& T_base_cam,
+                                   const Eigen::Isometry3d& T_cam_tag,
                                    const Matrix6d& tag_covariance);
 
 // Planar part of a base-frame tangent covariance: rows/cols (δx, δy, δyaw) of the 6x6.

@@ -27,11 +27,13 @@ std::vector<std::pair<int, std::vector<double>>> ReadRows(const std::string& pat
     std::istringstream s(line);
     std::vector<double> v(n);
     for (int k = 0; k < n; ++k)
-      if (!(s >> v[k]) || !std::isfinite(v[k])) throw InputError(path, line_no, "expected " + std::to_string(n) + " numbers");
+      if (!(s >> v[k]) || !std::isfinite(v[k]))
+        throw InputError(path, line_no, "expected " + std::to_string(n) + " numbers");
     // Every file is a time series: a stamp that goes back is a corrupt or concatenated file.
     if (time_series && !rows.empty() && v[0] < rows.back().second[0]) {
-      throw InputError(path, line_no, "time " + std::to_string(v[0]) + " s goes back from " +
-                                          std::to_string(rows.back().second[0]) + " s");
+      throw InputError(path, line_no,
+                       "time " + std::to_string(v[0]) + " s goes back from " +
+                           std::to_string(rows.back().second[0]) + " s");
     }
     rows.push_back({line_no, v});
   }
@@ -53,10 +55,14 @@ MrclamData LoadMrclam(const std::string& dir, int robot) {
   const std::string r = dir + "/Robot" + std::to_string(robot) + "_";
   std::map<int, int> barcode_to_subject;
   const std::string barcodes = dir + "/Barcodes.dat", landmarks = dir + "/Landmark_Groundtruth.dat";
-  for (const auto& [ln, v] : ReadRows(barcodes, 2, false)) barcode_to_subject[IdOf(barcodes, ln, v[1])] = IdOf(barcodes, ln, v[0]);
-  for (const auto& [ln, v] : ReadRows(landmarks, 5, false)) d.landmarks[IdOf(landmarks, ln, v[0])] = {v[1], v[2]};
-  for (const auto& [ln, v] : ReadRows(r + "Odometry.dat", 3)) d.odometry.push_back({v[0], v[1], v[2]});
-  for (const auto& [ln, v] : ReadRows(r + "Groundtruth.dat", 4)) d.groundtruth.push_back({v[0], {v[1], v[2], v[3]}});
+  for (const auto& [ln, v] : ReadRows(barcodes, 2, false))
+    barcode_to_subject[IdOf(barcodes, ln, v[1])] = IdOf(barcodes, ln, v[0]);
+  for (const auto& [ln, v] : ReadRows(landmarks, 5, false))
+    d.landmarks[IdOf(landmarks, ln, v[0])] = {v[1], v[2]};
+  for (const auto& [ln, v] : ReadRows(r + "Odometry.dat", 3))
+    d.odometry.push_back({v[0], v[1], v[2]});
+  for (const auto& [ln, v] : ReadRows(r + "Groundtruth.dat", 4))
+    d.groundtruth.push_back({v[0], {v[1], v[2], v[3]}});
   for (const auto& [ln, v] : ReadRows(r + "Measurement.dat", 4)) {
     auto it = barcode_to_subject.find(IdOf(r + "Measurement.dat", ln, v[1]));
     if (it == barcode_to_subject.end() || !d.landmarks.count(it->second)) {
@@ -77,7 +83,8 @@ MrclamData LoadMrclam(const std::string& dir, int robot) {
 bool MrclamTruthAt(const MrclamData& d, double stamp, Eigen::Vector3d* out) {
   const auto& g = d.groundtruth;
   if (stamp < g.front().stamp || stamp > g.back().stamp) return false;
-  auto it = std::lower_bound(g.begin(), g.end(), stamp, [](const MrclamData::Truth& t, double s) { return t.stamp < s; });
+  auto it = std::lower_bound(g.begin(), g.end(), stamp,
+                             [](const MrclamData::Truth& t, double s) { return t.stamp < s; });
   if (it == g.begin()) {
     *out = it->xy_yaw;
     return true;
@@ -97,10 +104,12 @@ std::vector<KeyframeMeasurements> MrclamKeyframes(const MrclamData& d, const Mrc
   std::vector<double> stamps = {t_begin};
   for (const auto& s : d.sightings) {
     if (s.stamp <= t_begin || s.stamp > t_end) continue;
-    while (s.stamp - stamps.back() > noise.max_keyframe_interval_s) stamps.push_back(stamps.back() + noise.max_keyframe_interval_s);
+    while (s.stamp - stamps.back() > noise.max_keyframe_interval_s)
+      stamps.push_back(stamps.back() + noise.max_keyframe_interval_s);
     if (s.stamp - stamps.back() > 1e-6) stamps.push_back(s.stamp);
   }
-  while (t_end - stamps.back() > noise.max_keyframe_interval_s) stamps.push_back(stamps.back() + noise.max_keyframe_interval_s);
+  while (t_end - stamps.back() > noise.max_keyframe_interval_s)
+    stamps.push_back(stamps.back() + noise.max_keyframe_interval_s);
 
   std::vector<KeyframeMeasurements> out;
   size_t oi = 0, si = 0;
@@ -132,10 +141,11 @@ std::vector<KeyframeMeasurements> MrclamKeyframes(const MrclamData& d, const Mrc
         Eigen::Matrix3d G = Eigen::Matrix3d::Identity();
         G.topLeftCorner<2, 2>() << c, -s, s, c;
         const double a = std::abs(ds);
-        const Eigen::Vector3d q(std::pow(noise.alpha_forward * a, 2) + noise.rate_m * noise.rate_m * dt,
-                                std::pow(noise.alpha_lateral * a, 2) + noise.rate_m * noise.rate_m * dt,
-                                std::pow(noise.alpha_turn * dth, 2) + std::pow(noise.alpha_turn_per_m * a, 2) +
-                                    noise.rate_rad * noise.rate_rad * dt);
+        const Eigen::Vector3d q(
+            std::pow(noise.alpha_forward * a, 2) + noise.rate_m * noise.rate_m * dt,
+            std::pow(noise.alpha_lateral * a, 2) + noise.rate_m * noise.rate_m * dt,
+            std::pow(noise.alpha_turn * dth, 2) + std::pow(noise.alpha_turn_per_m * a, 2) +
+                noise.rate_rad * noise.rate_rad * dt);
         P = F * P * F.transpose() + G * q.asDiagonal() * G.transpose();
         x = PlanarCompose(x, u);
         t = t_next;

@@ -14,9 +14,18 @@
 namespace tofslam::backend {
 
 struct MrclamData {
-  struct Odometry { double stamp, v_mps, omega_radps; };
-  struct Sighting { double stamp; int subject; double range_m, bearing_rad; };
-  struct Truth { double stamp; Eigen::Vector3d xy_yaw; };
+  struct Odometry {
+    double stamp, v_mps, omega_radps;
+  };
+  struct Sighting {
+    double stamp;
+    int subject;
+    double range_m, bearing_rad;
+  };
+  struct Truth {
+    double stamp;
+    Eigen::Vector3d xy_yaw;
+  };
   std::vector<Odometry> odometry;
   std::vector<Sighting> sightings;  // landmark subjects only
   std::vector<Truth> groundtruth;
@@ -30,15 +39,16 @@ MrclamData LoadMrclam(const std::string& dir, int robot);
 
 struct MrclamNoise {
   // Odometry: per step, sigma² = (alpha * |motion|)² + (rate * sqrt(dt))²; body x, y, yaw.
-  double alpha_forward = 0.15;      // m per m
-  double alpha_lateral = 0.03;      // m per m
-  double alpha_turn = 0.10;         // rad per rad
-  double alpha_turn_per_m = 0.05;   // rad per m
-  double rate_m = 0.005;            // m / sqrt(s)
-  double rate_rad = 0.02;           // rad / sqrt(s)
+  double alpha_forward = 0.15;     // m per m
+  double alpha_lateral = 0.03;     // m per m
+  double alpha_turn = 0.10;        // rad per rad
+  double alpha_turn_per_m = 0.05;  // rad per m
+  double rate_m = 0.005;           // m / sqrt(s)
+  double rate_rad = 0.02;          // rad / sqrt(s)
   double sigma_range_m = 0.2;
   double sigma_bearing_rad = 0.08;
-  double max_keyframe_interval_s = 1.0;  // a keyframe at each sighting stamp and at least this often
+  double max_keyframe_interval_s =
+      1.0;  // a keyframe at each sighting stamp and at least this often
 };
 
 // Keyframes over the ground-truth span: keyframe ids 0.., stamps, odometry (T_prev_curr with 6x6

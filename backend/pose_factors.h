@@ -20,7 +20,9 @@ namespace tofslam::backend {
 // residual = sqrt_info * e (metres and radians, whitened).
 struct RelativePoseFactor {
   RelativePoseFactor(const Eigen::Isometry3d& T_a_b, const Matrix6d& sqrt_information)
-      : p_ab(T_a_b.translation()), q_ab(Eigen::Quaterniond(T_a_b.linear()).normalized()), sqrt_info(sqrt_information) {}
+      : p_ab(T_a_b.translation()),
+        q_ab(Eigen::Quaterniond(T_a_b.linear()).normalized()),
+        sqrt_info(sqrt_information) {}
 
   template <typename T>
   bool operator()(const T* ta, const T* qa, const T* tb, const T* qb, T* residual) const {
@@ -52,7 +54,9 @@ struct RelativePoseFactor {
 // Absolute prior on a pose: e ≈ Log(T_world_base_prior^-1 T_world_base), base tangent.
 struct PosePriorFactor {
   PosePriorFactor(const Eigen::Isometry3d& T_world_base, const Matrix6d& sqrt_information)
-      : p(T_world_base.translation()), q(Eigen::Quaterniond(T_world_base.linear()).normalized()), sqrt_info(sqrt_information) {}
+      : p(T_world_base.translation()),
+        q(Eigen::Quaterniond(T_world_base.linear()).normalized()),
+        sqrt_info(sqrt_information) {}
 
   template <typename T>
   bool operator()(const T* t, const T* qv, T* residual) const {
@@ -67,7 +71,8 @@ struct PosePriorFactor {
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_world_base, const Matrix6d& information) {
+  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_world_base,
+                                     const Matrix6d& information) {
     return new ceres::AutoDiffCostFunction<PosePriorFactor, 6, 3, 4>(
         new PosePriorFactor(T_world_base, SqrtInformation(information)));
   }
@@ -81,7 +86,8 @@ struct PosePriorFactor {
 //   e = [z / sigma_z,  (R_world_base e_z).x / sigma_tilt,  (R_world_base e_z).y / sigma_tilt]
 // the last two are roll and pitch to first order.
 struct PlanarPriorFactor {
-  PlanarPriorFactor(double sigma_z_m, double sigma_tilt_rad) : inv_z(1.0 / sigma_z_m), inv_tilt(1.0 / sigma_tilt_rad) {}
+  PlanarPriorFactor(double sigma_z_m, double sigma_tilt_rad)
+      : inv_z(1.0 / sigma_z_m), inv_tilt(1.0 / sigma_tilt_rad) {}
 
   template <typename T>
   bool operator()(const T* t, const T* qv, T* residual) const {
@@ -94,7 +100,8 @@ struct PlanarPriorFactor {
   }
 
   static ceres::CostFunction* Create(double sigma_z_m, double sigma_tilt_rad) {
-    return new ceres::AutoDiffCostFunction<PlanarPriorFactor, 3, 3, 4>(new PlanarPriorFactor(sigma_z_m, sigma_tilt_rad));
+    return new ceres::AutoDiffCostFunction<PlanarPriorFactor, 3, 3, 4>(
+        new PlanarPriorFactor(sigma_z_m, sigma_tilt_rad));
   }
 
   const double inv_z;

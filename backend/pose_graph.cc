@@ -3,9 +3,9 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
-#include <set>
 #include <fstream>
 #include <iomanip>
+#include <set>
 #include <sstream>
 
 #include "sensors/atomic_file.h"
@@ -100,8 +100,11 @@ PoseGraph ReadG2o(const std::string& path) {
   std::map<int, int> vertex_lines;
   auto check_edge = [&](PoseGraphEdge* e, const std::string& tag) {
     e->line = line_no;
-    if (e->i == e->j) fail(tag + ": edge " + std::to_string(e->i) + "-" + std::to_string(e->j) + " connects a vertex to itself");
-    if (const std::string why = CheckInformation(e->information); !why.empty()) fail(tag + ": " + why);
+    if (e->i == e->j)
+      fail(tag + ": edge " + std::to_string(e->i) + "-" + std::to_string(e->j) +
+           " connects a vertex to itself");
+    if (const std::string why = CheckInformation(e->information); !why.empty())
+      fail(tag + ": " + why);
   };
   while (std::getline(in, line)) {
     ++line_no;
@@ -114,12 +117,14 @@ PoseGraph ReadG2o(const std::string& path) {
       double v[3];
       if (!(s >> id) || !ReadNumbers<3>(s, v)) fail("VERTEX_SE2: expected id x y theta");
       vertex_lines.emplace(id, line_no);
-      if (!g.vertices.emplace(id, Se2ToSe3(v[0], v[1], v[2])).second) fail("duplicate vertex " + std::to_string(id));
+      if (!g.vertices.emplace(id, Se2ToSe3(v[0], v[1], v[2])).second)
+        fail("duplicate vertex " + std::to_string(id));
     } else if (tag == "VERTEX_SE3:QUAT") {
       set_dim(3);
       int id;
       double v[7];
-      if (!(s >> id) || !ReadNumbers<7>(s, v)) fail("VERTEX_SE3:QUAT: expected id x y z qx qy qz qw");
+      if (!(s >> id) || !ReadNumbers<7>(s, v))
+        fail("VERTEX_SE3:QUAT: expected id x y z qx qy qz qw");
       if (const std::string q = CheckQuaternion(v + 3); !q.empty()) fail("VERTEX_SE3:QUAT: " + q);
       vertex_lines[id] = line_no;
       if (!g.vertices.emplace(id, Pose3(v)).second) fail("duplicate vertex " + std::to_string(id));
@@ -127,7 +132,8 @@ PoseGraph ReadG2o(const std::string& path) {
       set_dim(2);
       PoseGraphEdge e;
       double v[9];
-      if (!(s >> e.i >> e.j) || !ReadNumbers<9>(s, v)) fail("EDGE_SE2: expected i j dx dy dtheta and 6 information values");
+      if (!(s >> e.i >> e.j) || !ReadNumbers<9>(s, v))
+        fail("EDGE_SE2: expected i j dx dy dtheta and 6 information values");
       e.T_i_j = Se2ToSe3(v[0], v[1], v[2]);
       e.information = UpperTriangleToMatrix(v + 3, 3);
       check_edge(&e, "EDGE_SE2");
@@ -136,7 +142,8 @@ PoseGraph ReadG2o(const std::string& path) {
       set_dim(3);
       PoseGraphEdge e;
       double v[28];
-      if (!(s >> e.i >> e.j) || !ReadNumbers<28>(s, v)) fail("EDGE_SE3:QUAT: expected i j x y z qx qy qz qw and 21 information values");
+      if (!(s >> e.i >> e.j) || !ReadNumbers<28>(s, v))
+        fail("EDGE_SE3:QUAT: expected i j x y z qx qy qz qw and 21 information values");
       if (const std::string q = CheckQuaternion(v + 3); !q.empty()) fail("EDGE_SE3:QUAT: " + q);
       e.T_i_j = Pose3(v);
       e.information = UpperTriangleToMatrix(v + 7, 6);
@@ -168,8 +175,10 @@ PoseGraph ReadG2o(const std::string& path) {
   for (size_t k = 0; k < g.edges.size(); ++k) {
     const auto& e = g.edges[k];
     if (!g.vertices.count(e.i) || !g.vertices.count(e.j))
-      throw InputError(path, e.line, "edge " + std::to_string(e.i) + "-" + std::to_string(e.j) +
-                       " refers to a vertex that is neither listed nor reachable by chaining (i, i+1) edges");
+      throw InputError(path, e.line,
+                       "edge " + std::to_string(e.i) + "-" + std::to_string(e.j) +
+                           " refers to a vertex that is neither listed nor reachable by chaining "
+                           "(i, i+1) edges");
   }
   if (const int* id = FindDisconnectedVertex(g)) {
     const auto it = vertex_lines.find(*id);
@@ -181,7 +190,8 @@ PoseGraph ReadG2o(const std::string& path) {
   return g;
 }
 
-void WriteG2o(const std::string& path, const PoseGraph& g, const std::map<int, Eigen::Isometry3d>& poses) {
+void WriteG2o(const std::string& path, const PoseGraph& g,
+              const std::map<int, Eigen::Isometry3d>& poses) {
   std::ostringstream out;
   out << std::setprecision(15);
   for (const auto& [id, T] : poses) {
@@ -191,8 +201,8 @@ void WriteG2o(const std::string& path, const PoseGraph& g, const std::map<int, E
     } else {
       const Eigen::Quaterniond q(T.linear());
       const Eigen::Vector3d t = T.translation();
-      out << "VERTEX_SE3:QUAT " << id << ' ' << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' ' << q.y()
-          << ' ' << q.z() << ' ' << q.w() << '\n';
+      out << "VERTEX_SE3:QUAT " << id << ' ' << t.x() << ' ' << t.y() << ' ' << t.z() << ' '
+          << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
     }
   }
   for (const auto& e : g.edges) {
@@ -203,8 +213,8 @@ void WriteG2o(const std::string& path, const PoseGraph& g, const std::map<int, E
     } else {
       const Eigen::Quaterniond q(e.T_i_j.linear());
       const Eigen::Vector3d t = e.T_i_j.translation();
-      out << "EDGE_SE3:QUAT " << e.i << ' ' << e.j << ' ' << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x()
-          << ' ' << q.y() << ' ' << q.z() << ' ' << q.w();
+      out << "EDGE_SE3:QUAT " << e.i << ' ' << e.j << ' ' << t.x() << ' ' << t.y() << ' ' << t.z()
+          << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w();
     }
     for (int r = 0; r < n; ++r)
       for (int c = r; c < n; ++c) out << ' ' << e.information(r, c);
@@ -231,7 +241,8 @@ double ChordalObjective(const PoseGraph& g, const std::map<int, Eigen::Isometry3
     const Eigen::Isometry3d& Ti = poses.at(e.i);
     const Eigen::Isometry3d& Tj = poses.at(e.j);
     F += kappa * (Tj.linear() - Ti.linear() * e.T_i_j.linear()).squaredNorm() +
-         tau * (Tj.translation() - Ti.translation() - Ti.linear() * e.T_i_j.translation()).squaredNorm();
+         tau * (Tj.translation() - Ti.translation() - Ti.linear() * e.T_i_j.translation())
+                   .squaredNorm();
   }
   // 2D rotations live in the top-left 2x2 (the z row/column are identical and cancel).
   return F;
@@ -243,7 +254,8 @@ double Chi2Objective(const PoseGraph& g, const std::map<int, Eigen::Isometry3d>&
     const Eigen::Isometry3d& Ti = poses.at(e.i);
     const Eigen::Isometry3d& Tj = poses.at(e.j);
     const Eigen::Isometry3d pred = Ti.inverse() * Tj;
-    const Eigen::Vector3d dt = e.T_i_j.linear().transpose() * (pred.translation() - e.T_i_j.translation());
+    const Eigen::Vector3d dt =
+        e.T_i_j.linear().transpose() * (pred.translation() - e.T_i_j.translation());
     const Eigen::Vector3d dr = LogSO3(e.T_i_j.linear().transpose() * pred.linear());
     if (g.dimension == 2) {
       const Eigen::Vector3d err(dt.x(), dt.y(), dr.z());

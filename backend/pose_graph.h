@@ -12,16 +12,16 @@
 namespace tofslam::backend {
 
 struct PoseGraphEdge {
-  int i = 0, j = 0;                                    // T_i_j measured: pose j in frame i
+  int i = 0, j = 0;  // T_i_j measured: pose j in frame i
   Eigen::Isometry3d T_i_j = Eigen::Isometry3d::Identity();
-  Eigen::MatrixXd information;                        // 3x3 (x, y, theta) or 6x6 (x y z, rotation)
-  int line = 0;                                       // line in the file it was read from
+  Eigen::MatrixXd information;  // 3x3 (x, y, theta) or 6x6 (x y z, rotation)
+  int line = 0;                 // line in the file it was read from
 };
 
 struct PoseGraph {
-  int dimension = 0;                              // 2 or 3
-  std::map<int, Eigen::Isometry3d> vertices;      // 2D poses with z = 0 and a yaw-only rotation
-  bool has_vertex_lines = false;                  // false: vertices were chained from edges
+  int dimension = 0;                          // 2 or 3
+  std::map<int, Eigen::Isometry3d> vertices;  // 2D poses with z = 0 and a yaw-only rotation
+  bool has_vertex_lines = false;              // false: vertices were chained from edges
   std::vector<PoseGraphEdge> edges;
 };
 
@@ -32,7 +32,8 @@ struct PoseGraph {
 // connects to the first one (their gauge would be undetermined).
 PoseGraph ReadG2o(const std::string& path);
 // Writes vertices (in the graph's dimension) and the edges, atomically.
-void WriteG2o(const std::string& path, const PoseGraph& graph, const std::map<int, Eigen::Isometry3d>& poses);
+void WriteG2o(const std::string& path, const PoseGraph& graph,
+              const std::map<int, Eigen::Isometry3d>& poses);
 
 // SE-Sync weights of an edge: tau (translation) and kappa (rotation), from its information.
 void ChordalWeights(const PoseGraphEdge& e, int dimension, double* tau, double* kappa);

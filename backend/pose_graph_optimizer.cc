@@ -42,7 +42,8 @@ struct Se2Chi2Factor {
 
 // 2D chordal: [√κ vec(R_j − R_i R̃); √τ (t_j − t_i − R_i t̃)].
 struct Se2ChordalFactor {
-  Se2ChordalFactor(const Eigen::Vector3d& z, double tau, double kappa) : z(z), st(std::sqrt(tau)), sk(std::sqrt(kappa)) {}
+  Se2ChordalFactor(const Eigen::Vector3d& z, double tau, double kappa)
+      : z(z), st(std::sqrt(tau)), sk(std::sqrt(kappa)) {}
   template <typename T>
   bool operator()(const T* pi, const T* ti, const T* pj, const T* tj, T* r) const {
     using std::cos;
@@ -69,8 +70,10 @@ struct Se3ChordalFactor {
       : R(z.linear()), t(z.translation()), st(std::sqrt(tau)), sk(std::sqrt(kappa)) {}
   template <typename T>
   bool operator()(const T* pi, const T* qi, const T* pj, const T* qj, T* r) const {
-    const Eigen::Matrix<T, 3, 3> Ri = Eigen::Map<const Eigen::Quaternion<T>>(qi).normalized().toRotationMatrix();
-    const Eigen::Matrix<T, 3, 3> Rj = Eigen::Map<const Eigen::Quaternion<T>>(qj).normalized().toRotationMatrix();
+    const Eigen::Matrix<T, 3, 3> Ri =
+        Eigen::Map<const Eigen::Quaternion<T>>(qi).normalized().toRotationMatrix();
+    const Eigen::Matrix<T, 3, 3> Rj =
+        Eigen::Map<const Eigen::Quaternion<T>>(qj).normalized().toRotationMatrix();
     const Eigen::Matrix<T, 3, 3> dR = Rj - Ri * R.cast<T>();
     for (int c = 0; c < 3; ++c)
       for (int k = 0; k < 3; ++k) r[3 * c + k] = T(sk) * dR(k, c);
@@ -117,7 +120,13 @@ PoseGraphResult OptimizePoseGraph(const PoseGraph& g, const PoseGraphOptions& op
       v = {p.x(), p.y(), p.z(), 0, 0, 0, 0};
     } else {
       const Eigen::Quaterniond q(T.linear());
-      v = {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()};
+      v = {T.translation().x(),
+           T.translation().y(),
+           T.translation().z(),
+           q.x(),
+           q.y(),
+           q.z(),
+           q.w()};
     }
     x[id] = v;
   }
@@ -134,9 +143,11 @@ PoseGraphResult OptimizePoseGraph(const PoseGraph& g, const PoseGraphOptions& op
     if (g.dimension == 2) {
       const Eigen::Vector3d z = Se3ToSe2(e.T_i_j);
       if (options.cost == "chi2") {
-        f = new ceres::AutoDiffCostFunction<Se2Chi2Factor, 3, 2, 1, 2, 1>(new Se2Chi2Factor(z, Sqrt3(e.information)));
+        f = new ceres::AutoDiffCostFunction<Se2Chi2Factor, 3, 2, 1, 2, 1>(
+            new Se2Chi2Factor(z, Sqrt3(e.information)));
       } else {
-        f = new ceres::AutoDiffCostFunction<Se2ChordalFactor, 6, 2, 1, 2, 1>(new Se2ChordalFactor(z, tau, kappa));
+        f = new ceres::AutoDiffCostFunction<Se2ChordalFactor, 6, 2, 1, 2, 1>(
+            new Se2ChordalFactor(z, tau, kappa));
       }
       problem.AddResidualBlock(f, nullptr, pi, pi + 2, pj, pj + 2);
     } else {
@@ -144,7 +155,8 @@ PoseGraphResult OptimizePoseGraph(const PoseGraph& g, const PoseGraphOptions& op
         // Rotation error 2 vec(q_err): the log map to first order (exact chi2 is reported below).
         f = RelativePoseFactor::Create(e.T_i_j, e.information);
       } else {
-        f = new ceres::AutoDiffCostFunction<Se3ChordalFactor, 12, 3, 4, 3, 4>(new Se3ChordalFactor(e.T_i_j, tau, kappa));
+        f = new ceres::AutoDiffCostFunction<Se3ChordalFactor, 12, 3, 4, 3, 4>(
+            new Se3ChordalFactor(e.T_i_j, tau, kappa));
       }
       problem.AddResidualBlock(f, nullptr, pi, pi + 3, pj, pj + 3);
       problem.SetManifold(pi + 3, &quaternion);

@@ -62,7 +62,8 @@ std::optional<RelocalizationFix> RejectionStreak::Check(
                              config_.single_tag_max_correction_m;
     if (!several_tags && !one_tag) continue;
     if (best && (static_cast<int>(tags.size()) < best->distinct_tags ||
-                 (static_cast<int>(tags.size()) == best->distinct_tags && keyframes.size() <= best_keyframes))) {
+                 (static_cast<int>(tags.size()) == best->distinct_tags &&
+                  keyframes.size() <= best_keyframes))) {
       continue;
     }
     // 4. Their mean (planar; circular mean of the yaw) is the newest keyframe's pose.

@@ -28,7 +28,7 @@ struct RejectedFix {
 
 struct RelocalizationFix {
   Eigen::Isometry3d T_world_base_newest = Eigen::Isometry3d::Identity();  // where it really is
-  std::vector<RejectedFix> agreeing;  // the fixes that say so
+  std::vector<RejectedFix> agreeing;                                      // the fixes that say so
   int distinct_tags = 0;
 };
 
@@ -43,8 +43,9 @@ class RejectionStreak {
 
   // T_world_base_estimate: the estimator's current pose of each keyframe (those of the streak
   // and the newest). Empty when no agreeing set is large enough.
-  std::optional<RelocalizationFix> Check(const std::map<int64_t, Eigen::Isometry3d>& T_world_base_estimate,
-                                         int64_t newest_keyframe_id) const;
+  std::optional<RelocalizationFix> Check(
+      const std::map<int64_t, Eigen::Isometry3d>& T_world_base_estimate,
+      int64_t newest_keyframe_id) const;
 
  private:
   RelocalizationConfig config_;

@@ -68,15 +68,20 @@ struct SlidingWindowSmoother::Impl {
     problem.GetResidualBlocks(&all);
     g->system = Linearize(problem, all, {});
     const int n = g->system.Dim();
-    g->covariance = (g->system.H + 1e-9 * Eigen::MatrixXd::Identity(n, n)).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+    g->covariance = (g->system.H + 1e-9 * Eigen::MatrixXd::Identity(n, n))
+                        .ldlt()
+                        .solve(Eigen::MatrixXd::Identity(n, n));
     g->ready = true;
   }
-  double InnovationChi2(GateContext* g, const ceres::CostFunction& cost, const std::vector<double*>& params) {
+  double InnovationChi2(GateContext* g, const ceres::CostFunction& cost,
+                        const std::vector<double*>& params) {
     PrepareGate(g);
     Eigen::VectorXd r;
     Eigen::MatrixXd J;
-    if (!TangentJacobian(problem, cost, params, g->system, &r, &J)) return std::numeric_limits<double>::infinity();
-    const Eigen::MatrixXd S = Eigen::MatrixXd::Identity(r.size(), r.size()) + J * g->covariance * J.transpose();
+    if (!TangentJacobian(problem, cost, params, g->system, &r, &J))
+      return std::numeric_limits<double>::infinity();
+    const Eigen::MatrixXd S =
+        Eigen::MatrixXd::Identity(r.size(), r.size()) + J * g->covariance * J.transpose();
     return r.dot(S.ldlt().solve(r));
   }
 
@@ -108,7 +113,8 @@ struct SlidingWindowSmoother::Impl {
       std::vector<double*> params = {pose->t, pose->q};
       ceres::CostFunction* cost = nullptr;
       if (const Landmark* tag = options.landmarks.Find(obs.tag_id)) {
-        cost = KnownTagFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information, tag->T_world_tag);
+        cost = KnownTagFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information,
+                                      tag->T_world_tag);
       } else {
         auto it = tags.find(obs.tag_id);
         if (it == tags.end()) {
@@ -121,8 +127,9 @@ struct SlidingWindowSmoother::Impl {
           params.push_back(v->q);
           tags[obs.tag_id] = std::move(v);
           landmark_residuals.push_back(
-              {problem.AddResidualBlock(TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information),
-                                        MakeLoss(wc.landmark_loss), params),
+              {problem.AddResidualBlock(
+                   TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, obs.information),
+                   MakeLoss(wc.landmark_loss), params),
                "landmark"});
           ++stats.factors["landmark"];
           ++stats.factors["landmark_new"];
@@ -138,8 +145,9 @@ struct SlidingWindowSmoother::Impl {
         const Landmark* known = options.landmarks.Find(obs.tag_id);
         if (known && chi2 <= wc.tag_gate_chi2) any_passed = true;
         if (known && !(chi2 <= wc.tag_gate_chi2)) {
-          rejected.push_back({m.keyframe_id, m.stamp, obs,
-                              BasePoseFromTag(known->T_world_tag, options.T_base_cam, obs.T_cam_tag)});
+          rejected.push_back(
+              {m.keyframe_id, m.stamp, obs,
+               BasePoseFromTag(known->T_world_tag, options.T_base_cam, obs.T_cam_tag)});
         }
         if (!Accept(chi2, wc.tag_gate_chi2, "landmark")) {
           delete cost;
@@ -156,14 +164,16 @@ struct SlidingWindowSmoother::Impl {
         delete cost;
         const Matrix6d inflated = obs.information * (wc.tag_gate_chi2 / chi2);
         const Landmark* tag = options.landmarks.Find(obs.tag_id);
-        cost = tag ? KnownTagFactor::Create(options.T_base_cam, obs.T_cam_tag, inflated, tag->T_world_tag)
+        cost = tag ? KnownTagFactor::Create(options.T_base_cam, obs.T_cam_tag, inflated,
+                                            tag->T_world_tag)
                    : TagLandmarkFactor::Create(options.T_base_cam, obs.T_cam_tag, inflated);
         delete loss;
         loss = nullptr;
       }
       landmark_residuals.push_back({problem.AddResidualBlock(cost, loss, params), "landmark"});
       ++stats.factors["landmark"];
-      if (options.landmarks.Find(obs.tag_id)) lost = false;  // an absolute fix anchors the window again
+      if (options.landmarks.Find(obs.tag_id))
+        lost = false;  // an absolute fix anchors the window again
     }
     if (gate) UpdateStreak(m.keyframe_id, any_passed, rejected, reopened);
     for (const RangeBearingObservation& obs : m.range_bearing) {
@@ -172,10 +182,11 @@ struct SlidingWindowSmoother::Impl {
         ++stats.rejections["range_bearing_unknown_id"];
         continue;
       }
-      ceres::CostFunction* cost =
-          RangeBearingFactor::Create(it->second, obs.range_m, obs.bearing_rad, obs.sigma_range_m, obs.sigma_bearing_rad);
+      ceres::CostFunction* cost = RangeBearingFactor::Create(
+          it->second, obs.range_m, obs.bearing_rad, obs.sigma_range_m, obs.sigma_bearing_rad);
       const std::vector<double*> params = {pose->t, pose->q};
-      if (gate && !Accept(InnovationChi2(&g, *cost, params), wc.range_bearing_gate_chi2, "range_bearing")) {
+      if (gate &&
+          !Accept(InnovationChi2(&g, *cost, params), wc.range_bearing_gate_chi2, "range_bearing")) {
         delete cost;
         continue;
       }
@@ -212,7 +223,8 @@ struct SlidingWindowSmoother::Impl {
     for (const RejectedFix& f : fix.agreeing) {
       auto it = by_id.find(f.keyframe_id);
       if (it == by_id.end()) continue;
-      if (f.keyframe_id == newest_id && reopened.count(f.observation.tag_id)) continue;  // already in
+      if (f.keyframe_id == newest_id && reopened.count(f.observation.tag_id))
+        continue;  // already in
       anchors.push_back({it->second, &f});
     }
     if (anchors.empty()) return;  // nothing left in the window to anchor it
@@ -227,10 +239,12 @@ struct SlidingWindowSmoother::Impl {
     }
     for (const auto& [pose, f] : anchors) {
       const Landmark* tag = options.landmarks.Find(f->observation.tag_id);
-      ceres::CostFunction* cost = KnownTagFactor::Create(options.T_base_cam, f->observation.T_cam_tag,
-                                                         f->observation.information, tag->T_world_tag);
+      ceres::CostFunction* cost =
+          KnownTagFactor::Create(options.T_base_cam, f->observation.T_cam_tag,
+                                 f->observation.information, tag->T_world_tag);
       landmark_residuals.push_back(
-          {problem.AddResidualBlock(cost, MakeLoss(options.window.landmark_loss), pose->t, pose->q), "landmark"});
+          {problem.AddResidualBlock(cost, MakeLoss(options.window.landmark_loss), pose->t, pose->q),
+           "landmark"});
       ++stats.factors["landmark"];
     }
     streak.Clear();
@@ -250,8 +264,9 @@ struct SlidingWindowSmoother::Impl {
       const Eigen::Isometry3d T0 = InitialPose(options, m, &from_landmark);
       v->Set(guess ? *guess : T0);
       AddPoseBlocks(v.get());
-      const Matrix6d info = from_landmark ? DiagonalInformation(wc.landmark_init_sigma_m, wc.landmark_init_sigma_rad)
-                                          : DiagonalInformation(wc.first_pose_sigma_m, wc.first_pose_sigma_rad);
+      const Matrix6d info =
+          from_landmark ? DiagonalInformation(wc.landmark_init_sigma_m, wc.landmark_init_sigma_rad)
+                        : DiagonalInformation(wc.first_pose_sigma_m, wc.first_pose_sigma_rad);
       problem.AddResidualBlock(PosePriorFactor::Create(v->Get(), info), nullptr, v->t, v->q);
       ++stats.factors["prior"];
     } else {
@@ -264,27 +279,31 @@ struct SlidingWindowSmoother::Impl {
       v->Set(guess ? *guess : Orthonormalized(T));
       AddPoseBlocks(v.get());
       if (prev != nullptr && m.has_odometry) {
-        problem.AddResidualBlock(RelativePoseFactor::Create(m.odometry.T_a_b, m.odometry.information), nullptr,
-                                 prev->t, prev->q, v->t, v->q);
+        problem.AddResidualBlock(
+            RelativePoseFactor::Create(m.odometry.T_a_b, m.odometry.information), nullptr, prev->t,
+            prev->q, v->t, v->q);
         ++stats.factors["odometry"];
       }
       if (prev != nullptr && m.has_icp) {
-        problem.AddResidualBlock(RelativePoseFactor::Create(m.icp.T_a_b, m.icp.information), MakeLoss(wc.icp_loss),
-                                 prev->t, prev->q, v->t, v->q);
+        problem.AddResidualBlock(RelativePoseFactor::Create(m.icp.T_a_b, m.icp.information),
+                                 MakeLoss(wc.icp_loss), prev->t, prev->q, v->t, v->q);
         ++stats.factors["icp"];
       }
       if (prev != nullptr && !m.has_odometry && !m.has_icp) {
         // Nothing links this keyframe to the previous one: a weak identity motion keeps the
         // problem well posed (counted, so reports show the gap).
-        problem.AddResidualBlock(RelativePoseFactor::Create(Eigen::Isometry3d::Identity(), DiagonalInformation(1.0, 1.0)),
+        problem.AddResidualBlock(RelativePoseFactor::Create(Eigen::Isometry3d::Identity(),
+                                                            DiagonalInformation(1.0, 1.0)),
                                  nullptr, prev->t, prev->q, v->t, v->q);
         ++stats.rejections["no_relative_measurement"];
-        lost = options.window.relocalization.enabled && options.window.relocalization.max_lost_keyframes > 0;
+        lost = options.window.relocalization.enabled &&
+               options.window.relocalization.max_lost_keyframes > 0;
       }
     }
     if (wc.planar_prior) {
-      problem.AddResidualBlock(PlanarPriorFactor::Create(wc.planar_sigma_z_m, wc.planar_sigma_tilt_rad), nullptr, v->t,
-                               v->q);
+      problem.AddResidualBlock(
+          PlanarPriorFactor::Create(wc.planar_sigma_z_m, wc.planar_sigma_tilt_rad), nullptr, v->t,
+          v->q);
       ++stats.factors["planar"];
     }
     PoseVar* pose = v.get();
@@ -294,8 +313,8 @@ struct SlidingWindowSmoother::Impl {
 
   double Solve(int max_iterations, double max_time_s) {
     ceres::Solver::Options so;
-    so.linear_solver_type =
-        options.window.linear_solver == "sparse" ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
+    so.linear_solver_type = options.window.linear_solver == "sparse" ? ceres::SPARSE_NORMAL_CHOLESKY
+                                                                     : ceres::DENSE_NORMAL_CHOLESKY;
     so.max_num_iterations = max_iterations;
     so.max_solver_time_in_seconds = max_time_s;
     so.num_threads = 1;
@@ -325,14 +344,15 @@ struct SlidingWindowSmoother::Impl {
     problem.GetResidualBlocksForParameterBlock(old->t, &residuals);
     problem.GetResidualBlocksForParameterBlock(old->q, &more);
     for (ceres::ResidualBlockId id : more)
-      if (std::find(residuals.begin(), residuals.end(), id) == residuals.end()) residuals.push_back(id);
+      if (std::find(residuals.begin(), residuals.end(), id) == residuals.end())
+        residuals.push_back(id);
     const LinearizedSystem sys = Linearize(problem, residuals, {old->t, old->q});
     MarginalizationPrior* prior = MarginalizeLeadingBlocks(sys, 2);
     for (ceres::ResidualBlockId id : residuals) problem.RemoveResidualBlock(id);
     landmark_residuals.erase(std::remove_if(landmark_residuals.begin(), landmark_residuals.end(),
                                             [&](const auto& p) {
-                                              return std::find(residuals.begin(), residuals.end(), p.first) !=
-                                                     residuals.end();
+                                              return std::find(residuals.begin(), residuals.end(),
+                                                               p.first) != residuals.end();
                                             }),
                              landmark_residuals.end());
     problem.RemoveParameterBlock(old->t);
@@ -343,7 +363,8 @@ struct SlidingWindowSmoother::Impl {
   }
 };
 
-SlidingWindowSmoother::SlidingWindowSmoother(const EstimatorOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+SlidingWindowSmoother::SlidingWindowSmoother(const EstimatorOptions& options)
+    : impl_(std::make_unique<Impl>(options)) {}
 SlidingWindowSmoother::~SlidingWindowSmoother() = default;
 
 void SlidingWindowSmoother::AddKeyframe(const KeyframeMeasurements& m) {
@@ -352,13 +373,16 @@ void SlidingWindowSmoother::AddKeyframe(const KeyframeMeasurements& m) {
   impl_->Solve(impl_->options.window.max_iterations, impl_->options.window.max_solve_time_s);
   // Lost (after a kidnap): hold the keyframes since then until an absolute fix re-anchors them.
   const int size = impl_->options.window.window_size;
-  const int n = size > 0 && impl_->lost ? size + impl_->options.window.relocalization.max_lost_keyframes : size;
+  const int n = size > 0 && impl_->lost
+                    ? size + impl_->options.window.relocalization.max_lost_keyframes
+                    : size;
   while (n > 0 && static_cast<int>(impl_->window.size()) > n) impl_->MarginalizeOldest();
   impl_->stats.solve_ms.push_back(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
 }
 
-void SlidingWindowSmoother::AddKeyframeUnsolved(const KeyframeMeasurements& m, const Eigen::Isometry3d& guess) {
+void SlidingWindowSmoother::AddKeyframeUnsolved(const KeyframeMeasurements& m,
+                                                const Eigen::Isometry3d& guess) {
   impl_->Add(m, &guess, false);
 }
 
@@ -375,7 +399,8 @@ int SlidingWindowSmoother::RemoveLandmarkOutliers() {
     const ceres::CostFunction* cost = impl_->problem.GetCostFunctionForResidualBlock(id);
     Eigen::VectorXd r(cost->num_residuals());
     cost->Evaluate(params.data(), r.data(), nullptr);
-    const double gate = kind == "landmark" ? impl_->options.window.tag_gate_chi2 : impl_->options.window.range_bearing_gate_chi2;
+    const double gate = kind == "landmark" ? impl_->options.window.tag_gate_chi2
+                                           : impl_->options.window.range_bearing_gate_chi2;
     if (!(r.squaredNorm() <= gate)) {
       impl_->problem.RemoveResidualBlock(id);
       ++impl_->stats.rejections[kind + "_chi2"];

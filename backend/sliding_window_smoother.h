@@ -36,7 +36,8 @@ class SlidingWindowSmoother : public Estimator {
 
   // Batch use (OptimizeKeyframeGraph): with `window_size` <= 0 nothing is ever marginalized.
   // Adds a keyframe at the given initial pose without gating and without solving.
-  void AddKeyframeUnsolved(const KeyframeMeasurements& m, const Eigen::Isometry3d& T_world_base_guess);
+  void AddKeyframeUnsolved(const KeyframeMeasurements& m,
+                           const Eigen::Isometry3d& T_world_base_guess);
   // Solves the current problem; returns the final cost (½ Σ ρ(|r|²)).
   double Solve(int max_iterations, double max_time_s);
   // Removes landmark factors whose whitened chi2 at the current estimate exceeds the gates;

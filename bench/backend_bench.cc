@@ -9,9 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <numeric>
 #include <random>
-#include <ctime>
 
 #include "backend/estimator.h"
 #include "sensors/geometry.h"
@@ -47,7 +47,8 @@ Run MakeRun(int n, uint32_t seed) {
     Landmark l;
     l.id = k;
     l.T_world_tag = truth(k) * Se2ToSe3(1.5, 0, M_PI) * Eigen::Translation3d(0, 0, 0.3) *
-                    Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ());
+                    Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ());
     run.options.landmarks.tags[k] = l;
   }
   Vector6d sigma;
@@ -69,7 +70,8 @@ Run MakeRun(int n, uint32_t seed) {
       m.icp = {rel * noise(), info};
     }
     for (const auto& [id, tag] : run.options.landmarks.tags) {
-      const Eigen::Isometry3d T_ct = (truth(i) * run.options.T_base_cam).inverse() * tag.T_world_tag;
+      const Eigen::Isometry3d T_ct =
+          (truth(i) * run.options.T_base_cam).inverse() * tag.T_world_tag;
       if (T_ct.translation().z() < 0.3 || T_ct.translation().norm() > 3.0) continue;
       LandmarkObservation o;
       o.tag_id = id;
@@ -117,14 +119,16 @@ void BM_WindowUpdate(benchmark::State& state) {
     auto est_long = backend::CreateEstimator("window", run.options);
     for (const auto& m : run.keyframes) est_long->AddKeyframe(m);
     const std::vector<double> ms_long = est_long->Stats().solve_ms;
-    state.counters["flat_ratio"] = Mean(ms_long, ms_long.size() * 9 / 10, ms_long.size()) / short_mean;
+    state.counters["flat_ratio"] =
+        Mean(ms_long, ms_long.size() * 9 / 10, ms_long.size()) / short_mean;
     state.counters["mean_ms_short"] = short_mean;
     state.counters["mean_ms_long_tail"] = Mean(ms_long, ms_long.size() * 9 / 10, ms_long.size());
     const auto stats = est->Stats();
     int64_t total = 0;
     for (const auto& [k, v] : stats.factors) total += v;
     state.counters["factors_per_keyframe"] = static_cast<double>(total) / n_short;
-    state.counters["landmark_factors"] = static_cast<double>(stats.factors.count("landmark") ? stats.factors.at("landmark") : 0);
+    state.counters["landmark_factors"] =
+        static_cast<double>(stats.factors.count("landmark") ? stats.factors.at("landmark") : 0);
   }
 }
 BENCHMARK(BM_WindowUpdate)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);

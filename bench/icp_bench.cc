@@ -3,7 +3,8 @@
 // frames (ATE after SE(3) alignment, own Umeyama until sensors/trajectory_metrics.h lands).
 // Prints ms per registration and the error against ground truth. --export DIR writes the same
 // pairs (clouds with normals, ground truth, our figures) for scripts/bench_icp_peers.sh.
-//   build/bin/icp_bench [--pairs 200] [--export DIR] [--skip-odometry] [--only sim|7scenes|lidar|odometry]
+//   build/bin/icp_bench [--pairs 200] [--export DIR] [--skip-odometry] [--only
+//   sim|7scenes|lidar|odometry]
 //                       [--list-failures] [--set key=value]... [--sim-seed N] [--tof-cloud]
 //   --set: the default against a variant with these IcpConfig fields (the keys of the pipeline
 //   config's icp: section, frontend/frontend_config_fields.h); --sim-seed: other pairs.
@@ -37,7 +38,9 @@ using namespace tofslam::frontend;
 
 namespace {
 
-double Now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -85,8 +88,9 @@ Outcome RunCase(const IcpConfig& cfg, const Case& c, int repeats, bool use_guess
   const double t0 = Now();
   for (int k = 0; k < repeats; ++k) {
     const IcpTarget target = reg.PrepareTarget(c.target, c.grid);  // counted: part of every call
-    r = use_guess_covariance && c.guess_covariance ? reg.Align(c.source, target, c.guess, *c.guess_covariance)
-                                                   : reg.Align(c.source, target, c.guess);
+    r = use_guess_covariance && c.guess_covariance
+            ? reg.Align(c.source, target, c.guess, *c.guess_covariance)
+            : reg.Align(c.source, target, c.guess);
   }
   o.ms = (Now() - t0) * 1000.0 / repeats;
   const Eigen::Isometry3d d = r.T_target_source.inverse() * c.T_target_source;
@@ -128,12 +132,15 @@ struct Variant {
   bool use_guess_covariance = true;  // pass Case::guess_covariance to Align when the pairs have one
 };
 
-void PrintTable(const std::string& title, const std::vector<Case>& cases, const std::vector<Variant>& variants,
-                int repeats, double ok_t, double ok_r, std::map<std::string, std::vector<Outcome>>* keep) {
+void PrintTable(const std::string& title, const std::vector<Case>& cases,
+                const std::vector<Variant>& variants, int repeats, double ok_t, double ok_r,
+                std::map<std::string, std::vector<Outcome>>* keep) {
   std::printf("\n## %s (%zu pairs)\n", title.c_str(), cases.size());
-  std::printf("| variant | median ms | p90 ms | within %.0f mm / %.1f deg | converged | median t err mm | median r err deg | p99 t err mm | "
-              "flagged degenerate | within, unflagged pairs | within, observed directions |\n",
-              ok_t * 1000, ok_r * 180 / M_PI);
+  std::printf(
+      "| variant | median ms | p90 ms | within %.0f mm / %.1f deg | converged | median t err mm | "
+      "median r err deg | p99 t err mm | "
+      "flagged degenerate | within, unflagged pairs | within, observed directions |\n",
+      ok_t * 1000, ok_r * 180 / M_PI);
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<std::string> bias_lines;
   for (const auto& v : variants) {
@@ -155,11 +162,13 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
       ok_unflagged += within && o.degenerate == 0;
       ok_observed += o.t_err_observed <= ok_t && o.r_err_observed <= ok_r;
       if (g_list_failures && !within) {
-        std::printf("  outside: %s [%s] offset %.1f mm / %.2f deg -> error %.1f mm / %.2f deg, %s, %d it, %zu degenerate, min eigenvalue %.4f (%s)\n",
-                    c.name.c_str(), v.name.c_str(), TranslationNorm(c.T_target_source) * 1000,
-                    RotationAngle(c.T_target_source) * 180 / M_PI, o.t_err * 1000, o.r_err * 180 / M_PI,
-                    o.converged ? "converged" : "not converged", o.iterations, o.degenerate, o.min_eigenvalue,
-                    o.reason.c_str());
+        std::printf(
+            "  outside: %s [%s] offset %.1f mm / %.2f deg -> error %.1f mm / %.2f deg, %s, %d it, "
+            "%zu degenerate, min eigenvalue %.4f (%s)\n",
+            c.name.c_str(), v.name.c_str(), TranslationNorm(c.T_target_source) * 1000,
+            RotationAngle(c.T_target_source) * 180 / M_PI, o.t_err * 1000, o.r_err * 180 / M_PI,
+            o.converged ? "converged" : "not converged", o.iterations, o.degenerate,
+            o.min_eigenvalue, o.reason.c_str());
       }
     }
     if (keep) (*keep)[v.name] = outs;
@@ -173,15 +182,17 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases, const 
       const Vector6d se = (var / (outs.size() - 1) / outs.size()).cwiseSqrt();
       const double mdeg = 180 / M_PI * 1000;
       bias_lines.push_back("  mean signed error in the observed directions, " + v.name + ": t [" +
-                           Triple(mean.head<3>() * 1000, se.head<3>() * 1000, "%.2f") + "] mm, r [" +
+                           Triple(mean.head<3>() * 1000, se.head<3>() * 1000, "%.2f") +
+                           "] mm, r [" +
                            Triple(mean.tail<3>() * mdeg, se.tail<3>() * mdeg, "%.1f") +
                            "] mdeg (+- standard error; camera axes x right, y down, z forward)");
     }
     const int unflagged = static_cast<int>(cases.size()) - flagged;
-    std::printf("| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f | %d | %.1f %% | %.1f %% |\n",
-                v.name.c_str(), Median(ms), Percentile(ms, 0.9), 100.0 * ok / cases.size(), conv, cases.size(),
-                Median(te), Median(re), Percentile(te, 0.99), flagged,
-                unflagged > 0 ? 100.0 * ok_unflagged / unflagged : 0.0, 100.0 * ok_observed / cases.size());
+    std::printf(
+        "| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f | %d | %.1f %% | %.1f %% |\n",
+        v.name.c_str(), Median(ms), Percentile(ms, 0.9), 100.0 * ok / cases.size(), conv,
+        cases.size(), Median(te), Median(re), Percentile(te, 0.99), flagged,
+        unflagged > 0 ? 100.0 * ok_unflagged / unflagged : 0.0, 100.0 * ok_observed / cases.size());
   }
   for (const auto& l : bias_lines) std::printf("%s\n", l.c_str());
   std::fflush(stdout);
@@ -215,7 +226,8 @@ std::vector<std::vector<Case>> SimCases(int n, const std::vector<DepthToCloudCon
     const auto scene = testing::MakeCorridor(seed);
     const Eigen::Isometry3d T_wt = testing::CorridorCameraPose(seed);
     const DepthFrame ft = testing::RenderDepth(scene, tof, T_wt, {}, seed);
-    const DepthFrame fs = testing::RenderDepth(scene, tof, T_wt * c.T_target_source, {}, seed + 5000);
+    const DepthFrame fs =
+        testing::RenderDepth(scene, tof, T_wt * c.T_target_source, {}, seed + 5000);
     c.grid = tof.intrinsics;
     for (size_t k = 0; k < clouds.size(); ++k) {
       const double t0 = Now();
@@ -324,8 +336,8 @@ std::vector<Case> SevenScenesCases(int decimation, int step, int count) {
     c.max_corr_m = 0.15;
     cases.push_back(std::move(c));
   }
-  std::printf("DepthToCloud 640x480 decimation %d: median %.2f ms, %zu points\n", decimation, Median(d2c_ms),
-              cases.empty() ? size_t{0} : cases[0].target.size());
+  std::printf("DepthToCloud 640x480 decimation %d: median %.2f ms, %zu points\n", decimation,
+              Median(d2c_ms), cases.empty() ? size_t{0} : cases[0].target.size());
   return cases;
 }
 
@@ -343,8 +355,8 @@ std::vector<Case> LidarCases() {
   c.target = VoxelDownsample(t, 0.25);
   EstimateNormalsKnn(&c.source, 10);
   EstimateNormalsKnn(&c.target, 10);
-  std::printf("LiDAR: %zu / %zu points -> voxel 0.25 m + normals: %zu / %zu points in %.1f ms\n", s.size(), t.size(),
-              c.source.size(), c.target.size(), (Now() - t0) * 1000);
+  std::printf("LiDAR: %zu / %zu points -> voxel 0.25 m + normals: %zu / %zu points in %.1f ms\n",
+              s.size(), t.size(), c.source.size(), c.target.size(), (Now() - t0) * 1000);
   std::ifstream in(kLidar + "/T_target_source.txt");
   Eigen::Matrix4d M;
   for (int r = 0; r < 4; ++r)
@@ -359,7 +371,10 @@ std::vector<Case> LidarCases() {
 double AlignedAte(const std::vector<Eigen::Vector3d>& gt, const std::vector<Eigen::Vector3d>& est) {
   const size_t n = gt.size();
   Eigen::Vector3d mg = Eigen::Vector3d::Zero(), me = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < n; ++i) { mg += gt[i]; me += est[i]; }
+  for (size_t i = 0; i < n; ++i) {
+    mg += gt[i];
+    me += est[i];
+  }
   mg /= n;
   me /= n;
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
@@ -384,9 +399,18 @@ void Odometry() {
     frames.push_back(std::move(f));
     gt.push_back(ReadPose7Scenes(i).translation());
   }
-  std::printf("\n## ICP odometry, 7-Scenes redkitchen, 700 frames from 640x480 (PNG decoding excluded; the app includes it)\n");
-  std::printf("| mode | association | grid | budget | ATE RMSE cm | frames/s | failures | keyframes |\n|---|---|---|---|---|---|---|---|\n");
-  struct Setup { IcpOdometryMode mode; IcpAssociation assoc; int decimation; int budget; };
+  std::printf(
+      "\n## ICP odometry, 7-Scenes redkitchen, 700 frames from 640x480 (PNG decoding excluded; the "
+      "app includes it)\n");
+  std::printf(
+      "| mode | association | grid | budget | ATE RMSE cm | frames/s | failures | keyframes "
+      "|\n|---|---|---|---|---|---|---|---|\n");
+  struct Setup {
+    IcpOdometryMode mode;
+    IcpAssociation assoc;
+    int decimation;
+    int budget;
+  };
   const std::vector<Setup> setups = {
       {IcpOdometryMode::kFrameToKeyframe, IcpAssociation::kProjective, 4, 400},
       {IcpOdometryMode::kFrameToFrame, IcpAssociation::kProjective, 4, 400},
@@ -414,17 +438,19 @@ void Odometry() {
     }
     const double secs = Now() - t0;
     std::printf("| %s | %s | %dx%d | %d | %.2f | %.1f | %d | %d |\n",
-                s.mode == IcpOdometryMode::kFrameToKeyframe ? "keyframe" : "frame", ToString(s.assoc).c_str(),
-                640 / s.decimation, 480 / s.decimation, s.budget, AlignedAte(gt, est) * 100, frames.size() / secs,
-                failures - 1, kfs);
+                s.mode == IcpOdometryMode::kFrameToKeyframe ? "keyframe" : "frame",
+                ToString(s.assoc).c_str(), 640 / s.decimation, 480 / s.decimation, s.budget,
+                AlignedAte(gt, est) * 100, frames.size() / secs, failures - 1, kfs);
     std::fflush(stdout);
   }
 }
 
-void Export(const std::string& dir, const std::vector<Case>& cases, const std::vector<Outcome>& ours) {
+void Export(const std::string& dir, const std::vector<Case>& cases,
+            const std::vector<Outcome>& ours) {
   EnsureDirectory(dir);
   static std::string manifest =
-      "# name group max_corr_m gt(3x4 row-major) ours_ms ours_t_err_m ours_r_err_rad guess(3x4 row-major)\n";
+      "# name group max_corr_m gt(3x4 row-major) ours_ms ours_t_err_m ours_r_err_rad guess(3x4 "
+      "row-major)\n";
   for (size_t k = 0; k < cases.size(); ++k) {
     const Case& c = cases[k];
     auto write = [&](const PointCloud& pc, const std::string& file) {
@@ -434,7 +460,8 @@ void Export(const std::string& dir, const std::vector<Case>& cases, const std::v
       for (size_t i = 0; i < pc.size(); ++i) {
         const auto& p = pc.points[i];
         const auto& n = pc.normals[i];
-        std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.5f %.5f %.5f\n", p.x(), p.y(), p.z(), n.x(), n.y(), n.z());
+        std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.5f %.5f %.5f\n", p.x(), p.y(), p.z(),
+                      n.x(), n.y(), n.z());
         s += buf;
       }
       WriteFileAtomic(dir + "/" + file, s);
@@ -473,13 +500,20 @@ int main(int argc, char** argv) {
   bool have_custom = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--pairs" && i + 1 < argc) pairs = std::atoi(argv[++i]);
-    else if (a == "--list-failures") g_list_failures = true;
-    else if (a == "--tof-cloud") g_tof_cloud = true;
-    else if (a == "--sim-seed" && i + 1 < argc) g_sim_seed = static_cast<uint32_t>(std::atoi(argv[++i]));
-    else if (a == "--export" && i + 1 < argc) export_dir = argv[++i];
-    else if (a == "--only" && i + 1 < argc) only = argv[++i];
-    else if (a == "--skip-odometry") odometry = false;
+    if (a == "--pairs" && i + 1 < argc)
+      pairs = std::atoi(argv[++i]);
+    else if (a == "--list-failures")
+      g_list_failures = true;
+    else if (a == "--tof-cloud")
+      g_tof_cloud = true;
+    else if (a == "--sim-seed" && i + 1 < argc)
+      g_sim_seed = static_cast<uint32_t>(std::atoi(argv[++i]));
+    else if (a == "--export" && i + 1 < argc)
+      export_dir = argv[++i];
+    else if (a == "--only" && i + 1 < argc)
+      only = argv[++i];
+    else if (a == "--skip-odometry")
+      odometry = false;
     else if (a == "--set" && i + 1 < argc) {
       have_custom = true;
       try {
@@ -489,7 +523,10 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr, "usage: icp_bench [--pairs N] [--export DIR] [--only sim|simrun|7scenes|lidar|odometry] [--skip-odometry] [--list-failures] [--set key=value]... [--sim-seed N] [--tof-cloud]\n");
+      std::fprintf(stderr,
+                   "usage: icp_bench [--pairs N] [--export DIR] [--only "
+                   "sim|simrun|7scenes|lidar|odometry] [--skip-odometry] [--list-failures] [--set "
+                   "key=value]... [--sim-seed N] [--tof-cloud]\n");
       return 2;
     }
   }
@@ -528,32 +565,41 @@ int main(int argc, char** argv) {
     IcpConfig buckets = plane_proj;
     buckets.selection.method = PointSelectionMethod::kNormalSpaceBuckets;
     // The default, and the default without the guess covariance / with bucketed selection.
-    std::vector<Variant> ablation = {{"point-to-plane huber, projective (default)", plane_proj},
-                                     {"default, guess covariance not passed (weak directions stay at the guess)",
-                                      plane_proj, false},
-                                     {"default, bucketed normal-space selection", buckets}};
-    auto cloud_tables = [&](const std::string& what, const std::vector<std::vector<Case>>& sets, int repeats) {
+    std::vector<Variant> ablation = {
+        {"point-to-plane huber, projective (default)", plane_proj},
+        {"default, guess covariance not passed (weak directions stay at the guess)", plane_proj,
+         false},
+        {"default, bucketed normal-space selection", buckets}};
+    auto cloud_tables = [&](const std::string& what, const std::vector<std::vector<Case>>& sets,
+                            int repeats) {
       for (size_t k = 1; k < clouds.size(); ++k)
-        PrintTable(what + ", " + clouds[k].first, sets[k], {all[0]}, repeats, 0.02, M_PI / 180, nullptr);
+        PrintTable(what + ", " + clouds[k].first, sets[k], {all[0]}, repeats, 0.02, M_PI / 180,
+                   nullptr);
     };
     if (only.empty() || only == "sim") {
       const auto sets = SimCases(pairs, cloud_list);
       std::vector<Variant> v = all;
       if (!have_custom) v.insert(v.begin() + 1, ablation.begin() + 1, ablation.end());
-      const std::string what = "(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity, sim seed " +
-                               std::to_string(g_sim_seed);
+      const std::string what =
+          "(a) simulated 64x48 corridor pairs, offsets <= 10 cm / 5 deg, guess = identity, sim "
+          "seed " +
+          std::to_string(g_sim_seed);
       PrintTable(what, sets[0], v, 5, 0.02, M_PI / 180, &kept);
       cloud_tables("(a') the same pairs", sets, 5);
       if (!export_dir.empty()) Export(export_dir, sets[0], kept[all[0].name]);
     }
-    if ((only.empty() || only == "sim" || only == "simrun") && std::ifstream(kSimRun + "/depth.txt").good()) {
+    if ((only.empty() || only == "sim" || only == "simrun") &&
+        std::ifstream(kSimRun + "/depth.txt").good()) {
       const auto sets = SimRunCases(kSimRun, pairs, 6, cloud_list);
-      const std::string what = "(a2) simulator run datasets/runs/corridor_s1, frames (i, i+6), guess = truth off by <= 10 cm / 5 deg";
+      const std::string what =
+          "(a2) simulator run datasets/runs/corridor_s1, frames (i, i+6), guess = truth off by <= "
+          "10 cm / 5 deg";
       PrintTable(what, sets[0], have_custom ? all : ablation, 3, 0.02, M_PI / 180, &kept);
       cloud_tables(what, sets, 3);
       if (!export_dir.empty()) Export(export_dir, sets[0], kept[all[0].name]);
     } else if (only == "simrun") {
-      std::fprintf(stderr, "icp_bench: %s not found (scripts/bench.sh simulates it)\n", kSimRun.c_str());
+      std::fprintf(stderr, "icp_bench: %s not found (scripts/bench.sh simulates it)\n",
+                   kSimRun.c_str());
     }
     if ((only.empty() || only == "7scenes") && Have7Scenes()) {
       for (int dec : {4, 1}) {
@@ -564,7 +610,8 @@ int main(int argc, char** argv) {
         big_kd.association = IcpAssociation::kKdTree;
         const std::vector<Variant> v = {{"point-to-plane huber, projective (default)", big},
                                         {"point-to-plane huber, kd-tree", big_kd}};
-        PrintTable(std::string("(b) 7-Scenes pairs (i, i+5), ") + (dec == 1 ? "640x480" : "160x120") +
+        PrintTable(std::string("(b) 7-Scenes pairs (i, i+5), ") +
+                       (dec == 1 ? "640x480" : "160x120") +
                        ", guess = identity, error vs the KinectFusion reference",
                    cases, v, dec == 1 ? 1 : 5, 0.02, M_PI / 180, &kept);
         if (!export_dir.empty()) Export(export_dir, cases, kept[v[0].name]);
@@ -576,8 +623,9 @@ int main(int argc, char** argv) {
       lidar.selection.budget = 5000;
       lidar.min_sigma_m = 0.02;
       const std::vector<Variant> v = {{"point-to-plane huber, kd-tree", lidar}};
-      PrintTable("(c) LiDAR pair (small_gicp), voxel 0.25 m, guess = identity; tolerance 5 cm / 0.05 rad", cases, v,
-                 3, 0.05, 0.05, &kept);
+      PrintTable(
+          "(c) LiDAR pair (small_gicp), voxel 0.25 m, guess = identity; tolerance 5 cm / 0.05 rad",
+          cases, v, 3, 0.05, 0.05, &kept);
       if (!export_dir.empty()) Export(export_dir, cases, kept[v[0].name]);
     }
     if (odometry && (only.empty() || only == "odometry") && Have7Scenes()) Odometry();

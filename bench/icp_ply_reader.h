@@ -21,12 +21,18 @@ inline std::vector<Eigen::Vector3f> ReadPlyVertices(const std::string& path) {
   if (line.rfind("ply", 0) != 0) throw std::runtime_error(path + ": not a PLY file");
   bool binary = false, in_vertex = false;
   size_t count = 0;
-  struct Prop { std::string name; int size; std::string type; };
+  struct Prop {
+    std::string name;
+    int size;
+    std::string type;
+  };
   std::vector<Prop> props;
   auto type_size = [&](const std::string& t) {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
     if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" ||
+        t == "float32")
+      return 4;
     if (t == "double" || t == "float64") return 8;
     throw std::runtime_error(path + ": unsupported PLY type " + t);
   };
@@ -38,14 +44,18 @@ inline std::vector<Eigen::Vector3f> ReadPlyVertices(const std::string& path) {
     if (w == "format") {
       std::string f;
       ss >> f;
-      if (f == "binary_little_endian") binary = true;
-      else if (f != "ascii") throw std::runtime_error(path + ": unsupported PLY format " + f);
+      if (f == "binary_little_endian")
+        binary = true;
+      else if (f != "ascii")
+        throw std::runtime_error(path + ": unsupported PLY format " + f);
     } else if (w == "element") {
       std::string name;
       ss >> name;
       in_vertex = name == "vertex";
-      if (in_vertex) ss >> count;
-      else if (count == 0) throw std::runtime_error(path + ": vertex must be the first element");
+      if (in_vertex)
+        ss >> count;
+      else if (count == 0)
+        throw std::runtime_error(path + ": vertex must be the first element");
     } else if (w == "property" && in_vertex) {
       std::string t, name;
       ss >> t >> name;

@@ -27,8 +27,8 @@ void BM_TofFrame(benchmark::State& state) {
   uint64_t k = 0;
   for (auto _ : state) {
     const double t = (k % 2000) * 0.05;
-    benchmark::DoNotOptimize(tof.Render(scene.quads, scene.materials,
-                                        tr.T_world_base(t) * sc.T_base_cam, t, 1, k++));
+    benchmark::DoNotOptimize(
+        tof.Render(scene.quads, scene.materials, tr.T_world_base(t) * sc.T_base_cam, t, 1, k++));
   }
 }
 BENCHMARK(BM_TofFrame)->Unit(benchmark::kMillisecond);

@@ -71,10 +71,13 @@ void Measure(const RunReader& run, const sim::SimTruth& truth, bool refine, int 
     const DepthFrame f = run.LoadDepthFrame(i);
     while (rgb_j < run.rgb().size() && run.rgb()[rgb_j].stamp < f.stamp - 1e-6) ++rgb_j;
     ColorImage rgb;
-    const bool with_rgb = rgb_j < run.rgb().size() && std::abs(run.rgb()[rgb_j].stamp - f.stamp) < 1e-6;
+    const bool with_rgb =
+        rgb_j < run.rgb().size() && std::abs(run.rgb()[rgb_j].stamp - f.stamp) < 1e-6;
     if (with_rgb) rgb = run.LoadColor(rgb_j);
-    const auto o = obs.Observe(f, nullptr, with_rgb ? &rgb : nullptr, Eigen::Isometry3d::Identity());
-    const Eigen::Isometry3d T_world_cam = GroundTruthAt(run.groundtruth(), f.stamp) * truth.T_base_cam;
+    const auto o =
+        obs.Observe(f, nullptr, with_rgb ? &rgb : nullptr, Eigen::Isometry3d::Identity());
+    const Eigen::Isometry3d T_world_cam =
+        GroundTruthAt(run.groundtruth(), f.stamp) * truth.T_base_cam;
     for (const auto& ob : o) {
       auto it = T_world_tag.find(ob.tag_id);
       if (it == T_world_tag.end()) continue;
@@ -82,17 +85,22 @@ void Measure(const RunReader& run, const sim::SimTruth& truth, bool refine, int 
       const double d = T_true.translation().norm();
       for (const std::string& key : {ob.source + " " + DistanceBin(d), ob.source + " all"}) {
         by_key[key].pos_m.push_back((ob.T_cam_tag.translation() - T_true.translation()).norm());
-        by_key[key].rot_deg.push_back(RotationAngle(T_true.inverse() * ob.T_cam_tag) * 180.0 / M_PI);
+        by_key[key].rot_deg.push_back(RotationAngle(T_true.inverse() * ob.T_cam_tag) * 180.0 /
+                                      M_PI);
       }
     }
-    if (i % 100 == 0) std::fprintf(stderr, "\rtag_accuracy_bench: frame %zu / %zu", i, run.depth().size());
+    if (i % 100 == 0)
+      std::fprintf(stderr, "\rtag_accuracy_bench: frame %zu / %zu", i, run.depth().size());
   }
   std::fprintf(stderr, "\n");
   std::printf("\n%s (accepted %zu: rgb %zu, amplitude %zu, depth-refined %zu)\n",
               refine ? "with depth refinement" : "image only", obs.stats().accepted,
               obs.stats().accepted_rgb, obs.stats().accepted_amplitude, obs.stats().depth_refined);
-  std::printf("| source | distance | n | pos mean mm | pos median mm | pos p90 mm | pos max mm | rot mean deg | "
-              "rot median deg | rot p90 deg | rot max deg |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| source | distance | n | pos mean mm | pos median mm | pos p90 mm | pos max mm | rot mean "
+      "deg | "
+      "rot median deg | rot p90 deg | rot max deg "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& [key, e] : by_key) {
     const auto sp = key.find(' ');
     std::vector<double> mm;
@@ -102,14 +110,17 @@ void Measure(const RunReader& run, const sim::SimTruth& truth, bool refine, int 
                 Percentile(mm, 50), Percentile(mm, 90), Percentile(mm, 100), Mean(e.rot_deg),
                 Percentile(e.rot_deg, 50), Percentile(e.rot_deg, 90), Percentile(e.rot_deg, 100));
   }
-  for (const auto& [reason, n] : obs.stats().rejected) std::printf("rejected %s %zu\n", reason.c_str(), n);
+  for (const auto& [reason, n] : obs.stats().rejected)
+    std::printf("rejected %s %zu\n", reason.c_str(), n);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: tag_accuracy_bench RUN [FRAME_STEP]  (RUN: a simulated run with truth.yaml)\n");
+    std::fprintf(
+        stderr,
+        "usage: tag_accuracy_bench RUN [FRAME_STEP]  (RUN: a simulated run with truth.yaml)\n");
     return 2;
   }
   try {
@@ -117,14 +128,16 @@ int main(int argc, char** argv) {
     const sim::SimTruth truth = sim::LoadSimTruth(std::string(argv[1]) + "/truth.yaml");
     const int step = argc > 2 ? std::max(1, std::atoi(argv[2])) : 1;
     if (!run.landmarks() || run.groundtruth().empty()) {
-      std::fprintf(stderr, "tag_accuracy_bench: the run needs landmarks.yaml and groundtruth.txt\n");
+      std::fprintf(stderr,
+                   "tag_accuracy_bench: the run needs landmarks.yaml and groundtruth.txt\n");
       return 1;
     }
-    std::printf("run %s: %zu depth frames, %zu colour images, step %d\n", argv[1], run.depth().size(),
-                run.rgb().size(), step);
-    std::printf("T_cam_rgb run.yaml vs truth: %.4f deg, %.2f mm\n",
-                RotationAngle(truth.T_cam_rgb.inverse() * run.config().T_cam_rgb) * 180.0 / M_PI,
-                1e3 * (truth.T_cam_rgb.translation() - run.config().T_cam_rgb.translation()).norm());
+    std::printf("run %s: %zu depth frames, %zu colour images, step %d\n", argv[1],
+                run.depth().size(), run.rgb().size(), step);
+    std::printf(
+        "T_cam_rgb run.yaml vs truth: %.4f deg, %.2f mm\n",
+        RotationAngle(truth.T_cam_rgb.inverse() * run.config().T_cam_rgb) * 180.0 / M_PI,
+        1e3 * (truth.T_cam_rgb.translation() - run.config().T_cam_rgb.translation()).norm());
     Measure(run, truth, true, step);
     Measure(run, truth, false, step);
   } catch (const std::exception& e) {

@@ -19,11 +19,13 @@ std::vector<map::VoxelState> Voxels(size_t n) {
   std::vector<map::VoxelState> v(n);
   std::mt19937 rng(1);
   for (size_t i = 0; i < n; ++i) {
-    v[i].key = {static_cast<uint16_t>(32768 + i % 400), static_cast<uint16_t>(32768 + i / 400 % 400),
+    v[i].key = {static_cast<uint16_t>(32768 + i % 400),
+                static_cast<uint16_t>(32768 + i / 400 % 400),
                 static_cast<uint16_t>(32768 + i / 160000)};
     v[i].occupied = true;
     v[i].colored = rng() % 8 != 0;
-    v[i].rgb = {static_cast<uint8_t>(rng()), static_cast<uint8_t>(rng()), static_cast<uint8_t>(rng())};
+    v[i].rgb = {static_cast<uint8_t>(rng()), static_cast<uint8_t>(rng()),
+                static_cast<uint8_t>(rng())};
   }
   return v;
 }
@@ -62,8 +64,9 @@ void BM_PoseWhileSnapshot1M(benchmark::State& state) {
     while (std::chrono::steady_clock::now() < end) {
       const auto t0 = std::chrono::steady_clock::now();
       hub.PublishPose(0.0, Eigen::Isometry3d::Identity());
-      worst_ms = std::max(worst_ms, std::chrono::duration<double, std::milli>(
-                                        std::chrono::steady_clock::now() - t0).count());
+      worst_ms = std::max(
+          worst_ms,
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
     client.join();
     hub.RemoveClient(id);
@@ -85,7 +88,9 @@ void BM_DeltaPublish(benchmark::State& state) {
     hub.PublishMapChanges(changes);
     state.PauseTiming();
     ViewMessage m;
-    for (int id : ids) while (hub.Next(id, 0.0, &m)) {}
+    for (int id : ids)
+      while (hub.Next(id, 0.0, &m)) {
+      }
     state.ResumeTiming();
   }
 }

@@ -27,15 +27,15 @@ namespace tofslam::frontend {
 
 struct TagDetectorConfig {
   std::string family = "tag36h11";
-  double decimate = 1.0;           // quad_decimate (1: full resolution)
-  double sigma_px = 0.0;           // quad_sigma, Gaussian blur before quad detection
+  double decimate = 1.0;  // quad_decimate (1: full resolution)
+  double sigma_px = 0.0;  // quad_sigma, Gaussian blur before quad detection
   bool refine_edges = true;
   double decode_sharpening = 0.25;
   int threads = 1;
-  int max_hamming = 1;              // bits the library may correct (0..2)
-  double min_decision_margin = 20;  // applied by LandmarkObserver ("low_margin")
-  int amplitude_upsample = 4;       // 1 = detect on the raw 64x48 image
-  double amplitude_low_percentile = 1.0;   // stretch range of the 16-bit amplitude
+  int max_hamming = 1;                    // bits the library may correct (0..2)
+  double min_decision_margin = 20;        // applied by LandmarkObserver ("low_margin")
+  int amplitude_upsample = 4;             // 1 = detect on the raw 64x48 image
+  double amplitude_low_percentile = 1.0;  // stretch range of the 16-bit amplitude
   double amplitude_high_percentile = 99.0;
   std::string Validate() const;
 };
@@ -97,6 +97,5 @@ TagPoseEstimate EstimateTagPose(const TagDetection& detection, const CameraIntri
 
 // Corner i of a tag of edge `tag_size_m` in the tag frame (see the header comment).
 Eigen::Vector3d TagCornerInTag(int i, double tag_size_m);
-
 
 }  // namespace tofslam::frontend

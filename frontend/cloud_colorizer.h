@@ -22,8 +22,8 @@ namespace tofslam::frontend {
 struct ColorizeConfig {
   // z-buffer cell edge in colour pixels; 0 = from the cloud's angular point spacing.
   int zbuffer_cell_px = 0;
-  double occlusion_margin_m = 0.05;       // a point this much behind the cell's nearest is hidden
-  double occlusion_margin_per_m = 0.03;   // ... plus this fraction of its depth
+  double occlusion_margin_m = 0.05;      // a point this much behind the cell's nearest is hidden
+  double occlusion_margin_per_m = 0.03;  // ... plus this fraction of its depth
   std::array<uint8_t, 3> uncolored = {128, 128, 128};  // colour of occluded / outside points
   std::string Validate() const;
 };

@@ -18,9 +18,9 @@ struct RayTable {
   CameraIntrinsics intrinsics;
   int decimation = 1;
   bool radial = false;
-  int width = 0, height = 0;             // output grid
-  std::vector<Eigen::Vector3f> rays;     // z-depth: (x, y, 1); radial: unit vector
-  std::vector<uint8_t> valid;            // undistortion converged
+  int width = 0, height = 0;          // output grid
+  std::vector<Eigen::Vector3f> rays;  // z-depth: (x, y, 1); radial: unit vector
+  std::vector<uint8_t> valid;         // undistortion converged
 };
 
 bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
@@ -101,11 +101,12 @@ std::shared_ptr<const RayTable> GetRayTable(const CameraIntrinsics& K, int decim
 }
 
 // Least-squares plane through the same-surface neighbours of (u, v): the eigenvector of the
-// smallest eigenvalue of their covariance. Zero vector when there are too few or they are on a line.
-// *offset_m: the signed distance of the point (u, v) from that plane, along the normal.
-Eigen::Vector3f PlaneFitNormal(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint8_t>& keep,
-                               const std::vector<float>& z, int W, int H, int u, int v, int r,
-                               float jump, bool line_of_sight, float* offset_m) {
+// smallest eigenvalue of their covariance. Zero vector when there are too few or they are on a
+// line. *offset_m: the signed distance of the point (u, v) from that plane, along the normal.
+Eigen::Vector3f PlaneFitNormal(const std::vector<Eigen::Vector3f>& grid,
+                               const std::vector<uint8_t>& keep, const std::vector<float>& z, int W,
+                               int H, int u, int v, int r, float jump, bool line_of_sight,
+                               float* offset_m) {
   const size_t i = static_cast<size_t>(v) * W + u;
   const Eigen::Vector3f c = grid[i];  // centre the sums on the point for precision
   Eigen::Vector3f s = Eigen::Vector3f::Zero();
@@ -165,10 +166,14 @@ std::string DepthToCloudConfig::Validate() const {
     e << "max_range_m must exceed min_range_m; ";
   if (normal_step_px < 1 || normal_step_px > 5) e << "normal_step_px must be in [1, 5]; ";
   if (normal_window_px < 0 || normal_window_px > 5) e << "normal_window_px must be in [0, 5]; ";
-  if (!(noise_sigma_at_ref_m >= 0) || !std::isfinite(noise_sigma_at_ref_m)) e << "noise_sigma_at_ref_m must be >= 0; ";
-  if (!(noise_ref_amplitude > 0) || !std::isfinite(noise_ref_amplitude)) e << "noise_ref_amplitude must be > 0; ";
-  if (!(noise_amplitude_exponent >= 0 && noise_amplitude_exponent <= 3)) e << "noise_amplitude_exponent must be in [0, 3]; ";
-  if (!(max_noise_sigma_m > 0) || !std::isfinite(max_noise_sigma_m)) e << "max_noise_sigma_m must be > 0; ";
+  if (!(noise_sigma_at_ref_m >= 0) || !std::isfinite(noise_sigma_at_ref_m))
+    e << "noise_sigma_at_ref_m must be >= 0; ";
+  if (!(noise_ref_amplitude > 0) || !std::isfinite(noise_ref_amplitude))
+    e << "noise_ref_amplitude must be > 0; ";
+  if (!(noise_amplitude_exponent >= 0 && noise_amplitude_exponent <= 3))
+    e << "noise_amplitude_exponent must be in [0, 3]; ";
+  if (!(max_noise_sigma_m > 0) || !std::isfinite(max_noise_sigma_m))
+    e << "max_noise_sigma_m must be > 0; ";
   if (decimation < 1 || decimation > 16) e << "decimation must be in [1, 16]; ";
   return e.str();
 }
@@ -215,9 +220,9 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
       depth.data.size() != static_cast<size_t>(depth.width) * depth.height)
     return fail("depth image size does not match the intrinsics");
   const bool use_amplitude = !frame.amplitude.empty();
-  if (use_amplitude && (frame.amplitude.width != depth.width ||
-                        frame.amplitude.height != depth.height ||
-                        frame.amplitude.data.size() != depth.data.size()))
+  if (use_amplitude &&
+      (frame.amplitude.width != depth.width || frame.amplitude.height != depth.height ||
+       frame.amplitude.data.size() != depth.data.size()))
     return fail("amplitude image size does not match the depth image");
   const int d = config.decimation;
   if (K.width_px < d || K.height_px < d) return fail("image smaller than the decimation block");
@@ -281,8 +286,9 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
         std::nth_element(block.begin(), mid, block.end());
         z[static_cast<size_t>(v) * W + u] = static_cast<float>(*mid * scale);
         if (noise_model)
-          sigma[static_cast<size_t>(v) * W + u] = static_cast<float>(
-              sigma_of(amplitude_sum / block.size()) / std::sqrt(static_cast<double>(block.size())));
+          sigma[static_cast<size_t>(v) * W + u] =
+              static_cast<float>(sigma_of(amplitude_sum / block.size()) /
+                                 std::sqrt(static_cast<double>(block.size())));
       }
     }
   }
@@ -348,8 +354,8 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
       Eigen::Vector3f normal = Eigen::Vector3f::Zero();
       if (config.compute_normals && config.normal_window_px > 0) {
         float offset_m = 0.0f;
-        normal = PlaneFitNormal(grid, keep, z, W, H, u, v, config.normal_window_px, jump_threshold(z[i]),
-                                config.line_of_sight_normals, &offset_m);
+        normal = PlaneFitNormal(grid, keep, z, W, H, u, v, config.normal_window_px,
+                                jump_threshold(z[i]), config.line_of_sight_normals, &offset_m);
         if (!normal.allFinite() || normal.squaredNorm() < 0.5f) {
           if (!config.keep_points_without_normal) continue;
           normal = -p.normalized();
@@ -368,9 +374,8 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
         bool ok = (r_ok || l_ok) && (d_ok || u_ok);
         if (ok) {
           const Eigen::Vector3f dx = (r_ok ? grid[i + s] : p) - (l_ok ? grid[i - s] : p);
-          const Eigen::Vector3f dy =
-              (d_ok ? grid[i + static_cast<size_t>(s) * W] : p) -
-              (u_ok ? grid[i - static_cast<size_t>(s) * W] : p);
+          const Eigen::Vector3f dy = (d_ok ? grid[i + static_cast<size_t>(s) * W] : p) -
+                                     (u_ok ? grid[i - static_cast<size_t>(s) * W] : p);
           normal = dx.cross(dy);
           const float len = normal.norm();
           ok = len > 1e-12f && std::isfinite(len);

@@ -12,7 +12,7 @@
 namespace tofslam::frontend {
 
 struct DepthToCloudConfig {
-  int flying_pixel_window_px = 1;         // neighbourhood radius (output grid) for the jump test; 0: off
+  int flying_pixel_window_px = 1;  // neighbourhood radius (output grid) for the jump test; 0: off
   double flying_pixel_max_jump_m = 0.10;  // a neighbour further than this in depth marks a jump ...
   double flying_pixel_jump_per_m = 0.02;  // ... plus this much per metre of depth
   double amplitude_threshold = -1;        // < 0: use TofParameters::amplitude_threshold
@@ -61,7 +61,7 @@ struct DepthToCloudConfig {
   // or along y) are dropped, so that has_normals() holds; set this to keep them with a normal
   // along the viewing ray instead (for colouring / mapping, not for ICP).
   bool keep_points_without_normal = false;
-  int decimation = 1;                     // 1, 2, 4, ...: block-decimate (median of valid depths)
+  int decimation = 1;  // 1, 2, 4, ...: block-decimate (median of valid depths)
   // Depth PNG values are the z coordinate (Kinect, TUM, 7-Scenes). Set for sensors that store the
   // radial distance along the pixel ray (a raw PMD range image, eq. (1)).
   bool depth_is_radial = false;

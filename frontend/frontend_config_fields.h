@@ -63,13 +63,16 @@ inline constexpr EnumNames<IcpMethod> kIcpMethodNames = {
     {"point_to_point_svd", IcpMethod::kPointToPointSvd}};
 inline constexpr EnumNames<IcpAssociation> kIcpAssociationNames = {
     {"projective", IcpAssociation::kProjective}, {"kdtree", IcpAssociation::kKdTree}};
-inline constexpr EnumNames<RobustKernel> kRobustKernelNames = {
-    {"none", RobustKernel::kNone}, {"huber", RobustKernel::kHuber}, {"tukey", RobustKernel::kTukey}};
+inline constexpr EnumNames<RobustKernel> kRobustKernelNames = {{"none", RobustKernel::kNone},
+                                                               {"huber", RobustKernel::kHuber},
+                                                               {"tukey", RobustKernel::kTukey}};
 inline constexpr EnumNames<PointSelectionMethod> kPointSelectionNames = {
     {"smooth", PointSelectionMethod::kNormalSpaceSmooth},
     {"buckets", PointSelectionMethod::kNormalSpaceBuckets}};
 inline constexpr EnumNames<OdometrySource> kOdometrySourceNames = {
-    {"auto", OdometrySource::kAuto}, {"ticks", OdometrySource::kTicks}, {"poses", OdometrySource::kPoses}};
+    {"auto", OdometrySource::kAuto},
+    {"ticks", OdometrySource::kTicks},
+    {"poses", OdometrySource::kPoses}};
 
 inline constexpr EnumNames<TagDetectionPolicy> kTagDetectionNames = {
     {"predicted", TagDetectionPolicy::kPredicted}, {"always", TagDetectionPolicy::kAlways}};

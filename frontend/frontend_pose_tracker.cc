@@ -29,12 +29,13 @@ void FrontendPoseTracker::AddKeyframe(const Eigen::Isometry3d& T_kf_frame,
   if (!best) return;
   T_world_base_ = BasePoseFromTag(map.tags.at(best->tag_id).T_world_tag, T_base_cam_,
                                   best->T_cam_tag);  // eq. (6)
-  covariance_ = Matrix6d::Zero();  // small next to the drift it corrects
+  covariance_ = Matrix6d::Zero();                    // small next to the drift it corrects
 }
 
 double FrontendPoseTracker::position_sigma_m() const {
   const Eigen::Matrix2d Pxy = covariance_.topLeftCorner<2, 2>();
-  return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Pxy).eigenvalues()(1)));
+  return std::sqrt(
+      std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Pxy).eigenvalues()(1)));
 }
 
 double FrontendPoseTracker::heading_sigma_rad() const {

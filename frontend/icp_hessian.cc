@@ -4,7 +4,6 @@
 #include "frontend/icp_hessian.h"
 
 #include <Eigen/Cholesky>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -27,7 +26,8 @@ void SymmetricEigen6(const Matrix6d& M, Vector6d* values, Matrix6d* vectors) {
       for (int q = p + 1; q < 6; ++q) {
         if (std::abs(A(p, q)) < 1e-300) continue;
         const double theta = (A(q, q) - A(p, p)) / (2.0 * A(p, q));
-        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double t =
+            (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
         const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
         for (int k = 0; k < 6; ++k) {  // A = J^T A J
           const double akp = A(k, p), akq = A(k, q);
@@ -81,12 +81,14 @@ DirectionMask ObservableDirections(const HessianAnalysis& a, double threshold) {
   return solve;
 }
 
-Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b, const HessianAnalysis& geometry,
-                             const DirectionMask& observable, const Matrix6d& guess_covariance,
-                             const Vector6d& offset_from_guess, double sigma_residual_m, double noise_factor,
+Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b,
+                             const HessianAnalysis& geometry, const DirectionMask& observable,
+                             const Matrix6d& guess_covariance, const Vector6d& offset_from_guess,
+                             double sigma_residual_m, double noise_factor,
                              const std::vector<IcpRow>* rows, double min_component, int min_rows) {
   Vector6d s, s_inv;
-  s << 1, 1, 1, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m;
+  s << 1, 1, 1, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m,
+      1 / geometry.length_scale_m;
   s_inv = s.cwiseInverse();
   // Scaled coordinates delta = S delta', delta' = V y (V the eigenvectors in use).
   Eigen::Matrix<double, 6, Eigen::Dynamic> V(6, 0);
@@ -109,7 +111,8 @@ Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b, const He
     offset.push_back(v.dot(e_scaled));
   }
   if (V.cols() == 0) return Vector6d::Zero();
-  const double s2 = std::max(noise_factor * noise_factor * sigma_residual_m * sigma_residual_m, 1e-18);
+  const double s2 =
+      std::max(noise_factor * noise_factor * sigma_residual_m * sigma_residual_m, 1e-18);
   const Matrix6d Hs = s.asDiagonal() * H_step * s.asDiagonal();
   Eigen::MatrixXd A = V.transpose() * Hs * V / s2;
   Eigen::VectorXd g = V.transpose() * (s.asDiagonal() * b) / s2;
@@ -157,7 +160,8 @@ Vector6d SolveObservable(const HessianAnalysis& a, const Vector6d& b, const Dire
 Vector6d SolveInSubspace(const Matrix6d& H_weighted, const Vector6d& b_weighted,
                          const HessianAnalysis& geometry, const DirectionMask& solve) {
   Vector6d s;
-  s << 1, 1, 1, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m;
+  s << 1, 1, 1, 1 / geometry.length_scale_m, 1 / geometry.length_scale_m,
+      1 / geometry.length_scale_m;
   Eigen::Matrix<double, 6, Eigen::Dynamic> V(6, 0);
   for (int k = 0; k < 6; ++k) {
     const double lambda = geometry.eigenvalues(k);
@@ -175,4 +179,3 @@ Vector6d SolveInSubspace(const Matrix6d& H_weighted, const Vector6d& b_weighted,
 }
 
 }  // namespace tofslam::frontend
-

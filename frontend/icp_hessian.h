@@ -11,11 +11,11 @@
 namespace tofslam::frontend {
 
 struct HessianAnalysis {
-  Vector6d eigenvalues = Vector6d::Zero();       // of S H S / sum_w, ascending
-  Eigen::Matrix<double, 6, 6> eigenvectors;      // columns, in the scaled coordinates
-  double length_scale_m = 1.0;                   // L of S = diag(1,1,1,1/L,1/L,1/L)
+  Vector6d eigenvalues = Vector6d::Zero();   // of S H S / sum_w, ascending
+  Eigen::Matrix<double, 6, 6> eigenvectors;  // columns, in the scaled coordinates
+  double length_scale_m = 1.0;               // L of S = diag(1,1,1,1/L,1/L,1/L)
   double sum_weights = 0.0;
-  std::vector<Vector6d> degenerate_directions;   // unscaled, unit
+  std::vector<Vector6d> degenerate_directions;  // unscaled, unit
 };
 
 // H = sum w J^T J over the correspondences, b = sum w J^T r; L = RMS range of the source points.
@@ -45,13 +45,14 @@ DirectionMask ObservableDirections(const HessianAnalysis& a, double threshold);
 // tilts every normal of a flat wall (summed over a wall, that looks like a weak constraint along
 // it, and its gradient is whatever the association errors make it).
 struct IcpRow {
-  Vector6d J;       // of the step's system (noise-weighted when it is)
-  double w = 0.0;   // robust weight
-  double r = 0.0;   // residual
+  Vector6d J;      // of the step's system (noise-weighted when it is)
+  double w = 0.0;  // robust weight
+  double r = 0.0;  // residual
 };
-Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b, const HessianAnalysis& geometry,
-                             const DirectionMask& observable, const Matrix6d& guess_covariance,
-                             const Vector6d& offset_from_guess, double sigma_residual_m, double noise_factor,
+Vector6d SolveWithGuessPrior(const Matrix6d& H_step, const Vector6d& b,
+                             const HessianAnalysis& geometry, const DirectionMask& observable,
+                             const Matrix6d& guess_covariance, const Vector6d& offset_from_guess,
+                             double sigma_residual_m, double noise_factor,
                              const std::vector<IcpRow>* rows = nullptr, double min_component = 0.0,
                              int min_rows = 0);
 

@@ -10,9 +10,9 @@ namespace tofslam::frontend {
 // Measured points and least-squares normals: both DepthToCloud options assume independent range
 // noise per pixel (ToF), and the 7-Scenes Kinect depth is quantized disparity, smoothed and then
 // block-median decimated here, whose remaining scatter is mostly surface shape. ATE over the 700
-// frames, mean of five icp_odometry settings (default, budget 1200, normal window 2, frame to frame,
-// decimation 2): 4.78 cm with both off, 5.06 cm with local planes, 5.25 cm with line-of-sight
-// normals, 5.12 cm with both.
+// frames, mean of five icp_odometry settings (default, budget 1200, normal window 2, frame to
+// frame, decimation 2): 4.78 cm with both off, 5.06 cm with local planes, 5.25 cm with
+// line-of-sight normals, 5.12 cm with both.
 IcpOdometryConfig::IcpOdometryConfig() {
   cloud.decimation = 0;
   cloud.project_to_local_plane = false;
@@ -68,12 +68,14 @@ IcpOdometryFrame IcpOdometry::Process(const DepthFrame& frame) {
       out.T_world_cam = T_world_ref_ * out.icp.T_target_source;
     }
     const Eigen::Isometry3d T_ref_cam = T_world_ref_.inverse() * out.T_world_cam;
-    make_reference = config_.mode == IcpOdometryMode::kFrameToFrame || !out.registered ||
-                     TranslationNorm(T_ref_cam) > config_.keyframe_max_translation_m ||
-                     RotationAngle(T_ref_cam) > config_.keyframe_max_rotation_rad ||
-                     out.icp.num_inliers < config_.keyframe_min_inlier_fraction * out.icp.num_selected;
+    make_reference =
+        config_.mode == IcpOdometryMode::kFrameToFrame || !out.registered ||
+        TranslationNorm(T_ref_cam) > config_.keyframe_max_translation_m ||
+        RotationAngle(T_ref_cam) > config_.keyframe_max_rotation_rad ||
+        out.icp.num_inliers < config_.keyframe_min_inlier_fraction * out.icp.num_selected;
   }
-  velocity_ = frames_ == 1 ? Eigen::Isometry3d::Identity() : T_world_last_.inverse() * out.T_world_cam;
+  velocity_ =
+      frames_ == 1 ? Eigen::Isometry3d::Identity() : T_world_last_.inverse() * out.T_world_cam;
   if (!out.registered && frames_ > 1) velocity_ = Eigen::Isometry3d::Identity();
   T_world_last_ = out.T_world_cam;
   if (make_reference) {

@@ -19,12 +19,14 @@ enum class IcpOdometryMode { kFrameToFrame, kFrameToKeyframe };
 
 struct IcpOdometryConfig {
   IcpOdometryMode mode = IcpOdometryMode::kFrameToKeyframe;
-  DepthToCloudConfig cloud;        // decimation 0: choose it so that the grid is at most max_grid_width_px wide
+  DepthToCloudConfig
+      cloud;  // decimation 0: choose it so that the grid is at most max_grid_width_px wide
   int max_grid_width_px = 160;
   IcpConfig icp;
-  double keyframe_max_translation_m = 0.20;  // new keyframe when the camera moved more than this ...
-  double keyframe_max_rotation_rad = 0.25;   // ... or turned more than this from the keyframe ...
-  double keyframe_min_inlier_fraction = 0.6; // ... or fewer of the selected points found a partner
+  double keyframe_max_translation_m =
+      0.20;                                 // new keyframe when the camera moved more than this ...
+  double keyframe_max_rotation_rad = 0.25;  // ... or turned more than this from the keyframe ...
+  double keyframe_min_inlier_fraction = 0.6;  // ... or fewer of the selected points found a partner
   bool constant_velocity_guess = true;
   IcpOdometryConfig();
   std::string Validate() const;
@@ -32,10 +34,10 @@ struct IcpOdometryConfig {
 
 struct IcpOdometryFrame {
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
-  bool registered = false;          // false for the first frame and when ICP failed (pose predicted)
+  bool registered = false;  // false for the first frame and when ICP failed (pose predicted)
   bool new_keyframe = false;
-  IcpResult icp;                    // of this frame against its reference
-  std::string error;                // why the frame could not be used (bad depth), if so
+  IcpResult icp;      // of this frame against its reference
+  std::string error;  // why the frame could not be used (bad depth), if so
 };
 
 class IcpOdometry {
@@ -52,7 +54,7 @@ class IcpOdometry {
   CameraIntrinsics grid_intrinsics_;
   IcpRegistration icp_;
   bool has_reference_ = false;
-  IcpTarget reference_;                      // keyframe (or previous frame) cloud, prepared
+  IcpTarget reference_;  // keyframe (or previous frame) cloud, prepared
   Eigen::Isometry3d T_world_ref_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_last_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // T_prev_curr of the last step

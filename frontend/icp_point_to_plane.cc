@@ -48,7 +48,8 @@ inline void AddOuterUpper(const Vector6d& J, double w, Matrix6d* H) {
 
 // The point pairs of one iteration under the current estimate T: each selected source point with
 // its associated target point, within the distance and normal-angle gates.
-void Associate(const IcpProblem& pb, const Eigen::Isometry3d& T, std::vector<Correspondence>* corr) {
+void Associate(const IcpProblem& pb, const Eigen::Isometry3d& T,
+               std::vector<Correspondence>* corr) {
   const IcpConfig& cfg = *pb.config;
   const PointCloud& src = *pb.source;
   const PointCloud& tgt = pb.target->cloud();
@@ -153,13 +154,13 @@ void Accumulate(const IcpProblem& pb, const Eigen::Isometry3d& T,
 Vector6d Step(const IcpProblem& pb, const Eigen::Isometry3d& guess, const Eigen::Isometry3d& T,
               const NormalEquations& ne, bool noise_weights, const std::vector<IcpRow>& rows) {
   const IcpConfig& cfg = *pb.config;
-  const HessianAnalysis geometry = AnalyzeHessian(noise_weights ? ne.H_geom : ne.H, ne.sum_w,
-                                                  pb.length_scale_m,
-                                                  cfg.degenerate_eigenvalue_threshold);
+  const HessianAnalysis geometry =
+      AnalyzeHessian(noise_weights ? ne.H_geom : ne.H, ne.sum_w, pb.length_scale_m,
+                     cfg.degenerate_eigenvalue_threshold);
   const DirectionMask observable = ObservableDirections(geometry, cfg.solve_eigenvalue_threshold);
   if (pb.guess_covariance) {
-    const double sigma_m = std::max(std::sqrt(ne.sum_wr2 / std::max(1.0, ne.sum_w - 6.0)),
-                                    cfg.min_residual_sigma_m);
+    const double sigma_m =
+        std::max(std::sqrt(ne.sum_wr2 / std::max(1.0, ne.sum_w - 6.0)), cfg.min_residual_sigma_m);
     return SolveWithGuessPrior(ne.H, ne.b, geometry, observable, *pb.guess_covariance,
                                LogSE3(guess.inverse() * T), sigma_m,
                                cfg.weak_direction_noise_factor,
@@ -225,17 +226,20 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
   for (int it = 0; it < cfg.max_iterations; ++it) {
     res.iterations = it + 1;
     Associate(pb, T, &corr);
-    if (noise_weights && !corr.empty()) ApplyNoiseWeights(src, tgt, floor2, &corr, &var, &var_sorted);
+    if (noise_weights && !corr.empty())
+      ApplyNoiseWeights(src, tgt, floor2, &corr, &var, &var_sorted);
     if (static_cast<int>(corr.size()) < cfg.min_correspondences) {
       res.num_inliers = static_cast<int>(corr.size());
-      return Failed(res, T, "too few correspondences: " + std::to_string(corr.size()) + " < " +
-                                std::to_string(cfg.min_correspondences));
+      return Failed(res, T,
+                    "too few correspondences: " + std::to_string(corr.size()) + " < " +
+                        std::to_string(cfg.min_correspondences));
     }
     ne = NormalEquations{};
     Accumulate(pb, T, corr, KernelWidth(cfg, corr, &abs_r), noise_weights, &rows, &ne);
     res.num_inliers = ne.inliers;
     if (ne.inliers < cfg.min_correspondences) {
-      return Failed(res, T, "too few inliers after the robust kernel: " + std::to_string(ne.inliers));
+      return Failed(res, T,
+                    "too few inliers after the robust kernel: " + std::to_string(ne.inliers));
     }
     const double rmse = std::sqrt(ne.sum_r2_in / ne.inliers);
     res.rmse_m = rmse;

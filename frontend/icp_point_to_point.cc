@@ -2,7 +2,8 @@
 // reference mode. Each iteration associates every selected source point p_i with its nearest
 // target point m_i and solves eq. (7), min Σ |m_i - (R p_i + t)|^2, in closed form:
 //   centroids c_p, c_m (eqs. 8-10), cross-covariance W = Σ (p_i - c_p)(m_i - c_m)^T,
-//   SVD W = U Λ V^T (eq. 12), R = V U^T (eq. 11, with the reflection fix), t = c_m - R c_p (eq. 13).
+//   SVD W = U Λ V^T (eq. 12), R = V U^T (eq. 11, with the reflection fix), t = c_m - R c_p (eq.
+//   13).
 // It stops on the maximum number of iterations or a small change of the error, as the original.
 #include <Eigen/SVD>
 #include <cmath>
@@ -83,7 +84,8 @@ IcpResult AlignPointToPointSvd(const IcpProblem& pb, const Eigen::Isometry3d& gu
     H += J.transpose() * J;
     sum_r2 += (res.T_target_source * p - tgt.points[j].cast<double>()).squaredNorm();
   }
-  FillInformation(cfg, H / 3.0, static_cast<double>(pairs.size()), sum_r2, pb.length_scale_m, 3.0, &res);
+  FillInformation(cfg, H / 3.0, static_cast<double>(pairs.size()), sum_r2, pb.length_scale_m, 3.0,
+                  &res);
   res.information *= 3.0;  // undo the per-point normalization used for the eigenvalues
   return res;
 }

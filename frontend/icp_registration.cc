@@ -12,19 +12,23 @@ namespace tofslam::frontend {
 
 std::string IcpConfig::Validate() const {
   std::ostringstream e;
-  if (projective_window_px < 0 || projective_window_px > 5) e << "projective_window_px must be in [0, 5]; ";
+  if (projective_window_px < 0 || projective_window_px > 5)
+    e << "projective_window_px must be in [0, 5]; ";
   if (!(kernel_scale_m >= 0)) e << "kernel_scale_m must be >= 0; ";
   if (!(min_sigma_m > 0)) e << "min_sigma_m must be > 0; ";
   if (!(max_correspondence_m > 0) || !std::isfinite(max_correspondence_m))
     e << "max_correspondence_m must be > 0; ";
-  if (!(max_normal_angle_deg > 0 && max_normal_angle_deg <= 180)) e << "max_normal_angle_deg must be in (0, 180]; ";
+  if (!(max_normal_angle_deg > 0 && max_normal_angle_deg <= 180))
+    e << "max_normal_angle_deg must be in (0, 180]; ";
   if (max_iterations < 1 || max_iterations > 1000) e << "max_iterations must be in [1, 1000]; ";
   if (!(min_step_translation_m >= 0) || !(min_step_rotation_rad >= 0) || !(min_error_change_m >= 0))
     e << "stop thresholds must be >= 0; ";
   if (select_points) e << selection.Validate();
   if (min_correspondences < 6) e << "min_correspondences must be >= 6; ";
-  if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1)) e << "min_inlier_fraction must be in [0, 1]; ";
-  if (!(degenerate_eigenvalue_threshold >= 0)) e << "degenerate_eigenvalue_threshold must be >= 0; ";
+  if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1))
+    e << "min_inlier_fraction must be in [0, 1]; ";
+  if (!(degenerate_eigenvalue_threshold >= 0))
+    e << "degenerate_eigenvalue_threshold must be >= 0; ";
   if (!(solve_eigenvalue_threshold >= 0)) e << "solve_eigenvalue_threshold must be >= 0; ";
   if (!(weak_direction_noise_factor > 0)) e << "weak_direction_noise_factor must be > 0; ";
   if (!(weak_direction_min_component >= 0)) e << "weak_direction_min_component must be >= 0; ";
@@ -33,16 +37,20 @@ std::string IcpConfig::Validate() const {
   return e.str();
 }
 
-std::string ToString(IcpMethod m) { return m == IcpMethod::kPointToPlane ? "point_to_plane" : "point_to_point_svd"; }
-std::string ToString(IcpAssociation a) { return a == IcpAssociation::kKdTree ? "kdtree" : "projective"; }
+std::string ToString(IcpMethod m) {
+  return m == IcpMethod::kPointToPlane ? "point_to_plane" : "point_to_point_svd";
+}
+std::string ToString(IcpAssociation a) {
+  return a == IcpAssociation::kKdTree ? "kdtree" : "projective";
+}
 std::string ToString(RobustKernel k) {
   return k == RobustKernel::kNone ? "none" : k == RobustKernel::kHuber ? "huber" : "tukey";
 }
 
 IcpRegistration::IcpRegistration(const IcpConfig& config) : config_(config) {}
 
-IcpTarget IcpRegistration::PrepareTarget(const PointCloud& target,
-                                         const std::optional<CameraIntrinsics>& grid_intrinsics) const {
+IcpTarget IcpRegistration::PrepareTarget(
+    const PointCloud& target, const std::optional<CameraIntrinsics>& grid_intrinsics) const {
   const bool projective_possible = config_.association == IcpAssociation::kProjective &&
                                    grid_intrinsics.has_value() &&
                                    target.pixel_index.size() == target.points.size();
@@ -60,12 +68,14 @@ IcpResult IcpRegistration::Align(const PointCloud& source, const IcpTarget& targ
 }
 
 IcpResult IcpRegistration::Align(const PointCloud& source, const IcpTarget& target,
-                                 const Eigen::Isometry3d& guess, const Matrix6d& guess_covariance) const {
+                                 const Eigen::Isometry3d& guess,
+                                 const Matrix6d& guess_covariance) const {
   return AlignWith(source, target, guess, &guess_covariance);
 }
 
 IcpResult IcpRegistration::AlignWith(const PointCloud& source, const IcpTarget& target,
-                                     const Eigen::Isometry3d& guess, const Matrix6d* guess_covariance) const {
+                                     const Eigen::Isometry3d& guess,
+                                     const Matrix6d* guess_covariance) const {
   IcpResult fail;
   fail.T_target_source = guess;
   auto failed = [&](const std::string& why) {
@@ -82,7 +92,8 @@ IcpResult IcpRegistration::AlignWith(const PointCloud& source, const IcpTarget& 
   if ((guess.linear().transpose() * guess.linear() - Eigen::Matrix3d::Identity()).norm() > 1e-3 ||
       guess.linear().determinant() < 0)
     return failed("initial guess rotation is not a rotation");
-  if (guess_covariance && (!guess_covariance->allFinite() || guess_covariance->diagonal().minCoeff() < 0))
+  if (guess_covariance &&
+      (!guess_covariance->allFinite() || guess_covariance->diagonal().minCoeff() < 0))
     return failed("guess covariance is not finite and non-negative");
   if (source.empty()) return failed("empty source cloud");
   if (target.empty()) return failed("empty target cloud");
@@ -94,10 +105,12 @@ IcpResult IcpRegistration::AlignWith(const PointCloud& source, const IcpTarget& 
   problem.source = &source;
   problem.target = &target;
   problem.guess_covariance = guess_covariance;
-  problem.projective = config_.association == IcpAssociation::kProjective && target.has_projection();
+  problem.projective =
+      config_.association == IcpAssociation::kProjective && target.has_projection();
   if (!problem.projective && !target.has_kdtree())
     return failed("target has neither a kd-tree nor a projection for the association");
-  fail.association = ToString(problem.projective ? IcpAssociation::kProjective : IcpAssociation::kKdTree);
+  fail.association =
+      ToString(problem.projective ? IcpAssociation::kProjective : IcpAssociation::kKdTree);
   // A source normal that is not finite would poison the normal test: such points are skipped by
   // the selection (it only returns finite points and normals).
   if (config_.select_points) {
@@ -141,8 +154,8 @@ void FillInformation(const IcpConfig& config, const Matrix6d& H, double sum_weig
   // Residual variance (per scalar residual) with a floor: a noise-free synthetic pair must not
   // claim infinite information.
   const double n_res = std::max(1.0, sum_weights * dof_per_residual - 6.0);
-  const double sigma2 = std::max(sum_weighted_r2 / n_res,
-                                 config.min_residual_sigma_m * config.min_residual_sigma_m);
+  const double sigma2 =
+      std::max(sum_weighted_r2 / n_res, config.min_residual_sigma_m * config.min_residual_sigma_m);
   result->information = 0.5 * (H + H.transpose()) / sigma2;
 }
 

@@ -25,22 +25,23 @@ struct IcpConfig {
   // kd-tree is used (IcpResult::association says which). Projective won the benchmarks (faster at
   // equal accuracy, see bench/icp_bench.cc).
   IcpAssociation association = IcpAssociation::kProjective;
-  int projective_window_px = 1;          // search radius around the projected pixel
-  RobustKernel kernel = RobustKernel::kHuber;  // won over Tukey on the 64x48 bench (99 % vs 97 % within 2 cm / 1 deg)
-  double kernel_scale_m = 0.0;           // > 0: fixed kernel width; 0: adaptive from the residuals' MAD
-  double min_sigma_m = 0.003;            // floor of the adaptive residual sigma (sensor noise)
-  double max_correspondence_m = 0.25;    // pairs further apart are not associated
-  double max_normal_angle_deg = 45.0;    // pairs whose normals differ more are not associated
+  int projective_window_px = 1;  // search radius around the projected pixel
+  RobustKernel kernel =
+      RobustKernel::kHuber;  // won over Tukey on the 64x48 bench (99 % vs 97 % within 2 cm / 1 deg)
+  double kernel_scale_m = 0.0;  // > 0: fixed kernel width; 0: adaptive from the residuals' MAD
+  double min_sigma_m = 0.003;   // floor of the adaptive residual sigma (sensor noise)
+  double max_correspondence_m = 0.25;  // pairs further apart are not associated
+  double max_normal_angle_deg = 45.0;  // pairs whose normals differ more are not associated
   int max_iterations = 30;
   // Stop when the step is below both (the GN increment) or the RMSE changes less than this.
   double min_step_translation_m = 1e-4;
   double min_step_rotation_rad = 1e-4;
   double min_error_change_m = 1e-5;
   double min_relative_error_change = 1e-3;  // |ΔRMSE| / RMSE (projective association can 2-cycle)
-  bool select_points = true;             // normal-space sampling of the source (point_selection.h)
+  bool select_points = true;  // normal-space sampling of the source (point_selection.h)
   PointSelectionConfig selection;
   int min_correspondences = 30;
-  double min_inlier_fraction = 0.25;     // inliers / selected source points at the end
+  double min_inlier_fraction = 0.25;  // inliers / selected source points at the end
   // Directions whose eigenvalue of the normalized Hessian (per point, rotation scaled by the
   // source's RMS range so both parts are in metres) is below this are reported as degenerate in
   // IcpResult::degenerate_directions; below solve_eigenvalue_threshold they are also not updated
@@ -62,7 +63,7 @@ struct IcpConfig {
   // (99.5 / 96.5 / 97.5 % within at seeds 2024 / 99 / 7, against 99.5 / 98.5 / 99.5 % with 0).
   double weak_direction_min_component = 0.0;
   int weak_direction_min_points = 20;
-  double min_residual_sigma_m = 0.001;   // floor of the residual sigma used for the information
+  double min_residual_sigma_m = 0.001;  // floor of the residual sigma used for the information
   // Weigh each pair by its noise when both clouds carry PointCloud::range_sigma_m (DepthToCloud
   // with an amplitude image): 1 / ((sigma_s cos_s)^2 + (sigma_t cos_t)^2 + min_residual_sigma^2).
   bool weight_by_range_noise = true;
@@ -73,11 +74,11 @@ struct IcpConfig {
 struct IcpResult {
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
   bool converged = false;
-  std::string reason;                 // why it stopped / why it failed
+  std::string reason;  // why it stopped / why it failed
   int iterations = 0;
-  int num_selected = 0;               // source points used
-  int num_inliers = 0;                // correspondences with non-zero robust weight at the end
-  double rmse_m = 0.0;                // of the inlier residuals at the end
+  int num_selected = 0;  // source points used
+  int num_inliers = 0;   // correspondences with non-zero robust weight at the end
+  double rmse_m = 0.0;   // of the inlier residuals at the end
   // H / sigma^2 at the end, tangent order [δp, δθ] (sensors/geometry.h), right perturbation of
   // T_target_source (T = T̂ Exp(δ)); sigma^2 the weighted residual variance. Note: ICP residuals
   // are correlated, so this is optimistic; the estimator may scale it.
@@ -85,7 +86,7 @@ struct IcpResult {
   // Unit 6-vectors (same tangent order) along which the geometry gives (almost) no constraint.
   std::vector<Vector6d> degenerate_directions;
   Vector6d hessian_eigenvalues = Vector6d::Zero();  // of the normalized Hessian, ascending
-  std::string association;            // "kdtree" or "projective"
+  std::string association;                          // "kdtree" or "projective"
 };
 
 class IcpRegistration {
@@ -95,8 +96,9 @@ class IcpRegistration {
 
   // Prepares a target once (kd-tree when the association may need it; pixel lookup when
   // grid_intrinsics are given and the cloud is organized), reusable for several sources.
-  IcpTarget PrepareTarget(const PointCloud& target,
-                          const std::optional<CameraIntrinsics>& grid_intrinsics = std::nullopt) const;
+  IcpTarget PrepareTarget(
+      const PointCloud& target,
+      const std::optional<CameraIntrinsics>& grid_intrinsics = std::nullopt) const;
 
   // T_target_source maps source points into the target frame; the guess comes from the caller
   // (odometry). Never throws on bad data: converged = false with a reason.
@@ -112,11 +114,13 @@ class IcpRegistration {
   // 0.16-0.35 m off with a 10 cm guess), so odometry that is good where the geometry is weak
   // (wheels along a corridor wall) should not pass it: the SLAM pipeline does not.
   IcpResult Align(const PointCloud& source, const IcpTarget& target,
-                  const Eigen::Isometry3d& T_target_source_guess, const Matrix6d& guess_covariance) const;
+                  const Eigen::Isometry3d& T_target_source_guess,
+                  const Matrix6d& guess_covariance) const;
 
  private:
   IcpResult AlignWith(const PointCloud& source, const IcpTarget& target,
-                      const Eigen::Isometry3d& T_target_source_guess, const Matrix6d* guess_covariance) const;
+                      const Eigen::Isometry3d& T_target_source_guess,
+                      const Matrix6d* guess_covariance) const;
   IcpConfig config_;
 };
 

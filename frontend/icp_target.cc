@@ -17,14 +17,17 @@ struct IcpTarget::KdTree {
     size_t kdtree_get_point_count() const { return n; }
     float kdtree_get_pt(size_t i, size_t d) const { return pts[i][static_cast<int>(d)]; }
     template <class BBOX>
-    bool kdtree_get_bbox(BBOX&) const { return false; }
+    bool kdtree_get_bbox(BBOX&) const {
+      return false;
+    }
   };
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>,
                                                    Adaptor, 3, uint32_t>;
   Adaptor adaptor;
   Tree tree;
   explicit KdTree(const std::vector<Eigen::Vector3f>& pts)
-      : adaptor{pts.data(), pts.size()}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {}
+      : adaptor{pts.data(), pts.size()},
+        tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {}
 };
 
 IcpTarget::IcpTarget() = default;

@@ -11,10 +11,10 @@ namespace tofslam::frontend {
 struct IcpProblem {
   const IcpConfig* config = nullptr;
   const PointCloud* source = nullptr;
-  std::vector<int> selected;      // indices into source
+  std::vector<int> selected;  // indices into source
   const IcpTarget* target = nullptr;
   bool projective = false;
-  double length_scale_m = 1.0;    // RMS range of the selected source points
+  double length_scale_m = 1.0;                 // RMS range of the selected source points
   const Matrix6d* guess_covariance = nullptr;  // of the guess, when the caller knows it
 
   // Target point associated with q (target frame) or -1; dist2 = squared point distance.

@@ -96,8 +96,8 @@ KeyframeFrontend::KeyframeFrontend(const RunConfig& run, const LandmarkMap& land
   T_base_cam_ = run_.T_base_cam;
   T_cam_base_ = T_base_cam_.inverse();
   const bool ticks = run_.has_wheels && config_.odometry_source != OdometrySource::kPoses;
-  const bool poses = run_.has_odometry_increments &&
-                     (config_.odometry_source == OdometrySource::kPoses || !ticks);
+  const bool poses =
+      run_.has_odometry_increments && (config_.odometry_source == OdometrySource::kPoses || !ticks);
   if (config_.use_odometry && ticks) {
     wheels_ = std::make_unique<WheelOdometry>(run_.wheels, config_.wheel_odometry);
     odometry_ = wheels_.get();
@@ -107,7 +107,8 @@ KeyframeFrontend::KeyframeFrontend(const RunConfig& run, const LandmarkMap& land
   }
   if (odometry_) {
     if (config_.odometry_consistency.enabled) {
-      encoder_gaps_ = std::make_unique<EncoderGapMonitor>(config_.odometry_consistency.max_encoder_gap_s);
+      encoder_gaps_ =
+          std::make_unique<EncoderGapMonitor>(config_.odometry_consistency.max_encoder_gap_s);
     }
   }
   if (config_.icp_cloud.decimation <= 1) {
@@ -218,8 +219,8 @@ Eigen::Isometry3d KeyframeFrontend::MotionGuess(const OdometryIncrement& odo, do
 // ICP from the motion guess, accepted when it converged, kept enough inliers and agrees with the
 // odometry; its information goes to the base frame with the extrinsic error and floors added.
 KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
-                                                        const OdometryIncrement& odo,
-                                                        double t, FrameResult* result) {
+                                                        const OdometryIncrement& odo, double t,
+                                                        FrameResult* result) {
   Tracking out;
   if (!last_keyframe_) return out;
   const Eigen::Isometry3d guess_base = MotionGuess(odo, t);
@@ -239,7 +240,8 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
   const OdometryConsistencyConfig& oc = config_.odometry_consistency;
   if (!odo.ok && oc.enabled && oc.max_guess_extrapolation_s > 0 &&
       t - prev_frame_stamp_ > oc.max_guess_extrapolation_s) {
-    Reject("icp_no_motion_guess", result);  // a constant-velocity guess over a long gap means nothing
+    Reject("icp_no_motion_guess",
+           result);  // a constant-velocity guess over a long gap means nothing
   } else if (!icp.converged) {
     Reject("icp_not_converged", result);
   } else if (inlier_fraction < config_.icp_min_inlier_fraction) {
@@ -261,10 +263,11 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
 // Slip / odometry-outlier detection (frontend/odometry_consistency.h): where ICP observes well
 // and disagrees, the odometry loses its information; where ICP is blind it is kept.
 Matrix6d KeyframeFrontend::CheckedOdometryInformation(const OdometryIncrement& odo,
-                                                      const KeyframeMeasurements& m, FrameResult* result) {
+                                                      const KeyframeMeasurements& m,
+                                                      FrameResult* result) {
   if (!m.has_icp) return RegularizedInverse(odo.covariance);
-  const OdometryConsistencyResult r = CheckOdometryAgainstIcp(odo.T_a_b, odo.covariance, m.icp.T_a_b,
-                                                              m.icp.information, config_.odometry_consistency);
+  const OdometryConsistencyResult r = CheckOdometryAgainstIcp(
+      odo.T_a_b, odo.covariance, m.icp.T_a_b, m.icp.information, config_.odometry_consistency);
   if (!r.consistent) Reject("odometry_inconsistent_with_icp", result);
   return RegularizedInverse(r.odometry_covariance);
 }
@@ -319,9 +322,9 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   // (constant-velocity guess) large enough to make the visibility test look everywhere.
   const Matrix6d motion_covariance =
       m.has_icp ? RegularizedInverse(m.icp.information)
-                : (m.has_odometry ? odo.covariance
-                                  : DiagonalCovariance(kConstantVelocitySigmaM,
-                                                       kConstantVelocitySigmaRad));
+                : (m.has_odometry
+                       ? odo.covariance
+                       : DiagonalCovariance(kConstantVelocitySigmaM, kConstantVelocitySigmaRad));
   tracker_->AddKeyframe(tracking.T_kf_frame, motion_covariance, m.landmarks, landmarks_);
   ++counters_.keyframes;
   if (odometry_) odometry_->DropBefore(t - kEncoderHistoryS);
@@ -372,8 +375,8 @@ PointCloud KeyframeFrontend::MapCloud(const DepthFrame& frame, const ColorImage*
   mc.decimation = DecimationFor(run_.tof.intrinsics.width_px, config_.map_max_width_px);
   PointCloud cloud = DepthToCloud(frame, run_.tof, mc);
   if (config_.colorize && rgb) {
-    const ColorizeStats cs = ColorizeCloud(rgb->image, run_.rgb.intrinsics, run_.T_cam_rgb,
-                                           T_camdepth_camrgb, &cloud);
+    const ColorizeStats cs =
+        ColorizeCloud(rgb->image, run_.rgb.intrinsics, run_.T_cam_rgb, T_camdepth_camrgb, &cloud);
     counters_.colored_points += cs.colored;
   }
   return cloud;
@@ -418,8 +421,7 @@ bool KeyframeFrontend::TagDetectionWorthwhile(double stamp, const Eigen::Isometr
     // At most one field of view on each side: beyond that the tracker is lost, and the blind
     // detection every tag_blind_interval_s takes over.
     const double half_fov = std::atan(0.5 * k.width_px / k.fx_px);
-    const double angle =
-        std::min(half_fov, 3.0 * (sigma_yaw + sigma_xy / std::max(0.5, p.norm())));
+    const double angle = std::min(half_fov, 3.0 * (sigma_yaw + sigma_xy / std::max(0.5, p.norm())));
     const double u = k.fx_px * p.x() / p.z() + k.cx_px;
     const double v = k.fy_px * p.y() / p.z() + k.cy_px;
     const double mu = config_.tag_view_margin * k.width_px + k.fx_px * std::tan(angle);

@@ -99,7 +99,8 @@ struct KeyframeFrontendConfig {
   // Wheel-slip / odometry-outlier detection against ICP (frontend/odometry_consistency.h): the
   // odometry of a keyframe that disagrees with ICP where ICP observes well loses its information
   // there ("odometry_inconsistent_with_icp"); an encoder dropout voids it ("odometry_encoder_gap"),
-  // and ICP from a constant-velocity guess over a long frame gap is not used ("icp_no_motion_guess").
+  // and ICP from a constant-velocity guess over a long frame gap is not used
+  // ("icp_no_motion_guess").
   OdometryConsistencyConfig odometry_consistency;
   TagDetectorConfig tags = DefaultTagConfig();
   TagDetectionPolicy tag_detection = TagDetectionPolicy::kPredicted;
@@ -214,9 +215,9 @@ class KeyframeFrontend {
   KeyframeFrontendConfig config_;
   LandmarkMap landmarks_;
   Eigen::Isometry3d T_base_cam_, T_cam_base_;
-  std::unique_ptr<WheelOdometry> wheels_;         // ticks, when the run has wheels
-  std::unique_ptr<PoseOdometry> pose_odometry_;  // reported poses, when the run has them
-  OdometryModel* odometry_ = nullptr;            // the one the keyframes use (or none)
+  std::unique_ptr<WheelOdometry> wheels_;            // ticks, when the run has wheels
+  std::unique_ptr<PoseOdometry> pose_odometry_;      // reported poses, when the run has them
+  OdometryModel* odometry_ = nullptr;                // the one the keyframes use (or none)
   std::unique_ptr<EncoderGapMonitor> encoder_gaps_;  // odometry across a dropout is void
   bool encoder_gap_counted_ = false;                 // one count per dropout, not per frame
   std::unique_ptr<IcpRegistration> icp_;

@@ -78,7 +78,8 @@ double EstimateEdgeBlurPx(int w, int h, const uint8_t* g, const TagDetection& de
         max_grad = std::max(max_grad, (prof[i + 1] - prof[i]) / step);
       }
       if (max_grad <= 0) continue;
-      // A step of height C blurred by a Gaussian of sigma has a maximum slope C / (sigma sqrt(2pi)).
+      // A step of height C blurred by a Gaussian of sigma has a maximum slope C / (sigma
+      // sqrt(2pi)).
       sigmas.push_back(contrast / (max_grad * std::sqrt(2.0 * M_PI)));
     }
   }
@@ -110,8 +111,7 @@ bool LandmarkObserver::Gate(const TagDetection& d, int width, int height, bool i
   }
   const double m = config_.border_margin_px;
   for (const auto& c : d.corners_px) {
-    if (c.x() < m - 0.5 || c.y() < m - 0.5 || c.x() > width - 0.5 - m ||
-        c.y() > height - 0.5 - m) {
+    if (c.x() < m - 0.5 || c.y() < m - 0.5 || c.x() > width - 0.5 - m || c.y() > height - 0.5 - m) {
       Reject("partly_out_of_view");
       return false;
     }
@@ -170,8 +170,8 @@ std::vector<LandmarkObservation> LandmarkObserver::Observe(
   };
   // A gated detection in an image with intrinsics k (T_img_cam: ToF camera to that image's
   // frame): pose from the corners, its covariance, refined with the depth points.
-  auto pose_and_refine = [&](const TagDetection& d, const CameraIntrinsics& k, const Eigen::Isometry3d& T_img_cam,
-                             RefinedTagPose* r) {
+  auto pose_and_refine = [&](const TagDetection& d, const CameraIntrinsics& k,
+                             const Eigen::Isometry3d& T_img_cam, RefinedTagPose* r) {
     const double size = map_.Find(d.id)->size_m;
     const TagPoseEstimate pe = EstimateTagPose(d, k, size);
     if (!pe.ok || pe.object_space_error > config_.max_object_space_error) {
@@ -210,7 +210,8 @@ std::vector<LandmarkObservation> LandmarkObserver::Observe(
     cv::cvtColor(m, gray, cv::COLOR_RGB2GRAY);
     const auto dets = detector_->DetectGray(gray.cols, gray.rows, gray.ptr<uint8_t>());
     stats_.detections += dets.size();
-    const bool partner = have_depth && std::abs(rgb->stamp - depth.stamp) <= config_.max_rgb_depth_dt_s;
+    const bool partner =
+        have_depth && std::abs(rgb->stamp - depth.stamp) <= config_.max_rgb_depth_dt_s;
     if (!partner) {
       ++stats_.rgb_without_depth_partner;
       for (size_t i = 0; i < dets.size(); ++i) Reject("no_depth_partner");

@@ -26,11 +26,11 @@ namespace tofslam::frontend {
 struct LandmarkObserverConfig {
   bool use_amplitude = true;
   bool use_rgb = true;
-  double max_rgb_depth_dt_s = 0.1;   // colour image further from the depth stamp: no depth partner
-  double min_side_rgb_px = 10.0;     // "too_small"
+  double max_rgb_depth_dt_s = 0.1;  // colour image further from the depth stamp: no depth partner
+  double min_side_rgb_px = 10.0;    // "too_small"
   double min_side_amplitude_px = 4.0;
-  double border_margin_px = 1.0;     // corner closer to the image edge: "partly_out_of_view"
-  double max_blur_sigma_px = 2.0;    // estimated edge blur of a colour detection: "blurred"
+  double border_margin_px = 1.0;         // corner closer to the image edge: "partly_out_of_view"
+  double max_blur_sigma_px = 2.0;        // estimated edge blur of a colour detection: "blurred"
   double max_object_space_error = 1e-3;  // estimate_tag_pose error (m^2): "pose_failed"
   TagCovarianceConfig covariance;
   TagRefineConfig refine;

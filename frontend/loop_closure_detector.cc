@@ -28,9 +28,12 @@ std::string LoopClosureConfig::Validate() const {
   non_negative("drift_rad_per_m", drift_rad_per_m);
   positive("max_search_radius_m", max_search_radius_m);
   fraction("min_search_overlap", min_search_overlap);
-  if (e.tellp() == 0 && (max_candidates < 1 || max_candidates > 100)) e << "max_candidates: must be in [1, 100]";
-  if (e.tellp() == 0 && (sample_points < 8 || sample_points > 10000)) e << "sample_points: must be in [8, 10000]";
-  if (e.tellp() == 0 && stage_max_correspondence_m.empty()) e << "stage_max_correspondence_m: needs at least one stage";
+  if (e.tellp() == 0 && (max_candidates < 1 || max_candidates > 100))
+    e << "max_candidates: must be in [1, 100]";
+  if (e.tellp() == 0 && (sample_points < 8 || sample_points > 10000))
+    e << "sample_points: must be in [8, 10000]";
+  if (e.tellp() == 0 && stage_max_correspondence_m.empty())
+    e << "stage_max_correspondence_m: needs at least one stage";
   for (double d : stage_max_correspondence_m) positive("stage_max_correspondence_m", d);
   if (e.tellp() == 0 && (stage_max_iterations < 1 || stage_max_iterations > 1000))
     e << "stage_max_iterations: must be in [1, 1000]";
@@ -68,9 +71,12 @@ Eigen::Isometry3d YawAboutBase(double yaw_rad) {
 }  // namespace
 
 LoopClosureDetector::LoopClosureDetector(const LoopClosureConfig& config, const TofParameters& tof,
-                                         const DepthToCloudConfig& cloud_config, const IcpConfig& icp,
-                                         const Eigen::Isometry3d& T_base_cam)
-    : config_(config), grid_tof_(tof), cloud_config_(cloud_config), T_base_cam_(T_base_cam),
+                                         const DepthToCloudConfig& cloud_config,
+                                         const IcpConfig& icp, const Eigen::Isometry3d& T_base_cam)
+    : config_(config),
+      grid_tof_(tof),
+      cloud_config_(cloud_config),
+      T_base_cam_(T_base_cam),
       T_cam_base_(T_base_cam.inverse()) {
   // Stored grids are already decimated, in millimetres, without an amplitude image.
   grid_tof_.intrinsics = DecimatedIntrinsics(tof.intrinsics, std::max(1, cloud_config.decimation));
@@ -109,7 +115,8 @@ void LoopClosureDetector::AddKeyframe(int64_t id, double path_m, const PointClou
   records_[id] = std::move(r);
 }
 
-double LoopClosureDetector::Overlap(const std::vector<Eigen::Vector3f>& samples, const Eigen::Isometry3d& T_cur_other,
+double LoopClosureDetector::Overlap(const std::vector<Eigen::Vector3f>& samples,
+                                    const Eigen::Isometry3d& T_cur_other,
                                     const std::vector<float>& z_cur, double tolerance_m) const {
   if (samples.empty()) return 0.0;
   const CameraIntrinsics& k = grid_tof_.intrinsics;
@@ -147,11 +154,13 @@ std::vector<LoopCandidate> LoopClosureDetector::FindCandidates(
     c.bound_rad = config_.drift_floor_rad + config_.drift_rad_per_m * travelled;
     if (c.bound_m > config_.max_search_radius_m) continue;  // lost for a geometric search
     c.T_cand_cur_base_pred = it->second.inverse() * T_world_base_cur;
-    const Eigen::Isometry3d T_cur_cand_cam = T_cam_base_ * c.T_cand_cur_base_pred.inverse() * T_base_cam_;
+    const Eigen::Isometry3d T_cur_cand_cam =
+        T_cam_base_ * c.T_cand_cur_base_pred.inverse() * T_base_cam_;
     c.overlap = Overlap(r.samples, T_cur_cand_cam, z_cur, c.bound_m);
     if (c.overlap >= config_.min_search_overlap) out.push_back(c);
   }
-  std::sort(out.begin(), out.end(), [](const LoopCandidate& a, const LoopCandidate& b) { return a.overlap > b.overlap; });
+  std::sort(out.begin(), out.end(),
+            [](const LoopCandidate& a, const LoopCandidate& b) { return a.overlap > b.overlap; });
   if (static_cast<int>(out.size()) > config_.max_candidates) out.resize(config_.max_candidates);
   return out;
 }
@@ -169,7 +178,8 @@ PointCloud LoopClosureDetector::Cloud(int64_t id) const {
   return it == records_.end() ? PointCloud{} : Rebuild(it->second);
 }
 
-LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c, const PointCloud& cloud) const {
+LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c,
+                                             const PointCloud& cloud) const {
   LoopVerification v;
   v.keyframe_id = c.keyframe_id;
   auto it = records_.find(c.keyframe_id);
@@ -183,7 +193,8 @@ LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c, const Point
   // with the most inliers (then the lowest RMSE) wins.
   bool have = false;
   for (int k = -config_.yaw_steps; k <= config_.yaw_steps; ++k) {
-    const Eigen::Isometry3d guess_base = c.T_cand_cur_base_pred * YawAboutBase(k * config_.yaw_step_deg * M_PI / 180.0);
+    const Eigen::Isometry3d guess_base =
+        c.T_cand_cur_base_pred * YawAboutBase(k * config_.yaw_step_deg * M_PI / 180.0);
     Eigen::Isometry3d T = T_cam_base_ * guess_base * T_base_cam_;
     IcpResult r;
     for (const IcpRegistration& stage : stages_) {
@@ -193,8 +204,10 @@ LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c, const Point
     }
     ++v.starts;
     if (!r.converged) continue;
-    const double inl = r.num_selected > 0 ? static_cast<double>(r.num_inliers) / r.num_selected : 0.0;
-    if (!have || inl > v.inlier_fraction + 1e-9 || (std::abs(inl - v.inlier_fraction) <= 1e-9 && r.rmse_m < v.rmse_m)) {
+    const double inl =
+        r.num_selected > 0 ? static_cast<double>(r.num_inliers) / r.num_selected : 0.0;
+    if (!have || inl > v.inlier_fraction + 1e-9 ||
+        (std::abs(inl - v.inlier_fraction) <= 1e-9 && r.rmse_m < v.rmse_m)) {
       have = true;
       v.icp = r;
       v.inlier_fraction = inl;
@@ -207,22 +220,27 @@ LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c, const Point
   }
   v.T_cand_cur_base = T_base_cam_ * v.icp.T_target_source * T_cam_base_;
   v.min_eigenvalue = v.icp.hessian_eigenvalues.minCoeff();
-  for (int i = 0; i < 6; ++i) v.constrained_directions += v.icp.hessian_eigenvalues(i) >= config_.min_hessian_eigenvalue;
+  for (int i = 0; i < 6; ++i)
+    v.constrained_directions += v.icp.hessian_eigenvalues(i) >= config_.min_hessian_eigenvalue;
   const Eigen::Isometry3d dev = c.T_cand_cur_base_pred.inverse() * v.T_cand_cur_base;
   v.deviation_m = TranslationNorm(dev);
   v.deviation_rad = RotationAngle(dev);
-  const double overlap_cur =
-      Overlap(it->second.samples, v.icp.T_target_source.inverse(), DepthLookup(cloud), config_.overlap_tolerance_m);
+  const double overlap_cur = Overlap(it->second.samples, v.icp.T_target_source.inverse(),
+                                     DepthLookup(cloud), config_.overlap_tolerance_m);
   std::vector<Eigen::Vector3f> cur_samples;
   const size_t n = cloud.size(), k = std::min<size_t>(n, config_.sample_points);
   for (size_t j = 0; j < k; ++j) cur_samples.push_back(cloud.points[(j * n) / k]);
-  const double overlap_cand =
-      Overlap(cur_samples, v.icp.T_target_source, DepthLookup(target_cloud), config_.overlap_tolerance_m);
+  const double overlap_cand = Overlap(cur_samples, v.icp.T_target_source, DepthLookup(target_cloud),
+                                      config_.overlap_tolerance_m);
   v.overlap = std::min(overlap_cur, overlap_cand);
-  if (v.overlap < config_.min_overlap) v.reason = "overlap";
-  else if (v.inlier_fraction < config_.min_inlier_fraction) v.reason = "inlier_fraction";
-  else if (v.rmse_m > config_.max_rmse_m) v.reason = "rmse";
-  else if (v.constrained_directions < config_.min_constrained_directions) v.reason = "degenerate";
+  if (v.overlap < config_.min_overlap)
+    v.reason = "overlap";
+  else if (v.inlier_fraction < config_.min_inlier_fraction)
+    v.reason = "inlier_fraction";
+  else if (v.rmse_m > config_.max_rmse_m)
+    v.reason = "rmse";
+  else if (v.constrained_directions < config_.min_constrained_directions)
+    v.reason = "degenerate";
   else if (v.deviation_m > config_.max_prediction_bounds * c.bound_m ||
            v.deviation_rad > config_.max_prediction_bounds * c.bound_rad)
     v.reason = "inconsistent_with_prediction";
@@ -236,7 +254,8 @@ LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c, const Point
 size_t LoopClosureDetector::MemoryBytes() const {
   size_t bytes = 0;
   for (const auto& [id, r] : records_) {
-    bytes += sizeof(Record) + r.depth_mm.capacity() * sizeof(uint16_t) + r.samples.capacity() * sizeof(Eigen::Vector3f);
+    bytes += sizeof(Record) + r.depth_mm.capacity() * sizeof(uint16_t) +
+             r.samples.capacity() * sizeof(Eigen::Vector3f);
   }
   return bytes;
 }

@@ -38,7 +38,7 @@ struct LoopClosureConfig {
   // the predicted pose (in the image, within range, and within the drift bound of the current
   // depth there).
   double min_search_overlap = 0.3;
-  int max_candidates = 2;  // verified per keyframe, best overlap first
+  int max_candidates = 2;   // verified per keyframe, best overlap first
   int sample_points = 128;  // kept per keyframe for the overlap tests
   // Verification: ICP stages with these correspondence distances (metres, coarse to fine), from
   // the predicted pose and from yaw offsets of ±k·yaw_step_deg (k = 1..yaw_steps) about the base z.
@@ -46,10 +46,10 @@ struct LoopClosureConfig {
   int stage_max_iterations = 12;
   double yaw_step_deg = 5.0;
   int yaw_steps = 1;
-  double min_overlap = 0.5;          // view overlap at the verified pose, both ways (min of the two)
-  double overlap_tolerance_m = 0.05; // depth agreement for a point to count as overlapping there
-  double min_inlier_fraction = 0.6;  // ICP inliers / selected source points
-  double max_rmse_m = 0.03;          // ICP inlier RMSE
+  double min_overlap = 0.5;  // view overlap at the verified pose, both ways (min of the two)
+  double overlap_tolerance_m = 0.05;  // depth agreement for a point to count as overlapping there
+  double min_inlier_fraction = 0.6;   // ICP inliers / selected source points
+  double max_rmse_m = 0.03;           // ICP inlier RMSE
   // Hessian conditioning: at least min_constrained_directions eigenvalues of ICP's normalized
   // Hessian (per point, rotation scaled by the range) must reach min_hessian_eigenvalue. A flat
   // wall constrains 3 (its distance and the two tilts, which include the robot's heading); the
@@ -67,19 +67,19 @@ struct LoopClosureConfig {
 struct LoopCandidate {
   int64_t keyframe_id = 0;
   Eigen::Isometry3d T_cand_cur_base_pred = Eigen::Isometry3d::Identity();
-  double travelled_m = 0.0;   // path length between the two keyframes
+  double travelled_m = 0.0;               // path length between the two keyframes
   double bound_m = 0.0, bound_rad = 0.0;  // drift bound of the prediction
-  double overlap = 0.0;       // at the predicted pose
+  double overlap = 0.0;                   // at the predicted pose
 };
 
 struct LoopVerification {
   bool accepted = false;
   std::string reason;  // "accepted" or the first failed check
   int64_t keyframe_id = 0;
-  IcpResult icp;       // T_target_source = T_candcam_curcam, information in the current camera tangent
+  IcpResult icp;  // T_target_source = T_candcam_curcam, information in the current camera tangent
   Eigen::Isometry3d T_cand_cur_base = Eigen::Isometry3d::Identity();
   double overlap = 0.0, inlier_fraction = 0.0, rmse_m = 0.0, min_eigenvalue = 0.0;
-  int constrained_directions = 0;  // Hessian eigenvalues >= min_hessian_eigenvalue
+  int constrained_directions = 0;                 // Hessian eigenvalues >= min_hessian_eigenvalue
   double deviation_m = 0.0, deviation_rad = 0.0;  // from the prediction
   int starts = 0;
 };
@@ -88,16 +88,17 @@ class LoopClosureDetector {
  public:
   // `tof` and `cloud_config` describe how the ICP clouds were made (the same decimation), so that
   // stored keyframes are rebuilt the same way; `icp` is the pipeline's ICP configuration.
-  LoopClosureDetector(const LoopClosureConfig& config, const TofParameters& tof, const DepthToCloudConfig& cloud_config,
-                      const IcpConfig& icp, const Eigen::Isometry3d& T_base_cam);
+  LoopClosureDetector(const LoopClosureConfig& config, const TofParameters& tof,
+                      const DepthToCloudConfig& cloud_config, const IcpConfig& icp,
+                      const Eigen::Isometry3d& T_base_cam);
 
   // Keeps the compact record of a keyframe (its organized ICP cloud, camera frame).
   void AddKeyframe(int64_t id, double path_m, const PointCloud& cloud);
   // Candidates for a new keyframe (not stored yet) at T_world_base_cur, `path_m` along the path,
   // against the stored keyframes at their current estimates T_world_base (missing ones skipped).
-  std::vector<LoopCandidate> FindCandidates(int64_t id, double path_m, const Eigen::Isometry3d& T_world_base_cur,
-                                            const PointCloud& cloud,
-                                            const std::map<int64_t, Eigen::Isometry3d>& T_world_base) const;
+  std::vector<LoopCandidate> FindCandidates(
+      int64_t id, double path_m, const Eigen::Isometry3d& T_world_base_cur, const PointCloud& cloud,
+      const std::map<int64_t, Eigen::Isometry3d>& T_world_base) const;
   LoopVerification Verify(const LoopCandidate& candidate, const PointCloud& cloud) const;
 
   // The stored cloud of a keyframe rebuilt (empty when unknown).
@@ -110,7 +111,7 @@ class LoopClosureDetector {
   struct Record {
     int64_t id = 0;
     double path_m = 0.0;
-    std::vector<uint16_t> depth_mm;  // grid_width x grid_height, z in millimetres, 0 = none
+    std::vector<uint16_t> depth_mm;        // grid_width x grid_height, z in millimetres, 0 = none
     std::vector<Eigen::Vector3f> samples;  // camera frame
   };
   double Overlap(const std::vector<Eigen::Vector3f>& samples, const Eigen::Isometry3d& T_cur_other,

@@ -75,7 +75,8 @@ OdometryConsistencyResult CheckOdometryAgainstIcp(const Eigen::Isometry3d& T_odo
   const Matrix6d L = llt.matrixL();
   const Matrix6d L_inv = L.inverse();
   // 2. ICP information per unit of odometry information: eigen-directions of Lᵀ Λ_i L.
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(L.transpose() * (0.5 * (info_icp + info_icp.transpose())) * L);
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(L.transpose() *
+                                             (0.5 * (info_icp + info_icp.transpose())) * L);
   if (es.info() != Eigen::Success) return r;
   std::vector<int> observed;
   for (int i = 0; i < 6; ++i) {
@@ -88,7 +89,8 @@ OdometryConsistencyResult CheckOdometryAgainstIcp(const Eigen::Isometry3d& T_odo
   for (int k = 0; k < r.observed_dims; ++k) U.col(k) = es.eigenvectors().col(observed[k]);
   // 3. Mahalanobis distance of the difference in the observed subspace, with both covariances.
   const Vector6d y = L_inv * LogSE3(T_odometry.inverse() * T_icp);
-  const Matrix6d S_full = Matrix6d::Identity() + L_inv * RegularizedInverse(info_icp) * L_inv.transpose();
+  const Matrix6d S_full =
+      Matrix6d::Identity() + L_inv * RegularizedInverse(info_icp) * L_inv.transpose();
   const Eigen::VectorXd z = U.transpose() * y;
   const Eigen::MatrixXd S = U.transpose() * S_full * U;
   r.chi2 = z.dot(S.ldlt().solve(z));
@@ -119,8 +121,9 @@ bool EncoderGapMonitor::GapWithin(double t0, double t1) const {
 }
 
 void EncoderGapMonitor::DropBefore(double t) {
-  gaps_.erase(std::remove_if(gaps_.begin(), gaps_.end(), [t](const auto& g) { return g.second < t; }),
-              gaps_.end());
+  gaps_.erase(
+      std::remove_if(gaps_.begin(), gaps_.end(), [t](const auto& g) { return g.second < t; }),
+      gaps_.end());
 }
 
 }  // namespace tofslam::frontend

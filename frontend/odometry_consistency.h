@@ -47,11 +47,11 @@ struct OdometryConsistencyConfig {
 };
 
 struct OdometryConsistencyResult {
-  bool checked = false;    // both measurements present and the check enabled
-  int observed_dims = 0;   // dim U
+  bool checked = false;   // both measurements present and the check enabled
+  int observed_dims = 0;  // dim U
   double chi2 = 0.0;
   double gate_chi2 = 0.0;
-  bool consistent = true;  // false: odometry flagged
+  bool consistent = true;                           // false: odometry flagged
   Matrix6d odometry_covariance = Matrix6d::Zero();  // to use (inflated when flagged)
 };
 

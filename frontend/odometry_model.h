@@ -14,7 +14,7 @@ struct OdometryIncrement {
   bool ok = false;
   std::string reason;  // why not ok ("no samples", "t0 before first sample", ...)
   Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();  // T_base(t0)_base(t1)
-  Matrix6d covariance = Matrix6d::Zero();                    // in frame base(t1)
+  Matrix6d covariance = Matrix6d::Zero();                   // in frame base(t1)
   double distance_m = 0.0;  // path length of the base origin (absolute, forward + backward)
 };
 

@@ -26,12 +26,13 @@ struct PlaneFit {
   double offset_m = 0.0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of the inliers
   std::vector<int> inliers;                            // indices into the input
-  double rms_m = 0.0;             // RMS point-to-plane distance of the inliers
-  double spread_m = 0.0;          // RMS in-plane distance of the inliers from their centroid
+  double rms_m = 0.0;                                  // RMS point-to-plane distance of the inliers
+  double spread_m = 0.0;  // RMS in-plane distance of the inliers from their centroid
   double Distance(const Eigen::Vector3d& p) const { return normal.dot(p) - offset_m; }
 };
 
-PlaneFit FitPlaneRansac(const std::vector<Eigen::Vector3d>& points, const PlaneRansacConfig& config);
+PlaneFit FitPlaneRansac(const std::vector<Eigen::Vector3d>& points,
+                        const PlaneRansacConfig& config);
 // Least-squares plane (smallest eigenvector of the scatter) through points[indices].
 PlaneFit FitPlaneLeastSquares(const std::vector<Eigen::Vector3d>& points,
                               const std::vector<int>& indices);

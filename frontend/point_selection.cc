@@ -41,7 +41,9 @@ std::vector<int> NormalSpaceSample(const PointCloud& cloud, const PointSelection
     size_t b = 0;
     if (normals) {
       const Eigen::Vector3f& n = cloud.normals[i];
-      auto bin = [B](float c) { return std::clamp(static_cast<int>((c + 1.0f) * 0.5f * B), 0, B - 1); };
+      auto bin = [B](float c) {
+        return std::clamp(static_cast<int>((c + 1.0f) * 0.5f * B), 0, B - 1);
+      };
       b = static_cast<size_t>(bin(n.x()) + B * (bin(n.y()) + B * bin(n.z())));
     }
     buckets[b].push_back(static_cast<int>(i));
@@ -71,7 +73,8 @@ std::vector<int> NormalSpaceSample(const PointCloud& cloud, const PointSelection
   return out;
 }
 
-std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud, const PointSelectionConfig& config) {
+std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud,
+                                         const PointSelectionConfig& config) {
   std::vector<int> out;
   if (!config.Validate().empty() || cloud.empty()) return out;
   std::vector<int> finite;
@@ -96,7 +99,8 @@ std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud, const PointSel
       float lo[3], hi[3];
       size_t idx = 0, stride = 1;
       for (int d = 0; d < 3; ++d) {
-        const float g = std::clamp((n[d] + 1.0f) * 0.5f * B - 0.5f, 0.0f, static_cast<float>(B - 1));
+        const float g =
+            std::clamp((n[d] + 1.0f) * 0.5f * B - 0.5f, 0.0f, static_cast<float>(B - 1));
         const int i0 = std::min(static_cast<int>(g), std::max(B - 2, 0));
         const float f = B > 1 ? g - i0 : 0.0f;
         lo[d] = 1.0f - f;
@@ -137,15 +141,17 @@ std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud, const PointSel
 }
 
 std::vector<int> SelectPoints(const PointCloud& cloud, const PointSelectionConfig& config) {
-  return config.method == PointSelectionMethod::kNormalSpaceBuckets ? NormalSpaceSample(cloud, config)
-                                                                    : SmoothNormalSpaceSample(cloud, config);
+  return config.method == PointSelectionMethod::kNormalSpaceBuckets
+             ? NormalSpaceSample(cloud, config)
+             : SmoothNormalSpaceSample(cloud, config);
 }
 
 PointCloud SubsetCloud(const PointCloud& cloud, const std::vector<int>& indices) {
   PointCloud out;
   out.width = cloud.width;
   out.height = cloud.height;
-  const bool normals = cloud.has_normals(), colors = cloud.has_colors(), sigma = cloud.has_range_sigma();
+  const bool normals = cloud.has_normals(), colors = cloud.has_colors(),
+             sigma = cloud.has_range_sigma();
   const bool organized = cloud.pixel_index.size() == cloud.points.size();
   out.points.reserve(indices.size());
   for (int i : indices) {
@@ -174,7 +180,9 @@ PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_m) {
     const Eigen::Vector3d q = p.cast<double>() * inv;
     if (q.cwiseAbs().maxCoeff() > 1e6) continue;
     // 21 bits per axis, offset to positive.
-    auto key = [](double c) { return static_cast<uint64_t>(static_cast<int64_t>(std::floor(c)) + (1 << 20)) & 0x1FFFFF; };
+    auto key = [](double c) {
+      return static_cast<uint64_t>(static_cast<int64_t>(std::floor(c)) + (1 << 20)) & 0x1FFFFF;
+    };
     const uint64_t k = key(q.x()) | (key(q.y()) << 21) | (key(q.z()) << 42);
     Acc& a = voxels[k];
     a.sum += p.cast<double>();
@@ -183,9 +191,10 @@ PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_m) {
   out.points.reserve(voxels.size());
   for (const auto& kv : voxels) out.points.push_back((kv.second.sum / kv.second.n).cast<float>());
   // unordered_map order is implementation-defined; sort for reproducible output.
-  std::sort(out.points.begin(), out.points.end(), [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-    return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
-  });
+  std::sort(out.points.begin(), out.points.end(),
+            [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+              return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
+            });
   return out;
 }
 

@@ -29,9 +29,9 @@ enum class PointSelectionMethod {
 
 struct PointSelectionConfig {
   PointSelectionMethod method = PointSelectionMethod::kNormalSpaceSmooth;
-  int budget = 800;             // number of points kept (all finite points when the cloud is smaller)
-  int bins_per_axis = 4;        // normal-space buckets: bins_per_axis^3 cells over (nx, ny, nz)
-  uint32_t seed = 1;            // deterministic sampling
+  int budget = 800;       // number of points kept (all finite points when the cloud is smaller)
+  int bins_per_axis = 4;  // normal-space buckets: bins_per_axis^3 cells over (nx, ny, nz)
+  uint32_t seed = 1;      // deterministic sampling
   std::string Validate() const;
 };
 
@@ -45,7 +45,8 @@ std::vector<int> NormalSpaceSample(const PointCloud& cloud, const PointSelection
 
 // Indices (ascending) of `budget` points drawn without replacement with probability proportional
 // to 1 / (smoothed normal density); without normals a uniform seeded random subset.
-std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud, const PointSelectionConfig& config);
+std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud,
+                                         const PointSelectionConfig& config);
 
 // A cloud made of the given points (normals, colours and pixel indices carried along, grid size
 // kept so the subset is still organized).

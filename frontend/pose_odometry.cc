@@ -76,10 +76,14 @@ Matrix6d PoseOdometry::ReadingCovariance(size_t k) const {
 // the reading's covariance, propagated to the end frame (wheel_odometry.h's recursion).
 OdometryIncrement PoseOdometry::IntegrateForward(double t0, double t1) const {
   OdometryIncrement r;
-  if (samples_.empty()) r.reason = "no odometry poses";
-  else if (!std::isfinite(t0) || !std::isfinite(t1)) r.reason = "non-finite stamp";
-  else if (t0 < samples_.front().stamp) r.reason = "t0 before the first odometry pose";
-  else if (t1 > samples_.back().stamp) r.reason = "t1 after the last odometry pose";
+  if (samples_.empty())
+    r.reason = "no odometry poses";
+  else if (!std::isfinite(t0) || !std::isfinite(t1))
+    r.reason = "non-finite stamp";
+  else if (t0 < samples_.front().stamp)
+    r.reason = "t0 before the first odometry pose";
+  else if (t1 > samples_.back().stamp)
+    r.reason = "t1 after the last odometry pose";
   if (!r.reason.empty()) return r;
   auto it = std::upper_bound(samples_.begin(), samples_.end(), t0,
                              [](double t, const OdometryPoseSample& s) { return t < s.stamp; });

@@ -38,11 +38,16 @@ bool ParseDistortionModel(const std::string& s, DistortionModel* out) {
 
 std::string ToString(DistortionModel m) {
   switch (m) {
-    case DistortionModel::kNone: return "none";
-    case DistortionModel::kK1: return "k1";
-    case DistortionModel::kK1K2: return "k1k2";
-    case DistortionModel::kK1K2P1P2: return "k1k2p1p2";
-    case DistortionModel::kFull: return "full";
+    case DistortionModel::kNone:
+      return "none";
+    case DistortionModel::kK1:
+      return "k1";
+    case DistortionModel::kK1K2:
+      return "k1k2";
+    case DistortionModel::kK1K2P1P2:
+      return "k1k2p1p2";
+    case DistortionModel::kFull:
+      return "full";
   }
   return "?";
 }
@@ -60,7 +65,8 @@ std::string RgbTofCalibrationConfig::Validate() const {
 
 namespace {
 
-int CalibrationFlags(DistortionModel m, bool fix_principal_point, const RgbTofCalibrationConfig& c) {
+int CalibrationFlags(DistortionModel m, bool fix_principal_point,
+                     const RgbTofCalibrationConfig& c) {
   int f = cv::CALIB_USE_INTRINSIC_GUESS;
   if (c.fix_aspect_ratio) f |= cv::CALIB_FIX_ASPECT_RATIO;
   if (fix_principal_point) f |= cv::CALIB_FIX_PRINCIPAL_POINT;
@@ -71,9 +77,14 @@ int CalibrationFlags(DistortionModel m, bool fix_principal_point, const RgbTofCa
     case DistortionModel::kK1:
       f |= cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
       break;
-    case DistortionModel::kK1K2: f |= cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST; break;
-    case DistortionModel::kK1K2P1P2: f |= cv::CALIB_FIX_K3; break;
-    case DistortionModel::kFull: break;
+    case DistortionModel::kK1K2:
+      f |= cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
+      break;
+    case DistortionModel::kK1K2P1P2:
+      f |= cv::CALIB_FIX_K3;
+      break;
+    case DistortionModel::kFull:
+      break;
   }
   return f;
 }
@@ -99,11 +110,16 @@ int StereoFlags(const CameraModel& tof, const CameraModel& rgb, const RgbTofCali
 
 int DistortionParameters(DistortionModel m) {
   switch (m) {
-    case DistortionModel::kNone: return 0;
-    case DistortionModel::kK1: return 1;
-    case DistortionModel::kK1K2: return 2;
-    case DistortionModel::kK1K2P1P2: return 4;
-    case DistortionModel::kFull: return 5;
+    case DistortionModel::kNone:
+      return 0;
+    case DistortionModel::kK1:
+      return 1;
+    case DistortionModel::kK1K2:
+      return 2;
+    case DistortionModel::kK1K2P1P2:
+      return 4;
+    case DistortionModel::kFull:
+      return 5;
   }
   return 5;
 }
@@ -131,9 +147,9 @@ double CalibrateCameraSelected(const std::vector<std::vector<cv::Point3f>>& obj,
   for (const CameraModel& cand : candidates) {
     cv::Mat Kc = K0.clone(), Dc = cv::Mat::zeros(1, 5, CV_64F);
     std::vector<cv::Mat> rv, tv;
-    const double rms = cv::calibrateCamera(obj, pts, size, Kc, Dc, rv, tv,
-                                           CalibrationFlags(cand.distortion, cand.fix_principal_point, c),
-                                           crit);
+    const double rms =
+        cv::calibrateCamera(obj, pts, size, Kc, Dc, rv, tv,
+                            CalibrationFlags(cand.distortion, cand.fix_principal_point, c), crit);
     const int k = (c.fix_aspect_ratio ? 1 : 2) + (cand.fix_principal_point ? 0 : 2) +
                   DistortionParameters(cand.distortion);
     const double rss = std::max(rms * rms * static_cast<double>(points), 1e-300);
@@ -159,7 +175,8 @@ CameraIntrinsics ToIntrinsics(const CameraIntrinsics& size_of, const cv::Mat& K,
   k.fy_px = K.at<double>(1, 1);
   k.cx_px = K.at<double>(0, 2);
   k.cy_px = K.at<double>(1, 2);
-  for (int i = 0; i < 5; ++i) k.distortion[i] = i < static_cast<int>(D.total()) ? D.at<double>(i) : 0.0;
+  for (int i = 0; i < 5; ++i)
+    k.distortion[i] = i < static_cast<int>(D.total()) ? D.at<double>(i) : 0.0;
   return k;
 }
 
@@ -271,7 +288,8 @@ RgbTofCalibrationResult CalibrateRgbTofFromViews(const std::vector<ChessboardVie
   }
   r.views = static_cast<int>(obj.size());
   if (r.views < config.min_views) {
-    r.reason = "only " + std::to_string(r.views) + " views with the whole board in both images (need " +
+    r.reason = "only " + std::to_string(r.views) +
+               " views with the whole board in both images (need " +
                std::to_string(config.min_views) + ")";
     return r;
   }
@@ -285,10 +303,12 @@ RgbTofCalibrationResult CalibrateRgbTofFromViews(const std::vector<ChessboardVie
   cv::Mat D_tof = cv::Mat::zeros(1, 5, CV_64F), D_rgb = cv::Mat::zeros(1, 5, CV_64F);
   CameraModel tof_model, rgb_model;
   try {
-    r.tof_rms_px = CalibrateCameraSelected(obj, tof_pts, cv::Size(tof_guess.width_px, tof_guess.height_px),
-                                           config.tof_distortion, config, crit, &K_tof, &D_tof, &tof_model);
-    r.rgb_rms_px = CalibrateCameraSelected(obj, rgb_pts, cv::Size(rgb_guess.width_px, rgb_guess.height_px),
-                                           config.rgb_distortion, config, crit, &K_rgb, &D_rgb, &rgb_model);
+    r.tof_rms_px =
+        CalibrateCameraSelected(obj, tof_pts, cv::Size(tof_guess.width_px, tof_guess.height_px),
+                                config.tof_distortion, config, crit, &K_tof, &D_tof, &tof_model);
+    r.rgb_rms_px =
+        CalibrateCameraSelected(obj, rgb_pts, cv::Size(rgb_guess.width_px, rgb_guess.height_px),
+                                config.rgb_distortion, config, crit, &K_rgb, &D_rgb, &rgb_model);
     r.tof_model = tof_model.ToString();
     r.rgb_model = rgb_model.ToString();
     cv::Mat R, T, E, F;
@@ -404,8 +424,8 @@ RgbTofCalibrationResult CalibrateRgbTof(const RunReader& run, const RgbTofCalibr
     }
     views.swap(thinned);
   }
-  RgbTofCalibrationResult r = CalibrateRgbTofFromViews(views, rc.tof.intrinsics, rc.rgb.intrinsics,
-                                                       config);
+  RgbTofCalibrationResult r =
+      CalibrateRgbTofFromViews(views, rc.tof.intrinsics, rc.rgb.intrinsics, config);
   r.pairs = static_cast<int>(pairs.size());
   r.rgb_detected = rgb_detected;
   r.tof_detected = tof_detected;

@@ -47,15 +47,15 @@ std::string ToString(DistortionModel m);
 
 struct RgbTofCalibrationConfig {
   ChessboardSpec board;
-  int amplitude_upsample = 4;             // bicubic factor before detection (1: raw 64x48)
-  int rgb_subpix_half_window_px = 5;      // cornerSubPix half window in the colour image
-  double max_pair_dt_s = -1.0;            // < 0: half the colour period from run.yaml
-  double max_still_motion_px = 0.5;       // colour corners vs the neighbour image (< 0: off)
-  int min_views = 6;                      // pairs with the board found in both images
+  int amplitude_upsample = 4;         // bicubic factor before detection (1: raw 64x48)
+  int rgb_subpix_half_window_px = 5;  // cornerSubPix half window in the colour image
+  double max_pair_dt_s = -1.0;        // < 0: half the colour period from run.yaml
+  double max_still_motion_px = 0.5;   // colour corners vs the neighbour image (< 0: off)
+  int min_views = 6;                  // pairs with the board found in both images
   DistortionModel tof_distortion = DistortionModel::kK1;
   DistortionModel rgb_distortion = DistortionModel::kK1K2;
-  bool fix_aspect_ratio = false;          // fx = fy
-  bool fix_principal_point = false;       // keep cx, cy of the run's intrinsics
+  bool fix_aspect_ratio = false;     // fx = fy
+  bool fix_principal_point = false;  // keep cx, cy of the run's intrinsics
   // Model selection per camera: every distortion model from none up to the one above, with the
   // principal point free or kept (unless fix_principal_point forces it), is fitted and the one
   // with the lowest BIC (N ln(RSS/N) + k ln N over the N corner residuals, k free intrinsics)
@@ -66,7 +66,7 @@ struct RgbTofCalibrationConfig {
   // stereoCalibrate refines both intrinsics together with the extrinsic (the colour camera's
   // precise board poses then constrain the 64x48 camera); false: intrinsics fixed.
   bool stereo_refine_intrinsics = true;
-  int frame_step = 1;                     // every n-th colour image
+  int frame_step = 1;  // every n-th colour image
   // More still views than this are thinned evenly: the joint stereoCalibrate is dense in the
   // 6 pose parameters per view (~0.3 s per iteration at 130 views).
   int max_views = 60;
@@ -93,11 +93,11 @@ struct RgbTofCalibrationResult {
   std::string tof_model;
   std::string rgb_model;
   // Counts of the run pass (0 for CalibrateRgbTofFromViews).
-  int pairs = 0;               // colour images with a ToF partner
+  int pairs = 0;  // colour images with a ToF partner
   int rgb_detected = 0;
   int tof_detected = 0;
-  int moving_rejected = 0;     // both found, but the board was moving
-  int views = 0;               // used
+  int moving_rejected = 0;  // both found, but the board was moving
+  int views = 0;            // used
 };
 
 // Inner corners of `board` in an 8-bit grey image, in canonical order, pixel centres at integers.

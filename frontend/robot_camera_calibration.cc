@@ -12,7 +12,8 @@ namespace tofslam::frontend {
 
 std::string RobotCameraCalibrationConfig::Validate() const {
   if (frame_step < 1) return "frame_step must be >= 1";
-  if (!(max_floor_angle_deg > 0 && max_floor_angle_deg < 90)) return "max_floor_angle_deg in (0, 90)";
+  if (!(max_floor_angle_deg > 0 && max_floor_angle_deg < 90))
+    return "max_floor_angle_deg in (0, 90)";
   const std::string e = ransac.Validate();
   if (!e.empty()) return "ransac: " + e;
   return "";
@@ -47,7 +48,8 @@ RobotCameraCalibrationResult CalibrateRobotCamera(const RunReader& run,
     std::vector<Eigen::Vector3d> pts;
     pts.reserve(cloud.size());
     for (const auto& p : cloud.points) pts.push_back(p.cast<double>());
-    for (int attempt = 0; attempt < 3 && static_cast<int>(pts.size()) >= config.min_floor_inliers; ++attempt) {
+    for (int attempt = 0; attempt < 3 && static_cast<int>(pts.size()) >= config.min_floor_inliers;
+         ++attempt) {
       const PlaneFit f = FitPlaneRansac(pts, config.ransac);
       if (!f.ok || static_cast<int>(f.inliers.size()) < config.min_floor_inliers) break;
       Eigen::Vector3d n = f.normal;
@@ -75,14 +77,15 @@ RobotCameraCalibrationResult CalibrateRobotCamera(const RunReader& run,
         auto it = std::lower_bound(run.rgb().begin(), run.rgb().end(), frame.stamp,
                                    [](const ImageEntry& e, double t) { return e.stamp < t; });
         size_t j = static_cast<size_t>(it - run.rgb().begin());
-        if (j == run.rgb().size() ||
-            (j > 0 && std::abs(run.rgb()[j - 1].stamp - frame.stamp) < std::abs(it->stamp - frame.stamp))) {
+        if (j == run.rgb().size() || (j > 0 && std::abs(run.rgb()[j - 1].stamp - frame.stamp) <
+                                                   std::abs(it->stamp - frame.stamp))) {
           --j;
         }
         rgb = run.LoadColor(j);
         rgb_ptr = &rgb;
       }
-      for (const auto& o : observer->Observe(frame, &cloud, rgb_ptr, Eigen::Isometry3d::Identity())) {
+      for (const auto& o :
+           observer->Observe(frame, &cloud, rgb_ptr, Eigen::Isometry3d::Identity())) {
         tracks[o.tag_id].push_back(o.T_cam_tag.translation());
       }
     }
@@ -118,7 +121,8 @@ RobotCameraCalibrationResult CalibrateRobotCamera(const RunReader& run,
   const Eigen::Vector3d span = track->back() - track->front();
   if (dir.dot(span) < 0) dir = -dir;
   r.track_length_m = span.norm();
-  r.track_line_rms_m = std::sqrt(std::max(0.0, es.eigenvalues()(0) + es.eigenvalues()(1)) / track->size());
+  r.track_line_rms_m =
+      std::sqrt(std::max(0.0, es.eigenvalues()(0) + es.eigenvalues()(1)) / track->size());
   if (r.track_length_m < config.min_track_length_m) {
     r.reason = "landmark track too short";
     return r;

@@ -17,11 +17,11 @@
 namespace tofslam::frontend {
 
 struct RobotCameraCalibrationConfig {
-  int frame_step = 2;                       // use every n-th depth frame
-  double max_floor_angle_deg = 25.0;        // floor normal vs the nominal base z
-  PlaneRansacConfig ransac;                 // floor plane (2 cm inliers)
+  int frame_step = 2;                 // use every n-th depth frame
+  double max_floor_angle_deg = 25.0;  // floor normal vs the nominal base z
+  PlaneRansacConfig ransac;           // floor plane (2 cm inliers)
   int min_floor_inliers = 200;
-  double min_track_length_m = 0.5;          // the tag must be followed over at least this
+  double min_track_length_m = 0.5;  // the tag must be followed over at least this
   std::string Validate() const;
 };
 
@@ -32,12 +32,12 @@ struct RobotCameraCalibrationResult {
   Eigen::Vector3d z_base_in_cam = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d x_base_in_cam = Eigen::Vector3d::UnitX();
   int floor_frames = 0;
-  double floor_rms_m = 0.0;           // mean RMS of the floor planes
+  double floor_rms_m = 0.0;              // mean RMS of the floor planes
   double floor_normal_spread_deg = 0.0;  // RMS angle of the per-frame normals to their mean
   int track_points = 0;
   double track_length_m = 0.0;
-  double track_line_rms_m = 0.0;      // RMS distance of the tag positions from the fitted line
-  double x_z_angle_deg = 0.0;         // angle between measured x and z (90 ideally)
+  double track_line_rms_m = 0.0;  // RMS distance of the tag positions from the fitted line
+  double x_z_angle_deg = 0.0;     // angle between measured x and z (90 ideally)
 };
 
 RobotCameraCalibrationResult CalibrateRobotCamera(const RunReader& run,

@@ -44,8 +44,8 @@ std::string TagRefineConfig::Validate() const {
   return "";
 }
 
-Matrix6d ImageTagCovariance(const Eigen::Isometry3d& T_img_tag, double tag_size_m,
-                            double focal_px, const TagCovarianceConfig& c) {
+Matrix6d ImageTagCovariance(const Eigen::Isometry3d& T_img_tag, double tag_size_m, double focal_px,
+                            const TagCovarianceConfig& c) {
   const Eigen::Vector3d t = T_img_tag.translation();
   const double d = std::max(t.norm(), 1e-3);
   const Eigen::Vector3d ray = t / d;
@@ -74,9 +74,8 @@ Matrix6d ImageTagCovariance(const Eigen::Isometry3d& T_img_tag, double tag_size_
 }
 
 RefinedTagPose RefineTagPoseWithDepth(const Eigen::Isometry3d& T_img_tag,
-                                      const Matrix6d& image_covariance,
-                                      const TagDetection& det, const CameraIntrinsics& k,
-                                      const Eigen::Isometry3d& T_img_cam,
+                                      const Matrix6d& image_covariance, const TagDetection& det,
+                                      const CameraIntrinsics& k, const Eigen::Isometry3d& T_img_cam,
                                       const PointCloud* cloud_cam, const TagRefineConfig& config) {
   RefinedTagPose out;
   const Eigen::Isometry3d T_cam_img = T_img_cam.inverse();
@@ -145,12 +144,14 @@ RefinedTagPose RefineTagPoseWithDepth(const Eigen::Isometry3d& T_img_tag,
   const double N = static_cast<double>(plane.inliers.size());
   const double s_pt = std::max(plane.rms_m, config.depth_sigma_m);
   const double s_off = std::hypot(s_pt / std::sqrt(N), config.offset_floor_m);
-  const double s_tilt = std::hypot(s_pt * std::sqrt(2.0) / (std::sqrt(N) * std::max(plane.spread_m, 1e-3)),
-                                   config.tilt_floor_rad);
+  const double s_tilt =
+      std::hypot(s_pt * std::sqrt(2.0) / (std::sqrt(N) * std::max(plane.spread_m, 1e-3)),
+                 config.tilt_floor_rad);
   Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
   H(0, 2) = H(1, 3) = H(2, 4) = 1.0;
   const Eigen::Vector3d zm(delta(2), delta(3), delta(4));
-  const Eigen::Matrix3d Rm = Eigen::Vector3d(s_off * s_off, s_tilt * s_tilt, s_tilt * s_tilt).asDiagonal();
+  const Eigen::Matrix3d Rm =
+      Eigen::Vector3d(s_off * s_off, s_tilt * s_tilt, s_tilt * s_tilt).asDiagonal();
   const Matrix6d& P = image_covariance;
   const Eigen::Matrix3d S = H * P * H.transpose() + Rm;
   const double chi2 = zm.dot(S.ldlt().solve(zm));

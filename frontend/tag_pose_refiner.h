@@ -35,15 +35,15 @@ struct TagCovarianceConfig {
 };
 
 struct TagRefineConfig {
-  PlaneRansacConfig ransac;                // inlier threshold 2 cm by default
+  PlaneRansacConfig ransac;  // inlier threshold 2 cm by default
   // Points inside the tag quad scaled about its centre: > 1 also uses the wall around the tag (a
   // tag on a wall is coplanar with it; RANSAC drops what is not on the plane).
   double region_scale = 2.0;
-  int min_points = 8;                      // fewer points on the tag: image pose only
-  double depth_sigma_m = 0.01;             // ToF depth noise floor per point
-  double offset_floor_m = 0.003;           // systematic floor of the plane offset
-  double tilt_floor_rad = 0.005;           // systematic floor of the plane tilt
-  double max_normal_change_deg = 30.0;     // plane disagreeing more with the image: not used
+  int min_points = 8;                   // fewer points on the tag: image pose only
+  double depth_sigma_m = 0.01;          // ToF depth noise floor per point
+  double offset_floor_m = 0.003;        // systematic floor of the plane offset
+  double tilt_floor_rad = 0.005;        // systematic floor of the plane tilt
+  double max_normal_change_deg = 30.0;  // plane disagreeing more with the image: not used
   // Consistency of the plane with the image pose: the innovation (offset and two tilts) against
   // its covariance (image + plane) must pass this chi2 (3 dof, 99.9 %); otherwise the plane is a
   // different surface (the wall behind a small tag, a person in front) and is not used.
@@ -52,12 +52,12 @@ struct TagRefineConfig {
 };
 
 // Covariance of T_cam_tag (tag-frame tangent) from the image alone.
-Matrix6d ImageTagCovariance(const Eigen::Isometry3d& T_img_tag, double tag_size_m,
-                            double focal_px, const TagCovarianceConfig& config);
+Matrix6d ImageTagCovariance(const Eigen::Isometry3d& T_img_tag, double tag_size_m, double focal_px,
+                            const TagCovarianceConfig& config);
 
 struct RefinedTagPose {
   Eigen::Isometry3d T_cam_tag = Eigen::Isometry3d::Identity();  // ToF camera frame
-  Matrix6d covariance = Matrix6d::Identity();                     // tag-frame tangent
+  Matrix6d covariance = Matrix6d::Identity();                   // tag-frame tangent
   bool depth_refined = false;
   std::string refine_reason;  // why the depth was not used, when it was not
   int plane_points = 0;       // points inside the tag region

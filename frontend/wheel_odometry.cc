@@ -38,7 +38,8 @@ std::string WheelOdometryConfig::Validate() const {
     return "sigma_z_m and sigma_roll_pitch_rad must be positive";
   }
   if (!(sigma_floor_xy_m >= 0) || !(sigma_floor_yaw_rad >= 0)) return "floors must be >= 0";
-  if (!(steering_offset_sigma_rad >= 0) || !(scale_sigma >= 0) || !(differential_scale_sigma >= 0)) {
+  if (!(steering_offset_sigma_rad >= 0) || !(scale_sigma >= 0) ||
+      !(differential_scale_sigma >= 0)) {
     return "steering_offset_sigma_rad, scale_sigma and differential_scale_sigma must be >= 0";
   }
   return "";
@@ -48,7 +49,8 @@ WheelOdometry::WheelOdometry(const WheelParameters& params, const WheelOdometryC
     : params_(params), config_(config) {}
 
 void WheelOdometry::AddSample(const EncoderSample& sample) {
-  if (!std::isfinite(sample.stamp) || (!samples_.empty() && sample.stamp <= samples_.back().stamp)) {
+  if (!std::isfinite(sample.stamp) ||
+      (!samples_.empty() && sample.stamp <= samples_.back().stamp)) {
     ++rejected_samples_;
     return;
   }
@@ -70,11 +72,11 @@ WheelOdometry::State WheelOdometry::StateAt(size_t i, double t) const {
   // The tick difference as a wrapping 64-bit difference: no signed overflow for any input (the
   // readers unwrap narrower counters and reject impossible jumps before they get here).
   const double left_ticks =
-      a.left_ticks +
-      alpha * static_cast<double>(EncoderTickUnwrapper::CounterDelta(a.left_ticks, b.left_ticks, 64));
+      a.left_ticks + alpha * static_cast<double>(EncoderTickUnwrapper::CounterDelta(
+                                 a.left_ticks, b.left_ticks, 64));
   const double right_ticks =
-      a.right_ticks +
-      alpha * static_cast<double>(EncoderTickUnwrapper::CounterDelta(a.right_ticks, b.right_ticks, 64));
+      a.right_ticks + alpha * static_cast<double>(EncoderTickUnwrapper::CounterDelta(
+                                  a.right_ticks, b.right_ticks, 64));
   s.left_m = left_ticks * params_.MetresPerTickLeft();
   s.right_m = right_ticks * params_.MetresPerTickRight();
   return s;
@@ -198,9 +200,10 @@ WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) cons
     if (i + 1 < samples_.size()) ++i;
     if (i + 1 >= samples_.size() && t < t1) break;  // cannot happen: t1 <= last stamp
   }
-  const Eigen::Vector3d bias_var(config_.steering_offset_sigma_rad * config_.steering_offset_sigma_rad,
-                                 config_.scale_sigma * config_.scale_sigma,
-                                 config_.differential_scale_sigma * config_.differential_scale_sigma);
+  const Eigen::Vector3d bias_var(
+      config_.steering_offset_sigma_rad * config_.steering_offset_sigma_rad,
+      config_.scale_sigma * config_.scale_sigma,
+      config_.differential_scale_sigma * config_.differential_scale_sigma);
   P += G * bias_var.asDiagonal() * G.transpose();
   const double fxy = config_.sigma_floor_xy_m * config_.sigma_floor_xy_m;
   const double fyaw = config_.sigma_floor_yaw_rad * config_.sigma_floor_yaw_rad;

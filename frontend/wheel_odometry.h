@@ -32,7 +32,7 @@
 namespace tofslam::frontend {
 
 struct WheelOdometryConfig {
-  double sigma_z_m = 1e-3;            // fixed, the robot drives on a plane
+  double sigma_z_m = 1e-3;             // fixed, the robot drives on a plane
   double sigma_roll_pitch_rad = 1e-3;  // fixed
   // Floors added to x, y, yaw so that a standing robot still has a finite information matrix.
   double sigma_floor_xy_m = 1e-4;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <tuple>
 #include <stdexcept>
+#include <tuple>
 
 #include "map/color_voxel_map_impl.h"
 
@@ -50,7 +50,8 @@ ColorVoxelMap& ColorVoxelMap::operator=(ColorVoxelMap&&) noexcept = default;
 
 const VoxelMapConfig& ColorVoxelMap::config() const { return impl_->config; }
 
-InsertResult ColorVoxelMap::Insert(const PointCloud& cloud_cam, const Eigen::Isometry3d& T_world_cam) {
+InsertResult ColorVoxelMap::Insert(const PointCloud& cloud_cam,
+                                   const Eigen::Isometry3d& T_world_cam) {
   InsertResult result;
   octomap::ColorOcTree& tree = impl_->tree;
   const double max_range = impl_->config.max_range_m;
@@ -166,7 +167,8 @@ std::vector<OccupiedVoxel> ColorVoxelMap::OccupiedVoxels() const {
     ForEachLeafKey(it.getKey(), it.getDepth(), tree_depth, [&](const octomap::OcTreeKey& key) {
       OccupiedVoxel v;
       // The double overload: point3d is float, which would put centres micrometres off.
-      v.center_m = Eigen::Vector3d(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]), tree.keyToCoord(key[2]));
+      v.center_m = Eigen::Vector3d(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]),
+                                   tree.keyToCoord(key[2]));
       v.size_m = res;
       v.colored = impl_->LeafColor(key, *it, &v.rgb);
       voxels.push_back(v);

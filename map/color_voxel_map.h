@@ -1,9 +1,9 @@
-// A coloured 3D voxel map for the remote operator (the paper's "3D map building", section 5), kept in
-// an OctoMap ColorOcTree behind a pimpl so that no OctoMap type leaks out of map/. Clouds arrive in
-// the camera frame with the pose T_world_cam of their (finalized) keyframe; each ray clears free space
-// up to the measured point (or up to max_range for points beyond it) and marks the end voxel occupied,
-// with OctoMap's clamped log-odds update. Voxel colours are the running mean of every point that fell
-// into the voxel.
+// A coloured 3D voxel map for the remote operator (the paper's "3D map building", section 5), kept
+// in an OctoMap ColorOcTree behind a pimpl so that no OctoMap type leaks out of map/. Clouds arrive
+// in the camera frame with the pose T_world_cam of their (finalized) keyframe; each ray clears free
+// space up to the measured point (or up to max_range for points beyond it) and marks the end voxel
+// occupied, with OctoMap's clamped log-odds update. Voxel colours are the running mean of every
+// point that fell into the voxel.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,8 +27,9 @@ struct VoxelMapConfig {
   double prob_miss = 0.4;      // occupancy probability of a ray passing through
   double clamp_min = 0.12;     // log-odds clamping, keeps the map updatable and prunable
   double clamp_max = 0.97;
-  // Discretized insertion (OctoMap insertPointCloud with discretize = true): end points falling into
-  // the same voxel cast one ray, which is much faster for dense clouds and changes little at 5 cm.
+  // Discretized insertion (OctoMap insertPointCloud with discretize = true): end points falling
+  // into the same voxel cast one ray, which is much faster for dense clouds and changes little at 5
+  // cm.
   bool discretize = true;
 
   // Empty when valid, else a message naming the first bad field.
@@ -41,7 +42,7 @@ struct MapStats {
   size_t known_voxels = 0;       // counted in leaf voxels (a pruned node counts as all its leaves)
   size_t occupied_voxels = 0;
   size_t free_voxels = 0;
-  size_t memory_bytes = 0;  // octree nodes plus the colour table
+  size_t memory_bytes = 0;                          // octree nodes plus the colour table
   Eigen::Vector3d min_m = Eigen::Vector3d::Zero();  // bounding box of the known space
   Eigen::Vector3d max_m = Eigen::Vector3d::Zero();
 };
@@ -65,10 +66,10 @@ struct VoxelState {
 
 // What one Insert did (the map never throws on bad points: it skips them and counts them).
 struct InsertResult {
-  size_t points_used = 0;        // finite, non-zero points that cast a ray
+  size_t points_used = 0;          // finite, non-zero points that cast a ray
   size_t points_beyond_range = 0;  // of those, beyond max_range (free space only)
-  size_t points_invalid = 0;     // NaN/inf or exactly zero (invalid pixel), skipped
-  size_t colored_voxels = 0;     // voxels whose colour this cloud updated
+  size_t points_invalid = 0;       // NaN/inf or exactly zero (invalid pixel), skipped
+  size_t colored_voxels = 0;       // voxels whose colour this cloud updated
 };
 
 // Not thread-safe: one thread inserts and exports (WriteOt refreshes inner-node colours, so even
@@ -96,9 +97,8 @@ class ColorVoxelMap {
   MapStats Stats() const;
   // Visits every known tree leaf without expanding pruned nodes (a pruned node is one call with its
   // larger size): centre, edge length, occupied or free. For renderers that shade free space.
-  void ForEachKnownNode(
-      const std::function<void(const Eigen::Vector3d& center_m, double size_m, bool occupied)>& f)
-      const;
+  void ForEachKnownNode(const std::function<void(const Eigen::Vector3d& center_m, double size_m,
+                                                 bool occupied)>& f) const;
 
   // Change tracking for live viewers. When on, Insert records the leaf keys whose state may have
   // changed (every hit voxel, and each ray-cleared voxel that was occupied before); TakeChanges
@@ -116,7 +116,8 @@ class ColorVoxelMap {
 
   // Exports, each written atomically (temporary name, then rename). Throw std::runtime_error naming
   // the path on failure, leaving no partial file.
-  void WriteBt(const std::string& path) const;   // OcTree (occupancy) binary: octovis, octomap_server
+  void WriteBt(
+      const std::string& path) const;  // OcTree (occupancy) binary: octovis, octomap_server
   void WriteOt(const std::string& path) const;   // ColorOcTree with colours (AbstractOcTree::read)
   void WritePly(const std::string& path) const;  // occupied voxel centres + colour, binary PLY
 

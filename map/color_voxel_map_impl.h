@@ -67,7 +67,7 @@ struct ColorVoxelMap::Impl {
   VoxelMapConfig config;
   bool track_changes = false;
   std::vector<octomap::OcTreeKey> changed;  // keys touched since the last TakeChanges
-  mutable octomap::ColorOcTree tree;  // mutable: exports refresh inner-node colours (a cache)
+  mutable octomap::ColorOcTree tree;        // mutable: exports refresh inner-node colours (a cache)
   ColorTable colors;
 };
 

@@ -48,7 +48,9 @@ std::string FormatMetres(double m) {
 // legend, so a picture never passes them off as measured colour.
 const cv::Scalar kUncolored(255, 0, 255);
 
-cv::Scalar ToScalar(const std::array<uint8_t, 3>& rgb) { return cv::Scalar(rgb[0], rgb[1], rgb[2]); }
+cv::Scalar ToScalar(const std::array<uint8_t, 3>& rgb) {
+  return cv::Scalar(rgb[0], rgb[1], rgb[2]);
+}
 
 ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
                  const std::string& title, const MapRenderOptions& options, const View& view) {
@@ -85,7 +87,8 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
 
   // Legend entries, drawn in the header band right of the title so they never hide the map.
   std::vector<std::pair<std::string, cv::Scalar>> entries;
-  for (const TrajectoryOverlay& t : trajectories) entries.emplace_back(t.name + " (dot: start)", ToScalar(t.rgb));
+  for (const TrajectoryOverlay& t : trajectories)
+    entries.emplace_back(t.name + " (dot: start)", ToScalar(t.rgb));
   if (options.show_free_space) entries.emplace_back("free space", kFree);
   entries.emplace_back("occupied voxels: their colour", cv::Scalar(120, 60, 30));
   const size_t uncolored = static_cast<size_t>(std::count_if(
@@ -93,7 +96,8 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   if (uncolored > 0) entries.emplace_back("no colour measured (white in .ply/.ot)", kUncolored);
   int legend_text_w = 0, base = 0;
   for (const auto& e : entries) {
-    legend_text_w = std::max(legend_text_w, cv::getTextSize(e.first, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base).width);
+    legend_text_w = std::max(
+        legend_text_w, cv::getTextSize(e.first, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base).width);
   }
   const int legend_w = legend_text_w + 52, legend_h = 22 * static_cast<int>(entries.size()) + 10;
   const int top = std::max(kTitleBand, legend_h + 16);
@@ -111,7 +115,8 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   }
   const int plot_w = static_cast<int>(std::ceil((hi.x() - lo.x()) / mpp));
   const int plot_h = static_cast<int>(std::ceil((hi.y() - lo.y()) / mpp));
-  const int width = std::max({kMinCanvasWidth, plot_w + kLeft + kRight, std::max(title_w, 460) + legend_w + kRight});
+  const int width = std::max(
+      {kMinCanvasWidth, plot_w + kLeft + kRight, std::max(title_w, 460) + legend_w + kRight});
   const int height = plot_h + top + kBottom;
   const int x_off = kLeft + (width - kLeft - kRight - plot_w) / 2;  // centre narrow plots
 
@@ -123,7 +128,8 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   auto footprint = [&](const Eigen::Vector3d& c, double size) {
     const cv::Point2d p = to_px(c);
     const double half = 0.5 * size / mpp;
-    const int x0 = static_cast<int>(std::floor(p.x - half)), y0 = static_cast<int>(std::floor(p.y - half));
+    const int x0 = static_cast<int>(std::floor(p.x - half)),
+              y0 = static_cast<int>(std::floor(p.y - half));
     const int x1 = std::max(x0 + 1, static_cast<int>(std::ceil(p.x + half)));
     const int y1 = std::max(y0 + 1, static_cast<int>(std::ceil(p.y + half)));
     return cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(x_off, top, plot_w, plot_h);
@@ -154,7 +160,8 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   }
 
   // Occupied voxels: per pixel the nearest voxel (or the average of all).
-  std::vector<float> best(static_cast<size_t>(plot_w) * plot_h, std::numeric_limits<float>::infinity());
+  std::vector<float> best(static_cast<size_t>(plot_w) * plot_h,
+                          std::numeric_limits<float>::infinity());
   std::vector<std::array<uint32_t, 4>> sums(best.size(), {0, 0, 0, 0});
   for (const OccupiedVoxel& v : voxels) {
     const cv::Scalar c = v.colored ? ToScalar(v.rgb) : kUncolored;
@@ -211,7 +218,8 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
       cv::rectangle(img, cv::Rect(box.x + 14, y - 12, 14, 14), entries[i].second, cv::FILLED);
       cv::rectangle(img, cv::Rect(box.x + 14, y - 12, 14, 14), kBlack, 1);
     }
-    cv::putText(img, entries[i].first, {box.x + 44, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
+    cv::putText(img, entries[i].first, {box.x + 44, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1,
+                cv::LINE_AA);
   }
 
   // Scale bar, bottom left under the plot.
@@ -227,13 +235,16 @@ ImageRgb8 Render(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>&
   // Title and a line saying what the picture shows.
   cv::putText(img, title, {12, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.85, kBlack, 2, cv::LINE_AA);
   char stats[160];
-  std::snprintf(stats, sizeof(stats), "%.0f mm voxels, %zu occupied | grid %g m | %.1f mm per pixel",
+  std::snprintf(stats, sizeof(stats),
+                "%.0f mm voxels, %zu occupied | grid %g m | %.1f mm per pixel",
                 1000.0 * map.config().resolution_m, voxels.size(), grid, 1000.0 * mpp);
-  cv::putText(img, view.description, {12, 54}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
+  cv::putText(img, view.description, {12, 54}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1,
+              cv::LINE_AA);
   cv::putText(img, stats, {12, 76}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kBlack, 1, cv::LINE_AA);
 
   ImageRgb8 out(width, height);
-  for (int y = 0; y < height; ++y) std::memcpy(out.px(0, y), img.ptr<uint8_t>(y), static_cast<size_t>(width) * 3);
+  for (int y = 0; y < height; ++y)
+    std::memcpy(out.px(0, y), img.ptr<uint8_t>(y), static_cast<size_t>(width) * 3);
   return out;
 }
 
@@ -288,10 +299,12 @@ View SideView(const ColorVoxelMap& map, bool average, double slab_m) {
 
 }  // namespace
 
-ImageRgb8 RenderTopDown(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
+ImageRgb8 RenderTopDown(const ColorVoxelMap& map,
+                        const std::vector<TrajectoryOverlay>& trajectories,
                         const std::string& title, const MapRenderOptions& options) {
   View view = TopDownView();
-  if (options.average_column_color) view.description = "top-down view (x right, y up; column average)";
+  if (options.average_column_color)
+    view.description = "top-down view (x right, y up; column average)";
   return Render(map, trajectories, title, options, view);
 }
 
@@ -308,7 +321,8 @@ void RenderTopDownPng(const ColorVoxelMap& map, const std::vector<TrajectoryOver
 }
 
 void RenderSidePng(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
-                   const std::string& title, const std::string& path, const MapRenderOptions& options) {
+                   const std::string& title, const std::string& path,
+                   const MapRenderOptions& options) {
   WriteColorImage(path, RenderSide(map, trajectories, title, options));
 }
 

@@ -1,7 +1,7 @@
 // Pictures of a ColorVoxelMap for the operator and the README: a top-down view (occupied voxels in
 // their colours, projected along z; uncoloured ones in a marker colour) and a side view (a slab
-// projected across the map's principal horizontal axis), each with trajectories, a legend, a scale bar and a title. OpenCV drawing; the
-// PNGs are written atomically.
+// projected across the map's principal horizontal axis), each with trajectories, a legend, a scale
+// bar and a title. OpenCV drawing; the PNGs are written atomically.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,7 +17,7 @@
 namespace tofslam::map {
 
 struct TrajectoryOverlay {
-  std::string name;                   // legend text, e.g. "estimate", "ground truth"
+  std::string name;  // legend text, e.g. "estimate", "ground truth"
   std::array<uint8_t, 3> rgb{{0, 0, 0}};
   std::vector<Eigen::Vector3d> positions_m;  // world frame
 };
@@ -37,7 +37,8 @@ struct MapRenderOptions {
 };
 
 // The views as images (RGB), for tests and for apps that compose pictures.
-ImageRgb8 RenderTopDown(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
+ImageRgb8 RenderTopDown(const ColorVoxelMap& map,
+                        const std::vector<TrajectoryOverlay>& trajectories,
                         const std::string& title, const MapRenderOptions& options = {});
 ImageRgb8 RenderSide(const ColorVoxelMap& map, const std::vector<TrajectoryOverlay>& trajectories,
                      const std::string& title, const MapRenderOptions& options = {});

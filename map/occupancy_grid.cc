@@ -18,7 +18,8 @@ std::vector<Footprint> FootprintsInBand(const ColorVoxelMap& map, const Occupanc
   map.ForEachKnownNode([&](const Eigen::Vector3d& center, double size, bool occupied) {
     const double half = 0.5 * size;
     if (center.z() + half <= c.z_min_m || center.z() - half >= c.z_max_m) return;
-    footprints.push_back({center.head<2>().array() - half, center.head<2>().array() + half, occupied});
+    footprints.push_back(
+        {center.head<2>().array() - half, center.head<2>().array() + half, occupied});
   });
   return footprints;
 }

@@ -32,8 +32,8 @@ struct OccupancyGrid {
 
   double resolution_m = 0.05;
   Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();  // world xy of cell (0, 0)'s corner
-  int width = 0;   // cells along x
-  int height = 0;  // cells along y
+  int width = 0;                                       // cells along x
+  int height = 0;                                      // cells along y
   std::vector<int8_t> cells;
 
   int8_t At(int x, int y) const { return cells[static_cast<size_t>(y) * width + x]; }

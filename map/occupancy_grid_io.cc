@@ -62,7 +62,8 @@ std::vector<uint8_t> ReadPgm(const std::string& path, int* width, int* height) {
   }
   ++pos;  // the single whitespace after maxval
   const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
-  if (bytes.size() < pos || bytes.size() - pos < n) throw InputError(path, 0, "PGM image is truncated");
+  if (bytes.size() < pos || bytes.size() - pos < n)
+    throw InputError(path, 0, "PGM image is truncated");
   *width = static_cast<int>(w), *height = static_cast<int>(h);
   return std::vector<uint8_t>(bytes.begin() + static_cast<std::ptrdiff_t>(pos),
                               bytes.begin() + static_cast<std::ptrdiff_t>(pos + n));
@@ -72,8 +73,9 @@ std::vector<uint8_t> ReadPgm(const std::string& path, int* width, int* height) {
 
 void WriteMapServerGrid(const OccupancyGrid& grid, const std::string& pgm_path,
                         const std::string& yaml_path) {
-  std::string pgm = "P5\n# tofslam occupancy grid, " + std::to_string(grid.resolution_m) + " m/cell\n" +
-                    std::to_string(grid.width) + " " + std::to_string(grid.height) + "\n255\n";
+  std::string pgm = "P5\n# tofslam occupancy grid, " + std::to_string(grid.resolution_m) +
+                    " m/cell\n" + std::to_string(grid.width) + " " + std::to_string(grid.height) +
+                    "\n255\n";
   const size_t header = pgm.size();
   pgm.resize(header + grid.cells.size());
   for (int y = 0; y < grid.height; ++y) {  // image row 0 is the grid's top (largest y)
@@ -87,8 +89,8 @@ void WriteMapServerGrid(const OccupancyGrid& grid, const std::string& pgm_path,
   std::snprintf(yaml, sizeof(yaml),
                 "image: %s\nmode: trinary\nresolution: %.9g\norigin: [%.9g, %.9g, 0.0]\nnegate: 0\n"
                 "occupied_thresh: %.9g\nfree_thresh: %.9g\n",
-                fs::path(pgm_path).filename().string().c_str(), grid.resolution_m, grid.origin_m.x(),
-                grid.origin_m.y(), kOccupiedThresh, kFreeThresh);
+                fs::path(pgm_path).filename().string().c_str(), grid.resolution_m,
+                grid.origin_m.x(), grid.origin_m.y(), kOccupiedThresh, kFreeThresh);
   WriteFileAtomic(yaml_path, yaml);
 }
 
@@ -108,7 +110,8 @@ OccupancyGrid ReadMapServerGrid(const std::string& yaml_path) {
   y.Get("free_thresh", &free_thresh);
   y.Finish();
   if (image.empty()) y.Fail("image", "missing (the grid's image file)");
-  if (!(grid.resolution_m > 0.0 && std::isfinite(grid.resolution_m))) y.Fail("resolution", "must be > 0");
+  if (!(grid.resolution_m > 0.0 && std::isfinite(grid.resolution_m)))
+    y.Fail("resolution", "must be > 0");
   if (origin.size() != 3) y.Fail("origin", "expected [x, y, yaw]");
   if (origin[2] != 0.0) y.Fail("origin", "a rotated grid (yaw != 0) is not supported");
   if (mode != "trinary") y.Fail("mode", "only trinary grids are read");
@@ -131,7 +134,8 @@ OccupancyGrid ReadMapServerGrid(const std::string& yaml_path) {
   return grid;
 }
 
-void RenderOccupancyGridPng(const OccupancyGrid& grid, const std::vector<TrajectoryOverlay>& trajectories,
+void RenderOccupancyGridPng(const OccupancyGrid& grid,
+                            const std::vector<TrajectoryOverlay>& trajectories,
                             const std::string& title, const std::string& path) {
   constexpr int kMargin = 20, kHeader = 60, kFooter = 40;
   const int scale = std::clamp(1400 / std::max(grid.width, 1), 1, 8);  // pixels per cell
@@ -141,8 +145,9 @@ void RenderOccupancyGridPng(const OccupancyGrid& grid, const std::vector<Traject
   for (int y = 0; y < grid.height; ++y) {
     for (int x = 0; x < grid.width; ++x) {
       const uint8_t v = PgmValue(grid.At(x, y));
-      cv::rectangle(img, cv::Rect(kMargin + x * scale, kHeader + (grid.height - 1 - y) * scale, scale, scale),
-                    cv::Scalar(v, v, v), cv::FILLED);
+      cv::rectangle(
+          img, cv::Rect(kMargin + x * scale, kHeader + (grid.height - 1 - y) * scale, scale, scale),
+          cv::Scalar(v, v, v), cv::FILLED);
     }
   }
   auto to_px = [&](const Eigen::Vector3d& p) {
@@ -160,14 +165,18 @@ void RenderOccupancyGridPng(const OccupancyGrid& grid, const std::vector<Traject
   cv::rectangle(img, cv::Rect(kMargin - 1, kHeader - 1, plot_w + 2, plot_h + 2), black, 1);
   const int bar_px = static_cast<int>(std::lround(scale / grid.resolution_m));  // 1 m
   cv::rectangle(img, cv::Rect(kMargin, height - 22, bar_px, 6), black, cv::FILLED);
-  cv::putText(img, "1 m", {kMargin + bar_px + 8, height - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
+  cv::putText(img, "1 m", {kMargin + bar_px + 8, height - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black,
+              1, cv::LINE_AA);
   char stats[200];
-  std::snprintf(stats, sizeof(stats), "%.0f mm cells: %zu occupied (black), %zu free (white), unknown grey",
-                1000.0 * grid.resolution_m, grid.Count(OccupancyGrid::kOccupied), grid.Count(OccupancyGrid::kFree));
+  std::snprintf(stats, sizeof(stats),
+                "%.0f mm cells: %zu occupied (black), %zu free (white), unknown grey",
+                1000.0 * grid.resolution_m, grid.Count(OccupancyGrid::kOccupied),
+                grid.Count(OccupancyGrid::kFree));
   cv::putText(img, title, {kMargin, 26}, cv::FONT_HERSHEY_SIMPLEX, 0.75, black, 2, cv::LINE_AA);
   cv::putText(img, stats, {kMargin, 48}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
   ImageRgb8 out(width, height);
-  for (int y = 0; y < height; ++y) std::memcpy(out.px(0, y), img.ptr<uint8_t>(y), static_cast<size_t>(width) * 3);
+  for (int y = 0; y < height; ++y)
+    std::memcpy(out.px(0, y), img.ptr<uint8_t>(y), static_cast<size_t>(width) * 3);
   WriteColorImage(path, out);
 }
 

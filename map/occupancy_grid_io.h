@@ -21,7 +21,8 @@ OccupancyGrid ReadMapServerGrid(const std::string& yaml_path);
 
 // The grid as a picture: cells scaled to a few pixels, trajectories drawn on top, a 1 m scale
 // bar and the title. Written atomically.
-void RenderOccupancyGridPng(const OccupancyGrid& grid, const std::vector<TrajectoryOverlay>& trajectories,
+void RenderOccupancyGridPng(const OccupancyGrid& grid,
+                            const std::vector<TrajectoryOverlay>& trajectories,
                             const std::string& title, const std::string& path);
 
 }  // namespace tofslam::map

@@ -14,8 +14,9 @@ PACKAGES=(cmake g++ make pkg-config libeigen3-dev libceres-dev libsuitesparse-de
   librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
   libvisualization-msgs-dev)  # ROS bags (sensors/rosbag)
 if [ "${1:-}" = "--test-deps" ]; then
-  # chromium: the browser view test; python3-rosbag + messages: the tests write ROS bags.
-  PACKAGES+=(chromium python3-rosbag python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
+  # chromium: the browser view test; python3-rosbag + messages: the tests write ROS bags;
+  # clang-format: the format check.
+  PACKAGES+=(chromium clang-format python3-rosbag python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
     python3-tf2-msgs python3-visualization-msgs)
   shift
 fi

@@ -60,7 +60,8 @@ void EnsureDirectory(const std::string& dir) {
                              (ec ? ": " + ec.message() : std::string()));
   }
   // Check that we can actually write there (permissions, read-only mounts).
-  const std::string probe = (fs::path(dir) / (".write-probe-" + std::to_string(::getpid()))).string();
+  const std::string probe =
+      (fs::path(dir) / (".write-probe-" + std::to_string(::getpid()))).string();
   std::ofstream out(probe);
   if (!out) throw std::runtime_error(dir + ": output directory is not writable");
   out.close();

@@ -45,9 +45,7 @@ bool CameraIntrinsics::HasDistortion() const {
 double CameraIntrinsics::HorizontalFovRad() const {
   return 2.0 * std::atan2(0.5 * width_px, fx_px);
 }
-double CameraIntrinsics::VerticalFovRad() const {
-  return 2.0 * std::atan2(0.5 * height_px, fy_px);
-}
+double CameraIntrinsics::VerticalFovRad() const { return 2.0 * std::atan2(0.5 * height_px, fy_px); }
 
 CameraIntrinsics CameraIntrinsics::KinectDefault() {
   CameraIntrinsics k;

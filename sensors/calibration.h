@@ -40,11 +40,11 @@ struct CameraIntrinsics {
 struct TofParameters {
   CameraIntrinsics intrinsics;
   double modulation_frequency_hz = 20.0e6;
-  double depth_scale_per_m = 1000.0;      // PNG value per metre (1000: millimetres)
-  double amplitude_threshold = 0.0;       // pixels with amplitude below this are invalid
+  double depth_scale_per_m = 1000.0;  // PNG value per metre (1000: millimetres)
+  double amplitude_threshold = 0.0;   // pixels with amplitude below this are invalid
   double min_range_m = 0.1;
   double max_range_m = 7.5;
-  double rate_hz = 20.0;                  // nominal frame rate
+  double rate_hz = 20.0;  // nominal frame rate
 
   // Unambiguous range c / (2 f_mod): 7.49 m at 20 MHz.
   double UnambiguousRangeM() const;
@@ -66,9 +66,9 @@ struct WheelParameters {
   double ticks_per_revolution = 1024.0;
   double left_wheel_radius_m = 0.1;
   double right_wheel_radius_m = 0.1;
-  double track_width_m = 0.5;    // distance between the left and right (encoder) wheels
-  double wheelbase_m = 0.0;      // rear axle to front axle (Ackermann only)
-  double rate_hz = 100.0;        // nominal encoder sample rate
+  double track_width_m = 0.5;  // distance between the left and right (encoder) wheels
+  double wheelbase_m = 0.0;    // rear axle to front axle (Ackermann only)
+  double rate_hz = 100.0;      // nominal encoder sample rate
   // Noise model: the standard deviation of each wheel's travelled distance is
   // noise_fraction * |distance| (+ a floor), i.e. variance proportional to distance (see odometry).
   double noise_fraction = 0.02;

@@ -34,8 +34,8 @@ namespace config_detail {
 template <class T, class = void>
 struct HasValidate : std::false_type {};
 template <class T>
-struct HasValidate<T, std::void_t<decltype(std::declval<const T&>().Validate())>>
-    : std::true_type {};
+struct HasValidate<T, std::void_t<decltype(std::declval<const T&>().Validate())>> : std::true_type {
+};
 }  // namespace config_detail
 
 // Reads a YAML map onto a struct through its field list: a missing key keeps the default, an

@@ -17,7 +17,8 @@ Matrix6d InformationCamToBase(const Matrix6d& info_cam, const Eigen::Isometry3d&
 
 Matrix6d DiagonalCovariance(double sigma_m, double sigma_rad) {
   Vector6d d;
-  d << Eigen::Vector3d::Constant(sigma_m * sigma_m), Eigen::Vector3d::Constant(sigma_rad * sigma_rad);
+  d << Eigen::Vector3d::Constant(sigma_m * sigma_m),
+      Eigen::Vector3d::Constant(sigma_rad * sigma_rad);
   return d.asDiagonal();
 }
 

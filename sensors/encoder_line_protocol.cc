@@ -84,8 +84,8 @@ EncoderLineResult ParseEncoderLine(std::string_view line, const EncoderProtocolO
   if (fields.empty()) return r;  // kEmpty
   r.status = EncoderLineStatus::kError;
   if (fields.size() < 3 || fields.size() > 4) {
-    r.error = std::string("expected '") + kLayout + "' but found " +
-              std::to_string(fields.size()) + " fields";
+    r.error = std::string("expected '") + kLayout + "' but found " + std::to_string(fields.size()) +
+              " fields";
     return r;
   }
   EncoderSample& s = r.sample;

@@ -106,16 +106,16 @@ class EncoderStreamDecoder {
 
   EncoderProtocolOptions options_;
   EncoderStreamStats stats_;
-  std::string partial_;          // bytes of the current, unterminated line
-  bool discarding_ = false;      // inside an over-long line: skip to its end
+  std::string partial_;      // bytes of the current, unterminated line
+  bool discarding_ = false;  // inside an over-long line: skip to its end
   bool have_last_ = false;
   double last_stamp_ = 0.0;
-  double last_arrival_s_ = 0.0;  // receive time of the last accepted reading
-  double resync_offset_s_ = 0.0; // added after a resync so the time line continues
-  int candidates_ = 0;           // consecutive consistent rejected readings
+  double last_arrival_s_ = 0.0;   // receive time of the last accepted reading
+  double resync_offset_s_ = 0.0;  // added after a resync so the time line continues
+  int candidates_ = 0;            // consecutive consistent rejected readings
   double candidate_stamp_ = 0.0, candidate_arrival_s_ = 0.0;  // the latest of them
   bool have_alignment_ = false;
-  double alignment_s_ = 0.0;     // align_to_arrival offset
+  double alignment_s_ = 0.0;  // align_to_arrival offset
 };
 
 }  // namespace tofslam

@@ -61,10 +61,12 @@ bool EncoderTickUnwrapper::Accept(const EncoderSample& raw, EncoderSample* out) 
     ++stats_.resyncs;  // the counter was reset: continue from the last accepted count
     left = left_;
     right = right_;
-  } else if (bits < 64 && (static_cast<uint64_t>(raw.left_ticks) - static_cast<uint64_t>(last_raw_.left_ticks) !=
-                           static_cast<uint64_t>(dl) ||
-                           static_cast<uint64_t>(raw.right_ticks) - static_cast<uint64_t>(last_raw_.right_ticks) !=
-                           static_cast<uint64_t>(dr))) {
+  } else if (bits < 64 &&
+             (static_cast<uint64_t>(raw.left_ticks) - static_cast<uint64_t>(last_raw_.left_ticks) !=
+                  static_cast<uint64_t>(dl) ||
+              static_cast<uint64_t>(raw.right_ticks) -
+                      static_cast<uint64_t>(last_raw_.right_ticks) !=
+                  static_cast<uint64_t>(dr))) {
     ++stats_.wraps;
   }
   candidates_ = 0;

@@ -43,10 +43,10 @@ class EncoderTickUnwrapper {
   int resync_after_;
   EncoderTickStats stats_;
   bool have_last_ = false;
-  EncoderSample last_raw_;          // the last accepted sample as received
-  int64_t left_ = 0, right_ = 0;    // its cumulative ticks
-  int candidates_ = 0;              // consecutive consistent rejected samples
-  EncoderSample candidate_raw_;     // the latest of them
+  EncoderSample last_raw_;        // the last accepted sample as received
+  int64_t left_ = 0, right_ = 0;  // its cumulative ticks
+  int candidates_ = 0;            // consecutive consistent rejected samples
+  EncoderSample candidate_raw_;   // the latest of them
 };
 
 }  // namespace tofslam

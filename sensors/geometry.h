@@ -1,7 +1,8 @@
 // Geometry shared by every stage: SE(3) exp/log, pose interpolation, planar helpers.
 //
 // Tangent order (used everywhere in tofslam, in every 6-vector and 6x6 matrix):
-//   xi = [rho, phi] = [δp (translation, metres), δθ (rotation vector, radians)]   -- translation first.
+//   xi = [rho, phi] = [δp (translation, metres), δθ (rotation vector, radians)]   -- translation
+//   first.
 // Exp(xi) is the SE(3) exponential: R = exp([phi]x), t = V(phi) * rho.
 // Perturbations of estimated poses are on the right: T = T_hat * Exp(δ), so a 6x6 covariance or
 // information matrix attached to a pose T_a_b is expressed in frame b.

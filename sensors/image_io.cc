@@ -26,8 +26,9 @@ std::vector<unsigned char> ReadBytes(const std::string& path) {
   }
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxImageFileBytes) {
-    throw InputError(path, 0, "image file is " + std::to_string(size >> 20) + " MB, more than " +
-                                  std::to_string(kMaxImageFileBytes >> 20) + " MB");
+    throw InputError(path, 0,
+                     "image file is " + std::to_string(size >> 20) + " MB, more than " +
+                         std::to_string(kMaxImageFileBytes >> 20) + " MB");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "image file is missing or unreadable");
@@ -209,14 +210,12 @@ ImageRgb8 ReadColorImage(const std::string& path, int expected_width, int expect
 }
 
 void WritePng16(const std::string& path, const ImageU16& image) {
-  const cv::Mat wrap(image.height, image.width, CV_16UC1,
-                     const_cast<uint16_t*>(image.data.data()));
+  const cv::Mat wrap(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.data.data()));
   WriteAtomicWith(path, [&](const std::string& tmp) { return cv::imwrite(tmp, wrap); });
 }
 
 void WriteGray8Png(const std::string& path, const ImageU16& image) {
-  const cv::Mat wrap(image.height, image.width, CV_16UC1,
-                     const_cast<uint16_t*>(image.data.data()));
+  const cv::Mat wrap(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.data.data()));
   cv::Mat gray;
   wrap.convertTo(gray, CV_8U);  // saturates at 255
   WriteAtomicWith(path, [&](const std::string& tmp) { return cv::imwrite(tmp, gray); });

@@ -26,8 +26,7 @@ ImageU16 ReadDepthPng(const std::string& path, int expected_width = 0, int expec
 // Reads an 8- or 16-bit single-channel image (8-bit values are kept as they are).
 ImageU16 ReadGrayImage(const std::string& path, int expected_width = 0, int expected_height = 0);
 // Reads a colour image (PNG or JPEG; grey images are expanded to RGB).
-ImageRgb8 ReadColorImage(const std::string& path, int expected_width = 0,
-                         int expected_height = 0);
+ImageRgb8 ReadColorImage(const std::string& path, int expected_width = 0, int expected_height = 0);
 
 // Atomic writers (temporary name + rename). The format follows the extension (.png, .jpg).
 void WritePng16(const std::string& path, const ImageU16& image);

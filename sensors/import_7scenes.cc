@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <stdexcept>
 #include <regex>
+#include <stdexcept>
 #include <vector>
 
 #include "sensors/image_io.h"
@@ -110,14 +110,15 @@ size_t Import7Scenes(const std::string& src_dir, const std::string& dst_dir,
     writer.AddDepth(f);
     const std::string color = base.string() + ".color.jpg";
     if (fs::exists(color)) {
-      ReadColorImage(color);  // validates before copying
+      ReadColorImage(color);              // validates before copying
       writer.AddColorFile(stamp, color);  // byte copy: no re-encoding loss
     }
     const std::string pose = base.string() + ".pose.txt";
     if (done == 0) with_poses = fs::exists(pose);
     if (fs::exists(pose) != with_poses) {
-      throw InputError(pose, 0, with_poses ? "missing (the first frame has a pose file)"
-                                           : "exists although the first frame has none");
+      throw InputError(pose, 0,
+                       with_poses ? "missing (the first frame has a pose file)"
+                                  : "exists although the first frame has none");
     }
     if (with_poses) writer.AddGroundTruth(stamp, ReadPoseMatrix(pose));
     ++done;

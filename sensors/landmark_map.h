@@ -34,7 +34,7 @@ inline Eigen::Isometry3d BasePoseFromTag(const Eigen::Isometry3d& T_world_tag,
 // The tag families libapriltag 3.3 provides (checked when landmarks.yaml is read, so that a
 // misspelt family fails there instead of silently detecting nothing).
 inline constexpr const char* kAprilTagFamilies[] = {
-    "tag16h5",       "tag25h9",        "tag36h10",          "tag36h11",         "tagCircle21h7",
+    "tag16h5",        "tag25h9",        "tag36h10",         "tag36h11",        "tagCircle21h7",
     "tagCircle49h12", "tagCustom48h12", "tagStandard41h12", "tagStandard52h13"};
 bool IsAprilTagFamilyName(const std::string& name);
 

@@ -11,7 +11,7 @@ namespace tofslam {
 namespace {
 
 constexpr const char* kPoseNames[8] = {"stamp", "dx", "dy", "dz", "qx", "qy", "qz", "qw"};
-constexpr const char* kVarianceNames[6] = {"var_x", "var_y", "var_z",
+constexpr const char* kVarianceNames[6] = {"var_x",    "var_y",     "var_z",
                                            "var_roll", "var_pitch", "var_yaw"};
 
 // %.17g: a double read back is the same double (the increments compose, so no rounding here).
@@ -49,15 +49,16 @@ std::vector<OdometryPoseSample> ReadOdometryIncrements(const std::string& path) 
     if (row.fields.size() != 8 && row.fields.size() != 14) {
       throw InputError(path, row.line,
                        "expected 'stamp dx dy dz qx qy qz qw [var_x var_y var_z var_roll "
-                       "var_pitch var_yaw]' but found " + std::to_string(row.fields.size()) +
-                           " fields");
+                       "var_pitch var_yaw]' but found " +
+                           std::to_string(row.fields.size()) + " fields");
     }
     double v[8];
     for (int i = 0; i < 8; ++i) v[i] = ParseDouble(path, row.line, kPoseNames[i], row.fields[i]);
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-3) {
-      throw InputError(path, row.line, "quaternion (qx qy qz qw) has norm " +
-                                           FormatDouble(q.norm()) + ", expected 1");
+      throw InputError(
+          path, row.line,
+          "quaternion (qx qy qz qw) has norm " + FormatDouble(q.norm()) + ", expected 1");
     }
     Eigen::Isometry3d increment = Eigen::Isometry3d::Identity();
     increment.linear() = q.normalized().toRotationMatrix();
@@ -72,7 +73,8 @@ std::vector<OdometryPoseSample> ReadOdometryIncrements(const std::string& path) 
     for (int i = 0; row.fields.size() == 14 && i < 6; ++i) {
       const double v = ParseDouble(path, row.line, kVarianceNames[i], row.fields[8 + i]);
       if (!(v >= 0.0) || !std::isfinite(v)) {
-        throw InputError(path, row.line, std::string(kVarianceNames[i]) + " must be >= 0 and finite");
+        throw InputError(path, row.line,
+                         std::string(kVarianceNames[i]) + " must be >= 0 and finite");
       }
       s.increment_covariance(i, i) = v;
     }

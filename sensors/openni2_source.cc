@@ -159,8 +159,9 @@ OpenNI2Source::OpenNI2Source(const OpenNI2Options& options) : impl_(std::make_un
           "the udev permissions and that the driver for it is in OpenNI2/Drivers)");
     }
     if (s.device.open(openni::ANY_DEVICE) != openni::STATUS_OK) {
-      throw std::runtime_error("openni2: no device found (a device is listed but cannot be opened: " +
-                               ExtendedError() + ")");
+      throw std::runtime_error(
+          "openni2: no device found (a device is listed but cannot be opened: " + ExtendedError() +
+          ")");
     }
   } else if (s.device.open(options.uri.c_str()) != openni::STATUS_OK) {
     throw std::runtime_error("openni2: no device found (cannot open '" + options.uri +

@@ -15,9 +15,9 @@
 namespace tofslam {
 
 struct OpenNI2Options {
-  std::string uri;        // "" = the first device found; a device URI or a .oni file path
-  bool color = true;      // also stream colour when the device has a colour sensor
-  int width_px = 0;       // requested depth (and colour) mode; 0 = the device's default
+  std::string uri;    // "" = the first device found; a device URI or a .oni file path
+  bool color = true;  // also stream colour when the device has a colour sensor
+  int width_px = 0;   // requested depth (and colour) mode; 0 = the device's default
   int height_px = 0;
   int fps = 0;
   bool register_depth_to_color = false;  // hardware registration, when the device supports it

@@ -14,9 +14,10 @@ struct PointCloud {
   std::vector<Eigen::Vector3f> points;   // metres
   std::vector<Eigen::Vector3f> normals;  // unit, pointing towards the sensor; empty if unknown
   std::vector<std::array<uint8_t, 3>> colors;  // RGB; empty if uncoloured
-  std::vector<int> pixel_index;          // y * width + x of the source pixel; empty if unorganized
-  std::vector<float> range_sigma_m;      // range noise standard deviation along the ray; empty if unknown
-  int width = 0;                         // source image size when organized
+  std::vector<int> pixel_index;  // y * width + x of the source pixel; empty if unorganized
+  std::vector<float>
+      range_sigma_m;  // range noise standard deviation along the ray; empty if unknown
+  int width = 0;      // source image size when organized
   int height = 0;
 
   size_t size() const { return points.size(); }

@@ -10,8 +10,8 @@ std::string ReplaySource::Name() const { return "replay:" + run_.dir(); }
 
 bool ReplaySource::SleepUntil(double t_s) {
   using Clock = std::chrono::steady_clock;
-  const Clock::time_point deadline{std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(t_s))};
+  const Clock::time_point deadline{
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t_s))};
   std::unique_lock<std::mutex> lock(mutex_);
   wake_.wait_until(lock, deadline, [this] { return stopped_.load(); });
   return !stopped_.load();

@@ -27,7 +27,6 @@ void ReadIntrinsics(YamlObject obj, CameraIntrinsics* k) {
   if (const std::string e = k->Validate(); !e.empty()) FailAtField(obj, e);
 }
 
-
 }  // namespace
 
 void EmitIntrinsics(YAML::Emitter& out, const CameraIntrinsics& k) {

@@ -21,7 +21,8 @@ std::vector<ImageEntry> ReadImageList(const std::string& dir, const std::string&
   const std::string path = (fs::path(dir) / name).string();
   std::vector<ImageEntry> out;
   const std::vector<TextRow> rows = ReadTextTable(path);
-  if (rows.empty()) throw InputError(path, 1, "lists no images (remove the file if there are none)");
+  if (rows.empty())
+    throw InputError(path, 1, "lists no images (remove the file if there are none)");
   for (const TextRow& row : rows) {
     RequireFieldCount(path, row, 2, 2, "stamp path");
     ImageEntry e;
@@ -45,7 +46,8 @@ std::vector<ImageEntry> ReadImageList(const std::string& dir, const std::string&
 std::vector<EncoderSample> ReadOdometry(const std::string& path) {
   std::vector<EncoderSample> out;
   const std::vector<TextRow> rows = ReadTextTable(path);
-  if (rows.empty()) throw InputError(path, 1, "lists no encoder samples (remove the file if there are none)");
+  if (rows.empty())
+    throw InputError(path, 1, "lists no encoder samples (remove the file if there are none)");
   for (const TextRow& row : rows) {
     RequireFieldCount(path, row, 3, 4, "stamp left_ticks right_ticks [steering_rad]");
     EncoderSample s;
@@ -173,7 +175,8 @@ RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options)
     r.landmarks_ = LoadLandmarkMap((root / "landmarks.yaml").string());
   }
   if (r.depth_.empty() && r.encoders_.empty() && r.odometry_poses_.empty()) {
-    throw InputError((root / "depth.txt").string(), 0, "empty run: no depth frames and no odometry");
+    throw InputError((root / "depth.txt").string(), 0,
+                     "empty run: no depth frames and no odometry");
   }
 
   r.events_.reserve(r.encoders_.size() + r.odometry_poses_.size() + r.depth_.size() +
@@ -226,8 +229,8 @@ ColorImage RunReader::LoadColor(size_t index) const {
   ColorImage c;
   c.stamp = e.stamp;
   try {
-    c.image = ReadColorImage(e.path, config_.rgb.intrinsics.width_px,
-                             config_.rgb.intrinsics.height_px);
+    c.image =
+        ReadColorImage(e.path, config_.rgb.intrinsics.width_px, config_.rgb.intrinsics.height_px);
   } catch (const InputError& err) {
     RethrowWithList(err, e);
   }

@@ -71,30 +71,27 @@ RunSummary SummarizeRun(const RunReader& run) {
         Summarize("amplitude", Stamps(run.amplitude(), stamp_of_image), c.tof.rate_hz));
   }
   if (!run.rgb().empty()) {
-    s.streams.push_back(Summarize("rgb", Stamps(run.rgb(), stamp_of_image),
-                                  c.has_rgb ? c.rgb.rate_hz : 0.0));
+    s.streams.push_back(
+        Summarize("rgb", Stamps(run.rgb(), stamp_of_image), c.has_rgb ? c.rgb.rate_hz : 0.0));
   }
   if (!run.encoders().empty()) {
-    s.streams.push_back(Summarize("odometry",
-                                  Stamps(run.encoders(), [](const EncoderSample& e) {
-                                    return e.stamp;
-                                  }),
-                                  c.has_wheels ? c.wheels.rate_hz : 0.0));
+    s.streams.push_back(Summarize(
+        "odometry", Stamps(run.encoders(), [](const EncoderSample& e) { return e.stamp; }),
+        c.has_wheels ? c.wheels.rate_hz : 0.0));
   }
   if (!run.odometry_poses().empty()) {
-    s.streams.push_back(Summarize("odometry_increments",
-                                  Stamps(run.odometry_poses(), [](const OdometryPoseSample& e) {
-                                    return e.stamp;
-                                  }),
-                                  0.0));
+    s.streams.push_back(Summarize(
+        "odometry_increments",
+        Stamps(run.odometry_poses(), [](const OdometryPoseSample& e) { return e.stamp; }), 0.0));
   }
   if (!run.groundtruth().empty()) {
-    s.streams.push_back(Summarize(
-        "groundtruth", Stamps(run.groundtruth(), [](const StampedPose& p) { return p.stamp; }),
-        0.0));
+    s.streams.push_back(
+        Summarize("groundtruth",
+                  Stamps(run.groundtruth(), [](const StampedPose& p) { return p.stamp; }), 0.0));
     const auto& gt = run.groundtruth();
     for (size_t i = 1; i < gt.size(); ++i) {
-      s.groundtruth_path_length_m += (gt[i].pose.translation() - gt[i - 1].pose.translation()).norm();
+      s.groundtruth_path_length_m +=
+          (gt[i].pose.translation() - gt[i - 1].pose.translation()).norm();
     }
   }
   if (run.landmarks()) s.landmark_count = run.landmarks()->tags.size();
@@ -161,8 +158,8 @@ std::string FormatRunSummary(const RunReader& run, const RunSummary& s) {
     const double closure = (gt.back().pose.translation() - gt.front().pose.translation()).norm();
     o << "ground truth: " << gt.size() << " poses ("
       << (c.groundtruth_frame == GroundTruthFrame::kBase ? "T_world_base" : "T_world_cam")
-      << "), path length " << Fmt("%.3f m", s.groundtruth_path_length_m)
-      << ", start-end distance " << Fmt("%.3f m", closure) << "\n";
+      << "), path length " << Fmt("%.3f m", s.groundtruth_path_length_m) << ", start-end distance "
+      << Fmt("%.3f m", closure) << "\n";
   } else {
     o << "ground truth: none\n";
   }

@@ -45,7 +45,8 @@ void RunWriter::Append(Index* index, const std::string& line) {
   // One write per complete line, flushed: a kill leaves whole lines only (or none of this one).
   if (std::fwrite(line.data(), 1, line.size(), index->file) != line.size() ||
       std::fflush(index->file) != 0) {
-    throw std::runtime_error((fs::path(dir_) / index->name).string() + ": cannot append to the index file");
+    throw std::runtime_error((fs::path(dir_) / index->name).string() +
+                             ": cannot append to the index file");
   }
 }
 

@@ -18,21 +18,36 @@ constexpr int kPollMs = 50;  // Stop() latency bound
 
 speed_t BaudConstant(int baud) {
   switch (baud) {
-    case 1200: return B1200;
-    case 2400: return B2400;
-    case 4800: return B4800;
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 921600: return B921600;
-    case 1000000: return B1000000;
-    case 2000000: return B2000000;
-    case 4000000: return B4000000;
+    case 1200:
+      return B1200;
+    case 2400:
+      return B2400;
+    case 4800:
+      return B4800;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 500000:
+      return B500000;
+    case 921600:
+      return B921600;
+    case 1000000:
+      return B1000000;
+    case 2000000:
+      return B2000000;
+    case 4000000:
+      return B4000000;
     default:
       throw std::invalid_argument(
           "serial: unsupported baud rate " + std::to_string(baud) +
@@ -57,8 +72,8 @@ SerialEncoderSource::SerialEncoderSource(const std::string& path, int baud,
   if (::tcgetattr(fd_, &tio) != 0) {
     const int err = errno;
     ::close(fd_);
-    throw std::runtime_error("serial: " + path + " is not a serial port (tcgetattr: " +
-                             std::strerror(err) + ")");
+    throw std::runtime_error("serial: " + path +
+                             " is not a serial port (tcgetattr: " + std::strerror(err) + ")");
   }
   // Raw 8N1: no echo, no line editing, no CR/LF translation (the decoder handles both endings).
   ::cfmakeraw(&tio);

@@ -2,9 +2,9 @@
 // replay, the simulator and live devices all yield time-ordered SourceEvents. A runner owns one
 // acquisition thread per Source, calls Next() in a loop and Stop()s the sources on shutdown.
 //
-// Clocks: `stamp` is the sensor stamp in seconds. Replay keeps the run's stamps; live device sources
-// stamp on the steady clock (SteadyNowS(), CLOCK_MONOTONIC: seconds since boot on Linux) unless
-// configured otherwise, so that streams from different devices share one time base.
+// Clocks: `stamp` is the sensor stamp in seconds. Replay keeps the run's stamps; live device
+// sources stamp on the steady clock (SteadyNowS(), CLOCK_MONOTONIC: seconds since boot on Linux)
+// unless configured otherwise, so that streams from different devices share one time base.
 // `arrival_wall_s` is always steady-clock seconds: the moment the event became available to the
 // program, so latency = (time the pose is output) - arrival_wall_s, or - stamp for live devices.
 #pragma once
@@ -37,7 +37,8 @@ class Source {
   virtual std::string Name() const = 0;
   // Blocks until the next event (true), the end of the stream (false) or Stop() (false).
   virtual bool Next(SourceEvent* event) = 0;
-  // Thread-safe; makes a blocked Next() return false promptly (<= 100 ms), and every later call too.
+  // Thread-safe; makes a blocked Next() return false promptly (<= 100 ms), and every later call
+  // too.
   virtual void Stop() = 0;
   // Which streams this source delivers (so a runner knows what to wait for).
   virtual bool ProvidesEncoders() const = 0;

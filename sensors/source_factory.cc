@@ -49,7 +49,8 @@ std::string SourceOptions::Validate() const {
 
 std::string SourceSpecHelp() {
   return "  replay:RUN                 replay a run directory (--rate R: 1 = sensor time)\n"
-         "  rosbag:BAG                 replay a ROS 1 bag (imported first; --calibration, --landmarks)\n"
+         "  rosbag:BAG                 replay a ROS 1 bag (imported first; --calibration, "
+         "--landmarks)\n"
          "  udp:PORT | udp:HOST:PORT   wheel encoders over UDP (line protocol), bound to HOST\n"
          "  serial:PATH[@BAUD]         wheel encoders over a serial port (default 115200 baud)\n"
          "  openni2 | openni2:URI      OpenNI2 depth camera (URI: device URI or .oni file)\n"

@@ -20,12 +20,12 @@
 namespace tofslam {
 
 struct SourceOptions {
-  double rate = 1.0;                // replay pacing (1 = sensor time, <= 0 = as fast as possible)
-  RunOpenOptions run;               // how replay:RUN is opened
-  EncoderProtocolOptions encoder;   // udp: and serial:
-  int default_baud = 115200;        // serial: without @BAUD
-  OpenNI2Options openni2;           // openni2: (the URI comes from the spec)
-  V4l2ColorOptions v4l2;            // v4l2:
+  double rate = 1.0;               // replay pacing (1 = sensor time, <= 0 = as fast as possible)
+  RunOpenOptions run;              // how replay:RUN is opened
+  EncoderProtocolOptions encoder;  // udp: and serial:
+  int default_baud = 115200;       // serial: without @BAUD
+  OpenNI2Options openni2;          // openni2: (the URI comes from the spec)
+  V4l2ColorOptions v4l2;           // v4l2:
   std::string Validate() const;
 };
 

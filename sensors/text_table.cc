@@ -61,9 +61,9 @@ long long ParseInt(const std::string& file, int line, const std::string& field_n
 void RequireFieldCount(const std::string& file, const TextRow& row, size_t min, size_t max,
                        const std::string& layout) {
   if (row.fields.size() < min || row.fields.size() > max) {
-    throw InputError(file, row.line,
-                     "expected '" + layout + "' but found " + std::to_string(row.fields.size()) +
-                         " fields");
+    throw InputError(
+        file, row.line,
+        "expected '" + layout + "' but found " + std::to_string(row.fields.size()) + " fields");
   }
 }
 

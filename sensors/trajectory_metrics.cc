@@ -199,9 +199,10 @@ TrajectoryErrors EvaluateTrajectory(const std::vector<StampedPose>& gt,
   }
   const Alignment a = AlignUmeyama(p_est, p_gt, options.sim3);
   if (!a.ok || !std::isfinite(a.scale) || !(a.scale > 0) || !a.T_data_model.matrix().allFinite()) {
-    r.failure = std::to_string(matches.size()) + " pairs associated, but the " +
-                (options.sim3 ? std::string("Sim(3)") : std::string("SE(3)")) +
-                " alignment is degenerate (the estimated positions are (nearly) all the same point)";
+    r.failure =
+        std::to_string(matches.size()) + " pairs associated, but the " +
+        (options.sim3 ? std::string("Sim(3)") : std::string("SE(3)")) +
+        " alignment is degenerate (the estimated positions are (nearly) all the same point)";
     return r;
   }
   r.pairs = matches.size();
@@ -215,8 +216,8 @@ TrajectoryErrors EvaluateTrajectory(const std::vector<StampedPose>& gt,
     StampedPose aligned;
     aligned.stamp = e.stamp;
     aligned.pose.linear() = a.T_data_model.linear() * e.pose.linear();
-    aligned.pose.translation() = a.scale * (a.T_data_model.linear() * e.pose.translation()) +
-                                 a.T_data_model.translation();
+    aligned.pose.translation() =
+        a.scale * (a.T_data_model.linear() * e.pose.translation()) + a.T_data_model.translation();
     r.stamps.push_back(e.stamp);
     r.ate_errors_m.push_back((g.pose.translation() - aligned.pose.translation()).norm());
     r.matched_gt.push_back(g);
@@ -246,8 +247,8 @@ TrajectoryErrors EvaluateTrajectory(const std::vector<StampedPose>& gt,
   std::vector<double> trans_err, rot_err;
   for (size_t i = 0; i < n; ++i) {
     const double target = r.stamps[i] + options.rpe_delta_s;
-    size_t c = static_cast<size_t>(
-        std::lower_bound(est_stamps.begin(), est_stamps.end(), target) - est_stamps.begin());
+    size_t c = static_cast<size_t>(std::lower_bound(est_stamps.begin(), est_stamps.end(), target) -
+                                   est_stamps.begin());
     if (c > 0 && (c == est_stamps.size() || target - est_stamps[c - 1] < est_stamps[c] - target)) {
       --c;
     }

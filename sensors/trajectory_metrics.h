@@ -4,7 +4,8 @@
 //  - association: each estimate stamp is paired with a ground-truth stamp closer than max_dt,
 //    greedily from the list of all candidate pairs sorted by |dt|, each stamp used at most once
 //    (associate.py with offset 0);
-//  - ATE: RMSE (and mean/median/max) of the translational residuals ||p_gt - (s R p_est + t)|| after
+//  - ATE: RMSE (and mean/median/max) of the translational residuals ||p_gt - (s R p_est + t)||
+//  after
 //    the closed-form alignment (Horn / Umeyama) that minimises them; s = 1 unless Sim(3) is asked;
 //  - RPE: E_i = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j) over pairs of matched poses (Q ground truth, P the
 //    aligned estimate), RMSE of ||trans(E_i)|| and of the rotation angle of E_i, (a) for pairs
@@ -24,18 +25,18 @@
 namespace tofslam::eval {
 
 struct TrajectoryErrorOptions {
-  double max_dt_s = 0.02;     // association: |t_gt - t_est| must be < this (strict, as associate.py)
-  bool sim3 = false;          // also estimate a scale (monocular estimates); SE(3) otherwise
-  double rpe_delta_s = 1.0;   // RPE over pairs this many seconds apart
-  double rpe_delta_m = 1.0;   // RPE per metre: segments of at least this ground-truth path length
+  double max_dt_s = 0.02;    // association: |t_gt - t_est| must be < this (strict, as associate.py)
+  bool sim3 = false;         // also estimate a scale (monocular estimates); SE(3) otherwise
+  double rpe_delta_s = 1.0;  // RPE over pairs this many seconds apart
+  double rpe_delta_m = 1.0;  // RPE per metre: segments of at least this ground-truth path length
   // Returns an empty string when valid, otherwise what is wrong.
   std::string Validate() const;
 };
 
 struct TrajectoryErrors {
   TrajectoryErrorOptions options;  // what these errors were computed with
-  size_t pairs = 0;  // matched (gt, est) pairs; 0 when fewer than 3 could be matched
-  std::string failure;  // when pairs == 0: why (association or a degenerate alignment)
+  size_t pairs = 0;                // matched (gt, est) pairs; 0 when fewer than 3 could be matched
+  std::string failure;             // when pairs == 0: why (association or a degenerate alignment)
   // Absolute trajectory error after aligning the estimate onto the ground truth, metres.
   double ate_rmse_m = kNaN;
   double ate_mean_m = kNaN;
@@ -63,8 +64,9 @@ struct TrajectoryErrors {
   std::vector<StampedPose> aligned_estimate;  // the matched estimate poses after the alignment
 
   // "key value" lines, one per metric (what trajectory_eval prints): pairs, ate_rmse_m, ate_mean_m,
-  // ate_median_m, ate_max_m, alignment (se3|sim3), scale, rpe_delta_s, rpe_pairs, rpe_trans_rmse_m, rpe_rot_rmse_deg,
-  // rpe_delta_m, rpe_segments, rpe_trans_m_per_m, rpe_rot_deg_per_m, gt_length_m, duration_s.
+  // ate_median_m, ate_max_m, alignment (se3|sim3), scale, rpe_delta_s, rpe_pairs, rpe_trans_rmse_m,
+  // rpe_rot_rmse_deg, rpe_delta_m, rpe_segments, rpe_trans_m_per_m, rpe_rot_deg_per_m, gt_length_m,
+  // duration_s.
   std::string Summary() const;
 
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

@@ -45,13 +45,13 @@ UdpEncoderSource::UdpEncoderSource(const std::string& host, int port,
                                 "' is not an IPv4 address (use e.g. 0.0.0.0 or 127.0.0.1)");
   }
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) throw std::runtime_error(std::string("udp: socket() failed: ") + std::strerror(errno));
+  if (fd_ < 0)
+    throw std::runtime_error(std::string("udp: socket() failed: ") + std::strerror(errno));
   if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
     const int err = errno;
     ::close(fd_);
     fd_ = -1;
-    throw std::runtime_error("udp: cannot bind " + Address(host, port) + ": " +
-                             std::strerror(err));
+    throw std::runtime_error("udp: cannot bind " + Address(host, port) + ": " + std::strerror(err));
   }
   sockaddr_in bound{};
   socklen_t len = sizeof(bound);

@@ -44,8 +44,8 @@ V4l2ColorSource::V4l2ColorSource(const std::string& device, const V4l2ColorOptio
     throw std::runtime_error("v4l2: cannot open " + device + " (" + e.what() + ")");
   }
   if (!opened || !capture_->cap.isOpened()) {
-    const std::string what = IsIndex(device) ? "/dev/video" + device + " (index " + device + ")"
-                                             : device;
+    const std::string what =
+        IsIndex(device) ? "/dev/video" + device + " (index " + device + ")" : device;
     throw std::runtime_error("v4l2: cannot open " + what +
                              " (no such V4L2 capture device, or it is busy; list cameras with "
                              "'v4l2-ctl --list-devices')");

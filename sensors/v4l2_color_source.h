@@ -16,11 +16,11 @@
 namespace tofslam {
 
 struct V4l2ColorOptions {
-  int width_px = 0;           // requested frame size; 0 keeps the driver's default
+  int width_px = 0;  // requested frame size; 0 keeps the driver's default
   int height_px = 0;
-  double fps = 0.0;           // requested rate; 0 keeps the driver's default
+  double fps = 0.0;            // requested rate; 0 keeps the driver's default
   double time_offset_s = 0.0;  // added to the receive time (negative: the frame is older)
-  size_t buffer_frames = 2;   // frames kept when the consumer is slow (oldest dropped first)
+  size_t buffer_frames = 2;    // frames kept when the consumer is slow (oldest dropped first)
   std::string Validate() const;
 };
 

@@ -24,6 +24,10 @@ foreach(folder sensors frontend backend map apps view)
   endforeach()
 endforeach()
 
+# The whole tree formatted by .clang-format (skips with a message without clang-format).
+add_test(NAME format_check COMMAND ${CMAKE_SOURCE_DIR}/scripts/check_format.sh)
+set_tests_properties(format_check PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:" TIMEOUT 120)
+
 # The browser view end to end (apps/view): Debian's python3-websockets as the client, headless
 # Chromium for the page (that test skips with a message when chromium is absent).
 if(TOFSLAM_VIEW_SERVER)

@@ -11,7 +11,8 @@ class BagReplayDir {
  public:
   // calibration / landmarks: optional run.yaml template and landmarks.yaml (slam_live's
   // --calibration and --landmarks). Throws InputError for a bad bag.
-  BagReplayDir(const std::string& bag, const std::string& calibration, const std::string& landmarks);
+  BagReplayDir(const std::string& bag, const std::string& calibration,
+               const std::string& landmarks);
   ~BagReplayDir();
   BagReplayDir(const BagReplayDir&) = delete;
   BagReplayDir& operator=(const BagReplayDir&) = delete;

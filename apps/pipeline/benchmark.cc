@@ -87,7 +87,8 @@ int RunBenchmark(const BenchmarkOptions& options) {
     }
   }
   size_t total = 0;
-  for (const BenchmarkRun& br : runs) total += br.modes.empty() ? options.modes.size() : br.modes.size();
+  for (const BenchmarkRun& br : runs)
+    total += br.modes.empty() ? options.modes.size() : br.modes.size();
 
   std::vector<Cell> cells;
   int failures = 0;
@@ -101,11 +102,10 @@ int RunBenchmark(const BenchmarkOptions& options) {
                    name.c_str());
       const std::string out = (fs::path(options.out_dir) / name).string();
       EnsureDirectory(out);
-      const std::string cmd = ShellQuote(SelfDir() + "/mrclam_benchmark") + " " +
-                              ShellQuote(br.mrclam_dir) + " --robot " +
-                              std::to_string(br.mrclam_robot) + " > " +
-                              ShellQuote(out + "/stdout.txt") + " 2> " +
-                              ShellQuote(out + "/stderr.txt");
+      const std::string cmd =
+          ShellQuote(SelfDir() + "/mrclam_benchmark") + " " + ShellQuote(br.mrclam_dir) +
+          " --robot " + std::to_string(br.mrclam_robot) + " > " + ShellQuote(out + "/stdout.txt") +
+          " 2> " + ShellQuote(out + "/stderr.txt");
       const int rc = std::system(cmd.c_str());
       std::ifstream in(out + "/stdout.txt");
       std::string mode, key;
@@ -175,7 +175,8 @@ int RunBenchmark(const BenchmarkOptions& options) {
      << "| run | mode | ATE RMSE (m) | max error (m) | RPE (m/m) | RPE (deg/m) | RPE 1 s (m) | "
         "frame ms median | frame ms p95 | solve ms median | peak MB | landmark rejections | "
         "loops accepted / false |\n"
-     << "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+     << "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: "
+        "|\n";
   csv << "run,mode,ate_rmse_m,ate_max_m,rpe_trans_m_per_m,rpe_rot_deg_per_m,rpe_trans_rmse_m,"
          "frame_ms_median,frame_ms_p95,solve_ms_median,peak_rss_mb,keyframes,"
          "landmark_rejections,measurements_digest,loops_accepted,loops_false\n";
@@ -200,7 +201,8 @@ int RunBenchmark(const BenchmarkOptions& options) {
     if (r.contains("loop_closure") && r["loop_closure"].is_object()) {
       const json& l = r["loop_closure"];
       loops_acc = std::to_string(l.value("accepted", 0));
-      loops_false = l.contains("false_accepted") ? std::to_string(l.value("false_accepted", 0)) : "";
+      loops_false =
+          l.contains("false_accepted") ? std::to_string(l.value("false_accepted", 0)) : "";
       loops = loops_acc + " / " + (loops_false.empty() ? "?" : loops_false);
     }
     digests[c.run][c.mode] = digest;
@@ -209,15 +211,16 @@ int RunBenchmark(const BenchmarkOptions& options) {
        << Fmt(Get(r, "rpe_rot_deg_per_m")) << " | " << Fmt(Get(r, "rpe_trans_rmse_m"), "%.4f")
        << " | " << Fmt(Get(r, "frame_ms_median"), "%.2f") << " | "
        << Fmt(Get(r, "frame_ms_p95"), "%.2f") << " | " << Fmt(Get(r, "solve_ms_median"), "%.2f")
-       << " | " << Fmt(Get(r, "peak_rss_mb"), "%.0f") << " | " << lm_rej << " | " << loops << " |\n";
+       << " | " << Fmt(Get(r, "peak_rss_mb"), "%.0f") << " | " << lm_rej << " | " << loops
+       << " |\n";
     csv << c.run << "," << c.mode << "," << Fmt(Get(r, "ate_rmse_m"), "%.6f") << ","
         << Fmt(Get(r, "ate_max_m"), "%.6f") << "," << Fmt(Get(r, "rpe_trans_m_per_m"), "%.6f")
         << "," << Fmt(Get(r, "rpe_rot_deg_per_m"), "%.6f") << ","
         << Fmt(Get(r, "rpe_trans_rmse_m"), "%.6f") << "," << Fmt(Get(r, "frame_ms_median"), "%.4f")
         << "," << Fmt(Get(r, "frame_ms_p95"), "%.4f") << ","
         << Fmt(Get(r, "solve_ms_median"), "%.4f") << "," << Fmt(Get(r, "peak_rss_mb"), "%.1f")
-        << "," << r.value("keyframes", 0) << "," << lm_rej << "," << digest << "," << loops_acc << ","
-        << loops_false << "\n";
+        << "," << r.value("keyframes", 0) << "," << lm_rej << "," << digest << "," << loops_acc
+        << "," << loops_false << "\n";
   }
   md << "\n";
   for (const auto& [run, by_mode] : digests) {
@@ -254,7 +257,8 @@ int RunBenchmark(const BenchmarkOptions& options) {
     if (dir.empty()) {
       for (size_t m = 0; m < options.modes.size(); ++m) {
         for (const Cell& c : cells) {
-          if (c.run == name && c.mode == options.modes[m]) bars[m].y[g] = Get(c.report, "ate_rmse_m");
+          if (c.run == name && c.mode == options.modes[m])
+            bars[m].y[g] = Get(c.report, "ate_rmse_m");
         }
       }
       continue;
@@ -317,8 +321,8 @@ int RunBenchmark(const BenchmarkOptions& options) {
                         "time (s)", "error after alignment (m)", err, false);
     }
   }
-  plot::BarChartPng((fs::path(options.out_dir) / "ate_per_mode.png").string(),
-                    "ATE RMSE per mode", "ATE RMSE (m)", groups, bars);
+  plot::BarChartPng((fs::path(options.out_dir) / "ate_per_mode.png").string(), "ATE RMSE per mode",
+                    "ATE RMSE (m)", groups, bars);
   std::cout << md.str();
   std::fprintf(stderr, "slam_benchmark: wrote %s/results.md, results.csv and plots\n",
                options.out_dir.c_str());

@@ -22,11 +22,11 @@ struct BenchmarkOptions {
 // One entry of a suite, after preparation.
 struct BenchmarkRun {
   std::string name;
-  std::string dir;                  // run directory (empty for mrclam entries)
-  std::vector<std::string> modes;   // empty: BenchmarkOptions::modes
-  std::string mrclam_dir;           // MR.CLAM: run mrclam_benchmark instead of slam_offline
+  std::string dir;                 // run directory (empty for mrclam entries)
+  std::vector<std::string> modes;  // empty: BenchmarkOptions::modes
+  std::string mrclam_dir;          // MR.CLAM: run mrclam_benchmark instead of slam_offline
   int mrclam_robot = 1;
-  std::string config_path;          // this run's pipeline config (overrides BenchmarkOptions')
+  std::string config_path;  // this run's pipeline config (overrides BenchmarkOptions')
 };
 
 // Reads a suite YAML and simulates / imports what is missing into runs_dir. Entries:

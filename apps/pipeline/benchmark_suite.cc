@@ -1,9 +1,9 @@
 // PrepareSuite: turns datasets/benchmark.yaml into run directories (simulated or imported once,
 // cached in runs_dir with the command that made them, regenerated when it changes).
 #include <cstdio>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "apps/pipeline/benchmark.h"

@@ -7,9 +7,9 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <map>
@@ -168,8 +168,12 @@ class MappingThread {
  public:
   MappingThread(const map::VoxelMapConfig& config, size_t capacity, double snapshot_every_s,
                 std::string out_dir, std::string title, view::ViewHub* view)
-      : map_(config), capacity_(capacity), snapshot_every_s_(snapshot_every_s),
-        out_dir_(std::move(out_dir)), title_(std::move(title)), view_(view),
+      : map_(config),
+        capacity_(capacity),
+        snapshot_every_s_(snapshot_every_s),
+        out_dir_(std::move(out_dir)),
+        title_(std::move(title)),
+        view_(view),
         thread_([this] { Loop(); }) {}
   ~MappingThread() { Join(); }
 
@@ -223,9 +227,8 @@ class MappingThread {
       if (view_) view_->PublishMapChanges(map_.TakeChanges());
       ++insertions_;
       positions_.push_back(item.T_world_cam.translation());
-      if (snapshot_every_s_ > 0 &&
-          std::chrono::steady_clock::now() - last_snapshot >
-              std::chrono::duration<double>(snapshot_every_s_)) {
+      if (snapshot_every_s_ > 0 && std::chrono::steady_clock::now() - last_snapshot >
+                                       std::chrono::duration<double>(snapshot_every_s_)) {
         last_snapshot = std::chrono::steady_clock::now();
         try {
           map::TrajectoryOverlay o;
@@ -265,8 +268,9 @@ class PoseUdp {
     hints.ai_family = AF_INET;
     hints.ai_socktype = SOCK_DGRAM;
     addrinfo* res = nullptr;
-    if (getaddrinfo(host_port.substr(0, colon).c_str(), host_port.substr(colon + 1).c_str(),
-                    &hints, &res) != 0 || !res) {
+    if (getaddrinfo(host_port.substr(0, colon).c_str(), host_port.substr(colon + 1).c_str(), &hints,
+                    &res) != 0 ||
+        !res) {
       throw std::invalid_argument("--pose-udp: cannot resolve " + host_port);
     }
     std::memcpy(&addr_, res->ai_addr, sizeof(sockaddr_in));
@@ -287,7 +291,8 @@ class PoseUdp {
   sockaddr_in addr_{};
 };
 
-// Rejected lines (malformed, non-increasing, implausible stamp jumps) of every line-protocol source.
+// Rejected lines (malformed, non-increasing, implausible stamp jumps) of every line-protocol
+// source.
 size_t EncoderLineRejections(const std::vector<std::unique_ptr<Source>>& sources) {
   size_t n = 0;
   for (const auto& s : sources) {
@@ -338,9 +343,8 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   if (config.build_map && options.snapshot_every_s > 0) InvalidateOutputSet(options.out_dir);
   if (config.build_map) {
     mapping = std::make_unique<MappingThread>(config.map, options.map_queue_capacity,
-                                              options.snapshot_every_s,
-                                              options.out_dir, options.run_name + " (live)",
-                                              options.view);
+                                              options.snapshot_every_s, options.out_dir,
+                                              options.run_name + " (live)", options.view);
     pipeline.SetMapSink([&mapping](int64_t, PointCloud cloud, const Eigen::Isometry3d& T) {
       mapping->Push(std::move(cloud), T);
     });
@@ -349,7 +353,8 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
   std::unique_ptr<RunWriter> recorder;
   std::mutex record_mu;
   if (!options.record_dir.empty()) {
-    recorder = std::make_unique<RunWriter>(options.record_dir, options.run_config, /*streaming=*/true);
+    recorder =
+        std::make_unique<RunWriter>(options.record_dir, options.run_config, /*streaming=*/true);
     if (options.landmarks) recorder->SetLandmarks(*options.landmarks);
   }
 
@@ -392,10 +397,18 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
           if (recorder) {
             std::lock_guard<std::mutex> lock(record_mu);
             switch (e.type) {
-              case EventType::kEncoder: recorder->AddEncoder(e.encoder); break;
-              case EventType::kOdometryPose: recorder->AddOdometryPose(e.odometry_pose); break;
-              case EventType::kDepth: recorder->AddDepth(e.depth); break;
-              case EventType::kColor: recorder->AddColor(e.color, true); break;
+              case EventType::kEncoder:
+                recorder->AddEncoder(e.encoder);
+                break;
+              case EventType::kOdometryPose:
+                recorder->AddOdometryPose(e.odometry_pose);
+                break;
+              case EventType::kDepth:
+                recorder->AddDepth(e.depth);
+                break;
+              case EventType::kColor:
+                recorder->AddColor(e.color, true);
+                break;
             }
           }
           queues.Push(i, std::move(e));
@@ -422,12 +435,13 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
     const double rate = (depth_in - depth_at_last_status) / std::max(1e-9, now - last_status);
     const double lat = latencies_ms.empty() ? 0.0 : latencies_ms.back();
     if (view) view->Status(pipeline, rate, lat, static_cast<int64_t>(queues.dropped_depth()));
-    if (options.status_line) std::fprintf(stderr,
-                 "\rslam_live: %.1f Hz depth in, latency %.1f ms, dropped %zu depth / %zu rgb, "
-                 "rejected %zu encoder lines, queues: input %zu map %zu   ",
-                 rate, lat, queues.dropped_depth(), queues.dropped_color(),
-                 EncoderLineRejections(options.sources) + ticks.stats().tick_jumps, queues.Depth(),
-                 mapping ? mapping->QueueDepth() : 0);
+    if (options.status_line)
+      std::fprintf(stderr,
+                   "\rslam_live: %.1f Hz depth in, latency %.1f ms, dropped %zu depth / %zu rgb, "
+                   "rejected %zu encoder lines, queues: input %zu map %zu   ",
+                   rate, lat, queues.dropped_depth(), queues.dropped_color(),
+                   EncoderLineRejections(options.sources) + ticks.stats().tick_jumps,
+                   queues.Depth(), mapping ? mapping->QueueDepth() : 0);
     last_status = now;
     depth_at_last_status = depth_in;
   };

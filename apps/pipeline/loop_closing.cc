@@ -17,7 +17,8 @@ std::string LoopClosingConfig::Validate() const {
   return "";
 }
 
-LoopClosing::LoopClosing(const LoopClosingConfig& config, const backend::EstimatorOptions& estimator_options,
+LoopClosing::LoopClosing(const LoopClosingConfig& config,
+                         const backend::EstimatorOptions& estimator_options,
                          const TofParameters& tof, const frontend::DepthToCloudConfig& icp_cloud,
                          const frontend::IcpConfig& icp, InformationToBase information_to_base)
     : config_(config),
@@ -33,8 +34,10 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
   const Eigen::Isometry3d T_world_cur = estimator->LatestPose();
   graph_.AddKeyframe(m, T_world_cur);
   if (!order_.empty()) {
-    if (m.has_icp) path_m_ += TranslationNorm(m.icp.T_a_b);
-    else if (m.has_odometry) path_m_ += TranslationNorm(m.odometry.T_a_b);
+    if (m.has_icp)
+      path_m_ += TranslationNorm(m.icp.T_a_b);
+    else if (m.has_odometry)
+      path_m_ += TranslationNorm(m.odometry.T_a_b);
   }
   poses_[m.keyframe_id] = T_world_cur;
   stamps_[m.keyframe_id] = m.stamp;
@@ -140,7 +143,8 @@ json PoseJson(const Eigen::Isometry3d& T) {
 
 }  // namespace
 
-json LoopClosing::Report(const std::vector<StampedPose>* gt, const Eigen::Isometry3d& T_base_gtframe) const {
+json LoopClosing::Report(const std::vector<StampedPose>* gt,
+                         const Eigen::Isometry3d& T_base_gtframe) const {
   const std::vector<double> switches = graph_.Switches();
   const bool have_gt = gt && !gt->empty();
   const Eigen::Isometry3d T_gtframe_base = T_base_gtframe.inverse();
@@ -148,8 +152,9 @@ json LoopClosing::Report(const std::vector<StampedPose>* gt, const Eigen::Isomet
   int64_t false_accepted = 0, checked = 0, neutralised = 0;
   double max_err_m = 0.0, max_err_deg = 0.0;
   for (const Attempt& a : attempts_) {
-    json j = {{"keyframe", a.keyframe}, {"candidate", a.candidate}, {"stamp", a.stamp},
-              {"candidate_stamp", a.candidate_stamp}, {"accepted", a.v.accepted}, {"reason", a.v.reason}};
+    json j = {{"keyframe", a.keyframe},   {"candidate", a.candidate},
+              {"stamp", a.stamp},         {"candidate_stamp", a.candidate_stamp},
+              {"accepted", a.v.accepted}, {"reason", a.v.reason}};
     if (!a.injected) {
       j["overlap"] = a.v.overlap;
       j["inlier_fraction"] = a.v.inlier_fraction;

@@ -12,16 +12,17 @@
 #include <string>
 #include <vector>
 
-#include "sensors/stage_timer.h"
 #include "backend/estimator.h"
 #include "backend/global_keyframe_graph.h"
 #include "frontend/loop_closure_detector.h"
+#include "sensors/stage_timer.h"
 #include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
 
 struct LoopClosingConfig {
-  frontend::LoopClosureConfig detector;  // detector.enabled switches loop closing (window mode only)
+  frontend::LoopClosureConfig
+      detector;  // detector.enabled switches loop closing (window mode only)
   backend::GlobalGraphConfig graph;
   // Benchmark switch: at this keyframe index (>= 0) a wrong closure is added on purpose, claiming
   // the keyframe sits where the keyframe inject_false_loop_gap keyframes earlier was (identity
@@ -35,18 +36,19 @@ class LoopClosing {
  public:
   // Turns the frontend's ICP information (camera tangent, T_candcam_curcam) into the base-frame
   // information of T_cand_cur_base, as the pipeline does for its keyframe-to-keyframe ICP.
-  using InformationToBase = std::function<Matrix6d(const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b_base)>;
+  using InformationToBase =
+      std::function<Matrix6d(const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b_base)>;
 
   LoopClosing(const LoopClosingConfig& config, const backend::EstimatorOptions& estimator_options,
-              const TofParameters& tof, const frontend::DepthToCloudConfig& icp_cloud, const frontend::IcpConfig& icp,
-              InformationToBase information_to_base);
+              const TofParameters& tof, const frontend::DepthToCloudConfig& icp_cloud,
+              const frontend::IcpConfig& icp, InformationToBase information_to_base);
   ~LoopClosing();
 
   // After `estimator` took keyframe m (its ICP cloud in the camera frame): records it, searches
   // and verifies closures, and on acceptance solves the global graph and corrects the estimator.
   // Returns true when the poses were corrected.
-  bool OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud, backend::Estimator* estimator,
-                  StageTimes* times);
+  bool OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
+                  backend::Estimator* estimator, StageTimes* times);
   // Solves the graph a last time when it holds a closure; returns whether Poses() should replace
   // the estimator's trajectory.
   bool Finish(StageTimes* times);
@@ -58,7 +60,8 @@ class LoopClosing {
   // false ones: > 10 cm or > 3 deg off in the directions the closure constrains (ICP's
   // degenerate directions, where its information is nil and it keeps the prediction, are
   // projected out; the full error is reported beside).
-  nlohmann::json Report(const std::vector<StampedPose>* groundtruth, const Eigen::Isometry3d& T_base_gtframe) const;
+  nlohmann::json Report(const std::vector<StampedPose>* groundtruth,
+                        const Eigen::Isometry3d& T_base_gtframe) const;
 
  private:
   struct Attempt {

@@ -10,8 +10,8 @@
 #include "apps/pipeline/slam_pipeline.h"
 #include "backend/keyframe_graph_batch.h"
 #include "sensors/atomic_file.h"
-#include "sensors/rosbag/rosbag_export.h"
 #include "sensors/geometry.h"
+#include "sensors/rosbag/rosbag_export.h"
 #include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
@@ -31,7 +31,9 @@ bool InterpolateGroundTruth(const std::vector<StampedPose>& gt, double t, Eigen:
 class Progress {
  public:
   Progress(bool enabled, std::string label, double run_duration)
-      : enabled_(enabled), label_(std::move(label)), duration_(run_duration),
+      : enabled_(enabled),
+        label_(std::move(label)),
+        duration_(run_duration),
         start_(std::chrono::steady_clock::now()) {}
   void Update(double run_time, size_t frames, bool force = false) {
     if (!enabled_) return;
@@ -129,8 +131,10 @@ OfflineResult RunOffline(const OfflineOptions& options) {
     const backend::BatchResult br = backend::OptimizeKeyframeGraph(
         pipeline.measurements(), pipeline.estimator().Poses(), pipeline.estimator_options());
     pipeline.ReplaceKeyframePoses(br.T_world_base);
-    batch_report = {{"solve_ms", s.ElapsedMs()}, {"final_cost", br.final_cost},
-                    {"factors", br.stats.factors}, {"rejections", br.stats.rejections}};
+    batch_report = {{"solve_ms", s.ElapsedMs()},
+                    {"final_cost", br.final_cost},
+                    {"factors", br.stats.factors},
+                    {"rejections", br.stats.rejections}};
   }
 
   OfflineResult result;
@@ -154,7 +158,8 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   oo.write_map_files = options.write_map_files;
   oo.write_pngs = options.write_pngs;
   oo.stop = options.stop;
-  result.report = WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(), gt, result.report, oo);
+  result.report =
+      WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(), gt, result.report, oo);
   if (!options.rosbag_out.empty()) WriteRosbagExport(options.rosbag_out, RosbagExportOf(pipeline));
   return result;
 }

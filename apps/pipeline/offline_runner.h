@@ -20,8 +20,8 @@ namespace tofslam::pipeline {
 struct OfflineOptions {
   std::string run_dir;
   std::string out_dir = "out";
-  std::string mode;         // overrides the config's mode when not empty
-  std::string config_path;  // optional YAML (pipeline_config.h)
+  std::string mode;                    // overrides the config's mode when not empty
+  std::string config_path;             // optional YAML (pipeline_config.h)
   std::vector<std::string> overrides;  // --set key.path=value, applied after the file
   bool final_batch = false;
   RunOpenOptions open;
@@ -44,6 +44,5 @@ struct OfflineResult {
 
 // Throws InputError / std::runtime_error with a clear message on bad input or unwritable output.
 OfflineResult RunOffline(const OfflineOptions& options);
-
 
 }  // namespace tofslam::pipeline

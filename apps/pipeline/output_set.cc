@@ -20,11 +20,14 @@ namespace {
 constexpr const char* kStagingPrefix = ".tofslam-staging-";
 constexpr const char* kReport = "report.json";
 // Files any earlier tofslam output set may hold (older sets did not list their files).
-const char* const kKnownOutputs[] = {"trajectory.tum", "keyframes.tum", "map.bt",         "map.ot",
-                                     "map.ply",        "map_top.png",   "map_side.png",   "live_stats.json",
-                                     "map_grid.pgm",   "map_grid.yaml", "map_grid.png"};
+const char* const kKnownOutputs[] = {"trajectory.tum", "keyframes.tum",   "map.bt",
+                                     "map.ot",         "map.ply",         "map_top.png",
+                                     "map_side.png",   "live_stats.json", "map_grid.pgm",
+                                     "map_grid.yaml",  "map_grid.png"};
 
-bool ProcessAlive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+bool ProcessAlive(long pid) {
+  return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+}
 
 // The PID in ".tofslam-staging-PID" or ".name.tmp-PID.ext", or 0.
 long PidOf(const std::string& name) {
@@ -95,7 +98,8 @@ nlohmann::json OutputSet::Commit(json report) {
   const fs::path out(out_dir_);
   for (const std::string& name : names_) {
     if (fs::is_directory(out / name)) {
-      throw std::runtime_error((out / name).string() + ": is a directory, cannot write the output there");
+      throw std::runtime_error((out / name).string() +
+                               ": is a directory, cannot write the output there");
     }
   }
   std::error_code ec;
@@ -108,7 +112,9 @@ nlohmann::json OutputSet::Commit(json report) {
   }
   for (const std::string& name : names_) {
     fs::rename(fs::path(staging_) / name, out / name, ec);
-    if (ec) throw std::runtime_error((out / name).string() + ": cannot move the output into place: " + ec.message());
+    if (ec)
+      throw std::runtime_error((out / name).string() +
+                               ": cannot move the output into place: " + ec.message());
   }
   std::vector<std::string> files = names_;
   files.push_back(kReport);

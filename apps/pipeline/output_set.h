@@ -44,7 +44,9 @@ void InvalidateOutputSet(const std::string& out_dir);
 
 // Thrown when a stop flag (SIGINT / SIGTERM) ends a run before its outputs were committed.
 struct Interrupted : std::runtime_error {
-  Interrupted() : std::runtime_error("interrupted: no outputs written (the earlier set, if any, is intact)") {}
+  Interrupted()
+      : std::runtime_error("interrupted: no outputs written (the earlier set, if any, is intact)") {
+  }
 };
 
 }  // namespace tofslam::pipeline

@@ -20,8 +20,8 @@ constexpr int kShift = 4;  // cv::line fixed-point bits: sub-pixel positions for
 constexpr double kOne = 1 << kShift;
 constexpr double kTickSpacingPx = 115.0;  // about one tick per this many pixels
 
-const cv::Scalar kWhite(255, 255, 255), kText(40, 40, 40), kAxis(90, 90, 90),
-    kGrid(228, 228, 228), kLegendBorder(190, 190, 190);
+const cv::Scalar kWhite(255, 255, 255), kText(40, 40, 40), kAxis(90, 90, 90), kGrid(228, 228, 228),
+    kLegendBorder(190, 190, 190);
 const int kFont = cv::FONT_HERSHEY_SIMPLEX, kTitleFont = cv::FONT_HERSHEY_DUPLEX;
 
 cv::Scalar Bgr(const std::array<uint8_t, 3>& rgb) { return cv::Scalar(rgb[2], rgb[1], rgb[0]); }
@@ -298,8 +298,7 @@ PlotLayout ComputeLinePlotLayout(const std::vector<Series>& series, bool equal_a
 }
 
 void LinePlotPng(const std::string& path, const std::string& title, const std::string& x_label,
-                 const std::string& y_label, const std::vector<Series>& series,
-                 bool equal_axes) {
+                 const std::string& y_label, const std::vector<Series>& series, bool equal_axes) {
   CheckSeries(series);
   const PlotLayout L = ComputeLinePlotLayout(series, equal_axes);
   const cv::Rect area(L.left_px, L.top_px, L.width_px, L.height_px);
@@ -380,8 +379,8 @@ void BarChartPng(const std::string& path, const std::string& title, const std::s
     const double room = (stagger ? 2.0 : 1.0) * slot_px - 8;
     if (TextSize(text, label_scale).width <= room) return text;
     for (size_t keep = text.size(); keep > 2; --keep) {
-      const std::string cut = text.substr(0, (keep + 1) / 2) + ".." +
-                              text.substr(text.size() - keep / 2);
+      const std::string cut =
+          text.substr(0, (keep + 1) / 2) + ".." + text.substr(text.size() - keep / 2);
       if (TextSize(cut, label_scale).width <= room) return cut;
     }
     return text.substr(0, 1);
@@ -433,10 +432,10 @@ void BarChartPng(const std::string& path, const std::string& title, const std::s
     // Centred under the group, but kept inside the page.
     const std::string label = fitted(groups[g]);
     const int half_w = TextSize(label, label_scale).width / 2;
-    const int x_centre = std::clamp(static_cast<int>(std::lround(slot_x + slot_px / 2)),
-                                    half_w + 4, kPlotWidthPx - half_w - 4);
-    PutCentred(img, label, x_centre,
-               area.y + area.height + 28 + (stagger && g % 2 == 1 ? 24 : 0), label_scale, kText);
+    const int x_centre = std::clamp(static_cast<int>(std::lround(slot_x + slot_px / 2)), half_w + 4,
+                                    kPlotWidthPx - half_w - 4);
+    PutCentred(img, label, x_centre, area.y + area.height + 28 + (stagger && g % 2 == 1 ? 24 : 0),
+               label_scale, kText);
   }
   if (L.y_min < 0.0) {
     const int y = static_cast<int>(std::lround(zero_row));

@@ -11,9 +11,9 @@
 namespace tofslam::plot {
 
 struct Series {
-  std::string name;                 // legend entry (empty: not in the legend)
+  std::string name;  // legend entry (empty: not in the legend)
   std::array<uint8_t, 3> rgb{{0, 114, 189}};
-  std::vector<double> x, y;         // same length; a non-finite value breaks the line
+  std::vector<double> x, y;  // same length; a non-finite value breaks the line
   bool dashed = false;
 };
 
@@ -28,7 +28,7 @@ constexpr int kPlotHeightPx = 900;
 struct PlotLayout {
   int left_px = 0, top_px = 0, width_px = 0, height_px = 0;  // data area inside the axes box
   double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
-  double x_tick = 0.1, y_tick = 0.1;                        // tick spacing, data units
+  double x_tick = 0.1, y_tick = 0.1;  // tick spacing, data units
   // Pixel coordinates (column, row; sub-pixel) of a data point.
   std::array<double, 2> ToPixel(double x, double y) const;
 };

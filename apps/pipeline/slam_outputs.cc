@@ -7,8 +7,8 @@
 #include <filesystem>
 
 #include "apps/pipeline/config_json.h"
-#include "apps/pipeline/pipeline_config_fields.h"
 #include "apps/pipeline/output_set.h"
+#include "apps/pipeline/pipeline_config_fields.h"
 #include "map/map_render.h"
 #include "map/occupancy_grid_io.h"
 #include "sensors/atomic_file.h"
@@ -116,9 +116,9 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
                    {"accepted", pipeline.counters().icp_converged}};
   report["batch"] = in.batch;
   report["measurements_digest"] = MeasurementsDigest(pipeline.measurements());
-  report["loop_closure"] = pipeline.loop_closing()
-                               ? pipeline.loop_closing()->Report(in.groundtruth, pipeline.T_base_gtframe())
-                               : nullptr;
+  report["loop_closure"] = pipeline.loop_closing() ? pipeline.loop_closing()->Report(
+                                                         in.groundtruth, pipeline.T_base_gtframe())
+                                                   : nullptr;
   report["ate_rmse_m"] = nullptr;
   if (in.groundtruth && !in.groundtruth->empty()) {
     const eval::TrajectoryErrors err =
@@ -153,10 +153,12 @@ RosbagExportInput RosbagExportOf(const SlamPipeline& pipeline) {
   RosbagExportInput in;
   in.frames = pipeline.FrameTrajectory();
   in.keyframes = pipeline.KeyframeTrajectory();
-  if (pipeline.run_config().groundtruth_frame == GroundTruthFrame::kCamera) in.base_frame = "camera";
+  if (pipeline.run_config().groundtruth_frame == GroundTruthFrame::kCamera)
+    in.base_frame = "camera";
   if (const map::ColorVoxelMap* map = pipeline.voxel_map()) {
     in.voxel_size_m = map->config().resolution_m;
-    for (const map::OccupiedVoxel& v : map->OccupiedVoxels()) in.voxels.push_back({v.center_m, v.rgb});
+    for (const map::OccupiedVoxel& v : map->OccupiedVoxels())
+      in.voxels.push_back({v.center_m, v.rgb});
   }
   return in;
 }
@@ -178,7 +180,8 @@ json WriteGrid(const map::ColorVoxelMap& map, const map::OccupancyGridConfig& co
                bool write_png, OutputSet* set) {
   const map::OccupancyGrid grid = map::BuildOccupancyGrid(map, config);
   map::WriteMapServerGrid(grid, set->Path("map_grid.pgm"), set->Path("map_grid.yaml"));
-  if (write_png) map::RenderOccupancyGridPng(grid, overlays, title + " - 2D grid", set->Path("map_grid.png"));
+  if (write_png)
+    map::RenderOccupancyGridPng(grid, overlays, title + " - 2D grid", set->Path("map_grid.png"));
   return {{"resolution_m", grid.resolution_m},
           {"width_cells", grid.width},
           {"height_cells", grid.height},
@@ -212,7 +215,8 @@ json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
       map::RenderSidePng(*map, overlays, title, set.Path("map_side.png"));
     }
     if (pipeline.config().grid.enabled && options.write_map_files) {
-      full_report["grid"] = WriteGrid(*map, pipeline.config().grid, overlays, title, options.write_pngs, &set);
+      full_report["grid"] =
+          WriteGrid(*map, pipeline.config().grid, overlays, title, options.write_pngs, &set);
     }
   }
   for (const auto& [name, content] : options.extra_json) {

@@ -17,10 +17,10 @@
 namespace tofslam::pipeline {
 
 struct ReportInputs {
-  std::string run;              // where the data came from
-  double duration_s = 0.0;      // sensor time covered
-  double wall_s = 0.0;          // processing wall time
-  std::vector<double> frame_ms; // wall time per depth frame (load + process)
+  std::string run;                          // where the data came from
+  double duration_s = 0.0;                  // sensor time covered
+  double wall_s = 0.0;                      // processing wall time
+  std::vector<double> frame_ms;             // wall time per depth frame (load + process)
   const StageTimes* extra_times = nullptr;  // e.g. image loading
   const std::vector<StampedPose>* groundtruth = nullptr;
   nlohmann::json batch = nullptr;  // --final-batch summary
@@ -43,12 +43,14 @@ struct OutputOptions {
 // report.json comes last and lists the files; stale files of an earlier set are removed.
 // Returns the report as written (with the grid's figures and "output_files").
 nlohmann::json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
-                      const map::ColorVoxelMap* map, const std::vector<StampedPose>& groundtruth,
-                      const nlohmann::json& report, const OutputOptions& options);
+                                const map::ColorVoxelMap* map,
+                                const std::vector<StampedPose>& groundtruth,
+                                const nlohmann::json& report, const OutputOptions& options);
 
 // Map snapshot for the operator: map.bt, map.ot and map_top.png.
 void WriteMapSnapshot(const std::string& out_dir, const map::ColorVoxelMap& map,
-                      const std::vector<map::TrajectoryOverlay>& overlays, const std::string& title);
+                      const std::vector<map::TrajectoryOverlay>& overlays,
+                      const std::string& title);
 
 // The estimate (frames and keyframes) and the occupied voxels, for WriteRosbagExport.
 RosbagExportInput RosbagExportOf(const SlamPipeline& pipeline);

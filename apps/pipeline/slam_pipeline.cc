@@ -20,8 +20,8 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
   estimator_options_.T_base_cam = T_base_cam_;
   estimator_options_.landmarks = lm;
   estimator_ = backend::CreateEstimator(config_.mode, estimator_options_);
-  frontend_ = std::make_unique<frontend::KeyframeFrontend>(
-      run_, lm, config_, estimator_options_.T_world_base_initial);
+  frontend_ = std::make_unique<frontend::KeyframeFrontend>(run_, lm, config_,
+                                                           estimator_options_.T_world_base_initial);
   if (config_.build_map) map_ = std::make_unique<map::ColorVoxelMap>(config_.map);
   frontend_->set_map_clouds(config_.build_map);
   if (config_.mode == "window" && config_.loop_closure.detector.enabled && config_.use_icp) {

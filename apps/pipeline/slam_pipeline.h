@@ -20,10 +20,10 @@
 #include "backend/estimator.h"
 #include "frontend/keyframe_frontend.h"
 #include "map/color_voxel_map.h"
-#include "sensors/stage_timer.h"
 #include "sensors/calibration.h"
 #include "sensors/landmark_map.h"
 #include "sensors/measurements.h"
+#include "sensors/stage_timer.h"
 #include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {

@@ -8,9 +8,14 @@ nlohmann::json ViewInfo(const RunConfig& run, const std::string& server) {
   const Eigen::Quaterniond q(run.T_base_cam.rotation());
   return {{"server", server},
           {"run", run.name},
-          {"camera", {{"width_px", k.width_px}, {"height_px", k.height_px}, {"fx_px", k.fx_px},
-                      {"fy_px", k.fy_px}, {"cx_px", k.cx_px}, {"cy_px", k.cy_px},
-                      {"max_range_m", run.tof.max_range_m}}},
+          {"camera",
+           {{"width_px", k.width_px},
+            {"height_px", k.height_px},
+            {"fx_px", k.fx_px},
+            {"fy_px", k.fy_px},
+            {"cx_px", k.cx_px},
+            {"cy_px", k.cy_px},
+            {"max_range_m", run.tof.max_range_m}}},
           {"T_base_cam", {{"p", {p.x(), p.y(), p.z()}}, {"q", {q.x(), q.y(), q.z(), q.w()}}}}};
 }
 

@@ -1,11 +1,10 @@
 #include "apps/view/view_hub.h"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "apps/view/view_protocol.h"
 
@@ -127,7 +126,8 @@ void ViewHub::PublishTrajectory(const std::vector<StampedPose>& keyframes) {
   size_t from = 0;  // first keyframe the clients hold differently (1 mm or another stamp)
   while (from < keyframes.size() && from < trajectory_.size() &&
          keyframes[from].stamp == trajectory_[from].stamp &&
-         (keyframes[from].pose.translation() - trajectory_[from].pose.translation()).norm() < 1e-3) {
+         (keyframes[from].pose.translation() - trajectory_[from].pose.translation()).norm() <
+             1e-3) {
     ++from;
   }
   if (from == keyframes.size() && keyframes.size() == trajectory_.size()) return;
@@ -143,8 +143,8 @@ bool ViewHub::PublishImage(double stamp_s, const ImageRgb8& image) {
     last_image_wall_s_ = now;
   }
   // Downscale by an integer factor (area average), then JPEG; outside the lock.
-  const int factor = std::max(1, (image.width + config_.image_max_width_px - 1) /
-                                     config_.image_max_width_px);
+  const int factor =
+      std::max(1, (image.width + config_.image_max_width_px - 1) / config_.image_max_width_px);
   const cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.data.data()));
   cv::Mat small, bgr;
   cv::resize(rgb, small, cv::Size(image.width / factor, image.height / factor), 0, 0,

@@ -105,9 +105,9 @@ class ViewHub {
     std::vector<StampedPose> trajectory;
     std::vector<ViewMessage> latest;  // tags, status, pose, image, end
   };
-  void Broadcast(const ViewMessage& m);                 // mu_ held
-  void BroadcastText(const nlohmann::json& j);          // mu_ held
-  StateCopy CopyState() const;                          // mu_ held
+  void Broadcast(const ViewMessage& m);         // mu_ held
+  void BroadcastText(const nlohmann::json& j);  // mu_ held
+  StateCopy CopyState() const;                  // mu_ held
   static std::vector<ViewMessage> InitialMessages(const StateCopy& state);
   static ViewMessage Text(const nlohmann::json& j);
 

@@ -17,7 +17,8 @@ std::string ViewServerOptions::Validate() const {
   // It travels in a URL, a cookie and a header: URL-safe characters only.
   if (token.size() > 128) return "token must be at most 128 characters";
   for (char ch : token) {
-    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_' && ch != '.' && ch != '~') {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_' && ch != '.' &&
+        ch != '~') {
       return "token may only use letters, digits and - _ . ~";
     }
   }
@@ -57,8 +58,9 @@ namespace tofslam::view {
 bool ViewServerAvailable() { return false; }
 struct ViewServer::Impl {};
 ViewServer::ViewServer(ViewHub*, const ViewServerOptions&) {
-  throw std::runtime_error("this build has no view server (libcivetweb-dev was not found at "
-                           "configure time; scripts/setup.sh installs it)");
+  throw std::runtime_error(
+      "this build has no view server (libcivetweb-dev was not found at "
+      "configure time; scripts/setup.sh installs it)");
 }
 ViewServer::~ViewServer() = default;
 int ViewServer::port() const { return 0; }
@@ -68,9 +70,8 @@ std::string ViewServer::url() const { return {}; }
 
 #else
 
-#include <civetweb.h>
-
 #include <arpa/inet.h>
+#include <civetweb.h>
 #include <dlfcn.h>
 #include <pthread.h>
 
@@ -158,7 +159,8 @@ bool ViewServer::Impl::Authorized(mg_connection* conn) const {
   const mg_request_info* ri = mg_get_request_info(conn);
   char value[256];
   if (ri->query_string &&
-      mg_get_var(ri->query_string, std::strlen(ri->query_string), "token", value, sizeof(value)) >= 0 &&
+      mg_get_var(ri->query_string, std::strlen(ri->query_string), "token", value, sizeof(value)) >=
+          0 &&
       SameToken(value, options.token)) {
     return true;
   }
@@ -198,14 +200,17 @@ int ViewServer::Impl::HandleRequest(mg_connection* conn) {
   }
   mg_response_header_start(conn, 200);
   mg_response_header_add(conn, "Content-Type", it->second.mime.c_str(), -1);
-  mg_response_header_add(conn, "Content-Length", std::to_string(it->second.body.size()).c_str(), -1);
+  mg_response_header_add(conn, "Content-Length", std::to_string(it->second.body.size()).c_str(),
+                         -1);
   mg_response_header_add(conn, "Cache-Control", "no-store", -1);
   mg_response_header_add(conn, "X-Content-Type-Options", "nosniff", -1);
-  mg_response_header_add(conn, "Content-Security-Policy",
-                         "default-src 'self'; img-src 'self' blob:; connect-src 'self' ws: wss:", -1);
+  mg_response_header_add(
+      conn, "Content-Security-Policy",
+      "default-src 'self'; img-src 'self' blob:; connect-src 'self' ws: wss:", -1);
   if (!options.token.empty()) {
     // The page's scripts and its WebSocket then carry the token without it in every URL.
-    const std::string cookie = "tofslam_token=" + options.token + "; Path=/; HttpOnly; SameSite=Strict";
+    const std::string cookie =
+        "tofslam_token=" + options.token + "; Path=/; HttpOnly; SameSite=Strict";
     mg_response_header_add(conn, "Set-Cookie", cookie.c_str(), -1);
   }
   mg_response_header_send(conn);
@@ -293,20 +298,27 @@ ViewServer::ViewServer(ViewHub* hub, const ViewServerOptions& options)
       "text/javascript", ReadFileOrThrow(three + "/examples/js/controls/OrbitControls.js")};
 
   mg_init_library(0);
-  const std::string host = options.host.find(':') != std::string::npos ? "[" + options.host + "]"
-                                                                       : options.host;
+  const std::string host =
+      options.host.find(':') != std::string::npos ? "[" + options.host + "]" : options.host;
   const std::string ports = host + ":" + std::to_string(options.port);
   // Worker threads: one per WebSocket client (civetweb reads it there) plus some for HTTP.
   const std::string threads = std::to_string(options.max_clients + 8);
   const std::string request_timeout = std::to_string(options.request_timeout_ms);
   const std::string ws_timeout = std::to_string(options.websocket_timeout_ms);
-  const char* civet_options[] = {"listening_ports", ports.c_str(),
-                                 "num_threads", threads.c_str(),
-                                 "request_timeout_ms", request_timeout.c_str(),
-                                 "websocket_timeout_ms", ws_timeout.c_str(),
-                                 "enable_websocket_ping_pong", "yes",
-                                 "max_request_size", "16384",
-                                 "enable_directory_listing", "no",
+  const char* civet_options[] = {"listening_ports",
+                                 ports.c_str(),
+                                 "num_threads",
+                                 threads.c_str(),
+                                 "request_timeout_ms",
+                                 request_timeout.c_str(),
+                                 "websocket_timeout_ms",
+                                 ws_timeout.c_str(),
+                                 "enable_websocket_ping_pong",
+                                 "yes",
+                                 "max_request_size",
+                                 "16384",
+                                 "enable_directory_listing",
+                                 "no",
                                  nullptr};
   mg_callbacks callbacks{};
   callbacks.begin_request = OnBeginRequest;

@@ -14,10 +14,10 @@ namespace tofslam::view {
 
 struct ViewServerOptions {
   std::string host = "127.0.0.1";
-  int port = 8080;           // 0: any free port (see ViewServer::port())
-  std::string token;         // required when host is not a loopback address
-  int max_clients = 16;      // WebSocket clients at once; more are refused
-  int request_timeout_ms = 10000;  // HTTP read/write timeout (slow senders are cut off)
+  int port = 8080;                   // 0: any free port (see ViewServer::port())
+  std::string token;                 // required when host is not a loopback address
+  int max_clients = 16;              // WebSocket clients at once; more are refused
+  int request_timeout_ms = 10000;    // HTTP read/write timeout (slow senders are cut off)
   int websocket_timeout_ms = 30000;  // a WebSocket write blocked this long closes the client
 
   std::string Validate() const;  // empty when valid, else names the first bad field

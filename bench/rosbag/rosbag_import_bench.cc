@@ -38,7 +38,8 @@ sensor_msgs::Image SyntheticImage(const std::string& encoding, int step_bytes, d
   if (encoding == "16UC1") {  // depth 0.5 .. 4 m in millimetres
     for (size_t i = 0; i + 1 < img.data.size(); i += 2) {
       const uint16_t mm = static_cast<uint16_t>(500 + (i / 2 % 640) * 5 + k);
-      img.data[i] = static_cast<uint8_t>(mm & 0xff), img.data[i + 1] = static_cast<uint8_t>(mm >> 8);
+      img.data[i] = static_cast<uint8_t>(mm & 0xff),
+      img.data[i + 1] = static_cast<uint8_t>(mm >> 8);
     }
   }
   return img;
@@ -53,7 +54,8 @@ sensor_msgs::CameraInfo Info(const std::string& frame, double t) {
   return info;
 }
 
-void WriteBag(const std::string& path, int frames, rosbag::compression::CompressionType compression) {
+void WriteBag(const std::string& path, int frames,
+              rosbag::compression::CompressionType compression) {
   rosbag::Bag bag(path, rosbag::bagmode::Write);
   bag.setCompression(compression);
   const double t0 = 1.0;
@@ -79,23 +81,28 @@ int main(int argc, char** argv) {
   CLI::App app{"ROS bag import speed"};
   int frames = 140;
   std::string compression = "none";
-  app.add_option("--frames", frames, "RGB-D frames in the generated bag (1.5 MB each)")->check(CLI::PositiveNumber);
-  app.add_option("--compression", compression, "bag compression")->check(CLI::IsMember({"none", "lz4", "bz2"}));
+  app.add_option("--frames", frames, "RGB-D frames in the generated bag (1.5 MB each)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--compression", compression, "bag compression")
+      ->check(CLI::IsMember({"none", "lz4", "bz2"}));
   CLI11_PARSE(app, argc, argv);
   const fs::path dir = fs::temp_directory_path() / ("rosbag-bench-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string bag = (dir / "bench.bag").string();
   std::fprintf(stderr, "rosbag_import_bench: writing %d frames into %s\n", frames, bag.c_str());
-  WriteBag(bag, frames, compression == "lz4"   ? rosbag::compression::LZ4
-                        : compression == "bz2" ? rosbag::compression::BZ2
-                                               : rosbag::compression::Uncompressed);
+  WriteBag(bag, frames,
+           compression == "lz4"   ? rosbag::compression::LZ4
+           : compression == "bz2" ? rosbag::compression::BZ2
+                                  : rosbag::compression::Uncompressed);
   const double mb = fs::file_size(bag) / 1e6;
   tofslam::RosbagImportOptions o;
   const auto start = std::chrono::steady_clock::now();
   const tofslam::RosbagImportResult r = tofslam::ImportRosbag(bag, (dir / "run").string(), o);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("bag %.1f MB (%s), %zu depth + %zu colour frames imported in %.2f s: %.1f MB/s "
-              "(target >= 50 MB/s)\n", mb, compression.c_str(), r.depth_frames, r.color_images, s, mb / s);
+  std::printf(
+      "bag %.1f MB (%s), %zu depth + %zu colour frames imported in %.2f s: %.1f MB/s "
+      "(target >= 50 MB/s)\n",
+      mb, compression.c_str(), r.depth_frames, r.color_images, s, mb / s);
   fs::remove_all(dir);
   return 0;
 }

@@ -7,7 +7,8 @@
 namespace tofslam {
 
 void WriteRosbagExport(const std::string& path, const RosbagExportInput&) {
-  throw std::runtime_error(path + ": built without ROS bag support (install librosbag-dev and rebuild)");
+  throw std::runtime_error(path +
+                           ": built without ROS bag support (install librosbag-dev and rebuild)");
 }
 
 }  // namespace tofslam
@@ -42,8 +43,10 @@ ros::Time RecordTime(double stamp) {
 geometry_msgs::Pose ToPose(const Eigen::Isometry3d& T) {
   geometry_msgs::Pose p;
   const Eigen::Quaterniond q(T.linear());
-  p.position.x = T.translation().x(), p.position.y = T.translation().y(), p.position.z = T.translation().z();
-  p.orientation.x = q.x(), p.orientation.y = q.y(), p.orientation.z = q.z(), p.orientation.w = q.w();
+  p.position.x = T.translation().x(), p.position.y = T.translation().y(),
+  p.position.z = T.translation().z();
+  p.orientation.x = q.x(), p.orientation.y = q.y(), p.orientation.z = q.z(),
+  p.orientation.w = q.w();
   return p;
 }
 
@@ -84,7 +87,8 @@ sensor_msgs::PointCloud2 MapCloud(const RosbagExportInput& in, const std_msgs::H
   return cloud;
 }
 
-visualization_msgs::MarkerArray MapMarkers(const RosbagExportInput& in, const std_msgs::Header& header) {
+visualization_msgs::MarkerArray MapMarkers(const RosbagExportInput& in,
+                                           const std_msgs::Header& header) {
   visualization_msgs::Marker m;
   m.header = header;
   m.ns = "tofslam_map";

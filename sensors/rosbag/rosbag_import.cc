@@ -8,7 +8,8 @@ namespace tofslam {
 
 bool RosbagSupported() { return false; }
 
-RosbagImportResult ImportRosbag(const std::string&, const std::string&, const RosbagImportOptions&) {
+RosbagImportResult ImportRosbag(const std::string&, const std::string&,
+                                const RosbagImportOptions&) {
   throw std::runtime_error(
       "built without ROS bag support: install librosbag-dev libsensor-msgs-dev libnav-msgs-dev "
       "libgeometry-msgs-dev libtf2-msgs-dev (scripts/setup.sh does) and rebuild");
@@ -27,6 +28,7 @@ RosbagImportResult ImportRosbag(const std::string&, const std::string&, const Ro
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <tf2_msgs/TFMessage.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -34,7 +36,6 @@ RosbagImportResult ImportRosbag(const std::string&, const std::string&, const Ro
 #include <fstream>
 #include <map>
 #include <optional>
-#include <unistd.h>
 
 #include "sensors/image_io.h"
 #include "sensors/input_error.h"
@@ -55,7 +56,7 @@ using Topics = std::map<std::string, std::string>;  // topic -> message type
 struct TopicPlan {
   std::string depth, amplitude, color, depth_info, color_info, joints, odometry, groundtruth;
   std::string gt_tf_parent, gt_tf_child;  // ground truth from /tf (both set) instead of a topic
-  std::string depth_encoding;  // of the first depth message
+  std::string depth_encoding;             // of the first depth message
   bool color_compressed = false;
 };
 
@@ -74,7 +75,9 @@ std::string ListForError(const Topics& topics) {
   return s.empty() ? "none" : s;
 }
 
-bool Contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool Contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 bool IsDepthEncoding(const std::string& e) { return e == "16UC1" || e == "32FC1" || e == "mono16"; }
 bool IsColorEncoding(const std::string& e) {
@@ -100,7 +103,8 @@ boost::shared_ptr<M> FirstMessage(const rosbag::Bag& bag, const std::string& top
     std::string error;
     if (auto msg = DecodeChecked<M>(m, &error)) return msg;
     if (!error.empty()) {
-      throw InputError(bag.getFileName(), 0, "topic " + topic + " message " + std::to_string(index) + ": " + error);
+      throw InputError(bag.getFileName(), 0,
+                       "topic " + topic + " message " + std::to_string(index) + ": " + error);
     }
     ++index;
   }
@@ -118,7 +122,9 @@ std::string Choose(const std::string& what, const std::string& flag_value, const
                    const std::string& bag, bool required) {
   if (!flag_value.empty()) {
     if (!topics.count(flag_value)) {
-      throw InputError(bag, 0, what + " topic " + flag_value + " is not in the bag; it has: " + ListForError(topics));
+      throw InputError(
+          bag, 0,
+          what + " topic " + flag_value + " is not in the bag; it has: " + ListForError(topics));
     }
     return flag_value;
   }
@@ -126,9 +132,11 @@ std::string Choose(const std::string& what, const std::string& flag_value, const
   if (candidates.empty() && !required) return "";
   std::string names;
   for (const std::string& c : candidates) names += " " + c;
-  throw InputError(bag, 0, candidates.empty()
-                               ? "no " + what + " topic; the bag has: " + ListForError(topics)
-                               : "several " + what + " topics (" + names.substr(1) + "): choose one with " + flag);
+  throw InputError(
+      bag, 0,
+      candidates.empty()
+          ? "no " + what + " topic; the bag has: " + ListForError(topics)
+          : "several " + what + " topics (" + names.substr(1) + "): choose one with " + flag);
 }
 
 // A CameraInfo topic beside an image topic: /ns/camera_info for /ns/image (TUM's layout) and
@@ -139,7 +147,8 @@ std::string InfoTopicFor(const Topics& topics, const std::string& image_topic) {
   if (image.filename() == "compressed") image = image.parent_path();
   const std::string ns = image.parent_path().string();
   for (const auto& [topic, type] : topics) {
-    if (type == "sensor_msgs/CameraInfo" && fs::path(topic).parent_path().string() == ns) return topic;
+    if (type == "sensor_msgs/CameraInfo" && fs::path(topic).parent_path().string() == ns)
+      return topic;
   }
   return "";
 }
@@ -178,14 +187,18 @@ TopicPlan FindTopics(const rosbag::Bag& bag, const Topics& topics, const RosbagI
   }
   TopicPlan p;
   p.depth = Choose("depth image", o.depth_topic, "--depth-topic", depth, topics, path, true);
-  p.amplitude = Choose("amplitude image", o.amplitude_topic, "--amplitude-topic", amplitude, topics, path, false);
+  p.amplitude = Choose("amplitude image", o.amplitude_topic, "--amplitude-topic", amplitude, topics,
+                       path, false);
   if (color.empty()) color = compressed;
   p.color = Choose("colour image", o.color_topic, "--color-topic", color, topics, path, false);
   p.color_compressed = !p.color.empty() && topics.at(p.color) == "sensor_msgs/CompressedImage";
-  p.joints = Choose("JointState", o.joint_state_topic, "--joint-state-topic", joints, topics, path, false);
-  p.groundtruth = Choose("ground-truth pose", o.groundtruth_topic, "--groundtruth-topic", poses, topics, path, false);
+  p.joints =
+      Choose("JointState", o.joint_state_topic, "--joint-state-topic", joints, topics, path, false);
+  p.groundtruth = Choose("ground-truth pose", o.groundtruth_topic, "--groundtruth-topic", poses,
+                         topics, path, false);
   if (!p.joints.empty() && o.odometry_topic.empty()) odometry.clear();  // ticks are the odometry
-  p.odometry = Choose("Odometry", o.odometry_topic, "--odometry-topic", odometry, topics, path, false);
+  p.odometry =
+      Choose("Odometry", o.odometry_topic, "--odometry-topic", odometry, topics, path, false);
   if (!o.groundtruth_tf.empty()) GroundTruthFromTf(o, topics, path, &p);
   p.depth_encoding = encodings[p.depth];
   p.depth_info = InfoTopicFor(topics, p.depth);
@@ -199,7 +212,8 @@ CameraIntrinsics IntrinsicsFrom(const sensor_msgs::CameraInfo& info, const Messa
   k.height_px = static_cast<int>(info.height);
   k.fx_px = info.K[0], k.fy_px = info.K[4], k.cx_px = info.K[2], k.cy_px = info.K[5];
   for (size_t i = 0; i < std::min<size_t>(5, info.D.size()); ++i) k.distortion[i] = info.D[i];
-  if (!info.D.empty() && info.distortion_model != "plumb_bob" && info.distortion_model != "rational_polynomial") {
+  if (!info.D.empty() && info.distortion_model != "plumb_bob" &&
+      info.distortion_model != "rational_polynomial") {
     where.Fail("distortion model '" + info.distortion_model + "' is not supported (plumb_bob is)");
   }
   if (const std::string e = k.Validate(); !e.empty()) where.Fail("camera_info: " + e);
@@ -228,23 +242,33 @@ RunConfig MakeConfig(const rosbag::Bag& bag, const Topics& topics, const TopicPl
                      const RosbagImportOptions& o, const std::string& path) {
   RunConfig c = o.calibration_yaml.empty() ? RunConfig{} : LoadRunConfig(o.calibration_yaml);
   c.name = fs::path(path).stem().string();
-  c.groundtruth_frame = o.groundtruth_is_camera ? GroundTruthFrame::kCamera : GroundTruthFrame::kBase;
+  c.groundtruth_frame =
+      o.groundtruth_is_camera ? GroundTruthFrame::kCamera : GroundTruthFrame::kBase;
   if (const auto info = FirstMessage<sensor_msgs::CameraInfo>(bag, p.depth_info)) {
     c.tof.intrinsics = IntrinsicsFrom(*info, {path, p.depth_info, 0});
   } else if (o.calibration_yaml.empty()) {
-    throw InputError(path, 0, "no CameraInfo beside " + p.depth + " (give the intrinsics with --calibration RUN.yaml)");
+    throw InputError(
+        path, 0,
+        "no CameraInfo beside " + p.depth + " (give the intrinsics with --calibration RUN.yaml)");
   }
   c.has_rgb = !p.color.empty();
   if (const auto info = FirstMessage<sensor_msgs::CameraInfo>(bag, p.color_info)) {
     c.rgb.intrinsics = IntrinsicsFrom(*info, {path, p.color_info, 0});
   } else if (c.has_rgb && o.calibration_yaml.empty()) {
-    throw InputError(path, 0, "no CameraInfo beside " + p.color + " (give the intrinsics with --calibration RUN.yaml)");
+    throw InputError(
+        path, 0,
+        "no CameraInfo beside " + p.color + " (give the intrinsics with --calibration RUN.yaml)");
   }
   if (!p.joints.empty() && !c.has_wheels) {
-    throw InputError(path, 0, "topic " + p.joints + ": wheel ticks need the wheel geometry (give --calibration RUN.yaml with a wheels section)");
+    throw InputError(path, 0,
+                     "topic " + p.joints +
+                         ": wheel ticks need the wheel geometry (give --calibration RUN.yaml with "
+                         "a wheels section)");
   }
-  if (p.joints.empty()) c.has_wheels = false;  // the template's wheels describe ticks the run has not
-  if (o.calibration_yaml.empty()) {  // a depth camera of any kind: rates from the bag, no phase wrap
+  if (p.joints.empty())
+    c.has_wheels = false;  // the template's wheels describe ticks the run has not
+  if (o.calibration_yaml
+          .empty()) {  // a depth camera of any kind: rates from the bag, no phase wrap
     c.tof.modulation_frequency_hz = 1e6;  // unambiguous range 150 m
     c.tof.rate_hz = TopicRateHz(bag, p.depth, c.tof.rate_hz);
     c.rgb.rate_hz = TopicRateHz(bag, p.color, c.rgb.rate_hz);
@@ -253,9 +277,11 @@ RunConfig MakeConfig(const rosbag::Bag& bag, const Topics& topics, const TopicPl
   const std::string depth_frame = FrameOf(bag, p.depth, false);
   if (const auto T = tf.Lookup(o.base_frame, depth_frame)) c.T_base_cam = *T;
   if (c.has_rgb) {
-    if (const auto T = tf.Lookup(depth_frame, FrameOf(bag, p.color, p.color_compressed))) c.T_cam_rgb = *T;
+    if (const auto T = tf.Lookup(depth_frame, FrameOf(bag, p.color, p.color_compressed)))
+      c.T_cam_rgb = *T;
   }
-  if (const std::string e = c.Validate(); !e.empty()) throw InputError(path, 0, "the imported calibration: " + e);
+  if (const std::string e = c.Validate(); !e.empty())
+    throw InputError(path, 0, "the imported calibration: " + e);
   return c;
 }
 
@@ -265,7 +291,8 @@ class StampCheck {
   double Next(const ros::Time& t, const MessageRef& where) {
     const double s = t.toSec();
     if (!std::isfinite(s)) where.Fail("stamp is not a number");
-    if (last_ && s <= *last_) where.Fail("stamp " + std::to_string(s) + " is not after the previous one");
+    if (last_ && s <= *last_)
+      where.Fail("stamp " + std::to_string(s) + " is not after the previous one");
     last_ = s;
     return s;
   }
@@ -278,17 +305,21 @@ class StampCheck {
 // non-positive values are invalid pixels (0), as in the ROS depth conventions (REP 118).
 ImageU16 DepthFromImage(const sensor_msgs::Image& m, double scale_per_m, const MessageRef& where) {
   const bool is_float = m.encoding == "32FC1";
-  if (!IsDepthEncoding(m.encoding)) where.Fail("encoding '" + m.encoding + "' is not a depth encoding (16UC1, 32FC1)");
+  if (!IsDepthEncoding(m.encoding))
+    where.Fail("encoding '" + m.encoding + "' is not a depth encoding (16UC1, 32FC1)");
   const size_t bpp = is_float ? 4 : 2;
-  if (m.width == 0 || m.height == 0 || m.step < m.width * bpp || m.data.size() < static_cast<size_t>(m.step) * m.height) {
+  if (m.width == 0 || m.height == 0 || m.step < m.width * bpp ||
+      m.data.size() < static_cast<size_t>(m.step) * m.height) {
     where.Fail("image data does not match its width, height and step");
   }
   ImageU16 out(static_cast<int>(m.width), static_cast<int>(m.height));
   const bool swap = m.is_bigendian != 0;
   constexpr bool kLittleEndianHost = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
-  if (!is_float && !swap && kLittleEndianHost && scale_per_m == 1000.0) {  // millimetres as they are
+  if (!is_float && !swap && kLittleEndianHost &&
+      scale_per_m == 1000.0) {  // millimetres as they are
     for (uint32_t y = 0; y < m.height; ++y) {
-      std::memcpy(&out.at(0, static_cast<int>(y)), m.data.data() + static_cast<size_t>(y) * m.step, 2 * m.width);
+      std::memcpy(&out.at(0, static_cast<int>(y)), m.data.data() + static_cast<size_t>(y) * m.step,
+                  2 * m.width);
     }
     return out;
   }
@@ -309,23 +340,28 @@ ImageU16 DepthFromImage(const sensor_msgs::Image& m, double scale_per_m, const M
       }
       const double value = std::round(metres * scale_per_m);
       out.at(static_cast<int>(x), static_cast<int>(y)) =
-          std::isfinite(value) && value > 0.0 && value <= 65535.0 ? static_cast<uint16_t>(value) : 0;
+          std::isfinite(value) && value > 0.0 && value <= 65535.0 ? static_cast<uint16_t>(value)
+                                                                  : 0;
     }
   }
   return out;
 }
 
 ImageRgb8 ColorFromImage(const sensor_msgs::Image& m, const MessageRef& where) {
-  if (!IsColorEncoding(m.encoding)) where.Fail("encoding '" + m.encoding + "' is not a colour encoding (rgb8, bgr8, mono8, rgba8, bgra8)");
+  if (!IsColorEncoding(m.encoding))
+    where.Fail("encoding '" + m.encoding +
+               "' is not a colour encoding (rgb8, bgr8, mono8, rgba8, bgra8)");
   const size_t ch = m.encoding == "mono8" ? 1 : (m.encoding.size() == 5 ? 4 : 3);
-  if (m.width == 0 || m.height == 0 || m.step < m.width * ch || m.data.size() < static_cast<size_t>(m.step) * m.height) {
+  if (m.width == 0 || m.height == 0 || m.step < m.width * ch ||
+      m.data.size() < static_cast<size_t>(m.step) * m.height) {
     where.Fail("image data does not match its width, height and step");
   }
   const bool bgr = m.encoding[0] == 'b';
   ImageRgb8 out(static_cast<int>(m.width), static_cast<int>(m.height));
   if (m.encoding == "rgb8") {  // our layout: copy the rows
     for (uint32_t y = 0; y < m.height; ++y) {
-      std::memcpy(out.px(0, static_cast<int>(y)), m.data.data() + static_cast<size_t>(y) * m.step, 3 * m.width);
+      std::memcpy(out.px(0, static_cast<int>(y)), m.data.data() + static_cast<size_t>(y) * m.step,
+                  3 * m.width);
     }
     return out;
   }
@@ -345,8 +381,10 @@ ImageRgb8 ColorFromImage(const sensor_msgs::Image& m, const MessageRef& where) {
 }
 
 // Wheel angles (rad) -> encoder ticks; the steering joint's angle is the steering angle.
-EncoderSample TicksFromJoints(const sensor_msgs::JointState& m, const std::array<std::string, 3>& names,
-                              const WheelParameters& wheels, double stamp, const MessageRef& where) {
+EncoderSample TicksFromJoints(const sensor_msgs::JointState& m,
+                              const std::array<std::string, 3>& names,
+                              const WheelParameters& wheels, double stamp,
+                              const MessageRef& where) {
   auto position = [&](const std::string& name) -> std::optional<double> {
     for (size_t i = 0; i < m.name.size(); ++i) {
       if (m.name[i] != name) continue;
@@ -359,7 +397,8 @@ EncoderSample TicksFromJoints(const sensor_msgs::JointState& m, const std::array
   EncoderSample s;
   s.stamp = stamp;
   const auto left = position(names[0]), right = position(names[1]);
-  if (!left || !right) where.Fail("no position for the wheel joints " + names[0] + " and " + names[1]);
+  if (!left || !right)
+    where.Fail("no position for the wheel joints " + names[0] + " and " + names[1]);
   const double ticks_per_rad = wheels.ticks_per_revolution / (2.0 * M_PI);
   s.left_ticks = std::llround(*left * ticks_per_rad);
   s.right_ticks = std::llround(*right * ticks_per_rad);
@@ -385,7 +424,10 @@ std::array<std::string, 3> WheelJoints(const rosbag::Bag& bag, const std::string
     }
   }
   if (names[0].empty() || names[1].empty()) {
-    throw InputError(path, 0, "topic " + topic + ": no joints named left / right: choose them with --wheel-joints LEFT,RIGHT[,STEERING]");
+    throw InputError(path, 0,
+                     "topic " + topic +
+                         ": no joints named left / right: choose them with --wheel-joints "
+                         "LEFT,RIGHT[,STEERING]");
   }
   return names;
 }
@@ -433,8 +475,14 @@ class StagingDir {
 class MessageReader {
  public:
   MessageReader(const rosbag::Bag& bag, const TopicPlan& plan, const RunConfig& config,
-                const RosbagImportOptions& o, std::string path, RunWriter* writer, std::string staging)
-      : bag_(bag), plan_(plan), config_(config), o_(o), path_(std::move(path)), writer_(writer),
+                const RosbagImportOptions& o, std::string path, RunWriter* writer,
+                std::string staging)
+      : bag_(bag),
+        plan_(plan),
+        config_(config),
+        o_(o),
+        path_(std::move(path)),
+        writer_(writer),
         staging_(std::move(staging)) {}
 
   RosbagImportResult Read() {
@@ -449,11 +497,16 @@ class MessageReader {
     const size_t total = view.size();
     for (const rosbag::MessageInstance& m : view) {
       const MessageRef where{path_, m.getTopic(), counts_[m.getTopic()]++};
-      if (m.getTopic() == plan_.depth) AddDepth(m, where);
-      else if (m.getTopic() == plan_.color) AddColor(m, where);
-      else if (m.getTopic() == plan_.joints) AddJoints(m, where);
-      else if (m.getTopic() == plan_.odometry) AddOdometry(m, where);
-      else AddGroundTruth(m, where);
+      if (m.getTopic() == plan_.depth)
+        AddDepth(m, where);
+      else if (m.getTopic() == plan_.color)
+        AddColor(m, where);
+      else if (m.getTopic() == plan_.joints)
+        AddJoints(m, where);
+      else if (m.getTopic() == plan_.odometry)
+        AddOdometry(m, where);
+      else
+        AddGroundTruth(m, where);
       if (o_.progress && (++done % 100 == 0 || done == total)) o_.progress(done, total);
     }
     result_.depth_topic = plan_.depth, result_.color_topic = plan_.color;
@@ -498,7 +551,8 @@ class MessageReader {
   void AddColor(const rosbag::MessageInstance& m, const MessageRef& where) {
     if (!plan_.color_compressed) {
       const auto img = Instantiate<sensor_msgs::Image>(m, where);
-      writer_->AddColor({color_stamps_.Next(img->header.stamp, where), ColorFromImage(*img, where)});
+      writer_->AddColor(
+          {color_stamps_.Next(img->header.stamp, where), ColorFromImage(*img, where)});
     } else {
       const auto img = Instantiate<sensor_msgs::CompressedImage>(m, where);
       const double stamp = color_stamps_.Next(img->header.stamp, where);
@@ -507,8 +561,9 @@ class MessageReader {
         where.Fail("compressed format '" + img->format + "' is neither jpeg nor png");
       }
       const std::string tmp = staging_ + "/.compressed" + (png ? ".png" : ".jpg");
-      std::ofstream(tmp, std::ios::binary).write(reinterpret_cast<const char*>(img->data.data()),
-                                                 static_cast<std::streamsize>(img->data.size()));
+      std::ofstream(tmp, std::ios::binary)
+          .write(reinterpret_cast<const char*>(img->data.data()),
+                 static_cast<std::streamsize>(img->data.size()));
       try {
         ReadColorImage(tmp);  // validates before the byte copy
       } catch (const std::exception& e) {
@@ -551,7 +606,8 @@ class MessageReader {
     const auto tf = Instantiate<tf2_msgs::TFMessage>(m, where);
     auto clean = [](const std::string& f) { return !f.empty() && f[0] == '/' ? f.substr(1) : f; };
     for (const geometry_msgs::TransformStamped& t : tf->transforms) {
-      if (clean(t.header.frame_id) != plan_.gt_tf_parent || clean(t.child_frame_id) != plan_.gt_tf_child) {
+      if (clean(t.header.frame_id) != plan_.gt_tf_parent ||
+          clean(t.child_frame_id) != plan_.gt_tf_child) {
         continue;
       }
       geometry_msgs::Pose pose;
@@ -571,11 +627,14 @@ class MessageReader {
     const auto od = ps || !error.empty() ? nullptr : DecodeChecked<nav_msgs::Odometry>(m, &error);
     if (!error.empty()) where.Fail(error);
     if (ps) {
-      writer_->AddGroundTruth(gt_stamps_.Next(ps->header.stamp, where), PoseFromMsg(ps->pose, where));
+      writer_->AddGroundTruth(gt_stamps_.Next(ps->header.stamp, where),
+                              PoseFromMsg(ps->pose, where));
     } else if (od) {
-      writer_->AddGroundTruth(gt_stamps_.Next(od->header.stamp, where), PoseFromMsg(od->pose.pose, where));
+      writer_->AddGroundTruth(gt_stamps_.Next(od->header.stamp, where),
+                              PoseFromMsg(od->pose.pose, where));
     } else {
-      where.Fail("ground truth must be geometry_msgs/PoseStamped or nav_msgs/Odometry, not " + m.getDataType());
+      where.Fail("ground truth must be geometry_msgs/PoseStamped or nav_msgs/Odometry, not " +
+                 m.getDataType());
     }
     ++result_.groundtruth_poses;
   }
@@ -615,13 +674,16 @@ RosbagImportResult ImportRosbag(const std::string& bag_path, const std::string& 
     }
     StagingDir staging(dst_dir);
     RunWriter writer(staging.path(), config);
-    if (!options.landmarks_yaml.empty()) writer.SetLandmarks(LoadLandmarkMap(options.landmarks_yaml));
+    if (!options.landmarks_yaml.empty())
+      writer.SetLandmarks(LoadLandmarkMap(options.landmarks_yaml));
     const RosbagImportResult result =
         MessageReader(bag, plan, config, options, bag_path, &writer, staging.path()).Read();
-    if (result.depth_frames == 0) throw InputError(bag_path, 0, "topic " + plan.depth + " has no messages");
+    if (result.depth_frames == 0)
+      throw InputError(bag_path, 0, "topic " + plan.depth + " has no messages");
     if (!plan.gt_tf_parent.empty() && result.groundtruth_poses == 0) {
-      throw InputError(bag_path, 0, "--groundtruth-tf: /tf has no transform " + plan.gt_tf_parent +
-                                        " -> " + plan.gt_tf_child);
+      throw InputError(bag_path, 0,
+                       "--groundtruth-tf: /tf has no transform " + plan.gt_tf_parent + " -> " +
+                           plan.gt_tf_child);
     }
     writer.Close();
     staging.Commit();

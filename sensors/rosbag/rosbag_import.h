@@ -1,9 +1,10 @@
 // Converts a ROS 1 bag (what robots with a depth camera and wheels log) into a run directory:
 // depth, amplitude and colour images, CameraInfo intrinsics, T_base_cam from /tf_static (or
 // /tf), wheel ticks from sensor_msgs/JointState or reported odometry from nav_msgs/Odometry
-// (odometry_increments.txt), ground truth from a PoseStamped or Odometry topic or from /tf. Topics are found by message type (flags choose when there are several); the TUM RGB-D
-// layout needs no flags. Built on Debian's librosbag (uncompressed, bz2 and lz4 bags); a build
-// without it keeps the API and reports "built without ROS bag support".
+// (odometry_increments.txt), ground truth from a PoseStamped or Odometry topic or from /tf. Topics
+// are found by message type (flags choose when there are several); the TUM RGB-D layout needs no
+// flags. Built on Debian's librosbag (uncompressed, bz2 and lz4 bags); a build without it keeps the
+// API and reports "built without ROS bag support".
 #pragma once
 
 #include <array>

@@ -15,7 +15,8 @@ namespace {
 
 constexpr char kMagic[] = "#ROSBAG V2.0\n";
 constexpr uint64_t kMaxHeaderBytes = 1u << 20;  // record headers hold a few short fields
-constexpr uint8_t kOpConnection = 0x07, kOpChunk = 0x05, kOpIndexData = 0x04, kOpChunkInfo = 0x06, kOpBagHeader = 0x03;
+constexpr uint8_t kOpConnection = 0x07, kOpChunk = 0x05, kOpIndexData = 0x04, kOpChunkInfo = 0x06,
+                  kOpBagHeader = 0x03;
 
 // Reads the record headers and seeks over the data: a few small reads per record.
 class RecordWalker {
@@ -30,7 +31,8 @@ class RecordWalker {
     }
     WalkRecords(magic, size_, 0);
     // Offsets librosbag seeks to: the index, and each chunk a chunk info record names.
-    if (index_pos_ == 0) Fail(0, "the bag is not indexed (its recording was not closed): run 'rosbag reindex' on it");
+    if (index_pos_ == 0)
+      Fail(0, "the bag is not indexed (its recording was not closed): run 'rosbag reindex' on it");
     if (index_pos_ != size_ && !top_starts_.count(index_pos_)) {
       Fail(index_pos_, "the bag header's index_pos is not the start of a record");
     }
@@ -72,15 +74,18 @@ class RecordWalker {
       const uint32_t header_len = U32(at, end, "header length");
       at += 4;
       if (at + header_len > end || header_len > kMaxHeaderBytes) {
-        Fail(record, "a record header of " + std::to_string(header_len) + " bytes runs past the end");
+        Fail(record,
+             "a record header of " + std::to_string(header_len) + " bytes runs past the end");
       }
       const Fields fields = ParseFields(Read(at, header_len), at);
       at += header_len;
       const uint32_t data_len = U32(at, end, "data length");
       at += 4;
-      if (at + data_len > end) Fail(record, "record data of " + std::to_string(data_len) + " bytes runs past the end");
+      if (at + data_len > end)
+        Fail(record, "record data of " + std::to_string(data_len) + " bytes runs past the end");
       const auto op = fields.find("op");
-      if (op == fields.end() || op->second.size() != 1) Fail(record, "a record without a one-byte 'op' field");
+      if (op == fields.end() || op->second.size() != 1)
+        Fail(record, "a record without a one-byte 'op' field");
       const uint8_t code = static_cast<uint8_t>(op->second[0]);
       if (code == kOpChunk && !top_level) Fail(record, "a chunk inside a chunk");
       if (code == kOpChunk) CheckChunk(record, fields, at, data_len);
@@ -118,7 +123,8 @@ class RecordWalker {
     const auto it = fields.find(name);
     if (it == fields.end()) Fail(record, std::string("the record has no '") + name + "' field");
     uint64_t v = 0;
-    if (it->second.size() != 4 && it->second.size() != 8) Fail(record, std::string("field '") + name + "' has a wrong size");
+    if (it->second.size() != 4 && it->second.size() != 8)
+      Fail(record, std::string("field '") + name + "' has a wrong size");
     std::memcpy(&v, it->second.data(), it->second.size());
     return v;
   }
@@ -127,7 +133,9 @@ class RecordWalker {
     const uint64_t size = U64Field(record, fields, "size");
     const auto compression = fields.find("compression");
     if (compression == fields.end()) Fail(record, "a chunk without a 'compression' field");
-    if (size > kMaxBagChunkBytes) Fail(record, "a chunk announces " + std::to_string(size) + " bytes uncompressed (more than 512 MiB)");
+    if (size > kMaxBagChunkBytes)
+      Fail(record,
+           "a chunk announces " + std::to_string(size) + " bytes uncompressed (more than 512 MiB)");
     chunk_starts_.insert(record);
     chunk_ = Chunk{size, compression->second == "none", {}};
     if (chunk_.uncompressed) {
@@ -148,16 +156,21 @@ class RecordWalker {
     for (uint64_t i = 0; i < count; ++i) {
       uint32_t offset;
       std::memcpy(&offset, entries.data() + 12 * i + 8, 4);
-      const bool inside = chunk_.uncompressed ? chunk_.record_starts.count(offset) > 0 : offset < chunk_.size;
-      if (!inside) Fail(record, "index entry " + std::to_string(i) + " points outside its chunk's records");
+      const bool inside =
+          chunk_.uncompressed ? chunk_.record_starts.count(offset) > 0 : offset < chunk_.size;
+      if (!inside)
+        Fail(record, "index entry " + std::to_string(i) + " points outside its chunk's records");
     }
   }
 
   // A connection names its topic, and its data (a header too) the message type, md5sum and
   // definition: librosbag leaks its connection when one is missing.
-  void CheckConnection(uint64_t record, const Fields& fields, uint64_t data, uint32_t data_len) const {
-    if (!fields.count("conn") || !fields.count("topic")) Fail(record, "a connection without 'conn' and 'topic'");
-    if (data_len > kMaxHeaderBytes) Fail(record, "a connection header of " + std::to_string(data_len) + " bytes");
+  void CheckConnection(uint64_t record, const Fields& fields, uint64_t data,
+                       uint32_t data_len) const {
+    if (!fields.count("conn") || !fields.count("topic"))
+      Fail(record, "a connection without 'conn' and 'topic'");
+    if (data_len > kMaxHeaderBytes)
+      Fail(record, "a connection header of " + std::to_string(data_len) + " bytes");
     const Fields header = ParseFields(Read(data, data_len), data);
     for (const char* name : {"type", "md5sum", "message_definition"}) {
       if (!header.count(name)) Fail(record, std::string("a connection without '") + name + "'");
@@ -191,7 +204,8 @@ class RecordWalker {
 void CheckRosbagRecords(const std::string& path) {
   std::error_code ec;
   const uint64_t size = std::filesystem::file_size(path, ec);
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
+                                                       &std::fclose);
   if (ec || !file) throw InputError(path, 0, "cannot open the bag");
   RecordWalker(path, file.get(), size).Walk();
 }

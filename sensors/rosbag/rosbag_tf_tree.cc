@@ -6,10 +6,10 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "sensors/input_error.h"
 #include "sensors/rosbag/rosbag_message_check.h"
-#include <vector>
 
 namespace tofslam {
 namespace {
@@ -37,7 +37,8 @@ std::pair<std::string, Eigen::Isometry3d> RosbagTfTree::ToRoot(const std::string
   return {f, T_root_frame};
 }
 
-std::optional<Eigen::Isometry3d> RosbagTfTree::Lookup(const std::string& a, const std::string& b) const {
+std::optional<Eigen::Isometry3d> RosbagTfTree::Lookup(const std::string& a,
+                                                      const std::string& b) const {
   if (a.empty() || b.empty()) return std::nullopt;
   const auto [root_a, T_root_a] = ToRoot(a);
   const auto [root_b, T_root_b] = ToRoot(b);
@@ -56,8 +57,9 @@ RosbagTfTree ReadTfTree(const rosbag::Bag& bag, const std::map<std::string, std:
       std::string error;
       const auto msg = DecodeChecked<tf2_msgs::TFMessage>(m, &error);
       if (!error.empty()) {
-        throw InputError(bag.getFileName(), 0, std::string("topic ") + name + " message " +
-                                                   std::to_string(index) + ": " + error);
+        throw InputError(
+            bag.getFileName(), 0,
+            std::string("topic ") + name + " message " + std::to_string(index) + ": " + error);
       }
       ++index;
       if (!msg) continue;
@@ -65,7 +67,8 @@ RosbagTfTree ReadTfTree(const rosbag::Bag& bag, const std::map<std::string, std:
         const auto& r = t.transform.rotation;
         const auto& p = t.transform.translation;
         Eigen::Quaterniond q(r.w, r.x, r.y, r.z);
-        if (!(q.norm() > 0.5) || !q.coeffs().allFinite() || !std::isfinite(p.x + p.y + p.z)) continue;
+        if (!(q.norm() > 0.5) || !q.coeffs().allFinite() || !std::isfinite(p.x + p.y + p.z))
+          continue;
         Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
         T.linear() = q.normalized().toRotationMatrix();
         T.translation() = Eigen::Vector3d(p.x, p.y, p.z);

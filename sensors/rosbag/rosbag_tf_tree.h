@@ -18,14 +18,16 @@ namespace tofslam {
 class RosbagTfTree {
  public:
   // Keeps the first transform given for a child frame (a frame has one parent).
-  void Add(const std::string& parent, const std::string& child, const Eigen::Isometry3d& T_parent_child);
+  void Add(const std::string& parent, const std::string& child,
+           const Eigen::Isometry3d& T_parent_child);
   // T_a_b (maps points of frame b into frame a) when both frames are in one tree.
   std::optional<Eigen::Isometry3d> Lookup(const std::string& a, const std::string& b) const;
 
  private:
   // The root of frame's tree and T_root_frame.
   std::pair<std::string, Eigen::Isometry3d> ToRoot(const std::string& frame) const;
-  std::map<std::string, std::pair<std::string, Eigen::Isometry3d>> parent_of_;  // child -> (parent, T_parent_child)
+  std::map<std::string, std::pair<std::string, Eigen::Isometry3d>>
+      parent_of_;  // child -> (parent, T_parent_child)
 };
 
 // Reads /tf_static first, then /tf (topics of type tf2_msgs/TFMessage or tf/tfMessage).

@@ -43,8 +43,8 @@ ImageRgb8 ColorRenderer::Render(const std::vector<Quad>& quads,
   std::vector<Eigen::Vector3d> normals(quads.size());
   std::vector<double> len_u(quads.size()), len_v(quads.size());
   for (size_t i = 0; i < quads.size(); ++i) {
-    normals[i] = (T_world_rgb.linear().transpose() * quads[i].edge_u.cross(quads[i].edge_v))
-                     .normalized();
+    normals[i] =
+        (T_world_rgb.linear().transpose() * quads[i].edge_u.cross(quads[i].edge_v)).normalized();
     len_u[i] = quads[i].edge_u.norm();
     len_v[i] = quads[i].edge_v.norm();
   }

@@ -25,8 +25,7 @@ class ColorRenderer {
  public:
   ColorRenderer(const CameraIntrinsics& intrinsics, const ColorSimConfig& config);
   ImageRgb8 Render(const std::vector<Quad>& quads_world, const std::vector<Material>& materials,
-                   const Eigen::Isometry3d& T_world_rgb, uint64_t seed,
-                   uint64_t frame_index) const;
+                   const Eigen::Isometry3d& T_world_rgb, uint64_t seed, uint64_t frame_index) const;
 
  private:
   CameraIntrinsics intrinsics_;

@@ -23,7 +23,8 @@ KidnappedPath::KidnappedPath(const Trajectory& path, std::vector<Kidnap> kidnaps
     if (!e.empty()) throw std::invalid_argument("kidnap: " + e);
     if (!pieces_.empty()) {
       const Kidnap& p = pieces_.back().kidnap;
-      if (k.start_s < p.start_s + p.duration_s) throw std::invalid_argument("kidnap: overlapping kidnaps");
+      if (k.start_s < p.start_s + p.duration_s)
+        throw std::invalid_argument("kidnap: overlapping kidnaps");
     }
     Piece piece;
     piece.kidnap = k;

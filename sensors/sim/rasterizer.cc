@@ -1,10 +1,9 @@
 #include "sensors/sim/rasterizer.h"
 
-#include <opencv2/calib3d.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/calib3d.hpp>
 
 namespace tofslam::sim {
 
@@ -130,9 +129,11 @@ void Rasterize(const std::vector<Quad>& quads_world, const Eigen::Isometry3d& T_
     };
     if (grid.regular) {
       const int u0 = std::max(0, static_cast<int>(std::floor(xmin * grid.fx + grid.cx)));
-      const int u1 = std::min(grid.width - 1, static_cast<int>(std::ceil(xmax * grid.fx + grid.cx)));
+      const int u1 =
+          std::min(grid.width - 1, static_cast<int>(std::ceil(xmax * grid.fx + grid.cx)));
       const int v0 = std::max(0, static_cast<int>(std::floor(ymin * grid.fy + grid.cy)));
-      const int v1 = std::min(grid.height - 1, static_cast<int>(std::ceil(ymax * grid.fy + grid.cy)));
+      const int v1 =
+          std::min(grid.height - 1, static_cast<int>(std::ceil(ymax * grid.fy + grid.cy)));
       for (int v = v0; v <= v1; ++v) {
         const double y = (v - grid.cy) / grid.fy;
         for (int u = u0; u <= u1; ++u) {

@@ -51,9 +51,9 @@ void ReadPose(YamlObject& parent, const std::string& key, Eigen::Isometry3d* T) 
 
 TextureType ParseTexture(YamlObject& m, const std::string& name) {
   static const std::map<std::string, TextureType> kinds = {
-      {"plain", TextureType::kPlain},     {"noise", TextureType::kNoise},
-      {"bricks", TextureType::kBricks},   {"stripes", TextureType::kStripes},
-      {"poster", TextureType::kPoster},   {"checker", TextureType::kChecker},
+      {"plain", TextureType::kPlain},   {"noise", TextureType::kNoise},
+      {"bricks", TextureType::kBricks}, {"stripes", TextureType::kStripes},
+      {"poster", TextureType::kPoster}, {"checker", TextureType::kChecker},
       {"tiles", TextureType::kTiles}};
   auto it = kinds.find(name);
   if (it == kinds.end()) {
@@ -119,8 +119,9 @@ void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
       YAML::Node oh;
       int k = 0;
       for (const YAML::Node& on : o.List("openings", &oh)) {
-        YamlObject op(on, file, "world.objects[" + std::to_string(index - 1) + "].openings[" +
-                                    std::to_string(k++) + "]");
+        YamlObject op(on, file,
+                      "world.objects[" + std::to_string(index - 1) + "].openings[" +
+                          std::to_string(k++) + "]");
         WallOpening wo;
         op.Get("at_m", &wo.at_m);
         op.Get("width_m", &wo.width_m);
@@ -204,7 +205,8 @@ void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
     cb.Get("period_s", &period);
     cb.Get("hold_s", &hold);
     if (!(square > 0) || corners[0] < 2 || corners[1] < 2) cb.Fail("square_m", "bad board size");
-    if (!(period > 0) || hold < 0 || hold > period) cb.Fail("hold_s", "need 0 <= hold_s <= period_s");
+    if (!(period > 0) || hold < 0 || hold > period)
+      cb.Fail("hold_s", "need 0 <= hold_s <= period_s");
     const int cols = static_cast<int>(corners[0]), rows = static_cast<int>(corners[1]);
     const double bw = (cols + 1) * square + 2 * margin, bh = (rows + 1) * square + 2 * margin;
     Mover mover;

@@ -72,7 +72,8 @@ Scenario LoadScenario(const std::string& path);
 // The `slip_bursts` and `depth_gaps` lists of a `faults` block (scenario files and truth.yaml).
 std::vector<SlipBurst> ReadSlipBursts(YamlObject& faults);
 std::vector<DepthGap> ReadDepthGaps(YamlObject& faults);
-std::vector<Kidnap> ReadKidnaps(YamlObject& faults);  // `kidnaps: [{start_s, duration_s, distance_m}]`
+std::vector<Kidnap> ReadKidnaps(
+    YamlObject& faults);  // `kidnaps: [{start_s, duration_s, distance_m}]`
 
 // Resolves --scenario: an existing path is used as is, otherwise NAME is looked up as
 // NAME.yaml in the bundled datasets/scenarios folder. Empty when not found.

@@ -30,8 +30,8 @@ struct Material {
   int checker_cols = 0;
   int checker_rows = 0;
   double checker_margin_m = 0.0;
-  int tag_id = -1;                   // kTag: tag36h11 id rendered
-  std::vector<uint8_t> tag_bitmap;   // kTag: tag_bitmap_size^2 grey values, row 0 at the top
+  int tag_id = -1;                  // kTag: tag36h11 id rendered
+  std::vector<uint8_t> tag_bitmap;  // kTag: tag_bitmap_size^2 grey values, row 0 at the top
   int tag_bitmap_size = 0;
   uint64_t layout_seed = 0;  // per-object texture layout (posters, noise); from the world seed
 };

@@ -33,7 +33,8 @@ void AddWall(Scene* scene, const Eigen::Vector2d& from, const Eigen::Vector2d& t
   auto P = [&](double u, double z) -> Eigen::Vector3d { return start + u * d + z * up; };
   auto piece = [&](double u0, double u1, double za, double zb) {
     if (u1 - u0 > 1e-9 && zb - za > 1e-9) {
-      scene->quads.push_back(MakeQuad(P(u0, za), (u1 - u0) * d, (zb - za) * up, material, u0, za - z0));
+      scene->quads.push_back(
+          MakeQuad(P(u0, za), (u1 - u0) * d, (zb - za) * up, material, u0, za - z0));
     }
   };
   std::sort(openings.begin(), openings.end(),
@@ -65,7 +66,8 @@ void AddBox(Scene* scene, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, 
   auto corner = [&](double x, double y, double z) {
     return Eigen::Vector3d(c + R * (Eigen::Vector3d(x, y, z) - c));
   };
-  const Eigen::Vector3d ex = R * Eigen::Vector3d(e.x(), 0, 0), ey = R * Eigen::Vector3d(0, e.y(), 0);
+  const Eigen::Vector3d ex = R * Eigen::Vector3d(e.x(), 0, 0),
+                        ey = R * Eigen::Vector3d(0, e.y(), 0);
   const Eigen::Vector3d ez(0, 0, e.z());
   scene->quads.push_back(MakeQuad(corner(lo.x(), lo.y(), lo.z()), ex, ez, material));
   scene->quads.push_back(MakeQuad(corner(lo.x(), hi.y(), lo.z()), ex, ez, material));
@@ -77,9 +79,9 @@ void AddBox(Scene* scene, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, 
 
 void AddHorizontal(Scene* scene, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double z,
                    int material) {
-  scene->quads.push_back(MakeQuad(Eigen::Vector3d(lo.x(), lo.y(), z),
-                                  Eigen::Vector3d(hi.x() - lo.x(), 0, 0),
-                                  Eigen::Vector3d(0, hi.y() - lo.y(), 0), material, lo.x(), lo.y()));
+  scene->quads.push_back(
+      MakeQuad(Eigen::Vector3d(lo.x(), lo.y(), z), Eigen::Vector3d(hi.x() - lo.x(), 0, 0),
+               Eigen::Vector3d(0, hi.y() - lo.y(), 0), material, lo.x(), lo.y()));
 }
 
 Eigen::Matrix3d FacingRotation(double yaw) {

@@ -12,7 +12,7 @@
 namespace tofslam::sim {
 
 struct WallOpening {
-  double at_m = 0.0;      // distance from `from` to the opening's first edge
+  double at_m = 0.0;  // distance from `from` to the opening's first edge
   double width_m = 0.9;
   double height_m = 2.0;
   double sill_m = 0.0;    // bottom of the opening above the wall's bottom (0: a door)

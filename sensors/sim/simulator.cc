@@ -159,7 +159,8 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
     for (std::thread& th : workers) th.join();
     for (size_t i = 0; i < images.size(); ++i) {
       const ColorImage& im = images[i];
-      if (motion.Carried(static_cast<double>(next_rgb + static_cast<long>(i)) / sc.rgb.rate_hz)) continue;
+      if (motion.Carried(static_cast<double>(next_rgb + static_cast<long>(i)) / sc.rgb.rate_hz))
+        continue;
       writer.AddColor(im, /*jpeg=*/true);
       ++result.color_frames;
     }
@@ -185,7 +186,8 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
     // The board's inner corner grid: cols x rows from the corner list.
     const auto& c = scene.chessboard_corners_board;
     int cols = 0;
-    while (cols < static_cast<int>(c.size()) && c[static_cast<size_t>(cols)].y() == c[0].y()) ++cols;
+    while (cols < static_cast<int>(c.size()) && c[static_cast<size_t>(cols)].y() == c[0].y())
+      ++cols;
     truth.chessboard_inner_cols = cols;
     truth.chessboard_inner_rows = cols > 0 ? static_cast<int>(c.size()) / cols : 0;
     truth.chessboard_square_m = c.size() > 1 ? c[1].x() - c[0].x() : 0.0;

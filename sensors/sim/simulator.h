@@ -28,8 +28,8 @@ struct SimOptions {
   double duration_s = 0.0;  // > 0: stop earlier than the scenario
   int threads = 2;          // colour rendering threads
   bool write_rgb = true;
-  bool sensor_noise = true;  // false: exact ToF, colour and wheel readings (tests)
-  Faults extra_faults;       // added to the scenario's own (command-line faults)
+  bool sensor_noise = true;      // false: exact ToF, colour and wheel readings (tests)
+  Faults extra_faults;           // added to the scenario's own (command-line faults)
   double survey_noise_m = -1.0;  // >= 0 overrides the scenario's landmark survey noise
   double survey_noise_deg = -1.0;
   // Called now and then with the fraction done and a short status.
@@ -46,8 +46,8 @@ struct SimResult {
 
 // The scene with the faults applied and the tag quads added, the truth that goes with it.
 // Throws std::invalid_argument for faults naming unknown tags.
-Scene PrepareScene(const Scenario& scenario, const Faults& faults, int seed,
-                   double survey_noise_m, double survey_noise_deg);
+Scene PrepareScene(const Scenario& scenario, const Faults& faults, int seed, double survey_noise_m,
+                   double survey_noise_deg);
 
 // Writes the run. Throws std::runtime_error / std::invalid_argument with a clear message.
 SimResult Simulate(const Scenario& scenario, const SimOptions& options);

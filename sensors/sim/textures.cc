@@ -15,7 +15,9 @@ float Hash01(int64_t x, int64_t y, uint64_t seed) {
          (1.0f / 16777216.0f);
 }
 
-float Luminance(const Eigen::Vector3f& c) { return 0.2126f * c.x() + 0.7152f * c.y() + 0.0722f * c.z(); }
+float Luminance(const Eigen::Vector3f& c) {
+  return 0.2126f * c.x() + 0.7152f * c.y() + 0.0722f * c.z();
+}
 
 Eigen::Vector3f Mix(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float w) {
   return a + (b - a) * w;
@@ -23,7 +25,8 @@ Eigen::Vector3f Mix(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float w)
 
 // Two octaves of value noise.
 float Fbm(double x, double y, uint64_t seed) {
-  return 0.65f * ValueNoise(x, y, seed) + 0.35f * ValueNoise(2.03 * x + 17.1, 2.03 * y + 5.3, seed + 1);
+  return 0.65f * ValueNoise(x, y, seed) +
+         0.35f * ValueNoise(2.03 * x + 17.1, 2.03 * y + 5.3, seed + 1);
 }
 
 Eigen::Vector3f Bricks(const Material& m, double u, double v) {
@@ -33,8 +36,8 @@ Eigen::Vector3f Bricks(const Material& m, double u, double v) {
   const double col = std::floor((u + shift) / bw);
   const double fu = u + shift - col * bw, fv = v - row * bh;
   if (fu < mortar || fv < mortar) return m.color_b;
-  const float k = 0.8f + 0.35f * Hash01(static_cast<int64_t>(col), static_cast<int64_t>(row),
-                                        m.layout_seed);
+  const float k =
+      0.8f + 0.35f * Hash01(static_cast<int64_t>(col), static_cast<int64_t>(row), m.layout_seed);
   const float grain = 0.9f + 0.2f * ValueNoise(u * 40.0, v * 40.0, m.layout_seed + 7);
   return m.color_a * (k * grain);
 }
@@ -44,8 +47,8 @@ Eigen::Vector3f Tiles(const Material& m, double u, double v) {
   const double fu = u - cu * m.scale_m, fv = v - cv * m.scale_m;
   const double grout = 0.04 * m.scale_m;
   if (fu < grout || fv < grout) return m.color_b;
-  const float k = 0.9f + 0.2f * Hash01(static_cast<int64_t>(cu), static_cast<int64_t>(cv),
-                                       m.layout_seed);
+  const float k =
+      0.9f + 0.2f * Hash01(static_cast<int64_t>(cu), static_cast<int64_t>(cv), m.layout_seed);
   return m.color_a * k;
 }
 
@@ -54,8 +57,8 @@ Eigen::Vector3f Poster(const Material& m, double u, double v) {
   const double cell = 2.5;
   const int64_t c = static_cast<int64_t>(std::floor(u / cell));
   const uint64_t h = HashInts(static_cast<uint64_t>(c), 99, m.layout_seed);
-  const Eigen::Vector3f wall = Mix(m.color_a, m.color_a * 0.85f,
-                                   ValueNoise(u * 3.0, v * 3.0, m.layout_seed + 3));
+  const Eigen::Vector3f wall =
+      Mix(m.color_a, m.color_a * 0.85f, ValueNoise(u * 3.0, v * 3.0, m.layout_seed + 3));
   if ((h & 3) == 0) return wall;  // a quarter of the cells stay bare
   const double w = 0.5 + 0.4 * ((h >> 8) & 255) / 255.0;
   const double ht = 0.5 + 0.4 * ((h >> 16) & 255) / 255.0;
@@ -103,18 +106,30 @@ float ValueNoise(double x, double y, uint64_t seed) {
 Texel ShadeMaterial(const Material& m, double u, double v, double s, double t) {
   Texel out;
   switch (m.texture) {
-    case TextureType::kPlain: out.rgb = m.color_a; break;
+    case TextureType::kPlain:
+      out.rgb = m.color_a;
+      break;
     case TextureType::kNoise:
       out.rgb = Mix(m.color_a, m.color_b, Fbm(u / m.scale_m, v / m.scale_m, m.layout_seed));
       break;
-    case TextureType::kBricks: out.rgb = Bricks(m, u, v); break;
+    case TextureType::kBricks:
+      out.rgb = Bricks(m, u, v);
+      break;
     case TextureType::kStripes:
       out.rgb = (static_cast<int64_t>(std::floor(u / m.scale_m)) & 1) ? m.color_b : m.color_a;
       break;
-    case TextureType::kPoster: out.rgb = Poster(m, u, v); break;
-    case TextureType::kChecker: out.rgb = Checker(m, u, v); break;
-    case TextureType::kTiles: out.rgb = Tiles(m, u, v); break;
-    case TextureType::kTag: out.rgb = TagColor(m, s, t); break;
+    case TextureType::kPoster:
+      out.rgb = Poster(m, u, v);
+      break;
+    case TextureType::kChecker:
+      out.rgb = Checker(m, u, v);
+      break;
+    case TextureType::kTiles:
+      out.rgb = Tiles(m, u, v);
+      break;
+    case TextureType::kTag:
+      out.rgb = TagColor(m, s, t);
+      break;
   }
   out.rgb = out.rgb.cwiseMax(0.0f).cwiseMin(1.0f);
   out.nir = m.nir_reflectivity >= 0 ? static_cast<float>(m.nir_reflectivity)

@@ -78,16 +78,15 @@ DepthFrame TofRenderer::Render(const std::vector<Quad>& quads,
         amplitude = std::max(0.0, amplitude + rng.Gauss(config_.amplitude_noise));
       }
       const size_t pix = static_cast<size_t>(v) * W + u;
-      frame.amplitude.data[pix] =
-          static_cast<uint16_t>(std::min(65535.0, std::round(amplitude)));
+      frame.amplitude.data[pix] = static_cast<uint16_t>(std::min(65535.0, std::round(amplitude)));
       if (amplitude < tof_.amplitude_threshold || range < tof_.min_range_m ||
           range > tof_.max_range_m) {
         continue;
       }
       const Eigen::Vector2d& c = centres_.xy[pix];
       const double z = range / std::sqrt(c.x() * c.x() + c.y() * c.y() + 1.0);
-      frame.depth.data[pix] = static_cast<uint16_t>(
-          std::clamp(std::round(z * tof_.depth_scale_per_m), 0.0, 65535.0));
+      frame.depth.data[pix] =
+          static_cast<uint16_t>(std::clamp(std::round(z * tof_.depth_scale_per_m), 0.0, 65535.0));
     }
   }
   return frame;

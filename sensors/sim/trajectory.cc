@@ -49,8 +49,7 @@ Trajectory Trajectory::Build(const PathConfig& config) {
     }
     for (size_t i = 0; i < (config.closed ? n : n - 1); ++i) {
       if (used[i] > (w[(i + 1) % n] - w[i]).norm() + 1e-9) {
-        throw std::invalid_argument("corner_radius_m too large for path edge " +
-                                    std::to_string(i));
+        throw std::invalid_argument("corner_radius_m too large for path edge " + std::to_string(i));
       }
     }
     double heading = std::atan2(dir(0).y(), dir(0).x());

@@ -70,65 +70,116 @@ struct Case {
 TEST(BadInputCatalogue, EveryToolRejectsBrokenInputClearly) {
   if (!fs::exists(kBin + "/slam_offline")) GTEST_SKIP() << "tools not built in " << kBin;
   std::vector<Case> cases = {
-      {"missing run", [](auto, auto) { return kBin + "/run_info /nonexistent/run"; },
+      {"missing run",
+       [](auto, auto) { return kBin + "/run_info /nonexistent/run"; },
        {"/nonexistent/run:0:", "does not exist"}},
-      {"empty depth.txt", [](auto run, auto) {
+      {"empty depth.txt",
+       [](auto run, auto) {
          WriteAll(run + "/depth.txt", "# stamp path\n");
-         return kBin + "/run_info " + run; }, {"depth.txt:1:", "lists no images"}},
-      {"absurd focal length", [](auto run, auto) {
-         WriteAll(run + "/run.yaml", std::regex_replace(ReadAll(run + "/run.yaml"),
-                                                         std::regex("fx_px: 10\n"), "fx_px: 100000\n", std::regex_constants::format_first_only));
-         return kBin + "/run_info " + run; }, {"run.yaml:", "tof.intrinsics.fx_px", "field of view"}},
-      {"tiny focal length", [](auto run, auto out) {
-         WriteAll(run + "/run.yaml", std::regex_replace(ReadAll(run + "/run.yaml"),
-                                                         std::regex("fx_px: 10\n"), "fx_px: 0.001\n", std::regex_constants::format_first_only));
-         return kBin + "/slam_offline " + run + " --out " + out + " --no-progress"; }, {"field of view"}},
-      {"huge images", [](auto run, auto) {
-         WriteAll(run + "/run.yaml", std::regex_replace(ReadAll(run + "/run.yaml"),
-                                                         std::regex("width_px: 8\n"), "width_px: 100000\n", std::regex_constants::format_first_only));
-         return kBin + "/run_info " + run; }, {"width_px", "at most 16384"}},
-      {"no run.yaml", [](auto run, auto) {
+         return kBin + "/run_info " + run;
+       },
+       {"depth.txt:1:", "lists no images"}},
+      {"absurd focal length",
+       [](auto run, auto) {
+         WriteAll(run + "/run.yaml",
+                  std::regex_replace(ReadAll(run + "/run.yaml"), std::regex("fx_px: 10\n"),
+                                     "fx_px: 100000\n", std::regex_constants::format_first_only));
+         return kBin + "/run_info " + run;
+       },
+       {"run.yaml:", "tof.intrinsics.fx_px", "field of view"}},
+      {"tiny focal length",
+       [](auto run, auto out) {
+         WriteAll(run + "/run.yaml",
+                  std::regex_replace(ReadAll(run + "/run.yaml"), std::regex("fx_px: 10\n"),
+                                     "fx_px: 0.001\n", std::regex_constants::format_first_only));
+         return kBin + "/slam_offline " + run + " --out " + out + " --no-progress";
+       },
+       {"field of view"}},
+      {"huge images",
+       [](auto run, auto) {
+         WriteAll(
+             run + "/run.yaml",
+             std::regex_replace(ReadAll(run + "/run.yaml"), std::regex("width_px: 8\n"),
+                                "width_px: 100000\n", std::regex_constants::format_first_only));
+         return kBin + "/run_info " + run;
+       },
+       {"width_px", "at most 16384"}},
+      {"no run.yaml",
+       [](auto run, auto) {
          fs::remove(run + "/run.yaml");
          fs::remove(run + "/rgb.txt");
-         return kBin + "/run_info " + run; }, {"run.yaml:0:", "not a run directory"}},
-      {"unknown tag family", [](auto run, auto out) {
+         return kBin + "/run_info " + run;
+       },
+       {"run.yaml:0:", "not a run directory"}},
+      {"unknown tag family",
+       [](auto run, auto out) {
          WriteAll(run + "/landmarks.yaml", "family: tag99zz\ntags: []\n");
-         return kBin + "/slam_offline " + run + " --no-progress --out " + out; },
+         return kBin + "/slam_offline " + run + " --no-progress --out " + out;
+       },
        {"landmarks.yaml:1:", "family", "unknown tag family 'tag99zz'"}},
-      {"negative landmark id", [](auto run, auto out) {
-         WriteAll(run + "/landmarks.yaml", "tags:\n  - {id: -5, T_world_tag: {translation_m: [0, 0, 0], quaternion_xyzw: [0, 0, 0, 1]}}\n");
-         return kBin + "/slam_offline " + run + " --no-progress --out " + out; },
+      {"negative landmark id",
+       [](auto run, auto out) {
+         WriteAll(run + "/landmarks.yaml",
+                  "tags:\n  - {id: -5, T_world_tag: {translation_m: [0, 0, 0], quaternion_xyzw: "
+                  "[0, 0, 0, 1]}}\n");
+         return kBin + "/slam_offline " + run + " --no-progress --out " + out;
+       },
        {"landmarks.yaml:2:", "tags[0].id", "-5"}},
-      {"map resolution 1 mm", [](auto run, auto out) {
+      {"map resolution 1 mm",
+       [](auto run, auto out) {
          WriteAll(run + "/cfg.yaml", "mode: window\nmap:\n  resolution_m: 0.001\n");
-         return kBin + "/slam_offline " + run + " --no-progress --config " + run + "/cfg.yaml --out " + out; },
+         return kBin + "/slam_offline " + run + " --no-progress --config " + run +
+                "/cfg.yaml --out " + out;
+       },
        {"cfg.yaml:3:", "map.resolution_m must be in [0.01, 10]"}},
-      {"duplicate config key", [](auto run, auto out) {
+      {"duplicate config key",
+       [](auto run, auto out) {
          WriteAll(run + "/cfg.yaml", "mode: window\nmode: kf\n");
-         return kBin + "/slam_offline " + run + " --no-progress --config " + run + "/cfg.yaml --out " + out; },
+         return kBin + "/slam_offline " + run + " --no-progress --config " + run +
+                "/cfg.yaml --out " + out;
+       },
        {"cfg.yaml:2:", "mode: duplicate key"}},
-      {"zero information", [](auto run, auto out) {
-         WriteAll(run + "/g.g2o", "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 0 0 0 0 0 0\n");
-         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o"; },
+      {"zero information",
+       [](auto run, auto out) {
+         WriteAll(run + "/g.g2o",
+                  "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 0 0 0 0 0 0 0\n");
+         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o";
+       },
        {"g.g2o:2:", "not positive definite"}},
-      {"self-loop edge", [](auto run, auto out) {
-         WriteAll(run + "/g.g2o", "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nEDGE_SE3:QUAT 0 0 1 0 0 0 0 0 1 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n");
-         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o"; },
+      {"self-loop edge",
+       [](auto run, auto out) {
+         WriteAll(run + "/g.g2o",
+                  "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nEDGE_SE3:QUAT 0 0 1 0 0 0 0 0 1 1 0 0 0 0 0 1 "
+                  "0 0 0 0 1 0 0 0 1 0 0 1 0 1\n");
+         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o";
+       },
        {"g.g2o:2:", "connects a vertex to itself"}},
-      {"degenerate Sim(3)", [](auto run, auto) {
-         WriteAll(run + "/est.tum", "0.0 1 1 1 0 0 0 1\n0.1 1 1 1 0 0 0 1\n0.2 1 1 1 0 0 0 1\n0.3 1 1 1 0 0 0 1\n");
-         return kBin + "/trajectory_eval " + run + "/groundtruth.txt " + run + "/est.tum --sim3"; },
+      {"degenerate Sim(3)",
+       [](auto run, auto) {
+         WriteAll(run + "/est.tum",
+                  "0.0 1 1 1 0 0 0 1\n0.1 1 1 1 0 0 0 1\n0.2 1 1 1 0 0 0 1\n0.3 1 1 1 0 0 0 1\n");
+         return kBin + "/trajectory_eval " + run + "/groundtruth.txt " + run + "/est.tum --sim3";
+       },
        {"4 pairs associated", "Sim(3) alignment is degenerate"}},
-      {"negative duration", [](auto, auto out) {
-         return kBin + "/tofslam_simulate --scenario corridor_loop --seed 1 --duration -5 --out " + out + "/sim"; },
+      {"negative duration",
+       [](auto, auto out) {
+         return kBin + "/tofslam_simulate --scenario corridor_loop --seed 1 --duration -5 --out " +
+                out + "/sim";
+       },
        {"--duration"}},
-      {"negative rate", [](auto run, auto out) {
-         return kBin + "/slam_live --source replay:" + run + " --rate -1 --out " + out; }, {"--rate"}},
-      {"7-Scenes without intrinsics", [](auto run, auto out) {
+      {"negative rate",
+       [](auto run, auto out) {
+         return kBin + "/slam_live --source replay:" + run + " --rate -1 --out " + out;
+       },
+       {"--rate"}},
+      {"7-Scenes without intrinsics",
+       [](auto run, auto out) {
          const std::string src = run + "/7s";
          fs::create_directories(src);
-         fs::copy_file(run + "/depth/" + Listing(run + "/depth").begin()->c_str(), src + "/frame-000000.depth.png");
-         return kBin + "/run_import --format 7scenes " + src + " " + out + "/imported"; },
+         fs::copy_file(run + "/depth/" + Listing(run + "/depth").begin()->c_str(),
+                       src + "/frame-000000.depth.png");
+         return kBin + "/run_import --format 7scenes " + src + " " + out + "/imported";
+       },
        {"camera-intrinsics.txt:0:", "missing"}},
   };
   for (const Case& c : cases) {
@@ -140,7 +191,8 @@ TEST(BadInputCatalogue, EveryToolRejectsBrokenInputClearly) {
     const Outcome o = RunCommand(c.command(run, out));
     EXPECT_NE(o.exit_code, 0) << o.output;
     EXPECT_LT(o.exit_code, 128) << "killed by a signal: " << o.output;
-    for (const std::string& m : c.message) EXPECT_NE(o.output.find(m), std::string::npos) << m << " in:\n" << o.output;
+    for (const std::string& m : c.message)
+      EXPECT_NE(o.output.find(m), std::string::npos) << m << " in:\n" << o.output;
     EXPECT_EQ(Listing(out), before) << "half output in " << out;
     EXPECT_EQ(ReadAll(out + "/report.json"), "{\"earlier\": true}\n");
   }
@@ -184,8 +236,8 @@ TEST(BadInputCatalogue, SlamLiveStopsWhileIdleAndCountsRejectedLines) {
       "bash -c '" + kBin + "/slam_live --no-status --source udp:127.0.0.1:" + std::to_string(port) +
       " --calibration " + run + "/run.yaml --out " + out + " & p=$!; sleep 4; " +
       "printf \"10.00 0 0\\n\"" + udp + "; sleep 0.05; printf \"1000010 10000 10000\\n\"" + udp +
-      "; sleep 0.05; printf \"10.10 5 5\\n\"" + udp + "; sleep 0.05; printf \"10.20 10 10\\n\"" + udp +
-      "; sleep 1; t0=$(date +%s%N); kill -INT $p; wait $p; rc=$?; " +
+      "; sleep 0.05; printf \"10.10 5 5\\n\"" + udp + "; sleep 0.05; printf \"10.20 10 10\\n\"" +
+      udp + "; sleep 1; t0=$(date +%s%N); kill -INT $p; wait $p; rc=$?; " +
       "echo \"rc=$rc ms=$(( ($(date +%s%N) - t0) / 1000000 ))\"'";
   const Outcome o = RunCommand(script);
   std::smatch m;
@@ -208,9 +260,10 @@ TEST(BadInputCatalogue, KilledRecordingIsAValidRun) {
   const std::string run = testing::WriteTinyRun("rec");
   const std::string out = testing::MakeTempDir("rec-out");
   const std::string rec = out + "/recording";
-  const Outcome o = RunCommand("bash -c '" + kBin + "/slam_live --no-status --rate 0.5 --source replay:" + run +
-                        " --out " + out + "/live --record " + rec + " & p=$!; for i in $(seq 200); do [ -f " + rec +
-                        "/depth.txt ] && break; sleep 0.05; done; sleep 0.2; kill -KILL $p; wait $p; true'");
+  const Outcome o = RunCommand(
+      "bash -c '" + kBin + "/slam_live --no-status --rate 0.5 --source replay:" + run + " --out " +
+      out + "/live --record " + rec + " & p=$!; for i in $(seq 200); do [ -f " + rec +
+      "/depth.txt ] && break; sleep 0.05; done; sleep 0.2; kill -KILL $p; wait $p; true'");
   ASSERT_TRUE(fs::exists(rec + "/run.yaml")) << o.output;
   const Outcome info = RunCommand(kBin + "/run_info " + rec);
   EXPECT_EQ(info.exit_code, 0) << info.output;

@@ -21,7 +21,8 @@ namespace {
 
 // Runs the binary with `args`, stdout and stderr to `log`; returns the exit status.
 int RunIcpOdometry(const std::string& args, const std::string& log) {
-  const std::string cmd = std::string(TOFSLAM_BIN_DIR) + "/icp_odometry " + args + " > " + log + " 2>&1";
+  const std::string cmd =
+      std::string(TOFSLAM_BIN_DIR) + "/icp_odometry " + args + " > " + log + " 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -55,7 +56,8 @@ TEST(IcpOdometryApp, CorridorRunGivesOnePosePerDepthFrameFromTheGroundTruthStart
   // is unobservable to ICP and rests on the constant-velocity guess (ATE 2.2 m over these 12 s;
   // the pipeline takes that motion from the wheels). Accuracy is checked on real frames below.
   const eval::TrajectoryErrors e = eval::EvaluateTrajectory(gt, traj, {});
-  std::printf("icp_odometry, 12 s simulated corridor: ATE %.3f m over %zu poses\n", e.ate_rmse_m, e.pairs);
+  std::printf("icp_odometry, 12 s simulated corridor: ATE %.3f m over %zu poses\n", e.ate_rmse_m,
+              e.pairs);
   EXPECT_EQ(e.pairs, traj.size());
 }
 
@@ -73,15 +75,18 @@ TEST(IcpOdometryApp, RealSevenScenesFramesWithinFiveCentimetres) {
   if (!std::filesystem::exists(src + "/frame-000000.depth.png"))
     GTEST_SKIP() << "no 7-Scenes frames in " << src;
   const std::string dir = testing::MakeTempDir("icp-odometry-7scenes");
-  const std::string import = std::string(TOFSLAM_BIN_DIR) + "/run_import --format 7scenes " + src + " " +
-                             dir + "/run > " + dir + "/import.txt 2>&1";
+  const std::string import = std::string(TOFSLAM_BIN_DIR) + "/run_import --format 7scenes " + src +
+                             " " + dir + "/run > " + dir + "/import.txt 2>&1";
   ASSERT_EQ(std::system(import.c_str()), 0) << ReadAll(dir + "/import.txt");
-  const std::string args = dir + "/run --out " + dir + "/traj.tum --max-frames " + std::to_string(kSevenScenesFrames);
+  const std::string args =
+      dir + "/run --out " + dir + "/traj.tum --max-frames " + std::to_string(kSevenScenesFrames);
   ASSERT_EQ(RunIcpOdometry(args, dir + "/log.txt"), 0) << ReadAll(dir + "/log.txt");
   const std::vector<StampedPose> traj = ReadTumFile(dir + "/traj.tum");
   ASSERT_EQ(traj.size(), kSevenScenesFrames);
-  const eval::TrajectoryErrors e = eval::EvaluateTrajectory(ReadTumFile(dir + "/run/groundtruth.txt"), traj, {});
-  std::printf("icp_odometry, 7-Scenes redkitchen %zu frames: ATE %.4f m\n", kSevenScenesFrames, e.ate_rmse_m);
+  const eval::TrajectoryErrors e =
+      eval::EvaluateTrajectory(ReadTumFile(dir + "/run/groundtruth.txt"), traj, {});
+  std::printf("icp_odometry, 7-Scenes redkitchen %zu frames: ATE %.4f m\n", kSevenScenesFrames,
+              e.ate_rmse_m);
   EXPECT_EQ(e.pairs, kSevenScenesFrames);
   EXPECT_LT(e.ate_rmse_m, 0.05);
 }
@@ -90,7 +95,8 @@ TEST(IcpOdometryApp, MissingRunIsAClearErrorAndWritesNothing) {
   const std::string out_dir = testing::MakeTempDir("icp-odometry-bad");
   const std::string missing = out_dir + "/no_such_run";
   EXPECT_NE(RunIcpOdometry(missing + " --out " + out_dir + "/traj.tum", out_dir + "/log.txt"), 0);
-  EXPECT_NE(ReadAll(out_dir + "/log.txt").find("no_such_run"), std::string::npos) << ReadAll(out_dir + "/log.txt");
+  EXPECT_NE(ReadAll(out_dir + "/log.txt").find("no_such_run"), std::string::npos)
+      << ReadAll(out_dir + "/log.txt");
   EXPECT_FALSE(std::filesystem::exists(out_dir + "/traj.tum"));
 }
 

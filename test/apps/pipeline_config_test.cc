@@ -17,7 +17,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / ("tofslam_config_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("tofslam_config_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path p = dir / name;
   std::ofstream(p) << text;
@@ -96,14 +97,13 @@ TEST(PipelineConfig, SetOverridesOneFieldThroughTheStrictReader) {
   EXPECT_NE(message("tag_detection=sometimes").find("expected one of predicted, always"),
             std::string::npos);
   EXPECT_NE(message("icp.max_iterations").find("expected key.path=value"), std::string::npos);
-  EXPECT_NE(message("keyframes.min_translation_m=-1").find("min_translation_m"),
-            std::string::npos);
+  EXPECT_NE(message("keyframes.min_translation_m=-1").find("min_translation_m"), std::string::npos);
 }
 
 TEST(PipelineConfig, BadSectionValueNamesFileAndLine) {
-  const std::string path =
-      WriteTemp("bad.yaml", "mode: window\nicp_cloud:\n  decimation: 2\nkeyframes:\n"
-                            "  min_translation_m: -0.5\n");
+  const std::string path = WriteTemp("bad.yaml",
+                                     "mode: window\nicp_cloud:\n  decimation: 2\nkeyframes:\n"
+                                     "  min_translation_m: -0.5\n");
   PipelineConfig c;
   try {
     LoadPipelineConfig(path, &c);
@@ -113,7 +113,8 @@ TEST(PipelineConfig, BadSectionValueNamesFileAndLine) {
     EXPECT_NE(std::string(e.what()).find("keyframes.min_translation_m"), std::string::npos)
         << e.what();
   }
-  const std::string unknown = WriteTemp("unknown.yaml", "landmark_observer:\n  refine:\n    regoin_scale: 2\n");
+  const std::string unknown =
+      WriteTemp("unknown.yaml", "landmark_observer:\n  refine:\n    regoin_scale: 2\n");
   try {
     LoadPipelineConfig(unknown, &c);
     FAIL() << "accepted an unknown key";

@@ -34,7 +34,8 @@ bool ColourNear(const cv::Mat& img, std::array<double, 2> px, const std::array<u
     for (int dx = -r; dx <= r; ++dx) {
       const int c = static_cast<int>(std::lround(px[0])) + dx;
       const int w = static_cast<int>(std::lround(px[1])) + dy;
-      if (c >= 0 && w >= 0 && c < img.cols && w < img.rows && Near(img.at<cv::Vec3b>(w, c), rgb, 40)) {
+      if (c >= 0 && w >= 0 && c < img.cols && w < img.rows &&
+          Near(img.at<cv::Vec3b>(w, c), rgb, 40)) {
         return true;
       }
     }
@@ -85,8 +86,10 @@ TEST(PlotPng, LinePlotDrawsEachSeriesAtItsData) {
   EXPECT_GT(b_hits, 80u);
   EXPECT_LT(b_hits, 185u);
   // Far from any series (the data-area corner opposite the data) the page is background or grid.
-  const auto empty_px = L.ToPixel(L.x_min + 0.02 * (L.x_max - L.x_min), L.y_max - 0.3 * (L.y_max - L.y_min));
-  const cv::Vec3b bg = img.at<cv::Vec3b>(static_cast<int>(empty_px[1]), static_cast<int>(empty_px[0]));
+  const auto empty_px =
+      L.ToPixel(L.x_min + 0.02 * (L.x_max - L.x_min), L.y_max - 0.3 * (L.y_max - L.y_min));
+  const cv::Vec3b bg =
+      img.at<cv::Vec3b>(static_cast<int>(empty_px[1]), static_cast<int>(empty_px[0]));
   EXPECT_GT(bg[0] + bg[1] + bg[2], 3 * 200);
   // Text (title, tick numbers) is drawn in dark grey above the data area and left of it.
   const cv::Mat title_strip = img(cv::Rect(0, 0, img.cols, L.top_px));
@@ -116,7 +119,8 @@ TEST(PlotPng, FlatEmptyAndBrokenSeriesDoNotCrash) {
   Series bad{"bad", PaletteColor(0), {0, 1}, {0}, false};
   EXPECT_THROW(LinePlotPng(dir + "/bad.png", "", "", "", {bad}, false), std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir + "/bad.png"));
-  EXPECT_THROW(LinePlotPng("/nonexistent_dir/x.png", "", "", "", {flat}, false), std::runtime_error);
+  EXPECT_THROW(LinePlotPng("/nonexistent_dir/x.png", "", "", "", {flat}, false),
+               std::runtime_error);
 }
 
 TEST(PlotPng, BarChartHasOneBarPerSeriesAndGroup) {
@@ -145,10 +149,12 @@ TEST(PlotPng, ManyGroupsWithLongNamesStillRender) {
   const std::string dir = TempDir("many");
   std::vector<std::string> groups;
   std::vector<Series> bars;
-  for (int m = 0; m < 4; ++m) bars.push_back({"mode " + std::to_string(m), PaletteColor(m), {}, {}, false});
+  for (int m = 0; m < 4; ++m)
+    bars.push_back({"mode " + std::to_string(m), PaletteColor(m), {}, {}, false});
   for (int g = 0; g < 12; ++g) {
     groups.push_back("corridor_loop_wheel_slip_seed" + std::to_string(g));
-    for (int m = 0; m < 4; ++m) bars[m].y.push_back(m == 3 && g == 4 ? NAN : 0.05 * (g + 1) / (m + 1));
+    for (int m = 0; m < 4; ++m)
+      bars[m].y.push_back(m == 3 && g == 4 ? NAN : 0.05 * (g + 1) / (m + 1));
   }
   BarChartPng(dir + "/many.png", "ATE per mode and run", "ATE RMSE [m]", groups, bars);
   const cv::Mat img = cv::imread(dir + "/many.png");

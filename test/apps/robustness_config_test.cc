@@ -42,20 +42,21 @@ TEST(RobustnessConfig, DefaultsAreOn) {
 }
 
 TEST(RobustnessConfig, EveryKeyIsRead) {
-  const std::string path = WriteConfig("all.yaml",
-                                       "odometry_consistency:\n"
-                                       "  enabled: false\n"
-                                       "  min_information_ratio: 0.25\n"
-                                       "  false_alarm_probability: 0.01\n"
-                                       "  inflation_factor: 100\n"
-                                       "  max_encoder_gap_s: 0.3\n"
-                                       "  max_guess_extrapolation_s: 2\n"
-                                       "window:\n"
-                                       "  relocalization: {enabled: false, min_tags: 3, min_keyframes_single_tag: 6,\n"
-                                       "                   agreement_m: 0.1, agreement_deg: 2, max_age_s: 5,\n"
-                                       "                   single_tag_max_correction_m: 1.5, max_lost_keyframes: 7}\n"
-                                       "kf:\n"
-                                       "  relocalization: {enabled: false, min_tags: 4}\n");
+  const std::string path =
+      WriteConfig("all.yaml",
+                  "odometry_consistency:\n"
+                  "  enabled: false\n"
+                  "  min_information_ratio: 0.25\n"
+                  "  false_alarm_probability: 0.01\n"
+                  "  inflation_factor: 100\n"
+                  "  max_encoder_gap_s: 0.3\n"
+                  "  max_guess_extrapolation_s: 2\n"
+                  "window:\n"
+                  "  relocalization: {enabled: false, min_tags: 3, min_keyframes_single_tag: 6,\n"
+                  "                   agreement_m: 0.1, agreement_deg: 2, max_age_s: 5,\n"
+                  "                   single_tag_max_correction_m: 1.5, max_lost_keyframes: 7}\n"
+                  "kf:\n"
+                  "  relocalization: {enabled: false, min_tags: 4}\n");
   PipelineConfig c;
   ASSERT_EQ(LoadError(path, &c), "");
   const frontend::OdometryConsistencyConfig& o = c.odometry_consistency;
@@ -83,22 +84,27 @@ TEST(RobustnessConfig, BadValuesNameFileLineAndField) {
     std::string yaml, expected;
   };
   const std::vector<Case> cases = {
-      {"odometry_consistency:\n  min_information_ratio: -1\n", ":2: odometry_consistency.min_information_ratio"},
+      {"odometry_consistency:\n  min_information_ratio: -1\n",
+       ":2: odometry_consistency.min_information_ratio"},
       {"odometry_consistency:\n  enabled: true\n  false_alarm_probability: 2\n",
        ":3: odometry_consistency.false_alarm_probability"},
-      {"odometry_consistency:\n  inflation_factor: 0.5\n", ":2: odometry_consistency.inflation_factor"},
-      {"odometry_consistency:\n  max_encoder_gap_s: -0.1\n", ":2: odometry_consistency.max_encoder_gap_s"},
+      {"odometry_consistency:\n  inflation_factor: 0.5\n",
+       ":2: odometry_consistency.inflation_factor"},
+      {"odometry_consistency:\n  max_encoder_gap_s: -0.1\n",
+       ":2: odometry_consistency.max_encoder_gap_s"},
       {"odometry_consistency:\n  max_guess_extrapolation_s: -2\n",
        ":2: odometry_consistency.max_guess_extrapolation_s"},
       {"odometry_consistency:\n  slip_gate: 3\n", "slip_gate"},
       {"window:\n  relocalization:\n    min_tags: 1\n", ":3: window.relocalization.min_tags"},
       {"window:\n  relocalization:\n    agreement_m: 0\n", ":3: window.relocalization.agreement_m"},
       {"kf:\n  relocalization:\n    agreement_deg: 200\n", ":3: kf.relocalization.agreement_deg"},
-      {"kf:\n  relocalization:\n    min_keyframes_single_tag: 1\n", ":3: kf.relocalization.min_keyframes_single_tag"},
+      {"kf:\n  relocalization:\n    min_keyframes_single_tag: 1\n",
+       ":3: kf.relocalization.min_keyframes_single_tag"},
       {"kf:\n  relocalization:\n    max_age_s: -1\n", ":3: kf.relocalization.max_age_s"},
       {"window:\n  relocalization:\n    single_tag_max_correction_m: 0\n",
        ":3: window.relocalization.single_tag_max_correction_m"},
-      {"window:\n  relocalization:\n    max_lost_keyframes: -1\n", ":3: window.relocalization.max_lost_keyframes"},
+      {"window:\n  relocalization:\n    max_lost_keyframes: -1\n",
+       ":3: window.relocalization.max_lost_keyframes"},
       {"kf:\n  relocalization:\n    enabled: maybe\n", ":3: kf.relocalization.enabled"},
   };
   int i = 0;

@@ -63,8 +63,7 @@ pid_t StartLive(const std::vector<std::string>& args, const std::string& log) {
 // Waits for the child at most `timeout_s` (then kills it); returns its exit status, or -1 when
 // it did not exit normally.
 int WaitLive(pid_t pid, double timeout_s) {
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   int status = 0;
   while (::waitpid(pid, &status, WNOHANG) == 0) {
     if (std::chrono::steady_clock::now() > deadline) {
@@ -141,10 +140,10 @@ TEST(SlamLive, ReplayAtSensorRateMatchesOfflineAndRecordingReplaysToTheSameTraje
   // slower than real time) must not turn this correctness test into a timing one. Zero drops at
   // the default queue depth on the Release build is a measured figure (README / issue note);
   // the overload test checks that drops happen and are counted.
-  const pid_t pid = StartLive({"--source", "replay:" + CorridorRun(), "--rate", "1", "--out",
-                               out + "/live", "--record", rec, "--no-status", "--depth-queue",
-                               "100000"},
-                              out + "/log.txt");
+  const pid_t pid =
+      StartLive({"--source", "replay:" + CorridorRun(), "--rate", "1", "--out", out + "/live",
+                 "--record", rec, "--no-status", "--depth-queue", "100000"},
+                out + "/log.txt");
   ASSERT_EQ(WaitLive(pid, 240.0), 0) << ReadAll(out + "/log.txt");
   ExpectCompleteOutputs(out + "/live");
 
@@ -178,10 +177,9 @@ TEST(SlamLive, ReplayAtSensorRateMatchesOfflineAndRecordingReplaysToTheSameTraje
 // voxels of the default 5 cm) keep the mapping queue full, so the pipeline waits on it.
 TEST(SlamLive, OverloadDropsDepthFramesKeepsMemoryBoundedAndEndsWithValidOutputs) {
   const std::string out = TempDir("overload");
-  const pid_t pid =
-      StartLive({"--source", "replay:" + CorridorRun(), "--rate", "20", "--out", out + "/live",
-                 "--set", "map.resolution_m=0.01", "--no-status"},
-                out + "/log.txt");
+  const pid_t pid = StartLive({"--source", "replay:" + CorridorRun(), "--rate", "20", "--out",
+                               out + "/live", "--set", "map.resolution_m=0.01", "--no-status"},
+                              out + "/log.txt");
   ASSERT_EQ(WaitLive(pid, 240.0), 0) << ReadAll(out + "/log.txt");
   ExpectCompleteOutputs(out + "/live");
   const nlohmann::json stats = ReadJson(out + "/live/live_stats.json");
@@ -195,9 +193,9 @@ TEST(SlamLive, OverloadDropsDepthFramesKeepsMemoryBoundedAndEndsWithValidOutputs
 
 TEST(SlamLive, SigintMidRunLeavesCompleteMapAndTrajectory) {
   const std::string out = TempDir("sigint");
-  const pid_t pid = StartLive({"--source", "replay:" + CorridorRun(), "--rate", "1", "--out",
-                               out + "/live", "--no-status"},
-                              out + "/log.txt");
+  const pid_t pid = StartLive(
+      {"--source", "replay:" + CorridorRun(), "--rate", "1", "--out", out + "/live", "--no-status"},
+      out + "/log.txt");
   // Interrupt half way through the 8 s run.
   std::this_thread::sleep_for(std::chrono::seconds(4));
   ASSERT_EQ(::kill(pid, SIGINT), 0);

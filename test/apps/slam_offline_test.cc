@@ -1,6 +1,7 @@
 // End to end: a short simulated run through slam_offline's RunOffline: trajectory near the
 // ground truth, map files that OctoMap's own readers load, occupied walls and a free interior,
-// a 2D grid whose occupied cells lie on the scenario's walls, a parsable PLY, a complete report -- and bad input that ends with a clear error and no output.
+// a 2D grid whose occupied cells lie on the scenario's walls, a parsable PLY, a complete report --
+// and bad input that ends with a clear error and no output.
 #include <gtest/gtest.h>
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
@@ -8,8 +9,8 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "apps/pipeline/offline_runner.h"
@@ -119,7 +120,8 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   std::ifstream written_report(out + "/report.json");
   const nlohmann::json written = nlohmann::json::parse(written_report, nullptr, false);
   ASSERT_TRUE(written.contains("grid"));
-  EXPECT_EQ(written["grid"]["occupied_cells"].get<size_t>(), grid.Count(map::OccupancyGrid::kOccupied));
+  EXPECT_EQ(written["grid"]["occupied_cells"].get<size_t>(),
+            grid.Count(map::OccupancyGrid::kOccupied));
   size_t on_wall = 0, free_on_wall = 0;
   for (int y = 0; y < grid.height; ++y) {
     for (int x = 0; x < grid.width; ++x) {
@@ -153,7 +155,8 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   }
   EXPECT_EQ(vertices, r.report["map"]["occupied_voxels"].get<size_t>());
   EXPECT_EQ(fs::file_size(out + "/map.ply"), header_bytes + vertices * 15);
-  for (const char* f : {"keyframes.tum", "map_top.png", "map_side.png", "map_grid.pgm", "map_grid.png"}) {
+  for (const char* f :
+       {"keyframes.tum", "map_top.png", "map_side.png", "map_grid.pgm", "map_grid.png"}) {
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }
   for (const auto& e : fs::directory_iterator(out)) {

@@ -6,8 +6,8 @@
 
 #include <stdexcept>
 
-#include "backend/keyframe_graph_batch.h"
 #include "backend/kalman_filter.h"
+#include "backend/keyframe_graph_batch.h"
 #include "backend/sliding_window_smoother.h"
 #include "synthetic_run.h"
 
@@ -21,7 +21,8 @@ using testing::SyntheticConfig;
 
 TEST(Estimators, FactoryModesAndUnknownMode) {
   EstimatorOptions o;
-  for (const std::string& mode : EstimatorModes()) EXPECT_EQ(CreateEstimator(mode, o)->Name(), mode);
+  for (const std::string& mode : EstimatorModes())
+    EXPECT_EQ(CreateEstimator(mode, o)->Name(), mode);
   EXPECT_THROW(CreateEstimator("ukf", o), std::invalid_argument);
   o.window.window_size = 1;
   EXPECT_THROW(CreateEstimator("window", o), std::invalid_argument);
@@ -84,8 +85,14 @@ TEST(Estimators, WindowNewestPoseMatchesFullBatch) {
   // Dropping the prior's information instead (window = only the last 5 keyframes' factors) gives
   // a visibly different answer, so the comparison above is not trivially satisfied.
   const std::vector<KeyframeMeasurements> tail(run.keyframes.end() - 5, run.keyframes.end());
-  const BatchResult short_batch = OptimizeKeyframeGraph(tail, {{tail.front().keyframe_id, window.Poses().at(tail.front().keyframe_id) * ExpSE3(Vector6d::Constant(0.05))}}, run.options);
-  EXPECT_GT((short_batch.T_world_base.at(tail.back().keyframe_id).translation() - Tb.translation()).norm(), 0.02);
+  const BatchResult short_batch = OptimizeKeyframeGraph(
+      tail,
+      {{tail.front().keyframe_id,
+        window.Poses().at(tail.front().keyframe_id) * ExpSE3(Vector6d::Constant(0.05))}},
+      run.options);
+  EXPECT_GT((short_batch.T_world_base.at(tail.back().keyframe_id).translation() - Tb.translation())
+                .norm(),
+            0.02);
 }
 
 // A tag observation labelled with the wrong id (1 m off the prediction) is rejected by the gates
@@ -96,10 +103,13 @@ TEST(Estimators, OutlierTagIsRejectedAndDoesNotMove) {
   c.tag_keyframes = {4, 14, 24};
   const auto clean = MakeCircleRun(c);
   auto dirty = clean;
-  LandmarkObservation bad = dirty.keyframes[17].landmarks.empty() ? LandmarkObservation{} : dirty.keyframes[17].landmarks[0];
+  LandmarkObservation bad = dirty.keyframes[17].landmarks.empty()
+                                ? LandmarkObservation{}
+                                : dirty.keyframes[17].landmarks[0];
   const Eigen::Isometry3d T_wb = clean.truth.at(dirty.keyframes[17].keyframe_id);
   bad.tag_id = 1;  // wrong id: the view of tag 1 as it would be from 1 m to the side
-  bad.T_cam_tag = (T_wb * Se2ToSe3(0.0, 1.0, 0.0) * clean.options.T_base_cam).inverse() * clean.tags.at(1);
+  bad.T_cam_tag =
+      (T_wb * Se2ToSe3(0.0, 1.0, 0.0) * clean.options.T_base_cam).inverse() * clean.tags.at(1);
   bad.information = testing::InformationOf(c.tag_sigma);
   dirty.keyframes[17].landmarks.push_back(bad);
   for (const std::string mode : {"window", "kf"}) {
@@ -115,7 +125,8 @@ TEST(Estimators, OutlierTagIsRejectedAndDoesNotMove) {
     EXPECT_GE(stats.rejections.at("landmark_chi2"), 1) << mode;
     const auto pa = a->Poses(), pb = b->Poses();
     double max_diff = 0.0;
-    for (const auto& [id, T] : pa) max_diff = std::max(max_diff, (T.translation() - pb.at(id).translation()).norm());
+    for (const auto& [id, T] : pa)
+      max_diff = std::max(max_diff, (T.translation() - pb.at(id).translation()).norm());
     EXPECT_LT(max_diff, 1e-3) << mode;
   }
 }
@@ -144,8 +155,10 @@ TEST(Estimators, UnknownTagSeenAfterLoopPullsEndBack) {
     w->AddKeyframe(run.keyframes[i]);
     wo->AddKeyframe(without.keyframes[i]);
   }
-  const double err_with = (w->LatestPose().translation() - run.truth.at(end_id).translation()).norm();
-  const double err_without = (wo->LatestPose().translation() - run.truth.at(end_id).translation()).norm();
+  const double err_with =
+      (w->LatestPose().translation() - run.truth.at(end_id).translation()).norm();
+  const double err_without =
+      (wo->LatestPose().translation() - run.truth.at(end_id).translation()).norm();
   EXPECT_GT(err_without, 0.1);
   EXPECT_LT(err_with, 0.5 * err_without) << "with " << err_with << " without " << err_without;
   EXPECT_GE(w->Stats().factors.at("landmark_new"), 1);
@@ -166,7 +179,8 @@ TEST(Estimators, GatesDoNotLockOut) {
     auto est = CreateEstimator(mode, run.options);
     for (const auto& m : run.keyframes) est->AddKeyframe(m);
     const int64_t end_id = run.keyframes.back().keyframe_id;
-    EXPECT_LT((est->LatestPose().translation() - run.truth.at(end_id).translation()).norm(), 0.1) << mode;
+    EXPECT_LT((est->LatestPose().translation() - run.truth.at(end_id).translation()).norm(), 0.1)
+        << mode;
     EXPECT_GE(est->Stats().rejections.count("landmark_gate_reopened"), 1u) << mode;
   }
 }

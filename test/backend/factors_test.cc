@@ -21,7 +21,9 @@ using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 struct Block {
   std::vector<double> v;
 };
-Block T(const Eigen::Isometry3d& X) { return {{X.translation().x(), X.translation().y(), X.translation().z()}}; }
+Block T(const Eigen::Isometry3d& X) {
+  return {{X.translation().x(), X.translation().y(), X.translation().z()}};
+}
 Block Q(const Eigen::Isometry3d& X) {
   Eigen::Quaterniond q(X.linear());
   return {{q.x(), q.y(), q.z(), q.w()}};
@@ -36,7 +38,8 @@ Eigen::VectorXd Residual(const ceres::CostFunction& f, std::vector<Block>& block
 }
 
 // Compares the analytic/automatic ambient Jacobians with central differences.
-void ExpectJacobiansMatchNumeric(const ceres::CostFunction& f, std::vector<Block> blocks, double tol = 1e-6) {
+void ExpectJacobiansMatchNumeric(const ceres::CostFunction& f, std::vector<Block> blocks,
+                                 double tol = 1e-6) {
   std::vector<double*> p;
   for (auto& b : blocks) p.push_back(b.v.data());
   const int m = f.num_residuals();
@@ -58,7 +61,8 @@ void ExpectJacobiansMatchNumeric(const ceres::CostFunction& f, std::vector<Block
       const Eigen::VectorXd rm = Residual(f, blocks);
       blocks[i].v[k] = x;
       const Eigen::VectorXd numeric = (rp - rm) / (2 * h);
-      EXPECT_LT((numeric - J[i].col(k)).norm(), tol * std::max(1.0, numeric.norm())) << "block " << i << " coord " << k;
+      EXPECT_LT((numeric - J[i].col(k)).norm(), tol * std::max(1.0, numeric.norm()))
+          << "block " << i << " coord " << k;
     }
   }
 }
@@ -90,7 +94,8 @@ TEST(Factors, RelativePoseZeroAtTruthMatchesNumericAndTangent) {
 TEST(Factors, PosePriorAndPlanar) {
   std::mt19937 rng(4);
   const Eigen::Isometry3d X = RandomPose(rng);
-  std::unique_ptr<ceres::CostFunction> prior(PosePriorFactor::Create(X, 9.0 * Matrix6d::Identity()));
+  std::unique_ptr<ceres::CostFunction> prior(
+      PosePriorFactor::Create(X, 9.0 * Matrix6d::Identity()));
   std::vector<Block> at = {T(X), Q(X)};
   EXPECT_LT(Residual(*prior, at).norm(), 1e-12);
   const Eigen::Isometry3d Y = X * ExpSE3(Vector6d::Constant(0.05));
@@ -106,7 +111,8 @@ TEST(Factors, PosePriorAndPlanar) {
 TEST(Factors, TagFactorsZeroAtTruthAndMatchNumeric) {
   std::mt19937 rng(5);
   const Eigen::Isometry3d T_wb = Se2ToSe3(1.0, 2.0, 0.7), T_bc = testing::CameraInBase();
-  const Eigen::Isometry3d T_wt = T_wb * T_bc * ExpSE3((Vector6d() << 0.1, -0.2, 1.5, 0.1, 0.2, -0.1).finished());
+  const Eigen::Isometry3d T_wt =
+      T_wb * T_bc * ExpSE3((Vector6d() << 0.1, -0.2, 1.5, 0.1, 0.2, -0.1).finished());
   const Eigen::Isometry3d T_ct = (T_wb * T_bc).inverse() * T_wt;
   const Matrix6d info = testing::InformationOf(Vector6d::Constant(0.02));
   std::unique_ptr<ceres::CostFunction> known(KnownTagFactor::Create(T_bc, T_ct, info, T_wt));
@@ -145,7 +151,8 @@ TEST(Marginalization, PriorJacobianAndSchurComplement) {
   po.enable_fast_removal = true;
   ceres::Problem problem(po);
   ceres::EigenQuaternionManifold manifold;
-  std::vector<Eigen::Isometry3d> X = {Eigen::Isometry3d::Identity(), Se2ToSe3(1, 0, 0.3), Se2ToSe3(2, 0.5, 0.6)};
+  std::vector<Eigen::Isometry3d> X = {Eigen::Isometry3d::Identity(), Se2ToSe3(1, 0, 0.3),
+                                      Se2ToSe3(2, 0.5, 0.6)};
   std::vector<Block> t, q;
   for (auto& x : X) {
     t.push_back(T(x));
@@ -155,11 +162,12 @@ TEST(Marginalization, PriorJacobianAndSchurComplement) {
     problem.AddParameterBlock(t[i].v.data(), 3);
     problem.AddParameterBlock(q[i].v.data(), 4, &manifold);
   }
-  problem.AddResidualBlock(PosePriorFactor::Create(X[0], 100 * Matrix6d::Identity()), nullptr, t[0].v.data(), q[0].v.data());
+  problem.AddResidualBlock(PosePriorFactor::Create(X[0], 100 * Matrix6d::Identity()), nullptr,
+                           t[0].v.data(), q[0].v.data());
   for (int i = 0; i < 2; ++i) {
     const Eigen::Isometry3d meas = X[i].inverse() * X[i + 1] * RandomPose(rng, 0.01);
-    problem.AddResidualBlock(RelativePoseFactor::Create(meas, 25 * Matrix6d::Identity()), nullptr, t[i].v.data(),
-                             q[i].v.data(), t[i + 1].v.data(), q[i + 1].v.data());
+    problem.AddResidualBlock(RelativePoseFactor::Create(meas, 25 * Matrix6d::Identity()), nullptr,
+                             t[i].v.data(), q[i].v.data(), t[i + 1].v.data(), q[i + 1].v.data());
   }
   std::vector<ceres::ResidualBlockId> all;
   problem.GetResidualBlocks(&all);
@@ -172,13 +180,16 @@ TEST(Marginalization, PriorJacobianAndSchurComplement) {
   Eigen::VectorXd r0 = Residual(*prior, blocks);
   const Eigen::MatrixXd Hmm = sys.H.topLeftCorner(6, 6);
   const Eigen::MatrixXd Hrm = sys.H.bottomLeftCorner(12, 6);
-  const Eigen::MatrixXd schur = sys.H.bottomRightCorner(12, 12) - Hrm * Hmm.inverse() * Hrm.transpose();
+  const Eigen::MatrixXd schur =
+      sys.H.bottomRightCorner(12, 12) - Hrm * Hmm.inverse() * Hrm.transpose();
   const Eigen::VectorXd bs = sys.b.tail(12) - Hrm * Hmm.inverse() * sys.b.head(6);
   // Gradient of ½|r|² at x0 in tangent coordinates is Jᵀ r0 = b*.
-  ExpectJacobiansMatchNumeric(*prior, {T(X[1] * RandomPose(rng, 0.05)), Q(X[1] * RandomPose(rng, 0.05)),
-                                       T(X[2] * RandomPose(rng, 0.05)), Q(X[2] * RandomPose(rng, 0.05))});
+  ExpectJacobiansMatchNumeric(*prior,
+                              {T(X[1] * RandomPose(rng, 0.05)), Q(X[1] * RandomPose(rng, 0.05)),
+                               T(X[2] * RandomPose(rng, 0.05)), Q(X[2] * RandomPose(rng, 0.05))});
   // Tangent Jacobian through the manifold at x0 reproduces H* and b*.
-  problem.AddResidualBlock(prior.release(), nullptr, {t[1].v.data(), q[1].v.data(), t[2].v.data(), q[2].v.data()});
+  problem.AddResidualBlock(prior.release(), nullptr,
+                           {t[1].v.data(), q[1].v.data(), t[2].v.data(), q[2].v.data()});
   std::vector<ceres::ResidualBlockId> ids;
   problem.GetResidualBlocksForParameterBlock(t[2].v.data(), &ids);
   std::vector<ceres::ResidualBlockId> prior_only;
@@ -191,7 +202,8 @@ TEST(Marginalization, PriorJacobianAndSchurComplement) {
     }
   }
   ASSERT_EQ(prior_only.size(), 1u);
-  const LinearizedSystem lin = Linearize(problem, prior_only, {t[1].v.data(), q[1].v.data(), t[2].v.data(), q[2].v.data()});
+  const LinearizedSystem lin =
+      Linearize(problem, prior_only, {t[1].v.data(), q[1].v.data(), t[2].v.data(), q[2].v.data()});
   EXPECT_LT((lin.H - schur).norm(), 1e-6 * schur.norm());
   EXPECT_LT((lin.b - bs).norm(), 1e-6 * std::max(1.0, bs.norm()));
   EXPECT_EQ(r0.size(), 12);
@@ -219,8 +231,9 @@ TEST(Marginalization, EuclideanFourVectorBlockIsAdditive) {
       return true;
     }
   };
-  problem.AddResidualBlock(new ceres::NumericDiffCostFunction<Anchor, ceres::CENTRAL, 4, 4>(new Anchor),
-                           nullptr, a.data());
+  problem.AddResidualBlock(
+      new ceres::NumericDiffCostFunction<Anchor, ceres::CENTRAL, 4, 4>(new Anchor), nullptr,
+      a.data());
   problem.AddResidualBlock(new ceres::NumericDiffCostFunction<Diff, ceres::CENTRAL, 4, 4, 4>(
                                new Diff{Eigen::Vector4d(1, 1, 1, 1), 3.0}),
                            nullptr, a.data(), c.data());
@@ -233,7 +246,8 @@ TEST(Marginalization, EuclideanFourVectorBlockIsAdditive) {
   ASSERT_NE(prior, nullptr);
   const Eigen::MatrixXd Hmm = sys.H.topLeftCorner(4, 4);
   const Eigen::MatrixXd Hrm = sys.H.bottomLeftCorner(4, 4);
-  const Eigen::MatrixXd schur = sys.H.bottomRightCorner(4, 4) - Hrm * Hmm.inverse() * Hrm.transpose();
+  const Eigen::MatrixXd schur =
+      sys.H.bottomRightCorner(4, 4) - Hrm * Hmm.inverse() * Hrm.transpose();
   const Eigen::VectorXd bs = sys.b.tail(4) - Hrm * Hmm.inverse() * sys.b.head(4);
   // ½|r(c)|² of the prior is exactly ½ dcᵀ H* dc + b*ᵀ dc + const for any dc (linear in c).
   auto cost = [&](const Eigen::Vector4d& x) {

@@ -54,7 +54,8 @@ void ExpectNumericJacobians(const ceres::CostFunction& f, std::vector<std::vecto
       const Eigen::VectorXd rm = Eval(f, blocks);
       blocks[i][k] = x;
       const Eigen::VectorXd numeric = (rp - rm) / (2 * h);
-      EXPECT_LT((numeric - J[i].col(k)).norm(), 1e-6 * std::max(1.0, numeric.norm())) << i << " " << k;
+      EXPECT_LT((numeric - J[i].col(k)).norm(), 1e-6 * std::max(1.0, numeric.norm()))
+          << i << " " << k;
     }
   }
 }
@@ -66,14 +67,18 @@ TEST(LoopClosureFactors, ZeroAtTruthNumericJacobiansAndSwitchOff) {
   Matrix6d info = Matrix6d::Identity() * 100.0;
   info(0, 4) = info(4, 0) = 3.0;
   std::unique_ptr<ceres::CostFunction> f(SwitchableLoopFactor::Create(Ta.inverse() * Tb, info));
-  std::vector<std::vector<double>> at_truth = {TBlock(Ta), QBlock(Ta), TBlock(Tb), QBlock(Tb), {1.0}};
+  std::vector<std::vector<double>> at_truth = {
+      TBlock(Ta), QBlock(Ta), TBlock(Tb), QBlock(Tb), {1.0}};
   EXPECT_LT(Eval(*f, at_truth).norm(), 1e-12);
   // Off the truth: the residual is s times RelativePoseFactor's.
-  const Eigen::Isometry3d Tb_off = Tb * ExpSE3((Vector6d() << 0.1, -0.05, 0.02, 0.01, 0.03, -0.02).finished());
+  const Eigen::Isometry3d Tb_off =
+      Tb * ExpSE3((Vector6d() << 0.1, -0.05, 0.02, 0.01, 0.03, -0.02).finished());
   std::unique_ptr<ceres::CostFunction> rel(RelativePoseFactor::Create(Ta.inverse() * Tb, info));
-  std::vector<std::vector<double>> rel_blocks = {TBlock(Ta), QBlock(Ta), TBlock(Tb_off), QBlock(Tb_off)};
+  std::vector<std::vector<double>> rel_blocks = {TBlock(Ta), QBlock(Ta), TBlock(Tb_off),
+                                                 QBlock(Tb_off)};
   const Eigen::VectorXd r_rel = Eval(*rel, rel_blocks);
-  std::vector<std::vector<double>> off = {TBlock(Ta), QBlock(Ta), TBlock(Tb_off), QBlock(Tb_off), {0.3}};
+  std::vector<std::vector<double>> off = {
+      TBlock(Ta), QBlock(Ta), TBlock(Tb_off), QBlock(Tb_off), {0.3}};
   EXPECT_LT((Eval(*f, off) - 0.3 * r_rel).norm(), 1e-12);
   off.back() = {0.0};
   EXPECT_LT(Eval(*f, off).norm(), 1e-15);
@@ -87,9 +92,11 @@ TEST(LoopClosureFactors, ZeroAtTruthNumericJacobiansAndSwitchOff) {
   ExpectNumericJacobians(*prior, s);
 }
 
-double Ate(const std::map<int64_t, Eigen::Isometry3d>& est, const std::map<int64_t, Eigen::Isometry3d>& truth) {
+double Ate(const std::map<int64_t, Eigen::Isometry3d>& est,
+           const std::map<int64_t, Eigen::Isometry3d>& truth) {
   double sum = 0.0;
-  for (const auto& [id, T] : truth) sum += (est.at(id).translation() - T.translation()).squaredNorm();
+  for (const auto& [id, T] : truth)
+    sum += (est.at(id).translation() - T.translation()).squaredNorm();
   return std::sqrt(sum / truth.size());
 }
 
@@ -120,7 +127,8 @@ LoopConstraint TrueLoop(const testing::SyntheticRun& run, int64_t a, int64_t b) 
   l.keyframe_a = a;
   l.keyframe_b = b;
   l.T_a_b = run.truth.at(a).inverse() * run.truth.at(b);
-  l.information = testing::InformationOf((Vector6d() << 0.01, 0.01, 0.01, 0.005, 0.005, 0.005).finished());
+  l.information =
+      testing::InformationOf((Vector6d() << 0.01, 0.01, 0.01, 0.005, 0.005, 0.005).finished());
   return l;
 }
 
@@ -150,7 +158,7 @@ TEST(GlobalKeyframeGraph, FalseClosureIsSwitchedOff) {
   auto bad = GraphOf(run);
   bad->AddLoop(TrueLoop(run, first + 2, last));
   LoopConstraint wrong = TrueLoop(run, first + 15, first + 45);  // opposite sides of the circle ...
-  wrong.T_a_b = Eigen::Isometry3d::Identity();                    // ... claimed to be one place
+  wrong.T_a_b = Eigen::Isometry3d::Identity();                   // ... claimed to be one place
   bad->AddLoop(wrong);
   const GlobalSolveSummary s = bad->Optimize();
   ASSERT_EQ(s.switches.size(), 2u);

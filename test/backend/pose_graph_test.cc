@@ -1,13 +1,14 @@
 // g2o reading/writing and batch pose-graph optimization: a written graph reads back identically,
 // bad lines name file:line, and on the tiny 3D grid both initializations reach the same optimum
 // of F, which the chi2 solution does not beat under F.
+#include "backend/pose_graph.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
-#include "backend/pose_graph.h"
 #include "backend/pose_graph_optimizer.h"
 #include "sensors/input_error.h"
 
@@ -44,7 +45,8 @@ TEST(PoseGraph, Se2ChainWithoutVerticesAndErrors) {
   const std::string path = ::testing::TempDir() + "/chain.g2o";
   {
     std::ofstream f(path);
-    f << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 1.5707963 1 0 0 1 0 1\nEDGE_SE2 0 2 2 0 1.5707963 1 0 0 1 0 1\n";
+    f << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 1.5707963 1 0 0 1 0 1\nEDGE_SE2 0 2 2 0 "
+         "1.5707963 1 0 0 1 0 1\n";
   }
   const PoseGraph g = ReadG2o(path);
   ASSERT_EQ(g.vertices.size(), 3u);
@@ -86,13 +88,21 @@ TEST(PoseGraph, RejectsBadInformationSelfLoopsQuaternionsAndDisconnectedVertices
   ExpectG2oError(ok2 + "EDGE_SE2 1 2 1 0 0 -1 0 0 -1 0 -1\n", 2, "not positive definite");
   ExpectG2oError(ok2 + "EDGE_SE2 1 1 1 0 0 1 0 0 1 0 1\n", 2, "connects a vertex to itself");
   const std::string info6 = " 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\n";
-  ExpectG2oError("VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
-                 "EDGE_SE3:QUAT 0 0 1 0 0 0 0 0 1" + info6, 3, "connects a vertex to itself");
+  ExpectG2oError(
+      "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
+      "EDGE_SE3:QUAT 0 0 1 0 0 0 0 0 1" +
+          info6,
+      3, "connects a vertex to itself");
   ExpectG2oError("VERTEX_SE3:QUAT 0 0 0 0 0 0 0 0\n", 1, "quaternion");
-  ExpectG2oError("VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
-                 "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0 0" + info6, 3, "quaternion");
-  ExpectG2oError("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nVERTEX_SE2 7 2 0 0\n"
-                 "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n", 3, "vertex 7 is connected to vertex 0 by no chain");
+  ExpectG2oError(
+      "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
+      "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0 0" +
+          info6,
+      3, "quaternion");
+  ExpectG2oError(
+      "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nVERTEX_SE2 7 2 0 0\n"
+      "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n",
+      3, "vertex 7 is connected to vertex 0 by no chain");
   ExpectG2oError("VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 5 1 0 0 1 0 0 1 0 1\n", 2, "refers to a vertex");
 }
 

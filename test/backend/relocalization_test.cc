@@ -1,6 +1,6 @@
 // Relocalization after a rejection streak (backend/relocalization.h): a kidnapped estimate (one
-// keyframe's odometry 1.3 m and 9 deg wrong, with its usual tight information) rejects every tag that
-// follows; agreeing rejected fixes re-anchor the window and the Kalman filter, where without
+// keyframe's odometry 1.3 m and 9 deg wrong, with its usual tight information) rejects every tag
+// that follows; agreeing rejected fixes re-anchor the window and the Kalman filter, where without
 // relocalization (and with the gates' reopening switched off) they stay lost. Also the streak's
 // agreement rules on their own.
 #include "backend/relocalization.h"
@@ -81,10 +81,10 @@ TEST(Relocalization, StreakNeedsAgreement) {
   RelocalizationConfig c;
   std::map<int64_t, Eigen::Isometry3d> est;
   for (int k = 0; k < 10; ++k) est[k] = Se2ToSe3(0.2 * k, 0.0, 0.0);  // estimate: straight along x
-  const Eigen::Isometry3d offset = Se2ToSe3(2.0, 1.0, 0.2);  // truth = offset * estimate
+  const Eigen::Isometry3d offset = Se2ToSe3(2.0, 1.0, 0.2);           // truth = offset * estimate
   RejectionStreak streak(c);
   streak.Add(Fix(1, 7, offset * est[1]));
-  EXPECT_FALSE(streak.Check(est, 9));  // one fix is not a streak
+  EXPECT_FALSE(streak.Check(est, 9));                        // one fix is not a streak
   streak.Add(Fix(3, 8, Se2ToSe3(-4.0, 3.0, 1.0) * est[3]));  // a second tag, disagreeing
   EXPECT_FALSE(streak.Check(est, 9));
   streak.Add(Fix(4, 9, offset * est[4]));  // a third one agreeing with the first
@@ -92,7 +92,8 @@ TEST(Relocalization, StreakNeedsAgreement) {
   ASSERT_TRUE(fix);
   EXPECT_EQ(fix->distinct_tags, 2);
   EXPECT_EQ(fix->agreeing.size(), 2u);
-  EXPECT_LT((fix->T_world_base_newest.translation() - (offset * est[9]).translation()).norm(), 1e-9);
+  EXPECT_LT((fix->T_world_base_newest.translation() - (offset * est[9]).translation()).norm(),
+            1e-9);
   streak.Clear();
   EXPECT_FALSE(streak.Check(est, 9));
   // One tag: only from min_keyframes_single_tag keyframes on.

@@ -39,7 +39,9 @@ inline Vector6d SampleTangent(std::mt19937& rng, const Vector6d& sigma) {
   return d;
 }
 
-inline Matrix6d InformationOf(const Vector6d& sigma) { return sigma.cwiseAbs2().cwiseInverse().asDiagonal(); }
+inline Matrix6d InformationOf(const Vector6d& sigma) {
+  return sigma.cwiseAbs2().cwiseInverse().asDiagonal();
+}
 
 struct SyntheticConfig {
   int num_keyframes = 40;
@@ -106,7 +108,8 @@ inline SyntheticRun MakeCircleRun(const SyntheticConfig& c) {
     for (const auto& [id, T_wt] : run.tags) {
       const Eigen::Isometry3d T_ct = (T[i] * run.options.T_base_cam).inverse() * T_wt;
       const Eigen::Vector3d p = T_ct.translation();
-      if (p.z() < 0.3 || p.norm() > c.view_range_m || std::abs(std::atan2(p.x(), p.z())) > 0.6) continue;
+      if (p.z() < 0.3 || p.norm() > c.view_range_m || std::abs(std::atan2(p.x(), p.z())) > 0.6)
+        continue;
       LandmarkObservation o;
       o.tag_id = id;
       o.T_cam_tag = T_ct * ExpSE3(SampleTangent(rng, c.tag_sigma));
@@ -120,7 +123,8 @@ inline SyntheticRun MakeCircleRun(const SyntheticConfig& c) {
 
 // Position RMSE against the truth (no alignment: the world frame is fixed by the initial pose and
 // the tags).
-inline double PositionRmse(const std::map<int64_t, Eigen::Isometry3d>& est, const std::map<int64_t, Eigen::Isometry3d>& truth) {
+inline double PositionRmse(const std::map<int64_t, Eigen::Isometry3d>& est,
+                           const std::map<int64_t, Eigen::Isometry3d>& truth) {
   double sum = 0.0;
   int count = 0;
   for (const auto& [id, T] : truth) {
@@ -132,7 +136,8 @@ inline double PositionRmse(const std::map<int64_t, Eigen::Isometry3d>& est, cons
   return count > 0 ? std::sqrt(sum / count) : 1e9;
 }
 
-inline std::map<int64_t, Eigen::Isometry3d> RunEstimator(const std::string& mode, const SyntheticRun& run) {
+inline std::map<int64_t, Eigen::Isometry3d> RunEstimator(const std::string& mode,
+                                                         const SyntheticRun& run) {
   auto est = CreateEstimator(mode, run.options);
   for (const auto& m : run.keyframes) est->AddKeyframe(m);
   est->Finish();

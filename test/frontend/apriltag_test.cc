@@ -1,14 +1,13 @@
 // AprilTag detection: the upstream reference photos (47 detections, corners within 0.5 px), the
 // tag-frame convention and pose accuracy on rendered tags (with distortion), amplitude-image
 // detection at 64x48 with upsampling, and bad inputs.
-#include "frontend/apriltag_detector.h"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "frontend/apriltag_detector.h"
 #include "sensors/geometry.h"
 #include "sensors/image_io.h"
 #include "tag_render.h"
@@ -54,8 +53,8 @@ TEST(AprilTagDetector, UpstreamReferencePhotos) {
   const AprilTagDetector detector(cfg);
   size_t total_expected = 0, total_matched = 0;
   double worst = 0.0;
-  for (const char* name : {"33369213973_9d9bb4cc96_c", "34085369442_304b6bafd9_c",
-                           "34139872896_defdb2f8d9_c"}) {
+  for (const char* name :
+       {"33369213973_9d9bb4cc96_c", "34085369442_304b6bafd9_c", "34139872896_defdb2f8d9_c"}) {
     const auto expected = ReadExpected(dir + "/" + name + ".txt");
     const ImageRgb8 img = ReadColorImage(dir + "/" + name + ".jpg");
     const auto dets = detector.Detect(img);
@@ -68,9 +67,9 @@ TEST(AprilTagDetector, UpstreamReferencePhotos) {
       int best = -1;
       double best_d = 1e9;
       for (size_t j = 0; j < dets.size(); ++j) {
-        const Eigen::Vector2d cd =
-            (dets[j].corners_px[0] + dets[j].corners_px[1] + dets[j].corners_px[2] +
-             dets[j].corners_px[3]) / 4.0;
+        const Eigen::Vector2d cd = (dets[j].corners_px[0] + dets[j].corners_px[1] +
+                                    dets[j].corners_px[2] + dets[j].corners_px[3]) /
+                                   4.0;
         if (!used[j] && (cd - ce).norm() < best_d) {
           best_d = (cd - ce).norm();
           best = static_cast<int>(j);
@@ -92,7 +91,8 @@ TEST(AprilTagDetector, UpstreamReferencePhotos) {
               total_matched, total_expected, worst);
 }
 
-Scene OneTagScene(double size_m, const Eigen::Isometry3d& T_world_tag, const std::string& family = "tag36h11") {
+Scene OneTagScene(double size_m, const Eigen::Isometry3d& T_world_tag,
+                  const std::string& family = "tag36h11") {
   Scene s;
   s.wall_normal_world = T_world_tag.linear().col(2);
   s.wall_offset_m = s.wall_normal_world.dot(T_world_tag.translation());
@@ -134,15 +134,16 @@ TEST(AprilTagDetector, FrameConventionAndPoseAtTwoMetres) {
     for (int i = 0; i < 4; ++i) {
       Eigen::Vector2d px;
       ASSERT_TRUE(ProjectPoint(k, T_world_tag * TagCornerInTag(i, 0.16), &px));
-      EXPECT_LT((px - dets[0].corners_px[i]).norm(), 0.5) << "corner " << i << " diff "
-                                                          << (dets[0].corners_px[i] - px).transpose();
+      EXPECT_LT((px - dets[0].corners_px[i]).norm(), 0.5)
+          << "corner " << i << " diff " << (dets[0].corners_px[i] - px).transpose();
     }
     const TagPoseEstimate pose = EstimateTagPose(dets[0], k, 0.16);
     ASSERT_TRUE(pose.ok) << pose.reason;
     const double dt = (pose.T_cam_tag.translation() - T_world_tag.translation()).norm();
     const double dr = RotationAngle(pose.T_cam_tag.inverse() * T_world_tag) * 180 / M_PI;
-    std::printf("colour 640x480 f=525 at 2.0 m, 25/-15 deg view (distortion %d): %.2f mm, %.3f deg\n",
-                distorted, dt * 1e3, dr);
+    std::printf(
+        "colour 640x480 f=525 at 2.0 m, 25/-15 deg view (distortion %d): %.2f mm, %.3f deg\n",
+        distorted, dt * 1e3, dr);
     EXPECT_LT(dt, 0.01);
     EXPECT_LT(dr, 1.0);
   }
@@ -182,8 +183,10 @@ TEST(AprilTagDetector, AmplitudeImageNeedsUpsampling) {
       }
     }
   }
-  std::printf("amplitude 64x48, 0.20 m tag at 1.0..2.4 m: detected %d/%d %d/%d %d/%d %d/%d for upsample 1 2 4 6\n",
-              found[0], n_poses, found[1], n_poses, found[2], n_poses, found[3], n_poses);
+  std::printf(
+      "amplitude 64x48, 0.20 m tag at 1.0..2.4 m: detected %d/%d %d/%d %d/%d %d/%d for upsample 1 "
+      "2 4 6\n",
+      found[0], n_poses, found[1], n_poses, found[2], n_poses, found[3], n_poses);
   EXPECT_GE(found[2], 4);  // at least up to ~1.6 m (11 px)
   EXPECT_GE(found[2], found[0]);
 }

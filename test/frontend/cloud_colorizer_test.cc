@@ -1,5 +1,6 @@
 // Colouring: points on a textured wall take the texture's colour (with motion compensation and
-// distortion), points hidden from the colour camera by a nearer plate are rejected by the depth test.
+// distortion), points hidden from the colour camera by a nearer plate are rejected by the depth
+// test.
 #include "frontend/cloud_colorizer.h"
 
 #include <gtest/gtest.h>
@@ -17,8 +18,8 @@ namespace {
 struct World {
   bool plate = false;
   double plate_x = 0.0;
-  std::optional<std::pair<Eigen::Vector3d, std::array<uint8_t, 3>>> Hit(const Eigen::Vector3d& o,
-                                                                        const Eigen::Vector3d& r) const {
+  std::optional<std::pair<Eigen::Vector3d, std::array<uint8_t, 3>>> Hit(
+      const Eigen::Vector3d& o, const Eigen::Vector3d& r) const {
     if (plate && r.z() > 0) {
       const double l = (1.0 - o.z()) / r.z();
       const Eigen::Vector3d p = o + l * r;
@@ -32,21 +33,26 @@ struct World {
     return std::make_pair(p, Texture(p));
   }
   static std::array<uint8_t, 3> Texture(const Eigen::Vector3d& p) {
-    const int cx = static_cast<int>(std::floor(p.x() / 0.25)), cy = static_cast<int>(std::floor(p.y() / 0.25));
-    return ((cx + cy) % 2 == 0) ? std::array<uint8_t, 3>{220, 30, 30} : std::array<uint8_t, 3>{30, 30, 220};
+    const int cx = static_cast<int>(std::floor(p.x() / 0.25)),
+              cy = static_cast<int>(std::floor(p.y() / 0.25));
+    return ((cx + cy) % 2 == 0) ? std::array<uint8_t, 3>{220, 30, 30}
+                                : std::array<uint8_t, 3>{30, 30, 220};
   }
   static double DistToEdge(const Eigen::Vector3d& p) {
-    const double fx = p.x() / 0.25 - std::floor(p.x() / 0.25), fy = p.y() / 0.25 - std::floor(p.y() / 0.25);
+    const double fx = p.x() / 0.25 - std::floor(p.x() / 0.25),
+                 fy = p.y() / 0.25 - std::floor(p.y() / 0.25);
     return 0.25 * std::min({fx, 1 - fx, fy, 1 - fy});
   }
 };
 
-ImageRgb8 RenderRgb(const World& w, const CameraIntrinsics& k, const Eigen::Isometry3d& T_world_rgb) {
+ImageRgb8 RenderRgb(const World& w, const CameraIntrinsics& k,
+                    const Eigen::Isometry3d& T_world_rgb) {
   ImageRgb8 im(k.width_px, k.height_px);
   for (int y = 0; y < k.height_px; ++y) {
     for (int x = 0; x < k.width_px; ++x) {
       const Eigen::Vector2d xy = UndistortPixel(k, Eigen::Vector2d(x, y));
-      const auto h = w.Hit(T_world_rgb.translation(), T_world_rgb.linear() * Eigen::Vector3d(xy.x(), xy.y(), 1));
+      const auto h = w.Hit(T_world_rgb.translation(),
+                           T_world_rgb.linear() * Eigen::Vector3d(xy.x(), xy.y(), 1));
       if (h) {
         for (int c = 0; c < 3; ++c) im.px(x, y)[c] = h->second[c];
       }
@@ -85,7 +91,8 @@ TEST(CloudColorizer, TextureColoursWithMotionCompensationAndDistortion) {
   // The colour image was taken after the robot moved 12 cm sideways and turned 2 degrees.
   Eigen::Isometry3d T_camdepth_camrgbstamp = Eigen::Isometry3d::Identity();
   T_camdepth_camrgbstamp.translation() = Eigen::Vector3d(0.12, 0.0, 0.03);
-  T_camdepth_camrgbstamp.linear() = Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T_camdepth_camrgbstamp.linear() =
+      Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const ImageRgb8 rgb = RenderRgb(w, k, T_camdepth_camrgbstamp * T_cam_rgb);
 
   auto score = [&](const PointCloud& c) {
@@ -113,8 +120,8 @@ TEST(CloudColorizer, TextureColoursWithMotionCompensationAndDistortion) {
   PointCloud uncompensated = cloud;
   ColorizeCloud(rgb, k, T_cam_rgb, Eigen::Isometry3d::Identity(), &uncompensated);
   const auto [bad_good, bad_checked] = score(uncompensated);
-  std::printf("texture colour correct: %d / %d with motion compensation, %d / %d without\n", good, checked,
-              bad_good, bad_checked);
+  std::printf("texture colour correct: %d / %d with motion compensation, %d / %d without\n", good,
+              checked, bad_good, bad_checked);
   EXPECT_LT(bad_good, good - checked / 10);
 }
 
@@ -152,9 +159,10 @@ TEST(CloudColorizer, OccludedPointsRejectedByDepthTest) {
       ++wrong_green_on_wall;
     }
   }
-  std::printf("occlusion: %d wall points hidden from the colour camera, %d rejected; %zu occluded in all; "
-              "plate %d/%d green; %d wall points wrongly green\n",
-              hidden, hidden_rejected, st.occluded, plate_green, plate_n, wrong_green_on_wall);
+  std::printf(
+      "occlusion: %d wall points hidden from the colour camera, %d rejected; %zu occluded in all; "
+      "plate %d/%d green; %d wall points wrongly green\n",
+      hidden, hidden_rejected, st.occluded, plate_green, plate_n, wrong_green_on_wall);
   ASSERT_GT(hidden, 20);
   EXPECT_GE(hidden_rejected, hidden * 9 / 10);
   EXPECT_GE(plate_green, plate_n * 9 / 10);
@@ -171,7 +179,8 @@ TEST(CloudColorizer, BadInputsNeverCrash) {
   EXPECT_EQ(empty.outside, 3u);
   EXPECT_EQ(c.colors.size(), 3u);
   ImageRgb8 im(640, 480);
-  const ColorizeStats s = ColorizeCloud(im, k, Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity(), &c);
+  const ColorizeStats s =
+      ColorizeCloud(im, k, Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity(), &c);
   EXPECT_EQ(s.colored, 1u);
   EXPECT_EQ(s.outside, 2u);
   ColorizeCloud(im, k, Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity(), nullptr);

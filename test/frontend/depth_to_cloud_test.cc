@@ -38,8 +38,10 @@ DepthFrame RenderPlane(const TofParameters& tof, const Eigen::Vector3d& n, doubl
         const Eigen::Vector2d r = ProjectNormalized(K, xy.x(), xy.y()) - Eigen::Vector2d(u, v);
         Eigen::Matrix2d J;
         const double h = 1e-7;
-        J.col(0) = (ProjectNormalized(K, xy.x() + h, xy.y()) - ProjectNormalized(K, xy.x(), xy.y())) / h;
-        J.col(1) = (ProjectNormalized(K, xy.x(), xy.y() + h) - ProjectNormalized(K, xy.x(), xy.y())) / h;
+        J.col(0) =
+            (ProjectNormalized(K, xy.x() + h, xy.y()) - ProjectNormalized(K, xy.x(), xy.y())) / h;
+        J.col(1) =
+            (ProjectNormalized(K, xy.x(), xy.y() + h) - ProjectNormalized(K, xy.x(), xy.y())) / h;
         xy -= J.inverse() * r;
       }
       const Eigen::Vector3d ray(xy.x(), xy.y(), 1.0);
@@ -83,7 +85,8 @@ TEST(DepthToCloud, DistortedSlantedPlaneIsUndistorted) {
   plain.intrinsics.distortion = {0, 0, 0, 0, 0};
   const PointCloud wrong = DepthToCloud(f, plain, DepthToCloudConfig());
   double worst = 0;
-  for (const auto& p : wrong.points) worst = std::max(worst, std::abs(n.dot(p.cast<double>()) - 1.5));
+  for (const auto& p : wrong.points)
+    worst = std::max(worst, std::abs(n.dot(p.cast<double>()) - 1.5));
   EXPECT_GT(worst, 0.01);
 }
 
@@ -175,7 +178,8 @@ TEST(DepthToCloud, LineOfSightNormalsAreUnbiasedUnderRangeNoise) {
     bias_lsq += mean_normal_error_deg(lsq) / 3;
     bias_los += mean_normal_error_deg(los) / 3;
   }
-  std::printf("mean normal error: least squares %.3f deg, line of sight %.3f deg\n", bias_lsq, bias_los);
+  std::printf("mean normal error: least squares %.3f deg, line of sight %.3f deg\n", bias_lsq,
+              bias_los);
   EXPECT_GT(bias_lsq, 0.5);
   EXPECT_LT(bias_los, 0.35 * bias_lsq);
 }
@@ -216,7 +220,8 @@ TEST(DepthToCloud, PointsOnTheirLocalPlanesAreLessNoisyAndStayOnTheirPixels) {
   // A convex 90-degree corner 2 m away (two planes meeting at x = 0), no noise.
   DepthFrame corner;
   corner.depth = ImageU16(64, 48);
-  const Eigen::Vector3d na = Eigen::Vector3d(1, 0, 1).normalized(), nb = Eigen::Vector3d(-1, 0, 1).normalized();
+  const Eigen::Vector3d na = Eigen::Vector3d(1, 0, 1).normalized(),
+                        nb = Eigen::Vector3d(-1, 0, 1).normalized();
   const double da = na.dot(Eigen::Vector3d(0, 0, 2)), db = nb.dot(Eigen::Vector3d(0, 0, 2));
   for (int v = 0; v < 48; ++v)
     for (int u = 0; u < 64; ++u) {
@@ -238,8 +243,9 @@ TEST(DepthToCloud, PointsOnTheirLocalPlanesAreLessNoisyAndStayOnTheirPixels) {
   }
   EXPECT_LT(worst_near, 0.025);
   EXPECT_LT(worst_far, 0.002);
-  std::printf("plane: raw %.1f mm -> %.1f mm; corner: worst %.1f mm near the crease, %.1f mm away\n",
-              rms_raw * 1000, rms * 1000, worst_near * 1000, worst_far * 1000);
+  std::printf(
+      "plane: raw %.1f mm -> %.1f mm; corner: worst %.1f mm near the crease, %.1f mm away\n",
+      rms_raw * 1000, rms * 1000, worst_near * 1000, worst_far * 1000);
 }
 
 TEST(DepthToCloud, BadInputGivesEmptyCloudWithReason) {

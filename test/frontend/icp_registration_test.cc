@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -33,7 +32,8 @@ Pair MakePair(const SyntheticScene& scene, const Eigen::Isometry3d& T_world_targ
   p.T_target_source = T_target_source;
   p.target = DepthToCloud(testing::RenderDepth(scene, tof, T_world_target, noise, seed), tof, {});
   p.source = DepthToCloud(
-      testing::RenderDepth(scene, tof, T_world_target * T_target_source, noise, seed + 1000), tof, {});
+      testing::RenderDepth(scene, tof, T_world_target * T_target_source, noise, seed + 1000), tof,
+      {});
   return p;
 }
 
@@ -55,8 +55,10 @@ TEST(IcpRegistration, CorridorPairsConvergeWithBothAssociations) {
     std::mt19937 rng(42);
     for (uint32_t seed = 1; seed <= 8; ++seed) {
       const Eigen::Isometry3d offset = testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
-      const Pair p = MakePair(testing::MakeCorridor(seed), testing::CorridorCameraPose(seed), offset, seed);
-      const IcpResult r = reg.Align(p.source, Prepare(reg, p.target), Eigen::Isometry3d::Identity());
+      const Pair p =
+          MakePair(testing::MakeCorridor(seed), testing::CorridorCameraPose(seed), offset, seed);
+      const IcpResult r =
+          reg.Align(p.source, Prepare(reg, p.target), Eigen::Isometry3d::Identity());
       SCOPED_TRACE("seed " + std::to_string(seed) + " " + ToString(assoc) + ": " + r.reason);
       EXPECT_TRUE(r.converged);
       EXPECT_EQ(r.association, ToString(assoc));
@@ -70,7 +72,8 @@ TEST(IcpRegistration, CorridorPairsConvergeWithBothAssociations) {
 
 // A ToF frame whose right half returns little light (amplitude 100 instead of 2000): its range
 // noise follows DepthToCloudConfig's amplitude model (20 mm there, 2 mm in the bright half).
-DepthFrame RenderWithAmplitudeNoise(const SyntheticScene& scene, const Eigen::Isometry3d& T_world_cam,
+DepthFrame RenderWithAmplitudeNoise(const SyntheticScene& scene,
+                                    const Eigen::Isometry3d& T_world_cam,
                                     const DepthToCloudConfig& model, uint32_t seed) {
   const TofParameters tof = testing::SyntheticTof64x48();
   DepthFrame f = testing::RenderDepth(scene, tof, T_world_cam, {0.0, 0.0, 0.0}, seed);
@@ -81,9 +84,12 @@ DepthFrame RenderWithAmplitudeNoise(const SyntheticScene& scene, const Eigen::Is
     for (int u = 0; u < 64; ++u) {
       const double amplitude = u < 32 ? 2000.0 : 100.0;
       f.amplitude.at(u, v) = static_cast<uint16_t>(amplitude);
-      const double sigma = model.noise_sigma_at_ref_m *
-                           std::pow(model.noise_ref_amplitude / amplitude, model.noise_amplitude_exponent);
-      if (f.depth.at(u, v) > 0) f.depth.at(u, v) = static_cast<uint16_t>(std::lround(f.depth.at(u, v) + 1000.0 * sigma * N(rng)));
+      const double sigma =
+          model.noise_sigma_at_ref_m *
+          std::pow(model.noise_ref_amplitude / amplitude, model.noise_amplitude_exponent);
+      if (f.depth.at(u, v) > 0)
+        f.depth.at(u, v) =
+            static_cast<uint16_t>(std::lround(f.depth.at(u, v) + 1000.0 * sigma * N(rng)));
     }
   return f;
 }
@@ -102,17 +108,20 @@ TEST(IcpRegistration, AmplitudeNoiseModelWeighsThePairs) {
     const PointCloud c = DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 1), tof, model);
     ASSERT_TRUE(c.has_range_sigma());
     for (size_t i = 0; i < c.size(); ++i) {
-      const double expected = (c.pixel_index[i] % 64) < 32 ? 0.0035 * std::pow(0.5, 0.75) : 0.0035 * std::pow(10.0, 0.75);
+      const double expected = (c.pixel_index[i] % 64) < 32 ? 0.0035 * std::pow(0.5, 0.75)
+                                                           : 0.0035 * std::pow(10.0, 0.75);
       ASSERT_NEAR(c.range_sigma_m[i], expected, 1e-6);
     }
     DepthToCloudConfig decimated = model;
     decimated.decimation = 2;
-    const PointCloud d = DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 1), tof, decimated);
+    const PointCloud d =
+        DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 1), tof, decimated);
     ASSERT_TRUE(d.has_range_sigma());
     EXPECT_NEAR(d.range_sigma_m.front(), 0.0035 * std::pow(0.5, 0.75) / 2.0, 1e-4);  // 4 pixels
     DepthToCloudConfig none = model;
     none.noise_sigma_at_ref_m = 0.0;
-    EXPECT_FALSE(DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 1), tof, none).has_range_sigma());
+    EXPECT_FALSE(DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 1), tof, none)
+                     .has_range_sigma());
   }
   IcpConfig weighted, plain;
   plain.weight_by_range_noise = false;
@@ -121,8 +130,10 @@ TEST(IcpRegistration, AmplitudeNoiseModelWeighsThePairs) {
   const int pairs = 12;
   for (int k = 0; k < pairs; ++k) {
     const Eigen::Isometry3d offset = testing::RandomOffset(rng, 0.03, 1.0 * M_PI / 180.0);
-    const PointCloud target = DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 10 + k), tof, model);
-    const PointCloud source = DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t * offset, model, 50 + k), tof, model);
+    const PointCloud target =
+        DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t, model, 10 + k), tof, model);
+    const PointCloud source =
+        DepthToCloud(RenderWithAmplitudeNoise(scene, T_w_t * offset, model, 50 + k), tof, model);
     for (const IcpConfig* cfg : {&weighted, &plain}) {
       const IcpRegistration reg(*cfg);
       const IcpResult r = reg.Align(source, Prepare(reg, target), Eigen::Isometry3d::Identity());
@@ -131,8 +142,10 @@ TEST(IcpRegistration, AmplitudeNoiseModelWeighsThePairs) {
       (cfg == &weighted ? sq_weighted : sq_plain) += e.head<3>().squaredNorm();
     }
   }
-  const double rms_weighted = std::sqrt(sq_weighted / pairs), rms_plain = std::sqrt(sq_plain / pairs);
-  std::printf("translation RMS error: weighted %.2f mm, unweighted %.2f mm\n", rms_weighted * 1000, rms_plain * 1000);
+  const double rms_weighted = std::sqrt(sq_weighted / pairs),
+               rms_plain = std::sqrt(sq_plain / pairs);
+  std::printf("translation RMS error: weighted %.2f mm, unweighted %.2f mm\n", rms_weighted * 1000,
+              rms_plain * 1000);
   EXPECT_LT(rms_weighted, 0.9 * rms_plain);
 }
 
@@ -144,10 +157,12 @@ TEST(IcpRegistration, PointToPointSvdRecoversExactCopy) {
   cfg.association = IcpAssociation::kKdTree;
   cfg.select_points = false;
   const IcpRegistration reg(cfg);
-  const Pair p = MakePair(testing::MakeCorridor(3), testing::CorridorCameraPose(3), Eigen::Isometry3d::Identity(), 3);
+  const Pair p = MakePair(testing::MakeCorridor(3), testing::CorridorCameraPose(3),
+                          Eigen::Isometry3d::Identity(), 3);
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
   offset.translation() << 0.004, -0.003, 0.002;
-  offset.linear() = Eigen::AngleAxisd(0.004, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  offset.linear() =
+      Eigen::AngleAxisd(0.004, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
   PointCloud source = p.target;
   for (auto& q : source.points) q = (offset.inverse() * q.cast<double>()).cast<float>();
   const IcpResult r = reg.Align(source, p.target, Eigen::Isometry3d::Identity());
@@ -161,7 +176,8 @@ TEST(IcpRegistration, PointToPointSvdRecoversExactCopy) {
 // rotation about its normal are unobservable.
 TEST(IcpRegistration, FlatWallExposesInPlaneTranslation) {
   SyntheticScene wall;
-  wall.boxes.push_back({{-50, -50, 2.0}, {50, 50, 2.2}});  // plane z = 2 in the world = camera frame
+  wall.boxes.push_back(
+      {{-50, -50, 2.0}, {50, 50, 2.2}});  // plane z = 2 in the world = camera frame
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
   offset.translation() << 0.0, 0.0, 0.03;
   const Pair p = MakePair(wall, Eigen::Isometry3d::Identity(), offset, 5);
@@ -208,7 +224,8 @@ TEST(IcpRegistration, GuessCovarianceLetsTheDataSolveWeakDirections) {
   for (uint32_t seed = 200; seed < 500 && weak < 3; ++seed) {
     std::mt19937 rng(seed);
     const Eigen::Isometry3d offset = testing::RandomOffset(rng, 0.10, 5.0 * M_PI / 180.0);
-    const Pair p = MakePair(testing::MakeCorridor(seed), testing::CorridorCameraPose(seed), offset, seed);
+    const Pair p =
+        MakePair(testing::MakeCorridor(seed), testing::CorridorCameraPose(seed), offset, seed);
     const IcpTarget target = Prepare(reg, p.target);
     const IcpResult held = reg.Align(p.source, target, Eigen::Isometry3d::Identity());
     if (!held.converged || held.hessian_eigenvalues(0) > IcpConfig().solve_eigenvalue_threshold ||
@@ -222,8 +239,10 @@ TEST(IcpRegistration, GuessCovarianceLetsTheDataSolveWeakDirections) {
     const IcpResult solved = reg.Align(p.source, target, Eigen::Isometry3d::Identity(), cov);
     ASSERT_TRUE(solved.converged) << solved.reason;
     const Vector6d e = LogSE3(solved.T_target_source.inverse() * offset);
-    std::printf("seed %u: min eigenvalue %.4f, held error %.1f mm, with the guess covariance %.1f mm\n", seed,
-                held.hessian_eigenvalues(0), e_held.head<3>().norm() * 1000, e.head<3>().norm() * 1000);
+    std::printf(
+        "seed %u: min eigenvalue %.4f, held error %.1f mm, with the guess covariance %.1f mm\n",
+        seed, held.hessian_eigenvalues(0), e_held.head<3>().norm() * 1000,
+        e.head<3>().norm() * 1000);
     EXPECT_LT(e.head<3>().norm(), 0.5 * e_held.head<3>().norm());
     EXPECT_LT(e.head<3>().norm(), 0.015);
   }
@@ -253,21 +272,24 @@ TEST(IcpRegistration, GuessCovarianceLetsTheDataSolveWeakDirections) {
   const IcpRegistration reg_s(structural);
   const IcpResult r_s = reg_s.Align(p.source, wall_target, Eigen::Isometry3d::Identity(), cov);
   ASSERT_TRUE(r_s.converged) << r_s.reason;
-  EXPECT_LT((r_s.T_target_source.translation() - r_held.T_target_source.translation()).norm(), 2e-4);
+  EXPECT_LT((r_s.T_target_source.translation() - r_held.T_target_source.translation()).norm(),
+            2e-4);
 }
 
 // Three orthogonal planes (looking into a box corner): every direction is constrained.
 TEST(IcpRegistration, BoxCornerIsFullyObservable) {
   SyntheticScene corner;
-  corner.boxes.push_back({{-5, -5, 2.5}, {5, 5, 2.7}});    // back wall
-  corner.boxes.push_back({{0.3, -5, -5}, {0.5, 5, 5}});    // right wall
-  corner.boxes.push_back({{-5, 0.3, -5}, {5, 0.5, 5}});    // floor (y down)
+  corner.boxes.push_back({{-5, -5, 2.5}, {5, 5, 2.7}});  // back wall
+  corner.boxes.push_back({{0.3, -5, -5}, {0.5, 5, 5}});  // right wall
+  corner.boxes.push_back({{-5, 0.3, -5}, {5, 0.5, 5}});  // floor (y down)
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   T_world_cam.linear() = (Eigen::AngleAxisd(0.25, Eigen::Vector3d::UnitY()) *
-                          Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX())).toRotationMatrix();
+                          Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX()))
+                             .toRotationMatrix();
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
   offset.translation() << 0.03, -0.02, 0.02;
-  offset.linear() = Eigen::AngleAxisd(0.03, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  offset.linear() =
+      Eigen::AngleAxisd(0.03, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Pair p = MakePair(corner, T_world_cam, offset, 6);
   const IcpRegistration reg{IcpConfig()};
   const IcpResult r = reg.Align(p.source, Prepare(reg, p.target), Eigen::Isometry3d::Identity());
@@ -300,13 +322,16 @@ TEST(IcpRegistration, BadInputFailsWithReason) {
   for (auto& q : nan_cloud.points) q.x() = std::numeric_limits<float>::quiet_NaN();
   expect_fail(reg.Align(nan_cloud, p.target, I), "all NaN");
   PointCloud some_nan = p.source;
-  for (size_t i = 0; i < some_nan.size(); i += 7) some_nan.points[i].z() = std::numeric_limits<float>::quiet_NaN();
-  for (size_t i = 3; i < some_nan.size(); i += 11) some_nan.normals[i].y() = std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < some_nan.size(); i += 7)
+    some_nan.points[i].z() = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 3; i < some_nan.size(); i += 11)
+    some_nan.normals[i].y() = std::numeric_limits<float>::infinity();
   const IcpResult ok = reg.Align(some_nan, p.target, I);
   EXPECT_TRUE(ok.converged) << ok.reason;
   ExpectNear(ok.T_target_source, I, 0.02, 0.02);
   PointCloud nan_target = p.target;
-  for (size_t i = 0; i < nan_target.size(); i += 5) nan_target.points[i].y() = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < nan_target.size(); i += 5)
+    nan_target.points[i].y() = std::numeric_limits<float>::quiet_NaN();
   EXPECT_TRUE(reg.Align(p.source, nan_target, I).converged);
   // A guess 5 m off, with both associations.
   Eigen::Isometry3d far = I;

@@ -60,12 +60,12 @@ inline SyntheticScene MakeCorridor(uint32_t seed) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   SyntheticScene s;
   const double w = 1.6 + 0.8 * U(rng), h = 2.5;
-  s.boxes.push_back({{-20, w / 2, -0.2}, {20, w / 2 + 0.2, h}});      // left wall
-  s.boxes.push_back({{-20, -w / 2 - 0.2, -0.2}, {20, -w / 2, h}});    // right wall
-  s.boxes.push_back({{-20, -w, -0.2}, {20, w, 0.0}});                 // floor
-  s.boxes.push_back({{-20, -w, h}, {20, w, h + 0.2}});                // ceiling
+  s.boxes.push_back({{-20, w / 2, -0.2}, {20, w / 2 + 0.2, h}});    // left wall
+  s.boxes.push_back({{-20, -w / 2 - 0.2, -0.2}, {20, -w / 2, h}});  // right wall
+  s.boxes.push_back({{-20, -w, -0.2}, {20, w, 0.0}});               // floor
+  s.boxes.push_back({{-20, -w, h}, {20, w, h + 0.2}});              // ceiling
   const double end = 2.5 + 2.0 * U(rng);
-  s.boxes.push_back({{end, -w, -0.2}, {end + 0.2, w, h}});            // end wall
+  s.boxes.push_back({{end, -w, -0.2}, {end + 0.2, w, h}});  // end wall
   // Pillars / cabinets / door frames along both walls, about one per metre.
   for (double x = -0.5 + 0.5 * U(rng); x < end; x += 0.6 + 0.6 * U(rng)) {
     const double len = 0.15 + 0.5 * U(rng), depth = 0.1 + 0.3 * U(rng), height = 0.5 + 2.0 * U(rng);
@@ -90,7 +90,8 @@ inline Eigen::Isometry3d CorridorCameraPose(uint32_t seed) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   const double yaw = (10.0 + 30.0 * U(rng)) * M_PI / 180.0;
   const double pitch = (10.0 + 15.0 * U(rng)) * M_PI / 180.0;
-  const Eigen::Vector3d f(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch), -std::sin(pitch));
+  const Eigen::Vector3d f(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch),
+                          -std::sin(pitch));
   const Eigen::Vector3d x = f.cross(Eigen::Vector3d::UnitZ()).normalized();
   const Eigen::Vector3d y = f.cross(x);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -102,9 +103,9 @@ inline Eigen::Isometry3d CorridorCameraPose(uint32_t seed) {
 }
 
 struct ToFNoise {
-  double sigma_m = 0.004;        // constant part
-  double sigma_per_m2 = 0.002;   // grows with range^2 (less light returns)
-  double mixed_pixel_prob = 0.5; // at depth edges, the pixel mixes both surfaces
+  double sigma_m = 0.004;         // constant part
+  double sigma_per_m2 = 0.002;    // grows with range^2 (less light returns)
+  double mixed_pixel_prob = 0.5;  // at depth edges, the pixel mixes both surfaces
 };
 
 // Renders z-depth in millimetres; the PNG scale of SyntheticTof64x48().
@@ -121,7 +122,8 @@ inline DepthFrame RenderDepth(const SyntheticScene& scene, const TofParameters& 
       const Eigen::Vector3d ray_c((u - K.cx_px) / K.fx_px, (v - K.cy_px) / K.fy_px, 1.0);
       const Eigen::Vector3d d = T_world_cam.linear() * ray_c;
       double t = std::numeric_limits<double>::infinity();
-      for (const auto& b : scene.boxes) t = std::min(t, IntersectBox(b, T_world_cam.translation(), d));
+      for (const auto& b : scene.boxes)
+        t = std::min(t, IntersectBox(b, T_world_cam.translation(), d));
       if (std::isfinite(t)) z[static_cast<size_t>(v) * K.width_px + u] = t;  // ray_c.z = 1
     }
   }

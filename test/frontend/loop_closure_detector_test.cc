@@ -1,12 +1,13 @@
 // Loop-closure detection on seeded synthetic 64x48 corridor views: a revisit found from a drifted
 // prediction is verified to the true relative pose; a view of another place is not a candidate or
 // fails verification; records stay compact; bad configuration values name their field.
+#include "frontend/loop_closure_detector.h"
+
 #include <gtest/gtest.h>
 
 #include <map>
 
 #include "frontend/depth_to_cloud.h"
-#include "frontend/loop_closure_detector.h"
 #include "icp_synthetic_scene.h"
 #include "sensors/geometry.h"
 
@@ -21,7 +22,8 @@ Eigen::Isometry3d BaseToCamera() {
   T.linear().col(0) = Eigen::Vector3d(-1, 0, 0);
   T.linear().col(1) = Eigen::Vector3d(0, 0, -1);
   T.linear().col(2) = Eigen::Vector3d(0, 1, 0);
-  T.linear() = T.linear() * Eigen::AngleAxisd(-20.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T.linear() = T.linear() *
+               Eigen::AngleAxisd(-20.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
   T.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
   return T;
 }
@@ -31,7 +33,8 @@ struct Scene {
   TofParameters tof = testing::SyntheticTof64x48();
   DepthToCloudConfig cloud_config;
   PointCloud CloudAt(const Eigen::Isometry3d& T_world_base, uint32_t seed) const {
-    const DepthFrame f = testing::RenderDepth(scene, tof, T_world_base * BaseToCamera(), testing::ToFNoise{}, seed);
+    const DepthFrame f =
+        testing::RenderDepth(scene, tof, T_world_base * BaseToCamera(), testing::ToFNoise{}, seed);
     return DepthToCloud(f, tof, cloud_config);
   }
 };
@@ -50,8 +53,9 @@ TEST(LoopClosureDetector, RevisitFromDriftedPredictionIsVerified) {
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].keyframe_id, 0);
   const LoopVerification v = d.Verify(c[0], cur);
-  ASSERT_TRUE(v.accepted) << v.reason << " overlap " << v.overlap << " inliers " << v.inlier_fraction << " rmse "
-                          << v.rmse_m << " eig " << v.min_eigenvalue << " dev " << v.deviation_m;
+  ASSERT_TRUE(v.accepted) << v.reason << " overlap " << v.overlap << " inliers "
+                          << v.inlier_fraction << " rmse " << v.rmse_m << " eig "
+                          << v.min_eigenvalue << " dev " << v.deviation_m;
   const Eigen::Isometry3d err = (T_old.inverse() * T_new).inverse() * v.T_cand_cur_base;
   EXPECT_LT(TranslationNorm(err), 0.03);
   EXPECT_LT(RotationAngle(err), 1.0 * M_PI / 180.0);

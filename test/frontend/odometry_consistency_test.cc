@@ -40,7 +40,8 @@ TEST(OdometryConsistency, SlipIsFlaggedWhereIcpObserves) {
   const OdometryConsistencyResult slip = CheckOdometryAgainstIcp(
       Step(0.26, 0.0, 0.0), CovarianceOf(kOdoSigma), Step(0.2, 0.0, 0.0), info_icp, config);
   EXPECT_TRUE(slip.checked);
-  EXPECT_EQ(slip.observed_dims, 3);  // x, y, yaw (z, roll, pitch: ICP is no sharper than the wheels)
+  EXPECT_EQ(slip.observed_dims,
+            3);  // x, y, yaw (z, roll, pitch: ICP is no sharper than the wheels)
   EXPECT_FALSE(slip.consistent);
   EXPECT_GT(slip.chi2, slip.gate_chi2);
   // The flagged odometry carries (almost) no planar information any more: ICP decides.
@@ -92,9 +93,8 @@ TEST(OdometryConsistency, FalseAlarmRateMatchesTheConfiguredProbability) {
       a(k) = n(rng);
       b(k) = n(rng);
     }
-    const OdometryConsistencyResult r =
-        CheckOdometryAgainstIcp(T_true * ExpSE3(L_odo * a), cov_odo, T_true * ExpSE3(L_icp * b),
-                                cov_icp.inverse(), config);
+    const OdometryConsistencyResult r = CheckOdometryAgainstIcp(
+        T_true * ExpSE3(L_odo * a), cov_odo, T_true * ExpSE3(L_icp * b), cov_icp.inverse(), config);
     if (!r.consistent) ++flagged;
   }
   EXPECT_NEAR(static_cast<double>(flagged) / trials, 0.05, 0.015);

@@ -25,7 +25,8 @@ PointCloud NoisyWall(uint32_t seed, double yaw_deg) {
   noise.sigma_per_m2 = 0.0;
   const TofParameters tof = testing::SyntheticTof64x48();
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
-  T_world_cam.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T_world_cam.linear() =
+      Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
   return DepthToCloud(testing::RenderDepth(wall, tof, T_world_cam, noise, seed), tof, {});
 }
 
@@ -48,7 +49,8 @@ double SelectionLeanDeg(PointSelectionMethod method, double yaw_deg) {
     cfg.seed = static_cast<uint32_t>(s);
     const std::vector<int> sel = SelectPoints(c, cfg);
     EXPECT_EQ(sel.size(), static_cast<size_t>(cfg.budget));
-    lean += std::acos(std::min(1.0, MeanNormal(c, sel).dot(MeanNormal(c, all)))) * 180 / M_PI / seeds;
+    lean +=
+        std::acos(std::min(1.0, MeanNormal(c, sel).dot(MeanNormal(c, all)))) * 180 / M_PI / seeds;
   }
   return lean;
 }
@@ -58,7 +60,9 @@ double SelectionLeanDeg(PointSelectionMethod method, double yaw_deg) {
 TEST(PointSelection, SmoothSamplingDoesNotLeanWithTheNoise) {
   const double buckets = SelectionLeanDeg(PointSelectionMethod::kNormalSpaceBuckets, 2.0);
   const double smooth = SelectionLeanDeg(PointSelectionMethod::kNormalSpaceSmooth, 2.0);
-  std::printf("selected points' mean normal against all points': buckets %.3f deg, smooth %.3f deg\n", buckets, smooth);
+  std::printf(
+      "selected points' mean normal against all points': buckets %.3f deg, smooth %.3f deg\n",
+      buckets, smooth);
   // Measured: buckets 0.63 / 1.21 / 0.59 / 0.16 deg at yaw 1 / 2 / 3 / 5 deg, smooth <= 0.1 deg.
   EXPECT_GT(buckets, 0.6);
   EXPECT_LT(smooth, 0.2);
@@ -71,13 +75,15 @@ TEST(PointSelection, SmallSurfacesKeepTheirShare) {
   scene.boxes.push_back({{-50, -50, 2.0}, {50, 50, 2.2}});    // wall, camera frame z = 2
   scene.boxes.push_back({{-50, 0.55, -50}, {50, 0.75, 50}});  // floor (y down), bottom rows
   const TofParameters tof = testing::SyntheticTof64x48();
-  const PointCloud c = DepthToCloud(testing::RenderDepth(scene, tof, Eigen::Isometry3d::Identity(), {}, 3), tof, {});
+  const PointCloud c =
+      DepthToCloud(testing::RenderDepth(scene, tof, Eigen::Isometry3d::Identity(), {}, 3), tof, {});
   auto is_floor = [&](int i) { return c.normals[i].y() < -0.7f; };
   int floor_all = 0;
   for (size_t i = 0; i < c.size(); ++i) floor_all += is_floor(static_cast<int>(i));
   ASSERT_GT(floor_all, 20);
   const double share_all = static_cast<double>(floor_all) / c.size();
-  for (PointSelectionMethod m : {PointSelectionMethod::kNormalSpaceSmooth, PointSelectionMethod::kNormalSpaceBuckets}) {
+  for (PointSelectionMethod m :
+       {PointSelectionMethod::kNormalSpaceSmooth, PointSelectionMethod::kNormalSpaceBuckets}) {
     PointSelectionConfig cfg;
     cfg.method = m;
     cfg.budget = 400;
@@ -100,7 +106,8 @@ TEST(PointSelection, SmoothSamplingWorksForEveryGridSize) {
   scene.boxes.push_back({{-50, -50, 2.0}, {50, 50, 2.2}});
   scene.boxes.push_back({{-50, 0.55, -50}, {50, 0.75, 50}});
   const TofParameters tof = testing::SyntheticTof64x48();
-  const PointCloud c = DepthToCloud(testing::RenderDepth(scene, tof, Eigen::Isometry3d::Identity(), {}, 5), tof, {});
+  const PointCloud c =
+      DepthToCloud(testing::RenderDepth(scene, tof, Eigen::Isometry3d::Identity(), {}, 5), tof, {});
   int floor_all = 0;
   for (size_t i = 0; i < c.size(); ++i) floor_all += c.normals[i].y() < -0.7f;
   ASSERT_GT(floor_all, 20);
@@ -120,7 +127,8 @@ TEST(PointSelection, SmoothSamplingWorksForEveryGridSize) {
       }
       floor_sel += c.normals[sel[k]].y() < -0.7f;
     }
-    const double ratio = (static_cast<double>(floor_sel) / sel.size()) / (static_cast<double>(floor_all) / c.size());
+    const double ratio =
+        (static_cast<double>(floor_sel) / sel.size()) / (static_cast<double>(floor_all) / c.size());
     std::printf("%d bins per axis: floor share %.2fx its share of the cloud\n", bins, ratio);
     if (bins >= 3) {
       EXPECT_GT(ratio, 2.5) << bins << " bins";

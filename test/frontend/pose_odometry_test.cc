@@ -104,7 +104,7 @@ TEST(PoseOdometry, CovarianceComposesOverSplitIntervals) {
   }
   const OdometryIncrement s = straight.Integrate(0.0, 1.0);
   EXPECT_NEAR(s.covariance(0, 0), k * k * 0.5, 1e-12);  // along the path: no lever arm
-  EXPECT_GT(s.covariance(1, 1), k * k * 0.5);            // sideways: plus the heading noise
+  EXPECT_GT(s.covariance(1, 1), k * k * 0.5);           // sideways: plus the heading noise
 }
 
 TEST(PoseOdometry, UsesAReadingsCovarianceAndHoldsPlanarAxes) {
@@ -121,7 +121,7 @@ TEST(PoseOdometry, UsesAReadingsCovarianceAndHoldsPlanarAxes) {
   const double floor2 = 1e-8;
   EXPECT_NEAR(r.covariance(0, 0), 2 * 4e-4 + floor2, 1e-12);
   EXPECT_NEAR(r.covariance(5, 5), 2 * 1e-4 + floor2, 1e-12);
-  EXPECT_GT(r.covariance(1, 1), 2 * 9e-4);  // plus the yaw variance times the lever arm
+  EXPECT_GT(r.covariance(1, 1), 2 * 9e-4);     // plus the yaw variance times the lever arm
   EXPECT_DOUBLE_EQ(r.covariance(2, 2), 1e-6);  // z, roll, pitch held
   EXPECT_DOUBLE_EQ(r.covariance(3, 3), 1e-6);
   EXPECT_DOUBLE_EQ(r.covariance(2, 5), 0.0);

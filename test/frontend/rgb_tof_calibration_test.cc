@@ -6,12 +6,12 @@
 #include "frontend/rgb_tof_calibration.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <random>
-#include <unistd.h>
 
 #include "frontend/camera_projection.h"
 #include "sensors/geometry.h"
@@ -54,14 +54,15 @@ Eigen::Isometry3d TrueCamRgb() {
 }
 
 // Board (frame: ChessboardSpec::ObjectPoints, centred) in the ToF frame at distance ~z.
-Eigen::Isometry3d BoardPose(const ChessboardSpec& b, double x, double y, double z, double tilt_x_deg,
-                            double tilt_y_deg, double roll_deg) {
+Eigen::Isometry3d BoardPose(const ChessboardSpec& b, double x, double y, double z,
+                            double tilt_x_deg, double tilt_y_deg, double roll_deg) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = (Eigen::AngleAxisd(roll_deg * kDeg, Eigen::Vector3d::UnitZ()) *
                 Eigen::AngleAxisd(tilt_y_deg * kDeg, Eigen::Vector3d::UnitY()) *
                 Eigen::AngleAxisd(tilt_x_deg * kDeg, Eigen::Vector3d::UnitX()))
                    .toRotationMatrix();
-  const Eigen::Vector3d centre((b.inner_cols - 1) * b.square_m / 2, (b.inner_rows - 1) * b.square_m / 2, 0);
+  const Eigen::Vector3d centre((b.inner_cols - 1) * b.square_m / 2,
+                               (b.inner_rows - 1) * b.square_m / 2, 0);
   T.translation() = Eigen::Vector3d(x, y, z) - T.linear() * centre;
   return T;
 }
@@ -94,8 +95,8 @@ std::vector<ChessboardView> SyntheticViews(const ChessboardSpec& b, int count, d
   for (int i = 0; i < count; ++i) {
     // Strong tilts and a range of distances: focal length, principal point and distance are
     // separable only then (the bundled scenario's +-18 deg at 1.05-1.35 m are weaker).
-    const Eigen::Isometry3d T_cam_board =
-        BoardPose(b, 0.15 * u(rng), 0.1 * u(rng), 1.2 + 0.5 * u(rng), 50 * u(rng), 50 * u(rng), 12 * u(rng));
+    const Eigen::Isometry3d T_cam_board = BoardPose(
+        b, 0.15 * u(rng), 0.1 * u(rng), 1.2 + 0.5 * u(rng), 50 * u(rng), 50 * u(rng), 12 * u(rng));
     ChessboardView v;
     v.tof_px = Project(Tof(), T_cam_board, b.ObjectPoints(), tof_noise_px, &rng);
     v.rgb_px = Project(Rgb(), T_rgb_cam * T_cam_board, b.ObjectPoints(), rgb_noise_px, &rng);
@@ -171,7 +172,8 @@ std::vector<uint8_t> RenderBoard(const CameraIntrinsics& k, const ChessboardSpec
           sum += val;
         }
       }
-      img[static_cast<size_t>(y) * k.width_px + x] = static_cast<uint8_t>(std::lround(255 * sum / (s * s)));
+      img[static_cast<size_t>(y) * k.width_px + x] =
+          static_cast<uint8_t>(std::lround(255 * sum / (s * s)));
     }
   }
   return img;
@@ -184,7 +186,8 @@ TEST(RgbTofCalibration, DetectsRendered64x48BoardInCanonicalOrder) {
   for (int i = 0; i < 4; ++i) {
     // The last pose is rolled by 180 deg: the canonical order must still start top-left.
     const double roll = i == 3 ? 180.0 : 8.0 * i - 8.0;
-    const Eigen::Isometry3d T = BoardPose(b, 0.02 * i, -0.01, 1.15 + 0.05 * i, 10.0 - 6 * i, 5.0 * i - 8, roll);
+    const Eigen::Isometry3d T =
+        BoardPose(b, 0.02 * i, -0.01, 1.15 + 0.05 * i, 10.0 - 6 * i, 5.0 * i - 8, roll);
     const std::vector<uint8_t> img = RenderBoard(Tof(), b, T, 0.04, 4);
     const int up = RgbTofCalibrationConfig{}.amplitude_upsample;  // as CalibrateRgbTof does
     const auto c = DetectChessboard(64, 48, img.data(), b, up, 2 * up);
@@ -218,8 +221,9 @@ TEST(RgbTofCalibration, SimulatedChessboardRunRecoversTrueExtrinsic) {
   const std::string path = sim::ResolveScenarioPath("chessboard");
   ASSERT_FALSE(path.empty());
   sim::Scenario sc = sim::LoadScenario(path);
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / ("rgb_tof_calib_test_" + std::to_string(::getpid()))).string();
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("rgb_tof_calib_test_" + std::to_string(::getpid())))
+                              .string();
   sim::SimOptions opt;
   opt.seed = 1;
   opt.out_dir = dir;
@@ -238,13 +242,15 @@ TEST(RgbTofCalibration, SimulatedChessboardRunRecoversTrueExtrinsic) {
   ASSERT_TRUE(r.ok) << r.reason;
   const double rot_deg = RotationAngle(truth.T_cam_rgb.inverse() * r.T_cam_rgb) / kDeg;
   const double trans_m = (r.T_cam_rgb.translation() - truth.T_cam_rgb.translation()).norm();
-  std::printf("simulated chessboard (18 poses, %d views): rotation error %.3f deg, translation %.2f mm, "
-              "rms tof %.3f rgb %.3f stereo %.3f px\n",
-              r.views, rot_deg, 1e3 * trans_m, r.tof_rms_px, r.rgb_rms_px, r.stereo_rms_px);
+  std::printf(
+      "simulated chessboard (18 poses, %d views): rotation error %.3f deg, translation %.2f mm, "
+      "rms tof %.3f rgb %.3f stereo %.3f px\n",
+      r.views, rot_deg, 1e3 * trans_m, r.tof_rms_px, r.rgb_rms_px, r.stereo_rms_px);
   EXPECT_GT(r.moving_rejected, 0);  // the board moves between its poses
   EXPECT_LT(rot_deg, 0.2);
   EXPECT_LT(trans_m, 0.005);
-  const double nominal_m = (run.config().T_cam_rgb.translation() - truth.T_cam_rgb.translation()).norm();
+  const double nominal_m =
+      (run.config().T_cam_rgb.translation() - truth.T_cam_rgb.translation()).norm();
   EXPECT_LT(trans_m, 0.7 * nominal_m);
 }
 

@@ -44,11 +44,13 @@ TEST(RobotCameraCalibration, ShortCalibrationFloorRunRecoversTrueRotation) {
   const RobotCameraCalibrationResult r = CalibrateRobotCamera(run, RobotCameraCalibrationConfig{});
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(r.ok) << r.reason;
-  const double nominal_deg = RotationAngle(truth.T_base_cam.inverse() * run.config().T_base_cam) / kDeg;
+  const double nominal_deg =
+      RotationAngle(truth.T_base_cam.inverse() * run.config().T_base_cam) / kDeg;
   const double err_deg = RotationAngle(truth.T_base_cam.inverse() * r.T_base_cam) / kDeg;
-  std::printf("calibration_floor (%.1f s): nominal %.2f deg off, calibrated %.4f deg off; %d floor frames, "
-              "track %d points over %.2f m\n",
-              opt.duration_s, nominal_deg, err_deg, r.floor_frames, r.track_points, r.track_length_m);
+  std::printf(
+      "calibration_floor (%.1f s): nominal %.2f deg off, calibrated %.4f deg off; %d floor frames, "
+      "track %d points over %.2f m\n",
+      opt.duration_s, nominal_deg, err_deg, r.floor_frames, r.track_points, r.track_length_m);
   EXPECT_GT(nominal_deg, 2.0);  // the test is meaningful: the guess is far off
   EXPECT_LT(err_deg, 0.3);
   // The translation is the mechanical one of run.yaml, untouched.

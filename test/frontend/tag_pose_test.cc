@@ -130,39 +130,43 @@ TEST(TagPose, DepthRefinementImprovesAmplitudeOrientation) {
   // Two amplitude qualities: clean (2 % noise, no optical blur) and PMD-like (8 % noise, 0.7 px
   // lens/crosstalk blur). Depth noise 1 cm in both.
   for (const bool realistic : {false, true}) {
-  double sum_img = 0, sum_ref = 0, sum_img_t = 0, sum_ref_t = 0;
-  int n = 0;
-  for (int i = 0; i < 10; ++i) {
-    const Eigen::Isometry3d T = TagPose({0.04 * (i % 3) - 0.04, 0.03 * (i % 2), 1.1 + 0.07 * i},
-                                        (i % 2 ? 1 : -1) * 3.5 * i, 10.0 * (i % 3) - 10, 0.2 * i);
-    const Scene s = WallWithTag(T, 0.25);
-    const Frames f = RenderFrames(s, run, &rng, -1.0, realistic ? 0.7 : 0.0, realistic ? 0.08 : 0.02);
-    const auto dets = det.Detect(f.depth.amplitude);
-    if (dets.size() != 1) continue;
-    const TagPoseEstimate pe = EstimateTagPose(dets[0], k, 0.25);
-    ASSERT_TRUE(pe.ok);
-    const PointCloud cloud = DepthToCloud(f.depth, run.tof, DepthToCloudConfig{});
-    const Matrix6d P = ImageTagCovariance(pe.T_cam_tag, 0.25, k.fx_px, TagCovarianceConfig{});
-    const RefinedTagPose r = RefineTagPoseWithDepth(pe.T_cam_tag, P, dets[0], k,
-                                                    Eigen::Isometry3d::Identity(), &cloud,
-                                                    TagRefineConfig{});
-    ASSERT_TRUE(r.depth_refined) << r.refine_reason;
-    sum_img += AngleDeg(pe.T_cam_tag, T);
-    sum_ref += AngleDeg(r.T_cam_tag, T);
-    sum_img_t += (pe.T_cam_tag.translation() - T.translation()).norm();
-    sum_ref_t += (r.T_cam_tag.translation() - T.translation()).norm();
-    ++n;
-  }
-  ASSERT_GE(n, 6);
-  std::printf("amplitude 64x48 (%s), %d tags 0.25 m at 1.1-1.7 m: mean orientation error image-only %.2f deg, "
-              "depth-refined %.2f deg; position %.1f mm -> %.1f mm\n", realistic ? "PMD-like" : "clean",
-              n, sum_img / n, sum_ref / n, 1e3 * sum_img_t / n, 1e3 * sum_ref_t / n);
-  if (realistic) {
-    EXPECT_LT(sum_ref, 0.7 * sum_img);
-  } else {
-    EXPECT_LT(sum_ref, 1.2 * sum_img);  // clean synthetic amplitude: the image alone is already good
-  }
-  EXPECT_LT(sum_ref_t, sum_img_t);
+    double sum_img = 0, sum_ref = 0, sum_img_t = 0, sum_ref_t = 0;
+    int n = 0;
+    for (int i = 0; i < 10; ++i) {
+      const Eigen::Isometry3d T = TagPose({0.04 * (i % 3) - 0.04, 0.03 * (i % 2), 1.1 + 0.07 * i},
+                                          (i % 2 ? 1 : -1) * 3.5 * i, 10.0 * (i % 3) - 10, 0.2 * i);
+      const Scene s = WallWithTag(T, 0.25);
+      const Frames f =
+          RenderFrames(s, run, &rng, -1.0, realistic ? 0.7 : 0.0, realistic ? 0.08 : 0.02);
+      const auto dets = det.Detect(f.depth.amplitude);
+      if (dets.size() != 1) continue;
+      const TagPoseEstimate pe = EstimateTagPose(dets[0], k, 0.25);
+      ASSERT_TRUE(pe.ok);
+      const PointCloud cloud = DepthToCloud(f.depth, run.tof, DepthToCloudConfig{});
+      const Matrix6d P = ImageTagCovariance(pe.T_cam_tag, 0.25, k.fx_px, TagCovarianceConfig{});
+      const RefinedTagPose r = RefineTagPoseWithDepth(
+          pe.T_cam_tag, P, dets[0], k, Eigen::Isometry3d::Identity(), &cloud, TagRefineConfig{});
+      ASSERT_TRUE(r.depth_refined) << r.refine_reason;
+      sum_img += AngleDeg(pe.T_cam_tag, T);
+      sum_ref += AngleDeg(r.T_cam_tag, T);
+      sum_img_t += (pe.T_cam_tag.translation() - T.translation()).norm();
+      sum_ref_t += (r.T_cam_tag.translation() - T.translation()).norm();
+      ++n;
+    }
+    ASSERT_GE(n, 6);
+    std::printf(
+        "amplitude 64x48 (%s), %d tags 0.25 m at 1.1-1.7 m: mean orientation error image-only %.2f "
+        "deg, "
+        "depth-refined %.2f deg; position %.1f mm -> %.1f mm\n",
+        realistic ? "PMD-like" : "clean", n, sum_img / n, sum_ref / n, 1e3 * sum_img_t / n,
+        1e3 * sum_ref_t / n);
+    if (realistic) {
+      EXPECT_LT(sum_ref, 0.7 * sum_img);
+    } else {
+      EXPECT_LT(sum_ref,
+                1.2 * sum_img);  // clean synthetic amplitude: the image alone is already good
+    }
+    EXPECT_LT(sum_ref_t, sum_img_t);
   }
 }
 
@@ -181,15 +185,13 @@ TEST(TagPose, DepthPlaneInconsistentWithImageIsNotUsed) {
   ASSERT_TRUE(pe.ok);
   const Matrix6d P = ImageTagCovariance(pe.T_cam_tag, 0.25, k.fx_px, TagCovarianceConfig{});
   PointCloud cloud = DepthToCloud(f.depth, run.tof, DepthToCloudConfig{});
-  const RefinedTagPose good = RefineTagPoseWithDepth(pe.T_cam_tag, P, dets[0], k,
-                                                     Eigen::Isometry3d::Identity(), &cloud,
-                                                     TagRefineConfig{});
+  const RefinedTagPose good = RefineTagPoseWithDepth(
+      pe.T_cam_tag, P, dets[0], k, Eigen::Isometry3d::Identity(), &cloud, TagRefineConfig{});
   ASSERT_TRUE(good.depth_refined) << good.refine_reason;
   EXPECT_LT(good.innovation_chi2, 16.27);
   for (Eigen::Vector3f& p : cloud.points) p *= 1.0f + 0.4f / p.norm();
-  const RefinedTagPose bad = RefineTagPoseWithDepth(pe.T_cam_tag, P, dets[0], k,
-                                                    Eigen::Isometry3d::Identity(), &cloud,
-                                                    TagRefineConfig{});
+  const RefinedTagPose bad = RefineTagPoseWithDepth(
+      pe.T_cam_tag, P, dets[0], k, Eigen::Isometry3d::Identity(), &cloud, TagRefineConfig{});
   EXPECT_FALSE(bad.depth_refined);
   EXPECT_NE(bad.refine_reason.find("inconsistent"), std::string::npos) << bad.refine_reason;
   EXPECT_GT(bad.innovation_chi2, 100.0);
@@ -219,10 +221,13 @@ TEST(LandmarkObserver, ColourTagAtTwoMetresInToFFrame) {
     const Eigen::Isometry3d T_base_cam = TagPose({0.2, 0, 0.5}, 0, 0, 0);
     const Eigen::Isometry3d T_world_base = TagPose({1, 2, 0}, 0, 0, 0.3);
     const Eigen::Isometry3d T_cam_tag = (T_world_base * T_base_cam).inverse() * T;
-    EXPECT_LT((BasePoseFromTag(T, T_base_cam, T_cam_tag).matrix() - T_world_base.matrix()).norm(), 1e-9);
+    EXPECT_LT((BasePoseFromTag(T, T_base_cam, T_cam_tag).matrix() - T_world_base.matrix()).norm(),
+              1e-9);
   }
-  std::printf("colour tag 0.16 m at 2 m (640x480, f=525) through T_cam_rgb, depth-fused: worst %.1f mm, "
-              "mean %.2f deg, worst %.2f deg\n", worst_t * 1e3, sum_r, worst_r);
+  std::printf(
+      "colour tag 0.16 m at 2 m (640x480, f=525) through T_cam_rgb, depth-fused: worst %.1f mm, "
+      "mean %.2f deg, worst %.2f deg\n",
+      worst_t * 1e3, sum_r, worst_r);
   // The tilt of a 42 px tag is weakly observed by the image (0.6..2 deg here); the 64x48 plane
   // (1 cm depth noise) brings it to about 0.5 deg per axis.
   EXPECT_LT(worst_t, 0.01);
@@ -244,7 +249,8 @@ TEST(LandmarkObserver, BadCasesAreCountedNeverThrown) {
     LandmarkObserver obs(run, map, TagDetectorConfig{}, oc);
     const auto o = obs.Observe(f.depth, nullptr, &f.rgb, Eigen::Isometry3d::Identity());
     EXPECT_TRUE(o.empty());
-    const size_t blurred = obs.stats().rejected.count("blurred") ? obs.stats().rejected.at("blurred") : 0;
+    const size_t blurred =
+        obs.stats().rejected.count("blurred") ? obs.stats().rejected.at("blurred") : 0;
     // Either the library does not find it at all, or it is rejected as blurred.
     EXPECT_TRUE(blurred == 1 || obs.stats().detections == 0) << obs.stats().detections;
     EXPECT_GE(blurred, 1u);

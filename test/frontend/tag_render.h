@@ -23,8 +23,8 @@ namespace tofslam::frontend::testing {
 
 struct RenderTag {
   int id = 0;
-  double size_m = 0.16;               // black-border edge
-  Eigen::Isometry3d T_world_tag;      // tag frame: x right, y down, z into the tag
+  double size_m = 0.16;           // black-border edge
+  Eigen::Isometry3d T_world_tag;  // tag frame: x right, y down, z into the tag
   std::string family = "tag36h11";
 };
 
@@ -71,8 +71,8 @@ struct Scene {
 };
 
 // Reflectance (0..255) and hit depth along a ray in the camera frame.
-inline bool CastRay(const Scene& s, const Eigen::Isometry3d& T_world_cam, const Eigen::Vector3d& ray_cam,
-                    double* value, Eigen::Vector3d* p_cam) {
+inline bool CastRay(const Scene& s, const Eigen::Isometry3d& T_world_cam,
+                    const Eigen::Vector3d& ray_cam, double* value, Eigen::Vector3d* p_cam) {
   const Eigen::Vector3d o = T_world_cam.translation();
   const Eigen::Vector3d r = T_world_cam.linear() * ray_cam;
   const double den = s.wall_normal_world.dot(r);
@@ -98,9 +98,9 @@ inline bool CastRay(const Scene& s, const Eigen::Isometry3d& T_world_cam, const 
 }
 
 // Renders reflectance and depth with ss x ss supersampling per pixel. depth_m[i] = 0 when no hit.
-inline void RenderScene(const Scene& s, const CameraIntrinsics& k, const Eigen::Isometry3d& T_world_cam,
-                        int ss, std::vector<double>* value, std::vector<double>* depth_m,
-                        double blur_px = 0.0) {
+inline void RenderScene(const Scene& s, const CameraIntrinsics& k,
+                        const Eigen::Isometry3d& T_world_cam, int ss, std::vector<double>* value,
+                        std::vector<double>* depth_m, double blur_px = 0.0) {
   value->assign(static_cast<size_t>(k.width_px) * k.height_px, 0.0);
   depth_m->assign(value->size(), 0.0);
   for (int y = 0; y < k.height_px; ++y) {
@@ -124,7 +124,8 @@ inline void RenderScene(const Scene& s, const CameraIntrinsics& k, const Eigen::
       const Eigen::Vector2d xy = UndistortPixel(k, Eigen::Vector2d(x, y));
       double v;
       Eigen::Vector3d p;
-      if (CastRay(s, T_world_cam, Eigen::Vector3d(xy.x(), xy.y(), 1.0), &v, &p)) (*depth_m)[i] = p.z();
+      if (CastRay(s, T_world_cam, Eigen::Vector3d(xy.x(), xy.y(), 1.0), &v, &p))
+        (*depth_m)[i] = p.z();
     }
   }
   if (blur_px > 0) {
@@ -163,16 +164,17 @@ inline ImageRgb8 ToRgb(const CameraIntrinsics& k, const std::vector<double>& v, 
 }
 
 // ToF amplitude ~ reflectance / d^2 (scaled into 16 bits) with noise, and depth in PNG units.
-inline void ToTof(const TofParameters& tof, const std::vector<double>& v, const std::vector<double>& d,
-                  std::mt19937* rng, double depth_noise_m, ImageU16* amplitude, ImageU16* depth,
-                  double amplitude_noise = 0.02) {
+inline void ToTof(const TofParameters& tof, const std::vector<double>& v,
+                  const std::vector<double>& d, std::mt19937* rng, double depth_noise_m,
+                  ImageU16* amplitude, ImageU16* depth, double amplitude_noise = 0.02) {
   const CameraIntrinsics& k = tof.intrinsics;
   *amplitude = ImageU16(k.width_px, k.height_px);
   *depth = ImageU16(k.width_px, k.height_px);
   std::normal_distribution<double> n(0.0, 1.0);
   for (size_t i = 0; i < v.size(); ++i) {
     if (!(d[i] > 0)) continue;
-    const double a = (v[i] + 10.0) * 40.0 / (d[i] * d[i]) * (1.0 + (rng ? amplitude_noise * n(*rng) : 0.0));
+    const double a =
+        (v[i] + 10.0) * 40.0 / (d[i] * d[i]) * (1.0 + (rng ? amplitude_noise * n(*rng) : 0.0));
     amplitude->data[i] = static_cast<uint16_t>(std::clamp(a, 0.0, 65535.0));
     const double z = d[i] + (rng ? depth_noise_m * n(*rng) : 0.0);
     depth->data[i] = static_cast<uint16_t>(std::lround(z * tof.depth_scale_per_m));

@@ -14,7 +14,7 @@ WheelParameters DiffParams() {
   WheelParameters p;
   p.model = WheelModelType::kDifferential;
   p.ticks_per_revolution = 2.0 * M_PI * 1000.0;
-  p.left_wheel_radius_m = 1.0;                    // 1 tick = 1 mm exactly
+  p.left_wheel_radius_m = 1.0;  // 1 tick = 1 mm exactly
   p.right_wheel_radius_m = 1.0;
   p.track_width_m = 0.5;
   p.noise_fraction = 0.02;
@@ -125,12 +125,16 @@ TEST(WheelOdometry, SplitIntervalEqualsWhole) {
     floors(5, 5) = c.sigma_floor_yaw_rad * c.sigma_floor_yaw_rad;
     auto planar = [&](const Matrix6d& P) {
       Matrix6d Q = P;
-      Q.row(2).setZero(); Q.row(3).setZero(); Q.row(4).setZero();
-      Q.col(2).setZero(); Q.col(3).setZero(); Q.col(4).setZero();
+      Q.row(2).setZero();
+      Q.row(3).setZero();
+      Q.row(4).setZero();
+      Q.col(2).setZero();
+      Q.col(3).setZero();
+      Q.col(4).setZero();
       return Q;
     };
-    const Matrix6d composed =
-        planar(Ad * (planar(a.covariance) - floors) * Ad.transpose() + planar(b.covariance) - floors);
+    const Matrix6d composed = planar(Ad * (planar(a.covariance) - floors) * Ad.transpose() +
+                                     planar(b.covariance) - floors);
     const Matrix6d direct = planar(whole.covariance) - floors;
     // Not bit-exact: splitting one sample interval splits its lumped wheel noise into two
     // independent halves, which differs at second order in the interval length (~1e-5 here).
@@ -185,7 +189,7 @@ TEST(WheelOdometry, CovarianceMatchesMonteCarlo) {
         const double sig_phi = p.steering_noise_rad / (p.wheelbase_m * c2) * std::sqrt(d);
         const double nphi = (ackermann && rng) ? z(*rng) * sig_phi : 0.0;
         // One interval uses the mean of its end steering values; solve for the next value.
-        const double want_delta = std::atan(std::tan(delta) + nphi * p.wheelbase_m / d) ;
+        const double want_delta = std::atan(std::tan(delta) + nphi * p.wheelbase_m / d);
         s_bias = 2.0 * (want_delta - delta) - s_bias;
       }
       return odo.Integrate(0.0, n * 0.1);

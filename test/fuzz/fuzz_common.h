@@ -19,8 +19,8 @@ namespace tofslam::fuzz {
 // exit handler can still use it after static destruction).
 inline const std::string& ScratchDir() {
   static const std::string* dir = [] {
-    auto* templ = new std::string(
-        (std::filesystem::temp_directory_path() / "tofslam-fuzz-XXXXXX").string());
+    auto* templ =
+        new std::string((std::filesystem::temp_directory_path() / "tofslam-fuzz-XXXXXX").string());
     if (::mkdtemp(templ->data()) == nullptr) std::abort();
     std::atexit([] {
       std::error_code ec;

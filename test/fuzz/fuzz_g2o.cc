@@ -15,7 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     const double F = tofslam::backend::ChordalObjective(g, g.vertices);
     const double chi2 = tofslam::backend::Chi2Objective(g, g.vertices);
-    if (std::isnan(F) || std::isnan(chi2)) tofslam::fuzz::Finding("NaN objective on an accepted graph");
+    if (std::isnan(F) || std::isnan(chi2))
+      tofslam::fuzz::Finding("NaN objective on an accepted graph");
   } catch (const tofslam::InputError&) {
   }
   return 0;

@@ -16,10 +16,12 @@ rgb:
   intrinsics: {width_px: 8, height_px: 6, fx_px: 10, fy_px: 10, cx_px: 3.5, cy_px: 2.5}
 wheels: {counter_bits: 16}
 )";
-const char* kFiles[] = {"odometry.txt", "depth.txt", "amplitude.txt", "rgb.txt", "groundtruth.txt",
-                        "landmarks.yaml"};
-const char* kValid[] = {"0.0 0 0\n0.1 10 10\n", "0.0 depth/0.png\n0.1 depth/1.png\n",
-                        "0.0 a/0.png\n0.1 a/1.png\n", "0.05 rgb/0.png\n",
+const char* kFiles[] = {"odometry.txt", "depth.txt",       "amplitude.txt",
+                        "rgb.txt",      "groundtruth.txt", "landmarks.yaml"};
+const char* kValid[] = {"0.0 0 0\n0.1 10 10\n",
+                        "0.0 depth/0.png\n0.1 depth/1.png\n",
+                        "0.0 a/0.png\n0.1 a/1.png\n",
+                        "0.05 rgb/0.png\n",
                         "0.0 0 0 0 0 0 0 1\n0.1 0.1 0 0 0 0 0 1\n",
                         "family: tag36h11\ntags: []\n"};
 
@@ -37,7 +39,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (size_t i = 0; i < 6; ++i) {
     const std::string path = dir + "/" + kFiles[i];
     if (i == pick) {
-      tofslam::fuzz::WriteText(path, std::string(reinterpret_cast<const char*>(data + 1), size - 1));
+      tofslam::fuzz::WriteText(path,
+                               std::string(reinterpret_cast<const char*>(data + 1), size - 1));
     } else {
       tofslam::fuzz::WriteText(path, kValid[i]);
     }

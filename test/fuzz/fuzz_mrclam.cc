@@ -20,8 +20,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const size_t pick = data[0] % 5;
   for (size_t i = 0; i < 5; ++i) {
     tofslam::fuzz::WriteText(dir + "/" + kFiles[i],
-                             i == pick ? std::string(reinterpret_cast<const char*>(data + 1), size - 1)
-                                       : std::string(kValid[i]));
+                             i == pick
+                                 ? std::string(reinterpret_cast<const char*>(data + 1), size - 1)
+                                 : std::string(kValid[i]));
   }
   try {
     const tofslam::backend::MrclamData d = tofslam::backend::LoadMrclam(dir, 1);

@@ -8,7 +8,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     tofslam::pipeline::PipelineConfig c;
     tofslam::pipeline::LoadPipelineConfig(path, &c);
-    if (!c.Validate().empty()) tofslam::fuzz::Finding("accepted an invalid config: " + c.Validate());
+    if (!c.Validate().empty())
+      tofslam::fuzz::Finding("accepted an invalid config: " + c.Validate());
   } catch (const tofslam::InputError&) {
   }
   return 0;

@@ -12,7 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = tofslam::fuzz::WriteInput("image.png", data, size);
   try {
     const tofslam::ImageU16 d = tofslam::ReadDepthPng(path);
-    if (d.width != h.width || d.height != h.height) tofslam::fuzz::Finding("size differs from header");
+    if (d.width != h.width || d.height != h.height)
+      tofslam::fuzz::Finding("size differs from header");
   } catch (const tofslam::InputError&) {
   }
   try {

@@ -7,7 +7,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = tofslam::fuzz::WriteInput("run.yaml", data, size);
   try {
     const tofslam::RunConfig c = tofslam::LoadRunConfig(path);
-    if (!c.Validate().empty()) tofslam::fuzz::Finding("accepted an invalid config: " + c.Validate());
+    if (!c.Validate().empty())
+      tofslam::fuzz::Finding("accepted an invalid config: " + c.Validate());
   } catch (const tofslam::InputError&) {
   }
   return 0;

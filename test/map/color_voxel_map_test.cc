@@ -20,7 +20,8 @@ PointCloud WallCloud(int width, int height, double depth, std::array<uint8_t, 3>
     for (int u = 0; u < width; ++u) {
       const double x = (u + 0.5 - width / 2.0) / fx * depth;
       const double y = (v + 0.5 - height / 2.0) / fy * depth;
-      cloud.points.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(depth));
+      cloud.points.emplace_back(static_cast<float>(x), static_cast<float>(y),
+                                static_cast<float>(depth));
       cloud.colors.push_back(rgb);
       cloud.pixel_index.push_back(v * width + u);
     }
@@ -67,7 +68,8 @@ TEST(ColorVoxelMap, WallIsOccupiedSpaceInFrontFreeBehindUnknown) {
     config.discretize = discretize;
     ColorVoxelMap map(config);
     EXPECT_EQ(map.Query({1.0, 0.0, 1.0}), ColorVoxelMap::Occupancy::kUnknown);
-    const InsertResult r = map.Insert(WallCloud(64, 48, 2.02, {200, 40, 10}), CameraLookingAlongX());
+    const InsertResult r =
+        map.Insert(WallCloud(64, 48, 2.02, {200, 40, 10}), CameraLookingAlongX());
     EXPECT_EQ(r.points_used, 64u * 48u);
     EXPECT_EQ(r.points_invalid, 0u);
     EXPECT_EQ(r.points_beyond_range, 0u);
@@ -80,7 +82,8 @@ TEST(ColorVoxelMap, WallIsOccupiedSpaceInFrontFreeBehindUnknown) {
             << "discretize " << discretize << " y " << y << " z " << z;
         // Between camera and wall, along the ray to that wall point (stay a voxel off the wall).
         for (double s : {0.2, 0.5, 0.8, 0.95}) {
-          const Eigen::Vector3d p = Eigen::Vector3d(0, 0, 1) + s * (Eigen::Vector3d(2.02, y, z) - Eigen::Vector3d(0, 0, 1));
+          const Eigen::Vector3d p = Eigen::Vector3d(0, 0, 1) +
+                                    s * (Eigen::Vector3d(2.02, y, z) - Eigen::Vector3d(0, 0, 1));
           EXPECT_EQ(map.Query(p), ColorVoxelMap::Occupancy::kFree) << p.transpose();
         }
         // Behind the wall: never observed.

@@ -22,8 +22,8 @@ PointCloud Patch(double depth, std::optional<std::array<uint8_t, 3>> rgb) {
   PointCloud c;
   for (int v = -8; v <= 8; ++v) {
     for (int u = -12; u <= 12; ++u) {
-      c.points.emplace_back(static_cast<float>(u * 0.02 * depth), static_cast<float>(v * 0.02 * depth),
-                            static_cast<float>(depth));
+      c.points.emplace_back(static_cast<float>(u * 0.02 * depth),
+                            static_cast<float>(v * 0.02 * depth), static_cast<float>(depth));
       if (rgb) c.colors.push_back(*rgb);
     }
   }
@@ -42,7 +42,8 @@ Eigen::Isometry3d LookingAlongY(const Eigen::Vector3d& position, bool backwards 
 }
 
 std::string TempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("tofslam_present_" + std::to_string(::getpid()) + name)).string();
+  return (fs::temp_directory_path() / ("tofslam_present_" + std::to_string(::getpid()) + name))
+      .string();
 }
 
 TEST(MapPresentation, ReadOtGivesBackTheVoxelsAndColours) {

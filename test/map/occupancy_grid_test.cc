@@ -40,8 +40,8 @@ PointCloud SceneCloud(const Eigen::Isometry3d& T_world_cam) {
     for (int u = 0; u < 64; ++u) {
       const Eigen::Vector3d ray_cam((u + 0.5 - 32.0) / fx, (v + 0.5 - 24.0) / fy, 1.0);
       const Eigen::Vector3d d = T_world_cam.linear() * ray_cam, o = T_world_cam.translation();
-      double t = (kWallX - o.x()) / d.x();                       // the wall
-      if (d.z() < 0.0) t = std::min(t, -o.z() / d.z());           // the floor, if nearer
+      double t = (kWallX - o.x()) / d.x();               // the wall
+      if (d.z() < 0.0) t = std::min(t, -o.z() / d.z());  // the floor, if nearer
       cloud.points.push_back((ray_cam * t).cast<float>());
     }
   }
@@ -89,7 +89,8 @@ TEST(OccupancyGrid, CoarserCellsAndEmptyMap) {
   EXPECT_DOUBLE_EQ(coarse.resolution_m, 0.2);
   EXPECT_EQ(coarse.AtWorld({kWallX, 0.0}), OccupancyGrid::kOccupied);
   EXPECT_EQ(coarse.AtWorld({2.0, 0.0}), OccupancyGrid::kFree);
-  const OccupancyGrid empty = BuildOccupancyGrid(ColorVoxelMap(VoxelMapConfig{}), OccupancyGridConfig{});
+  const OccupancyGrid empty =
+      BuildOccupancyGrid(ColorVoxelMap(VoxelMapConfig{}), OccupancyGridConfig{});
   EXPECT_EQ(empty.width * empty.height, 0);
   c.z_max_m = c.z_min_m;
   EXPECT_THROW(BuildOccupancyGrid(map, c), std::invalid_argument);
@@ -111,7 +112,8 @@ TEST(OccupancyGridIo, MapServerFilesReadBackToTheSameGrid) {
   std::string magic;
   pgm >> magic;
   EXPECT_EQ(magic, "P5");
-  RenderOccupancyGridPng(grid, {{"path", {{255, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}}}, "test", dir + "/g.png");
+  RenderOccupancyGridPng(grid, {{"path", {{255, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}}}, "test",
+                         dir + "/g.png");
   EXPECT_GT(fs::file_size(dir + "/g.png"), 500u);
 }
 
@@ -129,7 +131,8 @@ TEST(OccupancyGridIo, BadFilesAreClearErrors) {
     EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
   }
   // A mistyped key names file, line and key.
-  std::ofstream(dir + "/bad.yaml") << "image: g.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegat: 0\n";
+  std::ofstream(dir + "/bad.yaml")
+      << "image: g.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegat: 0\n";
   try {
     ReadMapServerGrid(dir + "/bad.yaml");
     FAIL() << "unknown key accepted";

@@ -90,9 +90,17 @@ TEST_F(VoxelMapExport, BtLoadsAsPlainOcTreeWithTheSameOccupancy) {
                                    Eigen::Vector3d(2.5, 0.0, 1.0)}) {
     const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
     switch (map_.Query(p)) {
-      case ColorVoxelMap::Occupancy::kUnknown: EXPECT_EQ(node, nullptr); break;
-      case ColorVoxelMap::Occupancy::kFree: ASSERT_NE(node, nullptr); EXPECT_FALSE(tree.isNodeOccupied(node)); break;
-      case ColorVoxelMap::Occupancy::kOccupied: ASSERT_NE(node, nullptr); EXPECT_TRUE(tree.isNodeOccupied(node)); break;
+      case ColorVoxelMap::Occupancy::kUnknown:
+        EXPECT_EQ(node, nullptr);
+        break;
+      case ColorVoxelMap::Occupancy::kFree:
+        ASSERT_NE(node, nullptr);
+        EXPECT_FALSE(tree.isNodeOccupied(node));
+        break;
+      case ColorVoxelMap::Occupancy::kOccupied:
+        ASSERT_NE(node, nullptr);
+        EXPECT_TRUE(tree.isNodeOccupied(node));
+        break;
     }
   }
   // OcTree writes back the same header fields and data (only the comment lines may differ).
@@ -147,9 +155,9 @@ std::vector<PlyVertex> ReadPly(const std::string& path) {
     if (word == "property") properties.push_back(line);
   }
   EXPECT_TRUE(binary_le);
-  EXPECT_EQ(properties, (std::vector<std::string>{"property float x", "property float y", "property float z",
-                                                  "property uchar red", "property uchar green",
-                                                  "property uchar blue"}));
+  EXPECT_EQ(properties, (std::vector<std::string>{"property float x", "property float y",
+                                                  "property float z", "property uchar red",
+                                                  "property uchar green", "property uchar blue"}));
   std::vector<PlyVertex> vertices(count);
   for (PlyVertex& v : vertices) {
     char buf[15];
@@ -211,7 +219,8 @@ TEST_F(VoxelMapExport, UnwritableFolderThrowsWithThePathAndLeavesNoFile) {
   }
   // Nothing but the blocking file was left behind (no temporaries).
   std::vector<std::string> left;
-  for (const auto& entry : fs::recursive_directory_iterator(dir_)) left.push_back(entry.path().filename());
+  for (const auto& entry : fs::recursive_directory_iterator(dir_))
+    left.push_back(entry.path().filename());
   EXPECT_EQ(left, std::vector<std::string>{"a_file"});
 }
 
@@ -280,7 +289,8 @@ TEST_F(VoxelMapExport, SidePngShowsTheWall) {
 }
 
 TEST(VoxelMapExportEmpty, EmptyMapExportsAndRenders) {
-  const fs::path dir = fs::temp_directory_path() / ("tofslam_map_empty_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("tofslam_map_empty_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   ColorVoxelMap map{VoxelMapConfig{}};
   map.WriteBt((dir / "e.bt").string());

@@ -23,8 +23,9 @@ std::string ErrorOf(const std::function<void()>& f) {
 
 TEST(OpenNI2Source, NoDeviceGivesAClearMessage) {
   if (!OpenNI2Available()) {
-    EXPECT_EQ(ErrorOf([] { OpenNI2Source s; }),
-              "openni2: tofslam was built without OpenNI2 (install libopenni2-dev and reconfigure)");
+    EXPECT_EQ(
+        ErrorOf([] { OpenNI2Source s; }),
+        "openni2: tofslam was built without OpenNI2 (install libopenni2-dev and reconfigure)");
     return;
   }
   const std::string error = ErrorOf([] { OpenNI2Source s; });
@@ -37,8 +38,9 @@ TEST(OpenNI2Source, MissingRecordingGivesAClearMessage) {
   OpenNI2Options o;
   o.uri = "/nonexistent/tofslam_missing.oni";
   const std::string error = ErrorOf([&o] { OpenNI2Source s(o); });
-  EXPECT_EQ(error.rfind("openni2: no device found (cannot open '/nonexistent/tofslam_missing.oni'", 0),
-            0u)
+  EXPECT_EQ(
+      error.rfind("openni2: no device found (cannot open '/nonexistent/tofslam_missing.oni'", 0),
+      0u)
       << error;
 }
 

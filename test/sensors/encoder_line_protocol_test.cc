@@ -94,8 +94,9 @@ TEST(EncoderStreamDecoder, RejectsAndCountsNonMonotonicStamps) {
   EXPECT_EQ(d.stats().samples, 3u);
   EXPECT_EQ(d.stats().non_monotonic, 2u);
   EXPECT_EQ(d.stats().parse_errors, 1u);
-  EXPECT_EQ(d.stats().last_error, "expected 'stamp left_ticks right_ticks [steering_rad]' but "
-                                  "found 2 fields");
+  EXPECT_EQ(d.stats().last_error,
+            "expected 'stamp left_ticks right_ticks [steering_rad]' but "
+            "found 2 fields");
   const EncoderLineResult r = d.Accept("2.5 1 1", 0.0);
   EXPECT_EQ(r.error, "stamp 2.500000 does not increase (previous 3.000000)");
 }

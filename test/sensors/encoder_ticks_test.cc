@@ -1,6 +1,8 @@
 // Encoder tick unwrapping (issue 18 item 7): narrow counters that wrap are unwrapped exactly,
 // impossible jumps are rejected and counted, a counter reset resyncs, and 64-bit extremes never
 // overflow (also in WheelOdometry's tick difference).
+#include "sensors/encoder_ticks.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -8,7 +10,6 @@
 #include <vector>
 
 #include "frontend/wheel_odometry.h"
-#include "sensors/encoder_ticks.h"
 
 namespace tofslam {
 namespace {
@@ -34,7 +35,8 @@ TEST(EncoderTicks, CounterDeltaTakesTheShortWayRound) {
   EXPECT_EQ(EncoderTickUnwrapper::CounterDelta(65530, 4, 16), 10);
   EXPECT_EQ(EncoderTickUnwrapper::CounterDelta(4, 65530, 16), -10);
   EXPECT_EQ(EncoderTickUnwrapper::CounterDelta(100, 90, 16), -10);
-  const int64_t max = std::numeric_limits<int64_t>::max(), min = std::numeric_limits<int64_t>::min();
+  const int64_t max = std::numeric_limits<int64_t>::max(),
+                min = std::numeric_limits<int64_t>::min();
   EXPECT_EQ(EncoderTickUnwrapper::CounterDelta(max, min, 64), 1);
   EXPECT_EQ(EncoderTickUnwrapper::CounterDelta(min, max, 64), -1);
   EXPECT_EQ(EncoderTickUnwrapper::CounterDelta(-5, 5, 64), 10);
@@ -88,7 +90,8 @@ TEST(EncoderTicks, CounterResetResyncs) {
 
 // int64 extremes: no signed overflow anywhere (UBSan would flag it), odometry stays finite.
 TEST(EncoderTicks, Int64ExtremesDoNotOverflow) {
-  const int64_t max = std::numeric_limits<int64_t>::max(), min = std::numeric_limits<int64_t>::min();
+  const int64_t max = std::numeric_limits<int64_t>::max(),
+                min = std::numeric_limits<int64_t>::min();
   EncoderTickUnwrapper u(Wheels(64));
   EncoderSample out;
   ASSERT_TRUE(u.Accept(Sample(0.0, max - 2, max - 2), &out));

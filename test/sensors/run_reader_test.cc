@@ -4,11 +4,10 @@
 
 #include <gtest/gtest.h>
 
-#include <regex>
-
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <regex>
 
 #include "sensors/input_error.h"
 #include "sensors/run_config_io.h"
@@ -84,8 +83,11 @@ TEST(RunReader, GroundTruthCameraPoseAtAnyStamp) {
   const std::optional<Eigen::Isometry3d> T = GroundTruthCameraAt(run, 0.255);
   ASSERT_TRUE(T.has_value());
   EXPECT_LT((T->translation() - Eigen::Vector3d(0.255 + 0.1, 0.2, 0.3)).norm(), 1e-9);
-  EXPECT_LT((GroundTruthCameraAt(run, 5.0)->translation() - Eigen::Vector3d(1.0 + 0.1, 0.2, 0.3)).norm(), 1e-9);
-  EXPECT_LT((GroundTruthCameraAt(run, -1.0)->translation() - Eigen::Vector3d(0.1, 0.2, 0.3)).norm(), 1e-9);
+  EXPECT_LT(
+      (GroundTruthCameraAt(run, 5.0)->translation() - Eigen::Vector3d(1.0 + 0.1, 0.2, 0.3)).norm(),
+      1e-9);
+  EXPECT_LT((GroundTruthCameraAt(run, -1.0)->translation() - Eigen::Vector3d(0.1, 0.2, 0.3)).norm(),
+            1e-9);
 
   const std::string dir = testing::MakeTempDir("no_gt");
   RunWriter w(dir, testing::SmallConfig());
@@ -156,7 +158,8 @@ TEST(RunReaderErrors, RunYamlSemanticErrorsNameTheLine) {
   ExpectInputError([&] { RunReader::Open(dir); }, {"run.yaml:2:", "name: duplicate key"});
   WriteAll(dir + "/run.yaml", "? [1, 2]\n: x\n" + good);
   ExpectInputError([&] { RunReader::Open(dir); }, {"run.yaml:1:", "a key must be a plain name"});
-  WriteAll(dir + "/run.yaml", std::regex_replace(good, std::regex("fx_px: [0-9.]+"), "fx_px: 100000"));
+  WriteAll(dir + "/run.yaml",
+           std::regex_replace(good, std::regex("fx_px: [0-9.]+"), "fx_px: 100000"));
   try {
     RunReader::Open(dir);
     FAIL() << "expected an InputError";
@@ -164,10 +167,10 @@ TEST(RunReaderErrors, RunYamlSemanticErrorsNameTheLine) {
     EXPECT_GT(e.line(), 0) << e.what();
     EXPECT_NE(std::string(e.what()).find("field of view"), std::string::npos) << e.what();
   }
-  WriteAll(dir + "/run.yaml", std::regex_replace(good, std::regex("counter_bits: 64"), "counter_bits: 7"));
+  WriteAll(dir + "/run.yaml",
+           std::regex_replace(good, std::regex("counter_bits: 64"), "counter_bits: 7"));
   ExpectInputError([&] { RunReader::Open(dir); }, {"counter_bits must be in 8..64"});
 }
-
 
 TEST(RunReaderErrors, UnparsableNumber) {
   const std::string dir = WriteTinyRun("nan");
@@ -196,8 +199,7 @@ TEST(RunReaderErrors, CorruptPng) {
   for (size_t i = 40; i < png.size() - 20; ++i) png[i] = static_cast<char>(png[i] ^ 0x5a);
   WriteAll(dir + "/depth/0.205000.png", png);
   const RunReader run = RunReader::Open(dir);
-  ExpectInputError([&] { run.LoadDepthFrame(2); },
-                   {"depth.txt:4:", "0.205000.png:0:", "corrupt"});
+  ExpectInputError([&] { run.LoadDepthFrame(2); }, {"depth.txt:4:", "0.205000.png:0:", "corrupt"});
 }
 
 TEST(RunReaderErrors, TruncatedPng) {

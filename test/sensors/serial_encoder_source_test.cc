@@ -104,7 +104,8 @@ TEST(SerialEncoderSource, ClearErrors) {
     SerialEncoderSource source(missing, 115200);
     FAIL() << "opened a missing device";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "serial: cannot open " + missing + ": No such file or directory");
+    EXPECT_EQ(std::string(e.what()),
+              "serial: cannot open " + missing + ": No such file or directory");
   }
   const std::string dir = testing::MakeTempDir("serial");
   const std::string file = dir + "/not_a_tty";

@@ -30,7 +30,8 @@ TEST(SimKidnap, CarriedAlongThePathWithContinuousTruth) {
   // Put down 2 m further along the path, and driving on from there at the path's pace.
   const double s_lifted = path.ArcLengthAt(20.0);
   EXPECT_NEAR(motion.At(24.0).arc_length_m, s_lifted + 2.0, 1e-6);
-  EXPECT_NEAR(motion.At(30.0).arc_length_m - motion.At(24.0).arc_length_m, 6.0 * 0.8, 1e-6);  // cruising
+  EXPECT_NEAR(motion.At(30.0).arc_length_m - motion.At(24.0).arc_length_m, 6.0 * 0.8,
+              1e-6);  // cruising
   // Continuous: no 10 ms step longer than the path's top speed allows.
   Eigen::Isometry3d prev = motion.T_world_base(0.0);
   for (double t = 0.01; t < 40.0; t += 0.01) {

@@ -87,7 +87,8 @@ void CheckIntegration(const std::string& scenario, double duration) {
   ASSERT_GT(enc.size(), 100u);
   const Eigen::Vector3d s0 = Se3ToSe2(tr.T_world_base(0));
   const std::vector<Pose2> truth_int = Integrate(enc, cfg.truth, {s0.x(), s0.y(), s0.z()});
-  const std::vector<Pose2> nominal_int = Integrate(enc, sc.wheels_nominal, {s0.x(), s0.y(), s0.z()});
+  const std::vector<Pose2> nominal_int =
+      Integrate(enc, sc.wheels_nominal, {s0.x(), s0.y(), s0.z()});
   double max_ratio = 0.0, nominal_end = 0.0;
   for (size_t i = 0; i < enc.size(); ++i) {
     const double travelled = tr.ArcLengthAt(enc[i].stamp);
@@ -98,14 +99,15 @@ void CheckIntegration(const std::string& scenario, double duration) {
       nominal_end = std::hypot(nominal_int[i].x - g.x(), nominal_int[i].y - g.y()) / travelled;
     }
   }
-  EXPECT_LT(max_ratio, 0.001) << scenario;  // within 1 mm per metre
+  EXPECT_LT(max_ratio, 0.001) << scenario;    // within 1 mm per metre
   EXPECT_GT(nominal_end, 0.005) << scenario;  // the nominal calibration drifts visibly
   if (cfg.truth.model == WheelModelType::kAckermann) {
     // Steering reads atan(wheelbase * curvature) (no bias or noise here).
     for (size_t i = 0; i < enc.size(); i += 50) {
       const PathState st = tr.At(enc[i].stamp);
       ASSERT_TRUE(enc[i].has_steering);
-      EXPECT_NEAR(enc[i].steering_rad, std::atan(cfg.truth.wheelbase_m * st.curvature_per_m), 1e-12);
+      EXPECT_NEAR(enc[i].steering_rad, std::atan(cfg.truth.wheelbase_m * st.curvature_per_m),
+                  1e-12);
     }
   }
 }

@@ -148,7 +148,8 @@ TEST(SimRender, AmplitudeFallsWithSquaredDistanceAndCosine) {
   q.edge_v = 10 * b;
   s.quads.push_back(q);
   // Pixel (32, 24) is not exactly on the axis; use the ratio to the head-on reading.
-  const double tilted = tof.Render(s.quads, s.materials, CameraAtOrigin(), 0.0, 1, 0).amplitude.at(32, 24);
+  const double tilted =
+      tof.Render(s.quads, s.materials, CameraAtOrigin(), 0.0, 1, 0).amplitude.at(32, 24);
   EXPECT_NEAR(tilted / a1, 0.5, 0.03);
 }
 
@@ -207,7 +208,8 @@ TEST(SimRender, FlyingPixelsAtDepthEdges) {
   s.quads.push_back(q);
   TofSimConfig c = Exact();
   c.supersample = 4;
-  const DepthFrame f = TofRenderer(Tof(), c).Render(s.quads, s.materials, CameraAtOrigin(), 0, 1, 0);
+  const DepthFrame f =
+      TofRenderer(Tof(), c).Render(s.quads, s.materials, CameraAtOrigin(), 0, 1, 0);
   int mixed = 0;
   for (int u = 0; u < 64; ++u) {
     const double z = f.depth.at(u, 24) / 1000.0;

@@ -21,8 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TempDir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() /
-                     ("tofslam_sim_test_" + std::to_string(getpid()) + "_" + name);
+  const fs::path p =
+      fs::temp_directory_path() / ("tofslam_sim_test_" + std::to_string(getpid()) + "_" + name);
   fs::remove_all(p);
   return p.string();
 }
@@ -50,7 +50,7 @@ Scenario Load(const std::string& name) {
 }
 
 SimResult RunSim(const Scenario& sc, const std::string& dir, int seed, double duration,
-              const Faults& faults = {}) {
+                 const Faults& faults = {}) {
   SimOptions opt;
   opt.seed = seed;
   opt.out_dir = dir;
@@ -73,7 +73,8 @@ TEST(SimRun, SameSeedSameBytesDifferentSeedOnlyNoise) {
     EXPECT_TRUE(bytes == fb.at(name)) << name << " differs between two runs with one seed";
   }
   // Different seed: same world, path and calibration; different sensor noise.
-  for (const char* same : {"groundtruth.txt", "landmarks.yaml", "run.yaml", "depth.txt", "rgb.txt"}) {
+  for (const char* same :
+       {"groundtruth.txt", "landmarks.yaml", "run.yaml", "depth.txt", "rgb.txt"}) {
     EXPECT_TRUE(fa.at(same) == fc.at(same)) << same;
   }
   EXPECT_FALSE(fa.at("odometry.txt") == fc.at("odometry.txt"));
@@ -150,7 +151,8 @@ TEST(SimRun, FaultsAppearInTheRunAndTheTruth) {
   Simulate(sc, opt);
   const RunReader run = RunReader::Open(dir);
   EXPECT_EQ(run.depth().size(), 21u - 6u);  // 0.20, 0.25, ..., 0.45 are missing
-  for (const ImageEntry& e : run.depth()) EXPECT_FALSE(e.stamp >= 0.2 - 1e-9 && e.stamp < 0.5 - 1e-9);
+  for (const ImageEntry& e : run.depth())
+    EXPECT_FALSE(e.stamp >= 0.2 - 1e-9 && e.stamp < 0.5 - 1e-9);
   const SimTruth truth = LoadSimTruth(dir + "/truth.yaml");
   ASSERT_EQ(truth.depth_gaps.size(), 1u);
   for (const TagTruth& t : truth.tags) {
@@ -176,8 +178,9 @@ TEST(SimRun, BadScenarioNamesFileLineAndKey) {
   const std::string dir = TempDir("bad");
   fs::create_directories(dir);
   const std::string path = dir + "/bad.yaml";
-  std::ofstream(path) << "name: x\nworld:\n  objects:\n    - {type: wall, from_m: [0, 0], to_m: [1, 0], "
-                         "material: nope}\n";
+  std::ofstream(path)
+      << "name: x\nworld:\n  objects:\n    - {type: wall, from_m: [0, 0], to_m: [1, 0], "
+         "material: nope}\n";
   try {
     LoadScenario(path);
     ADD_FAILURE() << "expected an InputError";
@@ -191,7 +194,8 @@ TEST(SimRun, BadScenarioNamesFileLineAndKey) {
     ADD_FAILURE() << "expected an InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 3);
-    EXPECT_NE(std::string(e.what()).find("tof.hfov_dg: unknown key"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tof.hfov_dg: unknown key"), std::string::npos)
+        << e.what();
   }
   // The faults block (its slip_bursts and depth_gaps readers are shared with truth.yaml): the
   // bundled scenario with its last line, `faults: {}`, replaced.
@@ -216,10 +220,14 @@ TEST(SimRun, BadScenarioNamesFileLineAndKey) {
       EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
     }
   };
-  expect_error("faults:\n  slip_bursts:\n    - {start_s: 1, duration_s: 2, fraction: 0.5}\n    - {start_s: 5, durtion_s: 1}\n",
-               faults_line + 3, "faults.slip_bursts[1].durtion_s: unknown key");
+  expect_error(
+      "faults:\n  slip_bursts:\n    - {start_s: 1, duration_s: 2, fraction: 0.5}\n    - {start_s: "
+      "5, durtion_s: 1}\n",
+      faults_line + 3, "faults.slip_bursts[1].durtion_s: unknown key");
   expect_error("faults:\n  depth_gaps: 3\n", faults_line + 1, "depth_gaps: expected a list");
-  with_faults("faults:\n  slip_bursts: [{start_s: 1, duration_s: 2}]\n  depth_gaps: [{start_s: 3, duration_s: 0.5}]\n");
+  with_faults(
+      "faults:\n  slip_bursts: [{start_s: 1, duration_s: 2}]\n  depth_gaps: [{start_s: 3, "
+      "duration_s: 0.5}]\n");
   const Scenario sc = LoadScenario(path);
   ASSERT_EQ(sc.faults.slip_bursts.size(), 1u);
   EXPECT_DOUBLE_EQ(sc.faults.slip_bursts[0].duration_s, 2.0);

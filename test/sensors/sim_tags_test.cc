@@ -136,9 +136,10 @@ TEST(SimTags, MisidentifiedTagRendersTheOtherId) {
   t.rendered_id = 9;
   const Scene s = WallWithTags({t});
   const CameraIntrinsics k = IntrinsicsFromFov(640, 480, 60 * M_PI / 180);
-  const ImageRgb8 img = ColorRenderer(k, ColorSimConfig())
-                            .Render(s.quads, s.materials,
-                                    CameraMount(Eigen::Vector3d(0, 1.0, 1.0), M_PI / 2, 0, 0), 1, 0);
+  const ImageRgb8 img =
+      ColorRenderer(k, ColorSimConfig())
+          .Render(s.quads, s.materials, CameraMount(Eigen::Vector3d(0, 1.0, 1.0), M_PI / 2, 0, 0),
+                  1, 0);
   const std::vector<Detection> dets = Detect(img, k, 0.16);
   ASSERT_EQ(dets.size(), 1u);
   EXPECT_EQ(dets[0].id, 9);

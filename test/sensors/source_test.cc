@@ -65,7 +65,8 @@ TEST(OpenSource, UdpForms) {
   EXPECT_TRUE(source->ProvidesEncoders());
   EXPECT_NE(ErrorOf("udp:notaport").find("port 'notaport' is not an integer in 0..65535"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("udp:127.0.0.1:99999").find("is not an integer in 0..65535"), std::string::npos);
+  EXPECT_NE(ErrorOf("udp:127.0.0.1:99999").find("is not an integer in 0..65535"),
+            std::string::npos);
   EXPECT_NE(ErrorOf("udp:").find("udp needs a port"), std::string::npos);
 }
 
@@ -102,8 +103,8 @@ TEST(OpenSource, UnknownSpecListsTheAcceptedForms) {
     } catch (const std::invalid_argument& e) {
       const std::string what = e.what();
       EXPECT_NE(what.find("unknown source"), std::string::npos) << what;
-      for (const char* form : {"replay:RUN", "udp:PORT", "serial:PATH[@BAUD]", "openni2 | openni2:URI",
-                               "v4l2:/dev/videoN", "sim:SCENARIO"}) {
+      for (const char* form : {"replay:RUN", "udp:PORT", "serial:PATH[@BAUD]",
+                               "openni2 | openni2:URI", "v4l2:/dev/videoN", "sim:SCENARIO"}) {
         EXPECT_NE(what.find(form), std::string::npos) << form << " missing in: " << what;
       }
     }

@@ -13,7 +13,8 @@
 namespace tofslam::testing {
 
 inline std::string MakeTempDir(const std::string& tag) {
-  std::string templ = (std::filesystem::temp_directory_path() / ("tofslam-" + tag + "-XXXXXX")).string();
+  std::string templ =
+      (std::filesystem::temp_directory_path() / ("tofslam-" + tag + "-XXXXXX")).string();
   char* d = ::mkdtemp(templ.data());
   if (d == nullptr) throw std::runtime_error("mkdtemp failed");
   return d;

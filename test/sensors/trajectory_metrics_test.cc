@@ -4,12 +4,11 @@
 #include "sensors/trajectory_metrics.h"
 
 #include <gtest/gtest.h>
-
-#include <cctype>
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -32,7 +31,8 @@ std::vector<StampedPose> Lissajous(double t0, double duration_s, double rate_hz)
     const double u = 0.4 * (t - t0);
     StampedPose p;
     p.stamp = t;
-    p.pose.translation() = Eigen::Vector3d(2.0 * std::sin(u), 1.5 * std::sin(2 * u), 0.3 * std::cos(u));
+    p.pose.translation() =
+        Eigen::Vector3d(2.0 * std::sin(u), 1.5 * std::sin(2 * u), 0.3 * std::cos(u));
     p.pose.linear() = (Eigen::AngleAxisd(u, Eigen::Vector3d::UnitZ()) *
                        Eigen::AngleAxisd(0.2 * std::sin(3 * u), Eigen::Vector3d::UnitX()))
                           .toRotationMatrix();
@@ -43,7 +43,8 @@ std::vector<StampedPose> Lissajous(double t0, double duration_s, double rate_hz)
 
 Eigen::Isometry3d SomeTransform() {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  T.linear() =
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
   T.translation() = Eigen::Vector3d(4.0, -2.0, 0.7);
   return T;
 }
@@ -249,8 +250,9 @@ TEST(TrajectoryMetrics, AssociationIsGreedyByTimeDifferenceLikeAssociatePy) {
 
 TEST(TrajectoryMetrics, TooFewPairsGivesNaNNotACrash) {
   const auto gt = Lissajous(0.0, 10.0, 30.0);
-  for (const auto& est : {std::vector<StampedPose>{}, std::vector<StampedPose>(gt.begin(), gt.begin() + 2),
-                          Lissajous(1000.0, 10.0, 30.0)}) {
+  for (const auto& est :
+       {std::vector<StampedPose>{}, std::vector<StampedPose>(gt.begin(), gt.begin() + 2),
+        Lissajous(1000.0, 10.0, 30.0)}) {
     const TrajectoryErrors r = EvaluateTrajectory(gt, est, {});
     EXPECT_EQ(r.pairs, 0u);
     EXPECT_TRUE(std::isnan(r.ate_rmse_m));
@@ -270,10 +272,9 @@ TEST(TrajectoryMetrics, TooFewPairsGivesNaNNotACrash) {
 }
 
 TEST(TrajectoryMetrics, EvaluationReaderKeepsTheLastOfEqualStampsLikeTum) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() /
-       ("tofslam_eval_reader_test-" + std::to_string(::getpid()) + ".tum"))
-          .string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("tofslam_eval_reader_test-" + std::to_string(::getpid()) + ".tum"))
+                               .string();
   {
     std::ofstream f(path);
     f << "# comment\n2.0 2 0 0 0 0 0 1\n1.0 1 0 0 0 0 0 1\n2.0 3 0 0 0 0 0 1\n3.0 4 0 0 0 0 0 1\n";
@@ -301,9 +302,9 @@ TEST(TrajectoryMetrics, EvaluationReaderKeepsTheLastOfEqualStampsLikeTum) {
 TEST(TrajectoryMetrics, SummaryHasOneLinePerMetric) {
   const auto gt = Lissajous(0.0, 10.0, 30.0);
   const std::string s = EvaluateTrajectory(gt, gt, {}).Summary();
-  for (const char* key : {"pairs 300\n", "ate_rmse_m ", "ate_mean_m ", "ate_median_m ", "ate_max_m ",
-                          "rpe_trans_rmse_m ", "rpe_rot_rmse_deg ", "rpe_trans_m_per_m ",
-                          "rpe_rot_deg_per_m ", "gt_length_m "}) {
+  for (const char* key : {"pairs 300\n", "ate_rmse_m ", "ate_mean_m ", "ate_median_m ",
+                          "ate_max_m ", "rpe_trans_rmse_m ", "rpe_rot_rmse_deg ",
+                          "rpe_trans_m_per_m ", "rpe_rot_deg_per_m ", "gt_length_m "}) {
     EXPECT_NE(s.find(key), std::string::npos) << key << " in\n" << s;
   }
 }
@@ -371,10 +372,10 @@ TEST_P(TumData, AteMatchesTheReferenceAndHornsMethod) {
 
 INSTANTIATE_TEST_SUITE_P(
     Files, TumData,
-    ::testing::Values(
-        TumCase{"freiburg1_xyz-groundtruth.txt", "freiburg1_xyz-rgbdslam.txt", false, 0.013473468},
-        TumCase{"fr2_desk_groundtruth.txt", "fr2_desk_ORB.txt", false, 0.008143967},
-        TumCase{"fr2_desk_groundtruth.txt", "fr2_desk_ORB.txt", true, 0.006185673}),
+    ::testing::Values(TumCase{"freiburg1_xyz-groundtruth.txt", "freiburg1_xyz-rgbdslam.txt", false,
+                              0.013473468},
+                      TumCase{"fr2_desk_groundtruth.txt", "fr2_desk_ORB.txt", false, 0.008143967},
+                      TumCase{"fr2_desk_groundtruth.txt", "fr2_desk_ORB.txt", true, 0.006185673}),
     // Readable test names: the estimate file without its extension, and the alignment.
     [](const ::testing::TestParamInfo<TumCase>& info) {
       std::string name = info.param.est;

@@ -102,9 +102,9 @@ TEST(UdpEncoderSource, BusyPortGivesAClearError) {
     UdpEncoderSource second("127.0.0.1", first.port());
     FAIL() << "binding a busy port succeeded";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("udp: cannot bind 127.0.0.1:" +
-                                         std::to_string(first.port())),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("udp: cannot bind 127.0.0.1:" + std::to_string(first.port())),
+        std::string::npos)
         << e.what();
   }
   EXPECT_THROW(UdpEncoderSource("127.0.0.1", 70000), std::invalid_argument);

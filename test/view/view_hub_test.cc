@@ -42,7 +42,8 @@ struct ClientMap {
       voxels.clear();
       const uint32_t n = Get<uint32_t>(m, 20);
       ASSERT_EQ(m.size(), 24 + n * kVoxelRecordBytes);
-      for (uint32_t i = 0; i < n; ++i) voxels[Key(m, 24 + i * 10)] = Get<uint32_t>(m, 24 + i * 10 + 6);
+      for (uint32_t i = 0; i < n; ++i)
+        voxels[Key(m, 24 + i * 10)] = Get<uint32_t>(m, 24 + i * 10 + 6);
       ++snapshots;
     } else if (type == BinaryType::kDelta) {
       EXPECT_EQ(seq_in, seq + 1) << "deltas follow each other";
@@ -109,7 +110,8 @@ TEST(ViewHub, SnapshotPlusDeltasEqualTheMap) {
     // Walls get nearer (the far ones are cleared: voxels freed) and change colour (recoloured);
     // every third is uncoloured (flag 0).
     const double depth = 3.0 - 0.12 * i;
-    const std::array<uint8_t, 3> rgb{{static_cast<uint8_t>(20 * i), 200, static_cast<uint8_t>(255 - 20 * i)}};
+    const std::array<uint8_t, 3> rgb{
+        {static_cast<uint8_t>(20 * i), 200, static_cast<uint8_t>(255 - 20 * i)}};
     Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
     T_world_cam.translation() = Eigen::Vector3d(0.02 * i, 0.0, 0.0);
     map.Insert(Wall(depth, rgb, i % 3 != 2, &rng), T_world_cam);
@@ -167,8 +169,10 @@ TEST(ViewHub, SlowClientStaysBoundedAndIsResynced) {
       s.occupied = (i + j) % 7 != 0;
       s.colored = true;
       s.rgb = {static_cast<uint8_t>(i), static_cast<uint8_t>(j), 9};
-      if (s.occupied) truth[PackKey(s.key)] = PackColor(s);
-      else truth.erase(PackKey(s.key));
+      if (s.occupied)
+        truth[PackKey(s.key)] = PackColor(s);
+      else
+        truth.erase(PackKey(s.key));
       changes.push_back(s);
     }
     hub.PublishMapChanges(changes);
