@@ -18,6 +18,16 @@ struct OdometryIncrement {
   double distance_m = 0.0;  // path length of the base origin (absolute, forward + backward)
 };
 
+// The motion from t1 back to t0 given the one from t0 to t1:
+// (T Exp(d))^-1 = Exp(-d) T^-1 = T^-1 Exp(-Ad(T) d), so Sigma' = Ad(T) Sigma Ad(T)^T.
+inline OdometryIncrement Reversed(OdometryIncrement r) {
+  if (!r.ok) return r;
+  const Matrix6d Ad = AdjointSE3(r.T_a_b);
+  r.covariance = Ad * r.covariance * Ad.transpose();
+  r.T_a_b = r.T_a_b.inverse();
+  return r;
+}
+
 class OdometryModel {
  public:
   virtual ~OdometryModel() = default;

@@ -38,14 +38,7 @@ bool PoseOdometry::CanIntegrate(double t0, double t1) const {
 }
 
 OdometryIncrement PoseOdometry::Integrate(double t0, double t1) const {
-  if (t1 >= t0) return IntegrateForward(t0, t1);
-  // Inverse motion, as in WheelOdometry::Integrate: Sigma' = Ad(T) Sigma Ad(T)^T.
-  OdometryIncrement r = IntegrateForward(t1, t0);
-  if (!r.ok) return r;
-  const Matrix6d Ad = AdjointSE3(r.T_a_b);
-  r.covariance = Ad * r.covariance * Ad.transpose();
-  r.T_a_b = r.T_a_b.inverse();
-  return r;
+  return t1 >= t0 ? IntegrateForward(t0, t1) : Reversed(IntegrateForward(t1, t0));
 }
 
 Eigen::Isometry3d PoseOdometry::PoseAt(size_t i, double t) const {

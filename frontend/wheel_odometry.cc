@@ -83,14 +83,7 @@ WheelOdometry::State WheelOdometry::StateAt(size_t i, double t) const {
 }
 
 WheelOdometry::Result WheelOdometry::Integrate(double t0, double t1) const {
-  if (t1 >= t0) return IntegrateForward(t0, t1);
-  // Inverse motion: (T Exp(d))^-1 = Exp(-d) T^-1 = T^-1 Exp(-Ad(T) d), so Sigma' = Ad Sigma Ad^T.
-  Result r = IntegrateForward(t1, t0);
-  if (!r.ok) return r;
-  const Matrix6d Ad = AdjointSE3(r.T_a_b);
-  r.covariance = Ad * r.covariance * Ad.transpose();
-  r.T_a_b = r.T_a_b.inverse();
-  return r;
+  return t1 >= t0 ? IntegrateForward(t0, t1) : Reversed(IntegrateForward(t1, t0));
 }
 
 WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) const {

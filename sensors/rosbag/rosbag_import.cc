@@ -164,9 +164,8 @@ void GroundTruthFromTf(const RosbagImportOptions& o, const Topics& topics, const
     throw InputError(path, 0, "give either --groundtruth-topic or --groundtruth-tf, not both");
   }
   if (!topics.count("/tf")) throw InputError(path, 0, "--groundtruth-tf: the bag has no /tf topic");
-  auto clean = [](std::string f) { return !f.empty() && f[0] == '/' ? f.substr(1) : f; };
-  p->gt_tf_parent = clean(o.groundtruth_tf.substr(0, colon));
-  p->gt_tf_child = clean(o.groundtruth_tf.substr(colon + 1));
+  p->gt_tf_parent = TfFrameName(o.groundtruth_tf.substr(0, colon));
+  p->gt_tf_child = TfFrameName(o.groundtruth_tf.substr(colon + 1));
   p->groundtruth = "/tf";
 }
 
@@ -296,6 +295,8 @@ class StampCheck {
     last_ = s;
     return s;
   }
+
+  std::optional<double> last() const { return last_; }
 
  private:
   std::optional<double> last_;
@@ -587,9 +588,8 @@ class MessageReader {
   void AddOdometry(const rosbag::MessageInstance& m, const MessageRef& where) {
     const auto od = Instantiate<nav_msgs::Odometry>(m, where);
     OdometryPoseSample s;
-    const std::optional<double> previous = last_odometry_stamp_;
+    const std::optional<double> previous = odometry_stamps_.last();
     s.stamp = odometry_stamps_.Next(od->header.stamp, where);
-    last_odometry_stamp_ = s.stamp;
     s.T_odom_base = PoseFromMsg(od->pose.pose, where);
     Vector6d var;
     for (int i = 0; i < 6; ++i) var(i) = od->twist.covariance[static_cast<size_t>(7 * i)];
@@ -604,10 +604,9 @@ class MessageReader {
   // The transforms PARENT -> CHILD of one /tf message (frames compared without a leading '/').
   void AddGroundTruthTf(const rosbag::MessageInstance& m, const MessageRef& where) {
     const auto tf = Instantiate<tf2_msgs::TFMessage>(m, where);
-    auto clean = [](const std::string& f) { return !f.empty() && f[0] == '/' ? f.substr(1) : f; };
     for (const geometry_msgs::TransformStamped& t : tf->transforms) {
-      if (clean(t.header.frame_id) != plan_.gt_tf_parent ||
-          clean(t.child_frame_id) != plan_.gt_tf_child) {
+      if (TfFrameName(t.header.frame_id) != plan_.gt_tf_parent ||
+          TfFrameName(t.child_frame_id) != plan_.gt_tf_child) {
         continue;
       }
       geometry_msgs::Pose pose;
@@ -650,7 +649,6 @@ class MessageReader {
   std::map<uint64_t, ImageU16> amplitude_;  // by header stamp (ns)
   std::map<std::string, size_t> counts_;
   StampCheck depth_stamps_, color_stamps_, joint_stamps_, odometry_stamps_, gt_stamps_;
-  std::optional<double> last_odometry_stamp_;
   RosbagImportResult result_;
 };
 

@@ -12,21 +12,17 @@
 #include "sensors/rosbag/rosbag_message_check.h"
 
 namespace tofslam {
-namespace {
-
-std::string Clean(const std::string& frame) {
+std::string TfFrameName(const std::string& frame) {
   return !frame.empty() && frame[0] == '/' ? frame.substr(1) : frame;
 }
 
-}  // namespace
-
 void RosbagTfTree::Add(const std::string& parent, const std::string& child,
                        const Eigen::Isometry3d& T_parent_child) {
-  parent_of_.emplace(Clean(child), std::make_pair(Clean(parent), T_parent_child));
+  parent_of_.emplace(TfFrameName(child), std::make_pair(TfFrameName(parent), T_parent_child));
 }
 
 std::pair<std::string, Eigen::Isometry3d> RosbagTfTree::ToRoot(const std::string& frame) const {
-  std::string f = Clean(frame);
+  std::string f = TfFrameName(frame);
   Eigen::Isometry3d T_root_frame = Eigen::Isometry3d::Identity();
   for (size_t hops = 0; hops <= parent_of_.size(); ++hops) {  // bounded: a cycle ends the walk
     const auto it = parent_of_.find(f);

@@ -15,6 +15,9 @@ class Bag;
 
 namespace tofslam {
 
+// A tf frame name without its leading '/' (ROS 1 used both spellings).
+std::string TfFrameName(const std::string& frame);
+
 class RosbagTfTree {
  public:
   // Keeps the first transform given for a child frame (a frame has one parent).
