@@ -14,3 +14,7 @@ add_library(tofslam_frontend STATIC ${TOFSLAM_FRONTEND_SOURCES})
 target_link_libraries(tofslam_frontend PUBLIC tofslam_sensors PRIVATE ${OpenCV_LIBS}
                       apriltag::apriltag nanoflann::nanoflann)
 tofslam_warnings(tofslam_frontend)
+# The plane-fit batch vectorizes only when its square roots need not set errno and its divisions
+# may run on lanes whose result a select then drops (no floating-point traps are enabled).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/plane_fit.cc PROPERTIES
+                            COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

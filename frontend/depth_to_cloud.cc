@@ -4,12 +4,15 @@
 // normals from neighbour differences on the grid or plane fits, the points moved onto their planes.
 #include "frontend/depth_to_cloud.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <vector>
+
+#include "frontend/plane_fit.h"
+#include "frontend/window_moments.h"
 
 namespace tofslam::frontend {
 namespace {
@@ -100,56 +103,27 @@ std::shared_ptr<const RayTable> GetRayTable(const CameraIntrinsics& K, int decim
   return cached;
 }
 
-// Least-squares plane through the same-surface neighbours of (u, v): the eigenvector of the
-// smallest eigenvalue of their covariance. Zero vector when there are too few or they are on a
-// line. *offset_m: the signed distance of the point (u, v) from that plane, along the normal.
-Eigen::Vector3f PlaneFitNormal(const std::vector<Eigen::Vector3f>& grid,
-                               const std::vector<uint8_t>& keep, const std::vector<float>& z, int W,
-                               int H, int u, int v, int r, float jump, bool line_of_sight,
-                               float* offset_m) {
-  const size_t i = static_cast<size_t>(v) * W + u;
-  const Eigen::Vector3f c = grid[i];  // centre the sums on the point for precision
-  Eigen::Vector3f s = Eigen::Vector3f::Zero();
-  Eigen::Matrix3f ss = Eigen::Matrix3f::Zero();
-  int n = 0;
-  for (int y = std::max(0, v - r); y <= std::min(H - 1, v + r); ++y) {
-    for (int x = std::max(0, u - r); x <= std::min(W - 1, u + r); ++x) {
-      const size_t j = static_cast<size_t>(y) * W + x;
-      if (!keep[j] || std::abs(z[j] - z[i]) > jump) continue;
-      const Eigen::Vector3f d = grid[j] - c;
-      s += d;
-      ss.noalias() += d * d.transpose();
-      ++n;
+// Plane-fit normals on the grid: each kept pixel's window moments (from the summed-area tables;
+// neighbour by neighbour where the window holds a depth jump beyond the pixel's threshold), then
+// all planes in one batch.
+void FitGridPlanes(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint8_t>& keep,
+                   const std::vector<float>& z, const std::vector<float>& jump, int W, int H, int r,
+                   bool line_of_sight, PlaneFitResult* planes) {
+  PlaneFitBatch batch;
+  BoxMoments(grid, keep, W, H, r, &batch);
+  std::vector<float> zmin, zmax;
+  WindowDepthRange(z, keep, W, H, r, &zmin, &zmax);
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const size_t i = static_cast<size_t>(v) * W + u;
+      if (!keep[i]) {
+        batch.count[i] = 0.0f;  // no plane for a dropped pixel
+      } else if (zmax[i] - z[i] > jump[i] || z[i] - zmin[i] > jump[i]) {
+        batch.Set(i, NeighbourMoments(grid, keep, z, W, H, u, v, r, jump[i]), grid[i]);
+      }
     }
   }
-  if (n < 5) return Eigen::Vector3f::Zero();
-  const Eigen::Vector3f mean = s / static_cast<float>(n);
-  const Eigen::Matrix3f cov = ss / static_cast<float>(n) - mean * mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es;
-  es.computeDirect(cov);
-  const Eigen::Vector3f ev = es.eigenvalues();
-  // The middle eigenvalue must be clearly non-zero: the neighbours span a surface, not a line.
-  if (!(ev(1) > 1e-10f) || !(ev(1) > 4.0f * ev(0))) return Eigen::Vector3f::Zero();
-  Eigen::Vector3f normal = es.eigenvectors().col(0).normalized();
-  if (line_of_sight) {
-    // Range noise moves the points along their rays (direction u), not along the normal, so the
-    // covariance is cov = A + s u u^T with A the noise-free spread (A n = 0). The smallest
-    // eigenvector of cov is then tilted away from the surface normal, by about
-    // s (u.n) (u.e_k) / ev_k towards each in-plane axis e_k: a bias that grows with the noise and
-    // the incidence angle, and shrinks with the window's extent. The errors-in-variables fit
-    // removes it: (cov - s u u^T) n = 0 gives n ∝ cov^-1 u.
-    const Eigen::Vector3f u = c.normalized();
-    const float un = normal.dot(u);
-    if (std::abs(un) > 0.2f) {  // not at grazing incidence, where cov^-1 u loses the normal
-      const Eigen::Matrix3f& E = es.eigenvectors();
-      Eigen::Vector3f x = E.col(0) * (E.col(0).dot(u) / std::max(ev(0), 1e-6f * ev(1)));
-      x += E.col(1) * (E.col(1).dot(u) / ev(1)) + E.col(2) * (E.col(2).dot(u) / ev(2));
-      const Eigen::Vector3f corrected = x.normalized();
-      if (corrected.allFinite() && std::abs(corrected.dot(normal)) > 0.9f) normal = corrected;
-    }
-  }
-  *offset_m = -normal.dot(mean);  // the point is the origin of the sums
-  return normal;
+  FitPlanes(batch, line_of_sight, planes);
 }
 
 }  // namespace
@@ -339,6 +313,14 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
     const size_t j = static_cast<size_t>(v) * W + u;
     return keep[j] && std::abs(z[j] - z[i]) <= jump_threshold(z[i]);
   };
+  const bool plane_fit = config.compute_normals && config.normal_window_px > 0;
+  PlaneFitResult planes;
+  if (plane_fit) {
+    std::vector<float> jump(n);
+    for (size_t i = 0; i < n; ++i) jump[i] = jump_threshold(z[i]);
+    FitGridPlanes(grid, keep, z, jump, W, H, config.normal_window_px, config.line_of_sight_normals,
+                  &planes);
+  }
   cloud.width = W;
   cloud.height = H;
   cloud.points.reserve(n);
@@ -352,10 +334,10 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
       Eigen::Vector3f p = grid[i];
       if (!p.allFinite()) continue;
       Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-      if (config.compute_normals && config.normal_window_px > 0) {
-        float offset_m = 0.0f;
-        normal = PlaneFitNormal(grid, keep, z, W, H, u, v, config.normal_window_px,
-                                jump_threshold(z[i]), config.line_of_sight_normals, &offset_m);
+      if (plane_fit) {
+        normal = Eigen::Vector3f(planes.nx[i], planes.ny[i], planes.nz[i]);
+        const float offset_m = planes.offset_m[i];
+        if (!planes.valid[i]) normal.setZero();
         if (!normal.allFinite() || normal.squaredNorm() < 0.5f) {
           if (!config.keep_points_without_normal) continue;
           normal = -p.normalized();
