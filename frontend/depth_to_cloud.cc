@@ -274,30 +274,14 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
   auto jump_threshold = [&](float zi) {
     return static_cast<float>(config.flying_pixel_max_jump_m + config.flying_pixel_jump_per_m * zi);
   };
-  std::vector<uint8_t> keep(n, 0);
-  const int r = config.flying_pixel_window_px;
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const size_t i = static_cast<size_t>(v) * W + u;
-      const float zi = z[i];
-      if (zi <= 0.0f) continue;
-      const float t = jump_threshold(zi);
-      bool flying = false;
-      for (int dv = -r; dv <= r && !flying; ++dv) {
-        const int vv = v + dv;
-        if (vv < 0 || vv >= H) continue;
-        for (int du = -r; du <= r; ++du) {
-          const int uu = u + du;
-          if (uu < 0 || uu >= W) continue;
-          const float zn = z[static_cast<size_t>(vv) * W + uu];
-          if (zn > 0.0f && std::abs(zn - zi) > t) {
-            flying = true;
-            break;
-          }
-        }
-      }
-      keep[i] = flying ? 0 : 1;
-    }
+  // A pixel is flying when the window's largest or smallest valid depth is beyond its threshold.
+  std::vector<uint8_t> keep(n, 0), valid(n);
+  for (size_t i = 0; i < n; ++i) valid[i] = z[i] > 0.0f;
+  std::vector<float> zmin, zmax;
+  WindowDepthRange(z, valid, W, H, config.flying_pixel_window_px, &zmin, &zmax);
+  for (size_t i = 0; i < n; ++i) {
+    const float t = jump_threshold(z[i]);
+    keep[i] = valid[i] && zmax[i] - z[i] <= t && z[i] - zmin[i] <= t;
   }
 
   // 3. Back-projection on the full grid (needed by the normal differences).

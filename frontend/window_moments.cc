@@ -51,22 +51,28 @@ void BoxMoments(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint
     const double *sxx = &s[4 * W], *sxy = &s[5 * W], *sxz = &s[6 * W], *syy = &s[7 * W],
                  *syz = &s[8 * W], *szz = &s[9 * W];
     const size_t row = static_cast<size_t>(v) * W;
+    float *count = &batch->count[row], *c00 = &batch->c00[row], *c01 = &batch->c01[row],
+          *c02 = &batch->c02[row], *c11 = &batch->c11[row], *c12 = &batch->c12[row],
+          *c22 = &batch->c22[row], *dx = &batch->mx[row], *dy = &batch->my[row],
+          *dz = &batch->mz[row];
+    const Eigen::Vector3f* p = &grid[row];
 #pragma GCC ivdep
     for (int u = 0; u < W; ++u) {
-      const double inv = n[u] > 0.5 ? 1.0 / n[u] : 0.0;
+      const double inv = 1.0 / std::max(n[u], 1.0);  // no point: all sums are 0
       const double mx = sx[u] * inv, my = sy[u] * inv, mz = sz[u] * inv;
-      const Eigen::Vector3f& p = grid[row + u];
-      batch->count[row + u] = static_cast<float>(n[u]);
-      batch->c00[row + u] = static_cast<float>(sxx[u] * inv - mx * mx);
-      batch->c01[row + u] = static_cast<float>(sxy[u] * inv - mx * my);
-      batch->c02[row + u] = static_cast<float>(sxz[u] * inv - mx * mz);
-      batch->c11[row + u] = static_cast<float>(syy[u] * inv - my * my);
-      batch->c12[row + u] = static_cast<float>(syz[u] * inv - my * mz);
-      batch->c22[row + u] = static_cast<float>(szz[u] * inv - mz * mz);
-      batch->mx[row + u] = static_cast<float>(mx - p.x());
-      batch->my[row + u] = static_cast<float>(my - p.y());
-      batch->mz[row + u] = static_cast<float>(mz - p.z());
-      batch->px[row + u] = p.x(), batch->py[row + u] = p.y(), batch->pz[row + u] = p.z();
+      count[u] = static_cast<float>(n[u]);
+      c00[u] = static_cast<float>(sxx[u] * inv - mx * mx);
+      c01[u] = static_cast<float>(sxy[u] * inv - mx * my);
+      c02[u] = static_cast<float>(sxz[u] * inv - mx * mz);
+      c11[u] = static_cast<float>(syy[u] * inv - my * my);
+      c12[u] = static_cast<float>(syz[u] * inv - my * mz);
+      c22[u] = static_cast<float>(szz[u] * inv - mz * mz);
+      dx[u] = static_cast<float>(mx - p[u].x());
+      dy[u] = static_cast<float>(my - p[u].y());
+      dz[u] = static_cast<float>(mz - p[u].z());
+    }
+    for (int u = 0; u < W; ++u) {
+      batch->px[row + u] = p[u].x(), batch->py[row + u] = p[u].y(), batch->pz[row + u] = p[u].z();
     }
   }
 }
@@ -75,28 +81,41 @@ void WindowDepthRange(const std::vector<float>& z, const std::vector<uint8_t>& k
                       int r, std::vector<float>* zmin, std::vector<float>* zmax) {
   const size_t n = static_cast<size_t>(W) * H;
   const float inf = std::numeric_limits<float>::infinity();
-  std::vector<float> row_min(n, inf), row_max(n, -inf);
+  // The kept depths, +inf / -inf elsewhere; then the min / max over [u - r, u + r] of each row
+  // and over [v - r, v + r] of those, one window offset at a time (contiguous, so vectorized).
+  std::vector<float> lo(n), hi(n);
+#pragma GCC ivdep
+  for (size_t i = 0; i < n; ++i) {
+    lo[i] = keep[i] ? z[i] : inf;
+    hi[i] = keep[i] ? z[i] : -inf;
+  }
+  std::vector<float> row_lo = lo, row_hi = hi;
   for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      float lo = inf, hi = -inf;
-      for (int x = std::max(0, u - r); x <= std::min(W - 1, u + r); ++x) {
-        const size_t j = static_cast<size_t>(v) * W + x;
-        if (!keep[j]) continue;
-        lo = std::min(lo, z[j]);
-        hi = std::max(hi, z[j]);
-      }
-      row_min[static_cast<size_t>(v) * W + u] = lo;
-      row_max[static_cast<size_t>(v) * W + u] = hi;
+    const size_t row = static_cast<size_t>(v) * W;
+    for (int d = 1; d <= r && d < W; ++d) {
+      float *a = &row_lo[row], *b = &row_hi[row];
+      const float *l = &lo[row], *h = &hi[row];
+#pragma GCC ivdep
+      for (int u = 0; u + d < W; ++u)  // the neighbour d to the right
+        a[u] = std::min(a[u], l[u + d]), b[u] = std::max(b[u], h[u + d]);
+#pragma GCC ivdep
+      for (int u = 0; u + d < W; ++u)  // the neighbour d to the left
+        a[u + d] = std::min(a[u + d], l[u]), b[u + d] = std::max(b[u + d], h[u]);
     }
   }
-  zmin->assign(n, inf);
-  zmax->assign(n, -inf);
-  for (int v = 0; v < H; ++v) {
-    for (int y = std::max(0, v - r); y <= std::min(H - 1, v + r); ++y) {
+  *zmin = row_lo;
+  *zmax = row_hi;
+  for (int d = 1; d <= r && d < H; ++d) {
+    for (int v = 0; v + d < H; ++v) {  // the row d below, and d above
+      float *a = &(*zmin)[static_cast<size_t>(v) * W], *b = &(*zmax)[static_cast<size_t>(v) * W];
+      float *a2 = a + static_cast<size_t>(d) * W, *b2 = b + static_cast<size_t>(d) * W;
+      const float *l = &row_lo[static_cast<size_t>(v) * W],
+                  *h = &row_hi[static_cast<size_t>(v) * W];
+      const float *l2 = l + static_cast<size_t>(d) * W, *h2 = h + static_cast<size_t>(d) * W;
+#pragma GCC ivdep
       for (int u = 0; u < W; ++u) {
-        const size_t i = static_cast<size_t>(v) * W + u, j = static_cast<size_t>(y) * W + u;
-        (*zmin)[i] = std::min((*zmin)[i], row_min[j]);
-        (*zmax)[i] = std::max((*zmax)[i], row_max[j]);
+        a[u] = std::min(a[u], l2[u]), b[u] = std::max(b[u], h2[u]);
+        a2[u] = std::min(a2[u], l[u]), b2[u] = std::max(b2[u], h[u]);
       }
     }
   }
