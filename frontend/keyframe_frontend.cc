@@ -171,16 +171,18 @@ void KeyframeFrontend::PushColor(PendingColor c) {
 
 // One depth frame, as its steps: cloud, odometry since the last keyframe, ICP against that
 // keyframe, keyframe decision, motion model; a keyframe then gets its measurements.
-FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame) {
+FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame, const PointCloud* icp_cloud) {
   ++counters_.depth_frames;
   FrameResult result;
   result.stamp = frame.stamp;
   PointCloud cloud;
-  {
+  if (icp_cloud) {
+    cloud = *icp_cloud;
+  } else {
     ScopedStage s(&times_, "cloud");
     cloud = DepthToCloud(frame, run_.tof, config_.icp_cloud);
-    if (cloud.empty()) Reject("empty_cloud", &result);
   }
+  if (cloud.empty()) Reject("empty_cloud", &result);
   OdometryIncrement odo;
   if (odometry_ && last_keyframe_) {
     odo = odometry_->Integrate(last_keyframe_->stamp, frame.stamp);

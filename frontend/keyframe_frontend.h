@@ -159,7 +159,9 @@ class KeyframeFrontend {
   // Whether the encoders have passed `stamp` (or the run has none), so that odometry to a depth
   // frame at `stamp` interpolates instead of extrapolating.
   bool OdometryReady(double stamp) const;
-  FrameResult AddDepth(const DepthFrame& frame);
+  // icp_cloud: the frame's ICP cloud when it was computed ahead (DepthToCloud with
+  // icp_cloud_config(); slam_offline --threads 2), else computed here.
+  FrameResult AddDepth(const DepthFrame& frame, const PointCloud* icp_cloud = nullptr);
 
   // Coloured map clouds for keyframes (off: FrameResult::map_cloud_cam stays empty).
   void set_map_clouds(bool on) { map_clouds_ = on; }

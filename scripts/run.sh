@@ -15,7 +15,7 @@ if [ ! -f "$RUN/depth.txt" ]; then
   rm -rf "$RUN" && mv "$RUN.partial" "$RUN"
 fi
 "$BIN/run_info" "$RUN"
-"$BIN/slam_offline" "$RUN" --mode window --out "$OUT"
+"$BIN/slam_offline" "$RUN" --mode window --threads 2 --out "$OUT"
 echo
 echo "Outputs in $OUT/:"
 echo "  trajectory.tum keyframes.tum   poses (TUM format)"

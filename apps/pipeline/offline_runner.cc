@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "apps/pipeline/depth_prefetcher.h"
 #include "apps/pipeline/output_set.h"
 #include "apps/pipeline/slam_outputs.h"
 #include "apps/pipeline/slam_pipeline.h"
@@ -89,6 +90,10 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   SlamPipeline pipeline(run.config(), run.landmarks(), config);
 
   StageTimes io_times;
+  std::unique_ptr<DepthPrefetcher> prefetcher;
+  if (options.threads >= 2) {
+    prefetcher = std::make_unique<DepthPrefetcher>(run, pipeline.icp_cloud_config());
+  }
   std::vector<double> frame_ms;
   Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);
   size_t frames = 0;
@@ -103,12 +108,17 @@ OfflineResult RunOffline(const OfflineOptions& options) {
         break;
       case EventType::kDepth: {
         ScopedStage whole(nullptr, "");
-        DepthFrame f;
-        {
-          ScopedStage s(&io_times, "load_depth");
-          f = run.LoadDepthFrame(e.index);
+        if (prefetcher) {
+          DepthPrefetcher::Item item = prefetcher->Next(e.index);
+          pipeline.OnDepth(std::move(item.frame), std::move(item.icp_cloud));
+        } else {
+          DepthFrame f;
+          {
+            ScopedStage s(&io_times, "load_depth");
+            f = run.LoadDepthFrame(e.index);
+          }
+          pipeline.OnDepth(std::move(f));
         }
-        pipeline.OnDepth(std::move(f));
         frame_ms.push_back(whole.ElapsedMs());
         ++frames;
         break;
@@ -122,6 +132,10 @@ OfflineResult RunOffline(const OfflineOptions& options) {
     progress.Update(e.stamp - t0, frames);
   }
   pipeline.Finish();
+  if (prefetcher) {
+    io_times = prefetcher->times();  // its load_depth and cloud, and the pipeline's wait for it
+    prefetcher.reset();
+  }
   progress.Update(run.EndStamp() - t0, frames, true);
   progress.Done();
 

@@ -37,7 +37,9 @@ class SlamPipeline {
 
   void OnEncoder(const EncoderSample& sample);
   void OnOdometryPose(const OdometryPoseSample& sample);
-  void OnDepth(DepthFrame frame);
+  // icp_cloud: the frame's ICP cloud computed ahead with icp_cloud_config() (DepthPrefetcher).
+  void OnDepth(DepthFrame frame, std::shared_ptr<const PointCloud> icp_cloud = nullptr);
+  const frontend::DepthToCloudConfig& icp_cloud_config() const;
   void OnColor(ColorImage image);
   // A colour image that is decoded only if a keyframe uses it (offline runs: most are not).
   void OnColorLazy(double stamp, std::function<ColorImage()> load);
@@ -86,7 +88,7 @@ class SlamPipeline {
   };
 
   void ProcessReadyFrames(bool flush);
-  void ProcessDepth(const DepthFrame& frame);
+  void ProcessDepth(const DepthFrame& frame, const PointCloud* icp_cloud);
   void AddKeyframe(frontend::FrameResult result);
   void InsertFinalized();
   // Map clouds are kept and inserted at the end (final batch, or loop closing, which may move
@@ -105,7 +107,11 @@ class SlamPipeline {
   std::unique_ptr<map::ColorVoxelMap> map_;
   MapSink map_sink_;
 
-  std::deque<DepthFrame> pending_depth_;  // waiting for the encoders to pass their stamps
+  struct PendingDepth {
+    DepthFrame frame;
+    std::shared_ptr<const PointCloud> icp_cloud;  // null: the frontend computes it
+  };
+  std::deque<PendingDepth> pending_depth_;  // waiting for the encoders to pass their stamps
   std::map<int64_t, PointCloud> unfinalized_clouds_;  // map clouds waiting for final poses
   std::vector<FrameRecord> frames_;
   std::vector<KeyframeMeasurements> measurements_;

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "apps/pipeline/offline_runner.h"
@@ -179,19 +181,50 @@ TEST(SlamOffline, ImageCorruptHalfwayGivesErrorAndNoOutput) {
   std::sort(pngs.begin(), pngs.end());
   const fs::path victim = pngs[pngs.size() / 2];
   std::ofstream(victim, std::ios::binary | std::ios::trunc) << "\x89PNG\r\n\x1a\n garbage";
-  const std::string out = TempDir("badout");
-  pipeline::OfflineOptions o;
-  o.run_dir = run;
-  o.out_dir = out;
-  o.progress = false;
-  try {
-    pipeline::RunOffline(o);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("depth.txt:"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(victim.filename().string()), std::string::npos);
+  for (int threads : {1, 2}) {  // the depth prefetch thread hands over the same error
+    SCOPED_TRACE(threads);
+    const std::string out = TempDir("badout" + std::to_string(threads));
+    pipeline::OfflineOptions o;
+    o.run_dir = run;
+    o.out_dir = out;
+    o.progress = false;
+    o.threads = threads;
+    try {
+      pipeline::RunOffline(o);
+      FAIL() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("depth.txt:"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(victim.filename().string()), std::string::npos);
+    }
+    EXPECT_EQ(FileCount(out), 0u);
   }
-  EXPECT_EQ(FileCount(out), 0u);
+}
+
+std::string FileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
+  std::map<int, std::string> trajectory, digest;
+  for (int threads : {1, 2}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = CorridorRun();
+    o.out_dir = TempDir("threads" + std::to_string(threads));
+    o.progress = false;
+    o.write_pngs = false;
+    o.threads = threads;
+    const pipeline::OfflineResult r = pipeline::RunOffline(o);
+    trajectory[threads] = FileText(o.out_dir + "/trajectory.tum");
+    digest[threads] = r.report["measurements_digest"].get<std::string>();
+    // Both threads' stages are timed: the worker's decoding and clouds, the pipeline's wait.
+    EXPECT_GT(r.report["stages"]["cloud"]["count"].get<int>(), 100);
+    EXPECT_GT(r.report["stages"]["load_depth"]["count"].get<int>(), 100);
+    EXPECT_EQ(r.report["stages"].contains("wait_depth"), threads == 2);
+  }
+  EXPECT_GT(trajectory[1].size(), 1000u);
+  EXPECT_EQ(trajectory[1], trajectory[2]);
+  EXPECT_EQ(digest[1], digest[2]);
 }
 
 TEST(SlamOffline, MissingCalibrationKeyAndUnwritableOutputAreClearErrors) {
