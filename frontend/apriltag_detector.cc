@@ -127,10 +127,27 @@ AprilTagDetector::~AprilTagDetector() {
 
 std::vector<TagDetection> AprilTagDetector::DetectGray(int width, int height,
                                                        const uint8_t* data) const {
+  return DetectGrayRegion(width, height, data, 0, 0, width, height);
+}
+
+std::vector<TagDetection> AprilTagDetector::DetectGrayRegion(int width, int height,
+                                                             const uint8_t* data, int x0, int y0,
+                                                             int region_width,
+                                                             int region_height) const {
   std::vector<TagDetection> out;
   if (width <= 0 || height <= 0 || data == nullptr) return out;
-  // The library only reads the buffer; it takes a non-const pointer.
-  image_u8_t im{width, height, width, const_cast<uint8_t*>(data)};
+  const int x1 = std::min(width, x0 + region_width), y1 = std::min(height, y0 + region_height);
+  // The region starts on the grid of the library's threshold tiles (4 decimated pixels), so
+  // that inside it the decimated pixels and tiles are those of the whole image: a tag away from
+  // the region's border is found exactly as in the whole image.
+  const int align = 8 * std::max(1, static_cast<int>(std::ceil(config_.decimate)));
+  x0 = std::max(0, x0) / align * align;
+  y0 = std::max(0, y0) / align * align;
+  if (x1 - x0 < 8 || y1 - y0 < 8) return out;
+  // The region as an image of its own (the library follows the stride); it only reads the
+  // buffer, through a non-const pointer.
+  image_u8_t im{x1 - x0, y1 - y0, width,
+                const_cast<uint8_t*>(data) + static_cast<size_t>(y0) * width + x0};
   zarray_t* dets = apriltag_detector_detect(impl_->td, &im);
   for (int i = 0; i < zarray_size(dets); ++i) {
     apriltag_detection_t* det = nullptr;
@@ -142,14 +159,16 @@ std::vector<TagDetection> AprilTagDetector::DetectGray(int width, int height,
     d.id = det->id;
     d.hamming = det->hamming;
     d.decision_margin = det->decision_margin;
-    d.center_px = {det->c[0] - 0.5, det->c[1] - 0.5};
-    for (int k = 0; k < 4; ++k) d.corners_px[k] = {det->p[k][0] - 0.5, det->p[k][1] - 0.5};
+    d.center_px = {det->c[0] - 0.5 + x0, det->c[1] - 0.5 + y0};
+    for (int k = 0; k < 4; ++k)
+      d.corners_px[k] = {det->p[k][0] - 0.5 + x0, det->p[k][1] - 0.5 + y0};
     Eigen::Matrix3d H;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) H(r, c) = det->H->data[r * 3 + c];
     }
     Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
-    shift(0, 2) = shift(1, 2) = -0.5;
+    shift(0, 2) = x0 - 0.5;
+    shift(1, 2) = y0 - 0.5;
     d.H = shift * H;
     out.push_back(d);
   }

@@ -69,6 +69,10 @@ class AprilTagDetector {
   std::vector<TagDetection> Detect(const ImageU16& amplitude) const;
   // 8-bit grey, row-major, stride = width.
   std::vector<TagDetection> DetectGray(int width, int height, const uint8_t* data) const;
+  // Only in the region [x0, x0 + region_width) x [y0, y0 + region_height) of that image (clamped
+  // to it); the detections in the whole image's pixel coordinates.
+  std::vector<TagDetection> DetectGrayRegion(int width, int height, const uint8_t* data, int x0,
+                                             int y0, int region_width, int region_height) const;
 
   const TagDetectorConfig& config() const { return config_; }
 

@@ -201,6 +201,15 @@ void VisitFields(V& v, LoopClosureConfig& c) {
   v.Field("max_prediction_bounds", c.max_prediction_bounds);
 }
 
+template <class V>
+void VisitFields(V& v, TagSearchRegionConfig& c) {
+  v.Field("enabled", c.enabled);
+  v.Field("min_margin_px", c.min_margin_px);
+  v.Field("size_margin", c.size_margin);
+  v.Field("sigma_factor", c.sigma_factor);
+  v.Field("max_area_fraction", c.max_area_fraction);
+}
+
 // The frontend's keys sit at the top level of the pipeline config (--config FILE).
 template <class V>
 void VisitFields(V& v, KeyframeFrontendConfig& c) {
@@ -226,6 +235,7 @@ void VisitFields(V& v, KeyframeFrontendConfig& c) {
   v.Field("tag_blind_interval_s", c.tag_blind_interval_s);
   v.Field("tag_view_margin", c.tag_view_margin);
   v.Field("tag_max_range_m", c.tag_max_range_m);
+  v.Section("tag_search", c.tag_search);
   v.Section("landmark_observer", c.landmark_observer);
   v.Field("landmark_extrinsic_sigma_rad", c.landmark_extrinsic_sigma_rad);
   v.Field("landmark_extrinsic_sigma_m", c.landmark_extrinsic_sigma_m);

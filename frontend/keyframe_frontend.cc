@@ -80,6 +80,8 @@ std::string KeyframeFrontendConfig::Validate() const {
   if (!e.empty()) return "pose_odometry: " + e;
   e = icp.Validate();
   if (!e.empty()) return "icp: " + e;
+  e = tag_search.Validate();
+  if (!e.empty()) return "tag_search: " + e;
   e = icp_cloud.Validate();
   if (!e.empty()) return "icp_cloud: " + e;
   e = odometry_consistency.Validate();
@@ -356,9 +358,19 @@ std::vector<LandmarkObservation> KeyframeFrontend::ObserveTags(
   // Predicted pose from the frontend's own tracker: never from the estimator, so every mode
   // receives the same measurements.
   const Eigen::Isometry3d T_world_cam_pred = tracker_->Predict(T_kf_frame) * T_base_cam_;
-  if (!observer_ || !TagDetectionWorthwhile(frame.stamp, T_world_cam_pred)) return {};
+  bool blind = false;
+  if (!observer_ || !TagDetectionWorthwhile(frame.stamp, T_world_cam_pred, &blind)) return {};
   ScopedStage s(&times_, "landmarks");
-  std::vector<LandmarkObservation> obs = observer_->Observe(frame, &cloud, rgb, T_camdepth_camrgb);
+  PixelRegion region{0, 0, run_.rgb.intrinsics.width_px, run_.rgb.intrinsics.height_px};
+  if (!blind && rgb && config_.tag_detection == TagDetectionPolicy::kPredicted) {
+    region = TagSearchRegion(run_.rgb.intrinsics, (T_world_cam_pred * run_.T_cam_rgb).inverse(),
+                             landmarks_, config_.tag_max_range_m, tracker_->position_sigma_m(),
+                             tracker_->heading_sigma_rad(), config_.tag_search);
+    if (region.empty())
+      region = {0, 0, run_.rgb.intrinsics.width_px, run_.rgb.intrinsics.height_px};
+  }
+  std::vector<LandmarkObservation> obs =
+      observer_->Observe(frame, &cloud, rgb, T_camdepth_camrgb, &region);
   for (LandmarkObservation& o : obs) {
     o.information = InflateTagInformation(o.information, o.T_cam_tag.translation().norm(),
                                           config_.landmark_extrinsic_sigma_m,
@@ -405,12 +417,15 @@ const ColorImage* KeyframeFrontend::NearestColor(double stamp) {
   return best->image.get();
 }
 
-bool KeyframeFrontend::TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam) {
+bool KeyframeFrontend::TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam,
+                                              bool* blind) {
+  *blind = true;
   if (config_.tag_detection == TagDetectionPolicy::kAlways) return true;
   if (stamp - last_blind_tag_detection_ >= config_.tag_blind_interval_s) {
     last_blind_tag_detection_ = stamp;
     return true;
   }
+  *blind = false;
   // Known tags: is the tag centre in front of the ToF or colour camera, within range, and inside
   // the image widened by a margin: a fixed one plus three sigma of the tracker's own
   // uncertainty (heading, and position seen from the tag's distance), so a tracker that has

@@ -23,6 +23,7 @@
 #include "frontend/landmark_observer.h"
 #include "frontend/odometry_consistency.h"
 #include "frontend/pose_odometry.h"
+#include "frontend/tag_search_region.h"
 #include "frontend/wheel_odometry.h"
 #include "sensors/calibration.h"
 #include "sensors/landmark_map.h"
@@ -107,6 +108,9 @@ struct KeyframeFrontendConfig {
   double tag_blind_interval_s = 2.0;
   double tag_view_margin = 0.3;  // fraction of the image size added around it
   double tag_max_range_m = 6.0;
+  // Predicted detections search the colour image only where the known tags should appear
+  // (frontend/tag_search_region.h); the blind ones search all of it.
+  TagSearchRegionConfig tag_search;
   LandmarkObserverConfig landmark_observer;
   // Uncertainty of the robot-camera calibration T_base_cam, added to every tag observation's
   // covariance: a landmark factor measures the tag through T_base_cam, so a 0.3 deg calibration
@@ -210,7 +214,8 @@ class KeyframeFrontend {
                       const Eigen::Isometry3d& T_camdepth_camrgb);
   const ColorImage* NearestColor(double stamp);
   void PushColor(PendingColor c);
-  bool TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam);
+  // *blind: this is the periodic whole-image detection (not one for predicted tags).
+  bool TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam, bool* blind);
   void Reject(const std::string& reason, FrameResult* result);
 
   RunConfig run_;

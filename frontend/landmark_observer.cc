@@ -134,7 +134,7 @@ bool LandmarkObserver::Gate(const TagDetection& d, int width, int height, bool i
 
 std::vector<LandmarkObservation> LandmarkObserver::Observe(
     const DepthFrame& depth, const PointCloud* cloud_cam, const ColorImage* rgb,
-    const Eigen::Isometry3d& T_camdepth_camrgbstamp) {
+    const Eigen::Isometry3d& T_camdepth_camrgbstamp, const PixelRegion* rgb_region) {
   ++stats_.calls;
   std::vector<LandmarkObservation> out;
   if (!detector_) {
@@ -208,7 +208,9 @@ std::vector<LandmarkObservation> LandmarkObserver::Observe(
               const_cast<uint8_t*>(rgb->image.data.data()));
     cv::Mat gray;
     cv::cvtColor(m, gray, cv::COLOR_RGB2GRAY);
-    const auto dets = detector_->DetectGray(gray.cols, gray.rows, gray.ptr<uint8_t>());
+    const PixelRegion r = rgb_region ? *rgb_region : PixelRegion{0, 0, gray.cols, gray.rows};
+    const auto dets = detector_->DetectGrayRegion(gray.cols, gray.rows, gray.ptr<uint8_t>(), r.x0,
+                                                  r.y0, r.width(), r.height());
     stats_.detections += dets.size();
     const bool partner =
         have_depth && std::abs(rgb->stamp - depth.stamp) <= config_.max_rgb_depth_dt_s;

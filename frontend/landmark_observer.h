@@ -16,6 +16,7 @@
 #include "frontend/apriltag_detector.h"
 #include "frontend/cloud_colorizer.h"  // the pipeline colours with the same rgb/depth pairing
 #include "frontend/tag_pose_refiner.h"
+#include "frontend/tag_search_region.h"
 #include "sensors/calibration.h"
 #include "sensors/landmark_map.h"
 #include "sensors/measurements.h"
@@ -70,10 +71,12 @@ class LandmarkObserver {
   // depth: the keyframe's frame (its amplitude image is searched); cloud_cam: its cloud in the
   // ToF frame (nullable: computed from depth); rgb: the colour image nearest in time (nullable);
   // T_camdepth_camrgbstamp: the ToF camera at the colour stamp in the ToF camera at the depth
-  // stamp (identity when unknown).
+  // stamp (identity when unknown); rgb_region: where to search the colour image (nullable: all
+  // of it; tag_search_region.h).
   std::vector<LandmarkObservation> Observe(const DepthFrame& depth, const PointCloud* cloud_cam,
                                            const ColorImage* rgb,
-                                           const Eigen::Isometry3d& T_camdepth_camrgbstamp);
+                                           const Eigen::Isometry3d& T_camdepth_camrgbstamp,
+                                           const PixelRegion* rgb_region = nullptr);
 
   const LandmarkObserverStats& stats() const { return stats_; }
 

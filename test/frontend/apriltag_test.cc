@@ -5,9 +5,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "frontend/apriltag_detector.h"
+#include "frontend/keyframe_frontend.h"
+#include "frontend/tag_search_region.h"
 #include "sensors/geometry.h"
 #include "sensors/image_io.h"
 #include "tag_render.h"
@@ -218,6 +221,94 @@ TEST(AprilTagDetector, BadInputsNeverCrash) {
   // Pose estimation with bad arguments returns a reason.
   TagDetection bogus;
   EXPECT_FALSE(EstimateTagPose(bogus, k, 0.0).ok);
+}
+
+}  // namespace
+}  // namespace tofslam::frontend
+
+namespace tofslam::frontend {
+namespace {
+
+LandmarkMap OneTagMap(const Eigen::Isometry3d& T_world_tag, double size_m) {
+  LandmarkMap map;
+  Landmark lm;
+  lm.id = 7;
+  lm.size_m = size_m;
+  lm.T_world_tag = T_world_tag;
+  map.tags[7] = lm;
+  return map;
+}
+
+TEST(TagSearchRegion, PredictedRegionFindsTheTagAsTheWholeImageDoes) {
+  std::mt19937 rng(9);
+  const CameraIntrinsics k = testing::RgbIntrinsics();
+  const Eigen::Isometry3d T_world_tag = TagPose(0.3, -0.2, 2.0, 25, -15);
+  const Scene s = OneTagScene(0.16, T_world_tag);
+  std::vector<double> v, d;
+  RenderScene(s, k, Eigen::Isometry3d::Identity(), 3, &v, &d);
+  const ImageRgb8 img = testing::ToRgb(k, v, &rng);
+  cv::Mat gray;
+  cv::cvtColor(cv::Mat(img.height, img.width, CV_8UC3, const_cast<uint8_t*>(img.data.data())), gray,
+               cv::COLOR_RGB2GRAY);
+  const AprilTagDetector detector(DefaultTagConfig());
+  const auto whole = detector.DetectGray(gray.cols, gray.rows, gray.ptr<uint8_t>());
+  ASSERT_EQ(whole.size(), 1u);
+  // The camera is the world frame; the tracker 2 cm / 0.5 deg uncertain.
+  const PixelRegion r = TagSearchRegion(k, Eigen::Isometry3d::Identity(),
+                                        OneTagMap(T_world_tag, 0.16), 6.0, 0.02, 0.009, {});
+  ASSERT_FALSE(r.empty());
+  EXPECT_LT(r.width() * r.height(), 0.5 * k.width_px * k.height_px);
+  for (const auto& c : whole[0].corners_px) {
+    EXPECT_GT(c.x(), r.x0);
+    EXPECT_LT(c.x(), r.x1);
+    EXPECT_GT(c.y(), r.y0);
+    EXPECT_LT(c.y(), r.y1);
+  }
+  const auto found = detector.DetectGrayRegion(gray.cols, gray.rows, gray.ptr<uint8_t>(), r.x0,
+                                               r.y0, r.width(), r.height());
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].id, 7);
+  for (int i = 0; i < 4; ++i) {  // whole-image coordinates, the same corners
+    EXPECT_LT((found[0].corners_px[i] - whole[0].corners_px[i]).norm(), 0.05) << i;
+  }
+  EXPECT_LT((found[0].center_px - whole[0].center_px).norm(), 0.05);
+  const Eigen::Vector3d centre_h = found[0].H * Eigen::Vector3d(0, 0, 1);
+  EXPECT_LT((centre_h.hnormalized() - found[0].center_px).norm(), 0.05);
+  // A region beside the tag finds nothing; one reaching past the image is clamped.
+  EXPECT_TRUE(
+      detector.DetectGrayRegion(gray.cols, gray.rows, gray.ptr<uint8_t>(), 0, 0, 80, 80).empty());
+  EXPECT_EQ(
+      detector.DetectGrayRegion(gray.cols, gray.rows, gray.ptr<uint8_t>(), -100, -100, 10000, 10000)
+          .size(),
+      1u);
+}
+
+TEST(TagSearchRegion, WholeImageOrNothingWhereThePredictionCannotHelp) {
+  const CameraIntrinsics k = testing::RgbIntrinsics();
+  const PixelRegion whole{0, 0, k.width_px, k.height_px};
+  auto same = [](const PixelRegion& a, const PixelRegion& b) {
+    return a.x0 == b.x0 && a.y0 == b.y0 && a.x1 == b.x1 && a.y1 == b.y1;
+  };
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  // Behind the camera, beyond the range, outside the view: no tag predicted.
+  EXPECT_TRUE(
+      TagSearchRegion(k, I, OneTagMap(TagPose(0, 0, -2, 0, 0), 0.16), 6, 0.02, 0.01, {}).empty());
+  EXPECT_TRUE(
+      TagSearchRegion(k, I, OneTagMap(TagPose(0, 0, 9, 0, 0), 0.16), 6, 0.02, 0.01, {}).empty());
+  EXPECT_TRUE(
+      TagSearchRegion(k, I, OneTagMap(TagPose(8, 0, 2, 0, 0), 0.16), 6, 0.02, 0.01, {}).empty());
+  // Straddling the image plane, very uncertain, or switched off: the whole image.
+  EXPECT_TRUE(same(
+      TagSearchRegion(k, I, OneTagMap(TagPose(0, 0, 0.0, 90, 0), 0.5), 6, 0.02, 0.01, {}), whole));
+  EXPECT_TRUE(
+      same(TagSearchRegion(k, I, OneTagMap(TagPose(0, 0, 2, 0, 0), 0.16), 6, 0.5, 0.2, {}), whole));
+  TagSearchRegionConfig off;
+  off.enabled = false;
+  EXPECT_TRUE(same(
+      TagSearchRegion(k, I, OneTagMap(TagPose(0, 0, 2, 0, 0), 0.16), 6, 0.02, 0.01, off), whole));
+  TagSearchRegionConfig bad;
+  bad.max_area_fraction = 0;
+  EXPECT_FALSE(bad.Validate().empty());
 }
 
 }  // namespace
