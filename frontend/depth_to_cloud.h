@@ -24,7 +24,7 @@ struct DepthToCloudConfig {
   int normal_window_px = 3;
   // With the plane-fit normals: remove the bias that range noise (along the pixel rays, not along
   // the normal) puts into a least-squares plane fit: n ∝ cov^-1 u instead of the smallest
-  // eigenvector of cov (u the pixel ray; depth_to_cloud.cc, PlaneFitNormal). The bias is about
+  // eigenvector of cov (u the pixel ray; frontend/plane_fit.h, FitPlanes). The bias is about
   // 1-2 deg at 45 deg incidence with a few mm of noise over a 7x7 window; because it depends on the
   // incidence angle it differs between two views of one wall, which on the simulator's corridor
   // runs gave a yaw bias of 22 mdeg per keyframe with local planes (-3 mdeg with this correction).
