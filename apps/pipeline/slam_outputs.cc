@@ -12,6 +12,7 @@
 #include "map/map_render.h"
 #include "map/occupancy_grid_io.h"
 #include "sensors/atomic_file.h"
+#include "sensors/stage_timer.h"
 #include "sensors/trajectory_metrics.h"
 
 namespace tofslam::pipeline {
@@ -197,26 +198,42 @@ json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
                       const json& report, const OutputOptions& options) {
   OutputSet set(out_dir, options.stop);
   const std::string mode = pipeline.config().mode;
-  const std::vector<StampedPose> trajectory = pipeline.FrameTrajectory();
-  WriteTumFile(set.Path("trajectory.tum"), trajectory, "tofslam " + mode + " trajectory");
-  WriteTumFile(set.Path("keyframes.tum"), pipeline.KeyframeTrajectory(),
-               "tofslam " + mode + " keyframes");
   json full_report = report;
+  // Writing is timed too (stages write_*), each group once.
+  auto timed = [&full_report](const char* stage, const auto& write) {
+    ScopedStage s(nullptr, "");
+    write();
+    const double ms = s.ElapsedMs();
+    full_report["stages"][stage] = {
+        {"median_ms", ms}, {"p95_ms", ms}, {"count", 1}, {"total_ms", ms}};
+  };
+  const std::vector<StampedPose> trajectory = pipeline.FrameTrajectory();
+  timed("write_trajectories", [&] {
+    WriteTumFile(set.Path("trajectory.tum"), trajectory, "tofslam " + mode + " trajectory");
+    WriteTumFile(set.Path("keyframes.tum"), pipeline.KeyframeTrajectory(),
+                 "tofslam " + mode + " keyframes");
+  });
   if (map) {
     const std::vector<map::TrajectoryOverlay> overlays = Overlays(gt, trajectory, mode);
     const std::string title = pipeline.run_config().name + " - " + mode;
     if (options.write_map_files) {
-      map->WriteBt(set.Path("map.bt"));
-      map->WriteOt(set.Path("map.ot"));
-      map->WritePly(set.Path("map.ply"));
+      timed("write_map_files", [&] {
+        map->WriteBt(set.Path("map.bt"));
+        map->WriteOt(set.Path("map.ot"));
+        map->WritePly(set.Path("map.ply"));
+      });
     }
     if (options.write_pngs) {
-      map::RenderTopDownPng(*map, overlays, title, set.Path("map_top.png"));
-      map::RenderSidePng(*map, overlays, title, set.Path("map_side.png"));
+      timed("write_map_pngs", [&] {
+        map::RenderTopDownPng(*map, overlays, title, set.Path("map_top.png"));
+        map::RenderSidePng(*map, overlays, title, set.Path("map_side.png"));
+      });
     }
     if (pipeline.config().grid.enabled && options.write_map_files) {
-      full_report["grid"] =
-          WriteGrid(*map, pipeline.config().grid, overlays, title, options.write_pngs, &set);
+      timed("write_grid", [&] {
+        full_report["grid"] =
+            WriteGrid(*map, pipeline.config().grid, overlays, title, options.write_pngs, &set);
+      });
     }
   }
   for (const auto& [name, content] : options.extra_json) {

@@ -81,6 +81,11 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   EXPECT_GT(traj.size(), 200u);
   ASSERT_TRUE(r.report["ate_rmse_m"].is_number());
   EXPECT_LT(r.report["ate_rmse_m"].get<double>(), 0.10);
+  // Every stage is timed, writing the outputs included.
+  for (const char* stage : {"cloud", "icp", "load_depth", "map_insert", "write_trajectories",
+                            "write_map_files", "write_map_pngs", "write_grid"}) {
+    EXPECT_TRUE(r.report["stages"].contains(stage)) << stage;
+  }
   for (const char* key : {"ate_rmse_m", "realtime_factor", "peak_rss_mb", "keyframes", "frames",
                           "stages", "factors", "rejections", "map", "measurements_digest"}) {
     EXPECT_TRUE(r.report.contains(key)) << key;
