@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <memory>
 #include <sstream>
 #include <vector>
@@ -276,12 +275,15 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
   };
   // A pixel is flying when the window's largest or smallest valid depth is beyond its threshold.
   std::vector<uint8_t> keep(n, 0), valid(n);
-  for (size_t i = 0; i < n; ++i) valid[i] = z[i] > 0.0f;
+  std::vector<float> jump(n);
+  for (size_t i = 0; i < n; ++i) {
+    valid[i] = z[i] > 0.0f;
+    jump[i] = jump_threshold(z[i]);
+  }
   std::vector<float> zmin, zmax;
   WindowDepthRange(z, valid, W, H, config.flying_pixel_window_px, &zmin, &zmax);
   for (size_t i = 0; i < n; ++i) {
-    const float t = jump_threshold(z[i]);
-    keep[i] = valid[i] && zmax[i] - z[i] <= t && z[i] - zmin[i] <= t;
+    keep[i] = valid[i] && zmax[i] - z[i] <= jump[i] && z[i] - zmin[i] <= jump[i];
   }
 
   // 3. Back-projection on the full grid (needed by the normal differences).
@@ -295,13 +297,11 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
   auto same_surface = [&](size_t i, int u, int v) -> bool {
     if (u < 0 || u >= W || v < 0 || v >= H) return false;
     const size_t j = static_cast<size_t>(v) * W + u;
-    return keep[j] && std::abs(z[j] - z[i]) <= jump_threshold(z[i]);
+    return keep[j] && std::abs(z[j] - z[i]) <= jump[i];
   };
   const bool plane_fit = config.compute_normals && config.normal_window_px > 0;
   PlaneFitResult planes;
   if (plane_fit) {
-    std::vector<float> jump(n);
-    for (size_t i = 0; i < n; ++i) jump[i] = jump_threshold(z[i]);
     FitGridPlanes(grid, keep, z, jump, W, H, config.normal_window_px, config.line_of_sight_normals,
                   &planes);
   }

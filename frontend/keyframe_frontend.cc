@@ -361,16 +361,16 @@ std::vector<LandmarkObservation> KeyframeFrontend::ObserveTags(
   bool blind = false;
   if (!observer_ || !TagDetectionWorthwhile(frame.stamp, T_world_cam_pred, &blind)) return {};
   ScopedStage s(&times_, "landmarks");
-  PixelRegion region{0, 0, run_.rgb.intrinsics.width_px, run_.rgb.intrinsics.height_px};
-  if (!blind && rgb && config_.tag_detection == TagDetectionPolicy::kPredicted) {
+  // Blind detections (and kAlways) search the whole colour image, as does one for which no tag is
+  // predicted in the colour camera's view (it was worthwhile for the ToF camera's).
+  PixelRegion region;
+  if (!blind && rgb) {
     region = TagSearchRegion(run_.rgb.intrinsics, (T_world_cam_pred * run_.T_cam_rgb).inverse(),
                              landmarks_, config_.tag_max_range_m, tracker_->position_sigma_m(),
                              tracker_->heading_sigma_rad(), config_.tag_search);
-    if (region.empty())
-      region = {0, 0, run_.rgb.intrinsics.width_px, run_.rgb.intrinsics.height_px};
   }
   std::vector<LandmarkObservation> obs =
-      observer_->Observe(frame, &cloud, rgb, T_camdepth_camrgb, &region);
+      observer_->Observe(frame, &cloud, rgb, T_camdepth_camrgb, region.empty() ? nullptr : &region);
   for (LandmarkObservation& o : obs) {
     o.information = InflateTagInformation(o.information, o.T_cam_tag.translation().norm(),
                                           config_.landmark_extrinsic_sigma_m,
@@ -435,10 +435,8 @@ bool KeyframeFrontend::TagDetectionWorthwhile(double stamp, const Eigen::Isometr
   const double sigma_yaw = tracker_->heading_sigma_rad();
   auto in_view = [&](const CameraIntrinsics& k, const Eigen::Vector3d& p) {
     if (p.z() < 0.1 || p.z() > config_.tag_max_range_m + 3 * sigma_xy) return false;
-    // At most one field of view on each side: beyond that the tracker is lost, and the blind
-    // detection every tag_blind_interval_s takes over.
     const double half_fov = std::atan(0.5 * k.width_px / k.fx_px);
-    const double angle = std::min(half_fov, 3.0 * (sigma_yaw + sigma_xy / std::max(0.5, p.norm())));
+    const double angle = TagPredictionAngleRad(half_fov, sigma_xy, sigma_yaw, p.norm(), 3.0);
     const double u = k.fx_px * p.x() / p.z() + k.cx_px;
     const double v = k.fy_px * p.y() / p.z() + k.cy_px;
     const double mu = config_.tag_view_margin * k.width_px + k.fx_px * std::tan(angle);

@@ -20,6 +20,12 @@ std::string TagSearchRegionConfig::Validate() const {
   return e.str();
 }
 
+double TagPredictionAngleRad(double half_fov_rad, double sigma_xy_m, double sigma_yaw_rad,
+                             double distance_m, double sigma_factor) {
+  return std::min(half_fov_rad,
+                  sigma_factor * (sigma_yaw_rad + sigma_xy_m / std::max(0.5, distance_m)));
+}
+
 PixelRegion TagSearchRegion(const CameraIntrinsics& k, const Eigen::Isometry3d& T_img_world,
                             const LandmarkMap& map, double max_range_m, double sigma_xy_m,
                             double sigma_yaw_rad, const TagSearchRegionConfig& config) {
@@ -43,8 +49,8 @@ PixelRegion TagSearchRegion(const CameraIntrinsics& k, const Eigen::Isometry3d& 
     if (in_front == 0) continue;
     if (in_front < 4) return whole;  // straddles the image plane: no outline to trust
     // The outline moves by the pose error: heading, and position seen from the tag's distance.
-    const double angle = std::min(
-        half_fov, config.sigma_factor * (sigma_yaw_rad + sigma_xy_m / std::max(0.5, centre.z())));
+    const double angle =
+        TagPredictionAngleRad(half_fov, sigma_xy_m, sigma_yaw_rad, centre.z(), config.sigma_factor);
     const double m = config.min_margin_px + config.size_margin * std::max(tx1 - tx0, ty1 - ty0);
     const double mu = m + k.fx_px * std::tan(angle), mv = m + k.fy_px * std::tan(angle);
     tx0 -= mu, tx1 += mu, ty0 -= mv, ty1 += mv;

@@ -28,6 +28,12 @@ struct TagSearchRegionConfig {
   std::string Validate() const;
 };
 
+// How far a tag at distance_m may appear from its predicted direction: sigma_factor sigma of the
+// heading plus the position error seen from that distance, at most half_fov_rad (beyond that the
+// tracker is lost and the blind detections take over).
+double TagPredictionAngleRad(double half_fov_rad, double sigma_xy_m, double sigma_yaw_rad,
+                             double distance_m, double sigma_factor);
+
 // The region of the image (intrinsics k) where the tags of `map` closer than max_range_m (plus
 // three sigma) project from the camera pose T_img_world, with position / heading uncertainties
 // sigma_xy_m / sigma_yaw_rad (the tracker's).
