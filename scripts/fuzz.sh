@@ -1,17 +1,16 @@
 #!/usr/bin/env bash
 # libFuzzer targets for every reader (test/fuzz/, seed corpus in test/fuzz/corpus/<target>/).
 #   scripts/fuzz.sh TARGET SECONDS     build build-fuzz/ and fuzz one target for SECONDS
-#   scripts/fuzz.sh --all SECONDS      every target, SECONDS each (CI: 20)
+#   scripts/fuzz.sh --all SECONDS      every target, SECONDS each, two at a time (CI: 60)
 #   scripts/fuzz.sh --list             the targets
 # Installs clang and libclang-rt-14-dev when missing (only this script needs them). New inputs
 # found go to build-fuzz/corpus/<target>/ (not the repo); a crash stops with the reproducer in
 # build-fuzz/findings/ and a non-zero exit.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# pipeline_config is not in --all: it compiles all of frontend/ with the sanitizers (> 10 min).
-# rosbag is, when the ROS 1 bag libraries are installed (test/fuzz/CMakeLists.txt says so).
-TARGETS=(run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header)
-ALL_TARGETS=("${TARGETS[@]}" rosbag pipeline_config)
+# rosbag is in --all when the ROS 1 bag libraries are installed (test/fuzz/CMakeLists.txt says so).
+TARGETS=(run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header pipeline_config)
+ALL_TARGETS=("${TARGETS[@]}" rosbag)
 
 if [ "${1:-}" = "--list" ]; then printf '%s\n' "${ALL_TARGETS[@]}"; exit 0; fi
 if [ $# -ne 2 ]; then
@@ -45,9 +44,6 @@ if cmake --build "$BUILD" --target help 2>/dev/null | grep -w fuzz_rosbag >/dev/
 else
   echo "fuzz: rosbag target off (no ROS 1 bag libraries; scripts/setup.sh installs them)" >&2
 fi
-if [ "$WHAT" = "pipeline_config" ]; then
-  cmake -S test/fuzz -B "$BUILD" -DTOFSLAM_FUZZ_PIPELINE_CONFIG=ON >&2
-fi
 if [ "$WHAT" = "--all" ]; then
   cmake --build "$BUILD" -j"${TOFSLAM_JOBS:-2}" --target $(printf 'fuzz_%s ' "${TARGETS[@]}") >&2
   run=("${TARGETS[@]}")
@@ -57,27 +53,35 @@ else
   run=("$WHAT")
 fi
 
-status=0
-for t in "${run[@]}"; do
-  corpus="$BUILD/corpus/$t"
+# One target for SECONDS_EACH; its result line on stdout, a failure marked in $BUILD/failed/.
+fuzz_one() {
+  local t=$1 corpus="$BUILD/corpus/$1" log="$BUILD/fuzz_$1.log" max_len=4096 lsan=""
   mkdir -p "$corpus" "$BUILD/findings/$t"
-  log="$BUILD/fuzz_$t.log"
-  max_len=4096
-  export LSAN_OPTIONS=""
   if [ "$t" = "rosbag" ]; then
     max_len=65536  # a bag's connection records hold the message definitions
-    export LSAN_OPTIONS="suppressions=$PWD/test/fuzz/lsan_librosbag.supp"
+    lsan="suppressions=$PWD/test/fuzz/lsan_librosbag.supp"
   fi
   # -rss_limit_mb: a reader that allocates what a header announces is a finding, not an OOM kill;
   # -timeout: one input taking over 5 s is a hang.
-  if ! "$BUILD/fuzz_$t" "$corpus" "test/fuzz/corpus/$t" -max_total_time="$SECONDS_EACH" \
-      -rss_limit_mb=1024 -timeout=5 -max_len=$max_len -artifact_prefix="$BUILD/findings/$t/" \
-      -print_final_stats=1 > "$log" 2>&1; then
+  if ! LSAN_OPTIONS="$lsan" "$BUILD/fuzz_$t" "$corpus" "test/fuzz/corpus/$t" \
+      -max_total_time="$SECONDS_EACH" -rss_limit_mb=1024 -timeout=5 -max_len=$max_len \
+      -artifact_prefix="$BUILD/findings/$t/" -print_final_stats=1 > "$log" 2>&1; then
     echo "fuzz: $t FAILED (reproducer in $BUILD/findings/$t/, log $log):" >&2
     grep -E "ERROR|FINDING|SUMMARY|runtime error|uncaught" "$log" | head -5 >&2 || true
-    status=1
+    touch "$BUILD/failed/$t"
   fi
+  local execs
   execs=$(grep -oE "stat::number_of_executed_units: *[0-9]+" "$log" | grep -oE "[0-9]+$" || echo 0)
   echo "fuzz: $t: $execs executions in ${SECONDS_EACH} s"
+}
+
+# The targets run TOFSLAM_JOBS at a time (each fuzzer is one process on one core).
+rm -rf "$BUILD/failed"
+mkdir -p "$BUILD/failed"
+for t in "${run[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "${TOFSLAM_JOBS:-2}" ]; do wait -n || true; done
+  fuzz_one "$t" &
 done
-exit $status
+wait
+if [ -n "$(ls "$BUILD/failed")" ]; then exit 1; fi
+exit 0

@@ -9,14 +9,6 @@ namespace tofslam::pipeline {
 
 using json = nlohmann::json;
 
-std::string LoopClosingConfig::Validate() const {
-  if (auto e = detector.Validate(); !e.empty()) return e;
-  if (auto e = graph.Validate(); !e.empty()) return "graph." + e;
-  if (inject_false_loop_at_keyframe < -1) return "inject_false_loop_at_keyframe: must be >= -1";
-  if (inject_false_loop_gap < 1) return "inject_false_loop_gap: must be >= 1";
-  return "";
-}
-
 LoopClosing::LoopClosing(const LoopClosingConfig& config,
                          const backend::EstimatorOptions& estimator_options,
                          const TofParameters& tof, const frontend::DepthToCloudConfig& icp_cloud,

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/pipeline/loop_closing_config.h"
 #include "backend/estimator.h"
 #include "backend/global_keyframe_graph.h"
 #include "frontend/loop_closure_detector.h"
@@ -19,18 +20,6 @@
 #include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
-
-struct LoopClosingConfig {
-  frontend::LoopClosureConfig
-      detector;  // detector.enabled switches loop closing (window mode only)
-  backend::GlobalGraphConfig graph;
-  // Benchmark switch: at this keyframe index (>= 0) a wrong closure is added on purpose, claiming
-  // the keyframe sits where the keyframe inject_false_loop_gap keyframes earlier was (identity
-  // relative pose, with a confident information of 1 cm / 0.5 deg); -1: off.
-  int inject_false_loop_at_keyframe = -1;
-  int inject_false_loop_gap = 60;
-  std::string Validate() const;  // "" when valid, else "field: problem"
-};
 
 class LoopClosing {
  public:

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "apps/pipeline/loop_closing.h"
+#include "apps/pipeline/loop_closing_config.h"
 #include "backend/estimator.h"
 #include "frontend/keyframe_frontend.h"
 #include "map/color_voxel_map.h"

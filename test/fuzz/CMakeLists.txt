@@ -7,7 +7,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(yaml-cpp REQUIRED)
 
 set(SAN -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -49,27 +49,24 @@ else()
 endif()
 
 # The pipeline's --config reader needs the Validate() of every stage's config, i.e. all of
-# frontend/ and the map compiled with the sanitizers: over 10 min on 2 cores, too much for CI, so
-# it is off unless asked for (scripts/fuzz.sh pipeline_config SECONDS turns it on).
-option(TOFSLAM_FUZZ_PIPELINE_CONFIG "Build the pipeline --config fuzz target (heavy)" OFF)
-if(TOFSLAM_FUZZ_PIPELINE_CONFIG)
-  find_package(apriltag REQUIRED)
-  find_package(octomap REQUIRED)
-  find_package(nanoflann REQUIRED)
-  find_package(TBB REQUIRED)
-  file(GLOB FRONTEND_SOURCES ${ROOT}/frontend/*.cc)
-  set(CONFIG_SOURCES apps/pipeline/pipeline_config.cc backend/estimator_config.cc
-    backend/estimator_config_io.cc map/color_voxel_map.cc map/occupancy_grid.cc sensors/config_fields.cc
-    sensors/covariance.cc)
-  list(TRANSFORM CONFIG_SOURCES PREPEND ${ROOT}/)
-  add_library(fuzz_config STATIC ${CONFIG_SOURCES} ${FRONTEND_SOURCES})
-  target_compile_options(fuzz_config PRIVATE ${SAN_LIB})
-  target_link_libraries(fuzz_config PUBLIC fuzz_readers apriltag::apriltag octomap octomath
-                        nanoflann::nanoflann TBB::tbb ${OpenCV_LIBS})
-  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
-  target_link_libraries(fuzz_config PUBLIC ${OpenCV_LIBS})
-  list(APPEND TARGETS pipeline_config)
-endif()
+# frontend/ and the map. The frontend is compiled at -O0 (with the sanitizers: about 1.5 min on 2
+# cores, against over 10 at -O1).
+find_package(apriltag REQUIRED)
+find_package(octomap REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(TBB REQUIRED)
+file(GLOB FRONTEND_SOURCES ${ROOT}/frontend/*.cc)
+set(CONFIG_SOURCES apps/pipeline/pipeline_config.cc apps/pipeline/loop_closing_config.cc
+  backend/global_graph_config.cc backend/estimator_config.cc
+  backend/estimator_config_io.cc map/color_voxel_map.cc map/occupancy_grid.cc sensors/config_fields.cc
+  sensors/covariance.cc)
+list(TRANSFORM CONFIG_SOURCES PREPEND ${ROOT}/)
+add_library(fuzz_config STATIC ${CONFIG_SOURCES} ${FRONTEND_SOURCES})
+target_compile_options(fuzz_config PRIVATE ${SAN_LIB})
+set_source_files_properties(${FRONTEND_SOURCES} PROPERTIES COMPILE_OPTIONS "-O0;-g0")
+target_link_libraries(fuzz_config PUBLIC fuzz_readers apriltag::apriltag octomap octomath
+                      nanoflann::nanoflann TBB::tbb ${OpenCV_LIBS})
+list(APPEND TARGETS pipeline_config)
 
 foreach(t ${TARGETS})
   add_executable(fuzz_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${t}.cc)

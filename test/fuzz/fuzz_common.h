@@ -16,11 +16,15 @@
 namespace tofslam::fuzz {
 
 // A folder of its own for this process (removed at exit; the string is never destroyed, so the
-// exit handler can still use it after static destruction).
+// exit handler can still use it after static destruction). In /dev/shm when there is one: on
+// ext4, rewriting a file with O_TRUNC flushes it to disk at close, which cost a third of the time.
 inline const std::string& ScratchDir() {
   static const std::string* dir = [] {
-    auto* templ =
-        new std::string((std::filesystem::temp_directory_path() / "tofslam-fuzz-XXXXXX").string());
+    std::error_code ec;
+    const std::filesystem::path base = std::filesystem::is_directory("/dev/shm", ec)
+                                           ? std::filesystem::path("/dev/shm")
+                                           : std::filesystem::temp_directory_path();
+    auto* templ = new std::string((base / "tofslam-fuzz-XXXXXX").string());
     if (::mkdtemp(templ->data()) == nullptr) std::abort();
     std::atexit([] {
       std::error_code ec;

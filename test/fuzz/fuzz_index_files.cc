@@ -25,26 +25,34 @@ const char* kValid[] = {"0.0 0 0\n0.1 10 10\n",
                         "0.0 0 0 0 0 0 0 1\n0.1 0.1 0 0 0 0 0 1\n",
                         "family: tag36h11\ntags: []\n"};
 
+// The valid run is written once; each input replaces one file, which is put back afterwards
+// (rewriting all seven files per input took most of the time).
+const std::string& RunDir() {
+  static const std::string dir = [] {
+    const std::string d = tofslam::fuzz::ScratchDir() + "/run";
+    std::filesystem::create_directories(d);
+    tofslam::fuzz::WriteText(d + "/run.yaml", kRunYaml);
+    for (size_t i = 0; i < 6; ++i) tofslam::fuzz::WriteText(d + "/" + kFiles[i], kValid[i]);
+    return d;
+  }();
+  return dir;
+}
+
+struct Restore {  // puts the valid file back however the reader ends
+  std::string path;
+  const char* valid;
+  ~Restore() { tofslam::fuzz::WriteText(path, valid); }
+};
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
-  namespace fs = std::filesystem;
-  const std::string dir = tofslam::fuzz::ScratchDir() + "/run";
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  fs::create_directories(dir);
-  tofslam::fuzz::WriteText(dir + "/run.yaml", kRunYaml);
+  const std::string& dir = RunDir();
   const size_t pick = data[0] % 6;
-  for (size_t i = 0; i < 6; ++i) {
-    const std::string path = dir + "/" + kFiles[i];
-    if (i == pick) {
-      tofslam::fuzz::WriteText(path,
-                               std::string(reinterpret_cast<const char*>(data + 1), size - 1));
-    } else {
-      tofslam::fuzz::WriteText(path, kValid[i]);
-    }
-  }
+  const Restore restore{dir + "/" + kFiles[pick], kValid[pick]};
+  tofslam::fuzz::WriteText(restore.path,
+                           std::string(reinterpret_cast<const char*>(data + 1), size - 1));
   try {
     tofslam::RunOpenOptions o;
     o.check_images_exist = false;

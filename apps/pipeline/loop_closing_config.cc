@@ -1,0 +1,13 @@
+#include "apps/pipeline/loop_closing_config.h"
+
+namespace tofslam::pipeline {
+
+std::string LoopClosingConfig::Validate() const {
+  if (auto e = detector.Validate(); !e.empty()) return e;
+  if (auto e = graph.Validate(); !e.empty()) return "graph." + e;
+  if (inject_false_loop_at_keyframe < -1) return "inject_false_loop_at_keyframe: must be >= -1";
+  if (inject_false_loop_gap < 1) return "inject_false_loop_gap: must be >= 1";
+  return "";
+}
+
+}  // namespace tofslam::pipeline

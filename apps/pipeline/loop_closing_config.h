@@ -1,0 +1,24 @@
+// Loop closing's settings (apps/pipeline/loop_closing.h): the detector's, the global graph's and
+// the benchmark's false-closure switch. Its own file so config readers need no Ceres.
+#pragma once
+
+#include <string>
+
+#include "backend/global_graph_config.h"
+#include "frontend/loop_closure_detector.h"
+
+namespace tofslam::pipeline {
+
+struct LoopClosingConfig {
+  frontend::LoopClosureConfig
+      detector;  // detector.enabled switches loop closing (window mode only)
+  backend::GlobalGraphConfig graph;
+  // Benchmark switch: at this keyframe index (>= 0) a wrong closure is added on purpose, claiming
+  // the keyframe sits where the keyframe inject_false_loop_gap keyframes earlier was (identity
+  // relative pose, with a confident information of 1 cm / 0.5 deg); -1: off.
+  int inject_false_loop_at_keyframe = -1;
+  int inject_false_loop_gap = 60;
+  std::string Validate() const;  // "" when valid, else "field: problem"
+};
+
+}  // namespace tofslam::pipeline
