@@ -248,6 +248,12 @@ std::vector<Eigen::Vector2d> DetectChessboard(int width, int height, const uint8
   cv::Mat search = img;
   const bool halve = upsample == 1 && img.cols >= 600 && img.rows >= 400;
   if (halve) cv::resize(img, search, cv::Size(img.cols / 2, img.rows / 2), 0, 0, cv::INTER_AREA);
+  // An image with fewer than 4 px per square cannot show the board; below 16 px a side
+  // findChessboardCorners asserts (its adaptive-threshold block would be 1 px).
+  if (search.cols < std::max(16, 4 * (board.inner_cols + 1)) ||
+      search.rows < std::max(16, 4 * (board.inner_rows + 1))) {
+    return {};
+  }
   if (!cv::findChessboardCorners(search, pattern, corners,
                                  cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
     return {};

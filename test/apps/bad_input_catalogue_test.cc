@@ -2,7 +2,8 @@
 // exit code, that the message names what is wrong (file:line: field: what), and that --out holds
 // either its earlier complete set or nothing new. Then the interruption guarantees: slam_live
 // stops on SIGINT while no event arrives and writes a complete set with the rejected encoder
-// lines counted; a SIGKILLed --record is a valid run; slam_offline reruns replace stale files.
+// lines counted; an interrupted slam_offline keeps the earlier set; a SIGKILLed --record is a
+// valid run; slam_offline reruns replace stale files.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -181,6 +182,109 @@ TEST(BadInputCatalogue, EveryToolRejectsBrokenInputClearly) {
          return kBin + "/run_import --format 7scenes " + src + " " + out + "/imported";
        },
        {"camera-intrinsics.txt:0:", "missing"}},
+      {"corrupt depth PNG",
+       [](auto run, auto out) {
+         WriteAll(run + "/depth/" + *Listing(run + "/depth").begin(), "not a png at all");
+         return kBin + "/slam_offline " + run + " --no-progress --out " + out;
+       },
+       {"depth.txt:2:", "not a PNG or JPEG file"}},
+      {"odometry stamps going back",
+       [](auto run, auto) {
+         WriteAll(run + "/odometry.txt", "0.00 0 0\n0.02 10 10\n0.01 20 20\n");
+         return kBin + "/run_info " + run;
+       },
+       {"odometry.txt:3:", "does not increase"}},
+      {"run.yaml syntax error",
+       [](auto run, auto) {
+         WriteAll(run + "/run.yaml", "name: x\ntof:\n  intrinsics: [1, 2\n");
+         return kBin + "/run_info " + run;
+       },
+       {"run.yaml:", "invalid YAML"}},
+      {"run.yaml list where a number belongs",
+       [](auto run, auto) {
+         WriteAll(run + "/run.yaml",
+                  std::regex_replace(ReadAll(run + "/run.yaml"), std::regex("fx_px: 10\n"),
+                                     "fx_px: [10, 1]\n", std::regex_constants::format_first_only));
+         return kBin + "/run_info " + run;
+       },
+       {"run.yaml:", "tof.intrinsics.fx_px: expected a number"}},
+      {"run.yaml is a directory",
+       [](auto run, auto) {
+         fs::remove(run + "/run.yaml");
+         fs::create_directories(run + "/run.yaml");
+         return kBin + "/run_info " + run;
+       },
+       {"run.yaml:0:", "is a directory"}},
+      {"NaN in a trajectory",
+       [](auto run, auto) {
+         WriteAll(run + "/est.tum", "0.0 0 0 0 0 0 0 1\n0.1 nan 0 0 0 0 0 1\n");
+         return kBin + "/trajectory_eval " + run + "/groundtruth.txt " + run + "/est.tum";
+       },
+       {"est.tum:2:", "tx", "is not finite"}},
+      {"corrupt .ot map",
+       [](auto run, auto) {
+         WriteAll(run + "/map.ot", "# Octomap OcTree file\nid ColorOcTree\nsize 99999999\n");
+         return kBin + "/map_view " + run + "/map.ot --serve 127.0.0.1:0";
+       },
+       {"map.ot", "not a ColorOcTree .ot file"}},
+      {"icp_odometry without a run",
+       [](auto, auto out) {
+         return kBin + "/icp_odometry /nonexistent/run --out " + out + "/icp.tum";
+       },
+       {"/nonexistent/run:0:", "does not exist"}},
+      {"colour-ToF calibration without a board",
+       [](auto run, auto out) {
+         return kBin + "/calibrate_rgb_tof " + run + " --out " + out + "/calib.yaml";
+       },
+       {"found in 0 colour and 0 ToF images", "check the board size"}},
+      {"robot-camera calibration without a floor",
+       [](auto run, auto out) {
+         return kBin + "/calibrate_robot_camera " + run + " --out " + out + "/calib.yaml";
+       },
+       {"no floor plane found"}},
+      {"benchmark suite syntax error",
+       [](auto run, auto out) {
+         WriteAll(run + "/suite.yaml", "runs: [\n");
+         return kBin + "/slam_benchmark --suite " + run + "/suite.yaml --out " + out;
+       },
+       {"suite.yaml:", "invalid YAML"}},
+      {"unknown scenario",
+       [](auto, auto out) {
+         return kBin + "/tofslam_simulate --scenario nowhere --out " + out + "/sim";
+       },
+       {"scenario 'nowhere'", "neither a file nor a bundled scenario"}},
+      {"MR.CLAM time going back",
+       [](auto run, auto) {
+         const std::string d = run + "/mrclam";
+         fs::create_directories(d);
+         WriteAll(d + "/Barcodes.dat", "6 63\n");
+         WriteAll(d + "/Landmark_Groundtruth.dat", "6 1.0 2.0 0 0\n");
+         WriteAll(d + "/Robot1_Odometry.dat", "10.0 0.1 0\n10.1 0.1 0\n9.0 0.1 0\n");
+         WriteAll(d + "/Robot1_Groundtruth.dat", "10.0 0 0 0\n10.2 0.02 0 0\n");
+         WriteAll(d + "/Robot1_Measurement.dat", "10.05 63 2.0 0.1\n");
+         return kBin + "/mrclam_benchmark " + d + " --robot 1";
+       },
+       {"Robot1_Odometry.dat:3:", "goes back"}},
+      {"g2o zero quaternion",
+       [](auto run, auto out) {
+         WriteAll(run + "/g.g2o", "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 0\n");
+         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o";
+       },
+       {"g.g2o:1:", "quaternion"}},
+      {"g2o negative-definite information",
+       [](auto run, auto out) {
+         WriteAll(run + "/g.g2o", "EDGE_SE2 0 1 1 0 0 -1 0 0 -1 0 -1\n");
+         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o";
+       },
+       {"g.g2o:1:", "not positive definite"}},
+      {"g2o disconnected vertex",
+       [](auto run, auto out) {
+         WriteAll(run + "/g.g2o",
+                  "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nVERTEX_SE2 7 5 0 0\n"
+                  "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n");
+         return kBin + "/pose_graph_optimize " + run + "/g.g2o " + out + "/g_out.g2o";
+       },
+       {"g.g2o:", "vertex 7 is connected to vertex 0 by no chain"}},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
@@ -252,6 +356,31 @@ TEST(BadInputCatalogue, SlamLiveStopsWhileIdleAndCountsRejectedLines) {
   EXPECT_EQ(stats["encoder_ticks"]["accepted"], 3) << stats.dump(2);
   const nlohmann::json report = nlohmann::json::parse(ReadAll(out + "/report.json"));
   EXPECT_EQ(report["encoder_line_rejections"], 1);
+}
+
+// SIGINT stops slam_offline mid-run: exit 130, the earlier set untouched, no staging left.
+TEST(BadInputCatalogue, InterruptedSlamOfflineKeepsTheEarlierSet) {
+  if (!fs::exists(kBin + "/slam_offline")) GTEST_SKIP() << "tools not built in " << kBin;
+  const std::string dir = testing::MakeTempDir("offline-int");
+  const std::string run = dir + "/run", out = dir + "/out", log = dir + "/log.txt";
+  ASSERT_EQ(RunCommand(kBin +
+                       "/tofslam_simulate --scenario corridor_loop --seed 2 --duration 10 "
+                       "--out " +
+                       run)
+                .exit_code,
+            0);
+  fs::create_directories(out);
+  WriteAll(out + "/report.json", "{\"earlier\": true}\n");
+  // Interrupted once its progress line shows (the run takes about 0.5 s in Release).
+  const Outcome o =
+      RunCommand("bash -c '" + kBin + "/slam_offline " + run + " --out " + out + " > " + log +
+                 " 2>&1 & p=$!; for i in $(seq 1000); do grep -q % " + log +
+                 " && break; sleep 0.01; done; kill -INT $p; wait $p; echo rc=$?'");
+  const std::string text = ReadAll(log);
+  EXPECT_NE(o.output.find("rc=130"), std::string::npos) << o.output << text;
+  EXPECT_NE(text.find("interrupted: no outputs written"), std::string::npos) << text;
+  EXPECT_EQ(Listing(out), std::set<std::string>{"report.json"});
+  EXPECT_EQ(ReadAll(out + "/report.json"), "{\"earlier\": true}\n");
 }
 
 // A SIGKILLed recording is a valid run up to its last flushed frame.

@@ -215,6 +215,16 @@ TEST(RgbTofCalibration, DetectsRendered64x48BoardInCanonicalOrder) {
   EXPECT_LT(sum_err / n, 0.2) << "mean corner error, 64x48 px";
 }
 
+// Images too small to show the board give no corners (OpenCV's detector asserted on them).
+TEST(RgbTofCalibration, TinyImagesGiveNoCornersInsteadOfAnAssertion) {
+  const ChessboardSpec b;
+  for (const auto& [w, h] : {std::pair{8, 6}, std::pair{15, 15}, std::pair{23, 19}}) {
+    std::vector<uint8_t> img(static_cast<size_t>(w) * h);
+    for (size_t i = 0; i < img.size(); ++i) img[i] = static_cast<uint8_t>((i * 37) % 256);
+    EXPECT_TRUE(DetectChessboard(w, h, img.data(), b, 1, 2).empty()) << w << "x" << h;
+  }
+}
+
 // The whole tool on the simulator's chessboard scenario, shortened to 9 board poses and every
 // second colour image so that the test stays fast under ASan.
 TEST(RgbTofCalibration, SimulatedChessboardRunRecoversTrueExtrinsic) {
