@@ -16,6 +16,7 @@
 #include "frontend/rgb_tof_calibration.h"
 #include "sensors/atomic_file.h"
 #include "sensors/geometry.h"
+#include "sensors/interrupt_cleanup.h"
 #include "sensors/run_config_io.h"
 #include "sensors/run_reader.h"
 #include "sensors/sim/sim_truth.h"
@@ -176,6 +177,7 @@ int Run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{
       "Colour-ToF registration (intrinsics of both cameras and T_cam_rgb) from a chessboard run"};
   Options o;

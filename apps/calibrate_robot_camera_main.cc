@@ -13,6 +13,7 @@
 #include "sensors/atomic_file.h"
 #include "sensors/geometry.h"
 #include "sensors/input_error.h"
+#include "sensors/interrupt_cleanup.h"
 #include "sensors/run_reader.h"
 #include "sensors/sim/sim_truth.h"
 #include "sensors/yaml_fields.h"
@@ -61,6 +62,7 @@ int Run(const std::string& run_dir, const std::string& out_path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Robot-camera rotation from a calibration_floor run (floor plane + straight drive)"};
   std::string run_dir, out_path;
   app.add_option("RUN", run_dir, "run directory")->required();

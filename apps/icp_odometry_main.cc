@@ -8,6 +8,7 @@
 
 #include "frontend/icp_odometry.h"
 #include "sensors/input_error.h"
+#include "sensors/interrupt_cleanup.h"
 #include "sensors/run_reader.h"
 #include "sensors/tum_io.h"
 
@@ -88,6 +89,7 @@ int Run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"ICP odometry over a run's depth frames; writes the camera trajectory (TUM)"};
   Options o;
   app.add_option("RUN", o.run_dir, "run directory")->required();

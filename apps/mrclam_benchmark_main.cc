@@ -13,6 +13,7 @@
 #include "backend/estimator_config_io.h"
 #include "backend/mrclam_dataset.h"
 #include "sensors/geometry.h"
+#include "sensors/interrupt_cleanup.h"
 #include "sensors/trajectory_metrics.h"
 
 namespace {
@@ -82,6 +83,7 @@ int Run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Dead reckoning vs Kalman filter vs sliding window on UTIAS MR.CLAM"};
   Args a;
   app.add_option("dir", a.dir, "MR.CLAM dataset folder")->required()->check(CLI::ExistingDirectory);

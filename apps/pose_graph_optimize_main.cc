@@ -10,6 +10,7 @@
 
 #include "backend/pose_graph.h"
 #include "backend/pose_graph_optimizer.h"
+#include "sensors/interrupt_cleanup.h"
 
 namespace {
 
@@ -45,6 +46,7 @@ int Run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Batch pose-graph optimization of a g2o file (Ceres)"};
   Args a;
   app.add_option("in", a.in, "input .g2o")->required()->check(CLI::ExistingFile);

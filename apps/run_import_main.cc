@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "sensors/import_7scenes.h"
+#include "sensors/interrupt_cleanup.h"
 #include "sensors/rosbag/rosbag_import.h"
 
 namespace {
@@ -27,6 +28,7 @@ std::array<std::string, 3> SplitJoints(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Convert a dataset into a tofslam run directory"};
   std::string format = "7scenes", src, dst, wheel_joints;
   double rate_hz = 30.0;

@@ -3,10 +3,12 @@
 #include <iostream>
 
 #include "sensors/input_error.h"
+#include "sensors/interrupt_cleanup.h"
 #include "sensors/run_reader.h"
 #include "sensors/run_summary.h"
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Summarize a tofslam run directory (streams, rates, gaps, calibration)"};
   std::string run_dir;
   double fx = 0, fy = 0, cx = 0, cy = 0;

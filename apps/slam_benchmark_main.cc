@@ -5,8 +5,10 @@
 #include <iostream>
 
 #include "apps/pipeline/benchmark.h"
+#include "sensors/interrupt_cleanup.h"
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Compare estimator modes on runs: ATE/RPE, timing, memory; tables and plots"};
   tofslam::pipeline::BenchmarkOptions o;
   std::string modes = "odometry,icp,kf,window";

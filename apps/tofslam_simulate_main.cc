@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "sensors/interrupt_cleanup.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/simulator.h"
 
@@ -30,6 +31,7 @@ bool ParseNumbers(const std::string& text, size_t count, std::vector<double>* ou
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Simulate a tofslam run (ToF depth + amplitude, colour, wheel encoders, tags)"};
   std::string scenario_name, out_dir;
   tofslam::sim::SimOptions opt;

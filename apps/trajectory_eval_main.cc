@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "apps/pipeline/trajectory_plots.h"
+#include "sensors/interrupt_cleanup.h"
 #include "sensors/trajectory_metrics.h"
 
 namespace {
@@ -50,6 +51,7 @@ int Run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Absolute and relative trajectory error (TUM RGB-D benchmark definitions)"};
   Options o;
   app.add_option("GT", o.gt_path, "ground-truth trajectory (TUM: stamp tx ty tz qx qy qz qw)")

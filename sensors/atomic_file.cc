@@ -7,6 +7,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "sensors/interrupt_cleanup.h"
+
 namespace tofslam {
 
 namespace fs = std::filesystem;
@@ -21,6 +23,10 @@ std::string TemporarySibling(const std::string& path) {
 void WriteAtomicWith(const std::string& path,
                      const std::function<bool(const std::string&)>& write) {
   const std::string tmp = TemporarySibling(path);
+  struct Registration {  // removed by the interrupt handler until renamed or removed here
+    int slot;
+    ~Registration() { UnregisterTemporary(slot); }
+  } registration{RegisterTemporary(tmp)};
   bool ok = false;
   try {
     ok = write(tmp);

@@ -10,6 +10,7 @@
 #include "sensors/image_io.h"
 #include "sensors/input_error.h"
 #include "sensors/run_writer.h"
+#include "sensors/staging_dir.h"
 #include "sensors/text_table.h"
 
 namespace tofslam {
@@ -93,7 +94,8 @@ size_t Import7Scenes(const std::string& src_dir, const std::string& dst_dir,
   config.rgb.intrinsics = k;  // 7-Scenes' nominal calibration; depth is not registered to colour
   config.rgb.rate_hz = options.rate_hz;
 
-  RunWriter writer(dst_dir, config);
+  StagingDir staging(dst_dir, StagingDir::Existing::kRefuse);
+  RunWriter writer(staging.path(), config);
   size_t done = 0;
   bool with_poses = false;
   for (int n : frames) {
@@ -125,6 +127,7 @@ size_t Import7Scenes(const std::string& src_dir, const std::string& dst_dir,
     if (options.progress) options.progress(done, frames.size());
   }
   writer.Close();
+  staging.Commit();
   return done;
 }
 

@@ -45,6 +45,7 @@ RosbagImportResult ImportRosbag(const std::string&, const std::string&,
 #include "sensors/rosbag/rosbag_tf_tree.h"
 #include "sensors/run_config_io.h"
 #include "sensors/run_writer.h"
+#include "sensors/staging_dir.h"
 
 namespace tofslam {
 namespace {
@@ -445,33 +446,6 @@ Eigen::Isometry3d PoseFromMsg(const geometry_msgs::Pose& p, const MessageRef& wh
   return T;
 }
 
-// The staging folder beside dst: removed unless Commit() renamed it into place.
-class StagingDir {
- public:
-  explicit StagingDir(const std::string& dst) : dst_(dst) {
-    if (fs::exists(dst) && !(fs::is_directory(dst) && fs::is_empty(dst))) {
-      throw std::runtime_error(dst + ": exists and is not an empty folder (nothing written)");
-    }
-    path_ = dst + ".partial-" + std::to_string(::getpid());
-    fs::remove_all(path_);
-  }
-  ~StagingDir() {
-    std::error_code ec;
-    if (!committed_) fs::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-  void Commit() {
-    std::error_code ec;
-    fs::remove(dst_, ec);  // an empty folder
-    fs::rename(path_, dst_);
-    committed_ = true;
-  }
-
- private:
-  std::string dst_, path_;
-  bool committed_ = false;
-};
-
 // Reads every chosen topic in time order into the writer.
 class MessageReader {
  public:
@@ -670,7 +644,7 @@ RosbagImportResult ImportRosbag(const std::string& bag_path, const std::string& 
     } else if (plan.depth_encoding == "32FC1") {
       config.tof.depth_scale_per_m = 5000.0;
     }
-    StagingDir staging(dst_dir);
+    StagingDir staging(dst_dir, StagingDir::Existing::kRefuse);
     RunWriter writer(staging.path(), config);
     if (!options.landmarks_yaml.empty())
       writer.SetLandmarks(LoadLandmarkMap(options.landmarks_yaml));

@@ -9,6 +9,7 @@
 #include "sensors/geometry.h"
 #include "sensors/run_writer.h"
 #include "sensors/sim/sim_random.h"
+#include "sensors/staging_dir.h"
 
 namespace tofslam::sim {
 
@@ -80,7 +81,9 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   const std::string err = config.Validate();
   if (!err.empty()) throw std::invalid_argument(sc.file + ": run configuration: " + err);
 
-  RunWriter writer(opt.out_dir, config);
+  // Written whole or not at all; an earlier run in out_dir is replaced at the end.
+  StagingDir staging(opt.out_dir, StagingDir::Existing::kReplaceRun);
+  RunWriter writer(staging.path(), config);
   if (!scene.tags.empty()) {
     LandmarkMap map;
     for (const SceneTag& t : scene.tags) {
@@ -198,8 +201,9 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   truth.slip_bursts = faults.slip_bursts;
   truth.depth_gaps = faults.depth_gaps;
   truth.kidnaps = faults.kidnaps;
-  SaveSimTruth((fs::path(opt.out_dir) / "truth.yaml").string(), truth);
+  SaveSimTruth((fs::path(staging.path()) / "truth.yaml").string(), truth);
   writer.Close();
+  staging.Commit();
   return result;
 }
 

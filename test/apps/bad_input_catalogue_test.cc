@@ -383,6 +383,33 @@ TEST(BadInputCatalogue, InterruptedSlamOfflineKeepsTheEarlierSet) {
   EXPECT_EQ(ReadAll(out + "/report.json"), "{\"earlier\": true}\n");
 }
 
+// SIGINT / SIGTERM in the other tools: the process ends at once, an earlier run in --out stays
+// whole, and neither temporary files nor the partial folder remain once the next run starts.
+TEST(BadInputCatalogue, InterruptedSimulatorLeavesTheEarlierRunWhole) {
+  if (!fs::exists(kBin + "/tofslam_simulate")) GTEST_SKIP() << "tools not built in " << kBin;
+  const std::string dir = testing::MakeTempDir("sim-int");
+  const std::string run = dir + "/run";
+  const std::string sim = kBin + "/tofslam_simulate --scenario corridor_loop --seed 3 --out " + run;
+  ASSERT_EQ(RunCommand(sim + " --duration 2").exit_code, 0);
+  const std::string earlier = ReadAll(run + "/depth.txt");
+  for (const char* sig : {"INT", "TERM"}) {
+    SCOPED_TRACE(sig);
+    // Interrupted while it renders (a 60 s run takes about 10 s).
+    const Outcome o = RunCommand("bash -c '" + sim + " --duration 60 & p=$!; sleep 1; kill -" +
+                                 sig + " $p; wait $p; echo rc=$?'");
+    EXPECT_NE(o.output.find(std::string("rc=") + (sig[0] == 'I' ? "130" : "143")),
+              std::string::npos)
+        << o.output;
+    EXPECT_EQ(ReadAll(run + "/depth.txt"), earlier);
+    for (const auto& e : fs::recursive_directory_iterator(dir)) {
+      EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+    }
+  }
+  ASSERT_EQ(RunCommand(sim + " --duration 1").exit_code, 0);  // removes the killed one's folder
+  EXPECT_EQ(Listing(dir), std::set<std::string>{"run"});
+  EXPECT_NE(ReadAll(run + "/depth.txt"), earlier);
+}
+
 // A SIGKILLed recording is a valid run up to its last flushed frame.
 TEST(BadInputCatalogue, KilledRecordingIsAValidRun) {
   if (!fs::exists(kBin + "/slam_live")) GTEST_SKIP() << "tools not built in " << kBin;

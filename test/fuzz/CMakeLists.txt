@@ -17,7 +17,8 @@ set(SAN_LIB -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=un
 # The readers: text tables, YAML, run directories, images, trajectories, encoder lines, g2o,
 # MR.CLAM.
 set(READER_SOURCES
-  sensors/atomic_file.cc sensors/calibration.cc sensors/encoder_line_protocol.cc
+  sensors/atomic_file.cc sensors/interrupt_cleanup.cc sensors/calibration.cc
+  sensors/encoder_line_protocol.cc
   sensors/encoder_ticks.cc sensors/geometry.cc sensors/image_io.cc sensors/landmark_map.cc
   sensors/run_config_io.cc sensors/run_reader.cc sensors/text_table.cc sensors/tum_io.cc
   sensors/yaml_fields.cc sensors/odometry_increments.cc backend/pose_graph.cc
@@ -37,7 +38,7 @@ if(ROSBAG_FOUND)
   tofslam_ros1_target()
   set(ROSBAG_SOURCES sensors/rosbag/rosbag_import.cc sensors/rosbag/rosbag_tf_tree.cc
     sensors/rosbag/rosbag_record_check.cc sensors/rosbag/rosbag_message_check.cc
-    sensors/run_writer.cc)
+    sensors/run_writer.cc sensors/staging_dir.cc)
   list(TRANSFORM ROSBAG_SOURCES PREPEND ${ROOT}/)
   add_library(fuzz_rosbag_lib STATIC ${ROSBAG_SOURCES})
   target_compile_options(fuzz_rosbag_lib PRIVATE ${SAN_LIB})

@@ -1,0 +1,19 @@
+// SIGINT / SIGTERM in a tool without a stop flag of its own: the temporary files being written
+// (sensors/atomic_file.h) are removed, then the process dies of the signal as before, so an
+// interrupted tool leaves neither a half file nor an orphan ".name.tmp-PID" file.
+#pragma once
+
+#include <string>
+
+namespace tofslam {
+
+// Installs the SIGINT / SIGTERM handler (call once, first thing in main).
+void InstallInterruptCleanup();
+
+// A temporary file that the handler removes while registered; WriteAtomicWith registers its
+// temporary for the duration of the write. Returns a slot for UnregisterTemporary (-1 when all
+// slots are taken: that file is then not cleaned up, nothing else changes).
+int RegisterTemporary(const std::string& path);
+void UnregisterTemporary(int slot);
+
+}  // namespace tofslam
