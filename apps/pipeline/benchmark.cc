@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "apps/pipeline/child_process.h"
 #include "apps/pipeline/plot_png.h"
 #include "sensors/atomic_file.h"
 #include "sensors/run_reader.h"
@@ -40,12 +41,6 @@ std::string SelfDir() {
   return ec ? std::string(".") : exe.parent_path().string();
 }
 
-std::string ShellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 double Get(const json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
 }
@@ -65,14 +60,15 @@ struct Cell {
   std::vector<StampedPose> trajectory;
 };
 
-}  // namespace
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
-int RunBenchmark(const BenchmarkOptions& options) {
-  EnsureDirectory(options.out_dir);
-  const std::string slam_offline =
-      options.slam_offline.empty() ? SelfDir() + "/slam_offline" : options.slam_offline;
-  if (!fs::exists(slam_offline)) throw std::runtime_error(slam_offline + ": not found");
-
+// The runs named on the command line ("DIR" or "name=DIR") and those of the suite.
+std::vector<BenchmarkRun> CollectRuns(const BenchmarkOptions& options) {
   std::vector<BenchmarkRun> runs;
   for (const std::string& r : options.runs) {
     BenchmarkRun br;
@@ -86,87 +82,104 @@ int RunBenchmark(const BenchmarkOptions& options) {
       runs.push_back(std::move(br));
     }
   }
-  size_t total = 0;
-  for (const BenchmarkRun& br : runs)
-    total += br.modes.empty() ? options.modes.size() : br.modes.size();
+  return runs;
+}
 
-  std::vector<Cell> cells;
-  int failures = 0;
-  size_t k = 0;
-  for (const BenchmarkRun& br : runs) {
-    const std::string& name = br.name;
-    if (!br.mrclam_dir.empty()) {
-      // Planar range-bearing robot: the backend's own benchmark app prints "MODE ate_rmse_m V".
-      ++k;
-      std::fprintf(stderr, "slam_benchmark: [%zu/%zu] %s (mrclam_benchmark)\n", k, total,
-                   name.c_str());
-      const std::string out = (fs::path(options.out_dir) / name).string();
-      EnsureDirectory(out);
-      const std::string cmd =
-          ShellQuote(SelfDir() + "/mrclam_benchmark") + " " + ShellQuote(br.mrclam_dir) +
-          " --robot " + std::to_string(br.mrclam_robot) + " > " + ShellQuote(out + "/stdout.txt") +
-          " 2> " + ShellQuote(out + "/stderr.txt");
-      const int rc = std::system(cmd.c_str());
-      std::ifstream in(out + "/stdout.txt");
-      std::string mode, key;
-      double v = 0;
-      std::string line;
-      bool any = false;
-      while (std::getline(in, line)) {
-        std::istringstream ls(line);
-        if (ls >> mode >> key >> v && key == "ate_rmse_m") {
-          Cell c;
-          c.run = name;
-          c.mode = mode;
-          c.ok = true;
-          c.report = {{"ate_rmse_m", v}};
-          cells.push_back(c);
-          any = true;
-        }
-      }
-      if (rc != 0 || !any) {
-        ++failures;
-        std::fprintf(stderr, "slam_benchmark: %s failed (see %s/stderr.txt)\n", name.c_str(),
-                     out.c_str());
-      }
-      continue;
-    }
-    const std::vector<std::string>& modes = br.modes.empty() ? options.modes : br.modes;
-    for (const std::string& mode : modes) {
-      ++k;
-      std::fprintf(stderr, "slam_benchmark: [%zu/%zu] %s %s\n", k, total, name.c_str(),
-                   mode.c_str());
-      Cell c;
-      c.run = name;
-      c.mode = mode;
-      const std::string out = (fs::path(options.out_dir) / name / mode).string();
-      EnsureDirectory(out);
-      std::string cmd = ShellQuote(slam_offline) + " " + ShellQuote(br.dir) + " --mode " + mode +
-                        " --out " + ShellQuote(out) + " --no-progress";
-      if (!options.with_map) cmd += " --no-map";
-      const std::string& config = br.config_path.empty() ? options.config_path : br.config_path;
-      if (!config.empty()) cmd += " --config " + ShellQuote(config);
-      cmd += " > " + ShellQuote(out + "/stdout.txt") + " 2> " + ShellQuote(out + "/stderr.txt");
-      const int rc = std::system(cmd.c_str());
-      if (rc != 0) {
-        std::ifstream err(out + "/stderr.txt");
-        std::stringstream ss;
-        ss << err.rdbuf();
-        c.error = ss.str();
-        std::fprintf(stderr, "slam_benchmark: %s %s failed: %s\n", name.c_str(), mode.c_str(),
-                     c.error.c_str());
-        ++failures;
-      } else {
-        std::ifstream in(out + "/report.json");
-        c.report = json::parse(in, nullptr, false);
-        c.ok = !c.report.is_discarded();
-        if (c.ok) c.trajectory = ReadTumFile(out + "/trajectory.tum");
-      }
-      cells.push_back(std::move(c));
+// MR.CLAM (planar range-bearing robot): the backend's own benchmark app, one cell per mode read
+// from its report.json. Returns false when it failed.
+bool RunMrclamCells(const BenchmarkRun& br, const BenchmarkOptions& options,
+                    std::vector<Cell>* cells) {
+  const std::string out = (fs::path(options.out_dir) / br.name).string();
+  EnsureDirectory(out);
+  const int rc = RunChild({SelfDir() + "/mrclam_benchmark", br.mrclam_dir, "--robot",
+                           std::to_string(br.mrclam_robot), "--out", out},
+                          out + "/stdout.txt", out + "/stderr.txt");
+  const json report = json::parse(ReadText(out + "/report.json"), nullptr, false);
+  if (rc != 0 || report.is_discarded() || !report.contains("modes")) {
+    std::fprintf(stderr, "slam_benchmark: %s failed (exit %d, see %s/stderr.txt)\n",
+                 br.name.c_str(), rc, out.c_str());
+    return false;
+  }
+  for (const auto& [mode, figures] : report["modes"].items()) {
+    Cell c;
+    c.run = br.name;
+    c.mode = mode;
+    c.ok = true;
+    c.report = figures;
+    c.trajectory = ReadTumFile(out + "/" + mode + ".tum");
+    cells->push_back(std::move(c));
+  }
+  return true;
+}
+
+// One slam_offline process for one run and mode (its own time and peak memory).
+Cell RunOfflineCell(const BenchmarkRun& br, const std::string& mode,
+                    const std::string& slam_offline, const BenchmarkOptions& options) {
+  Cell c;
+  c.run = br.name;
+  c.mode = mode;
+  const std::string out = (fs::path(options.out_dir) / br.name / mode).string();
+  EnsureDirectory(out);
+  std::vector<std::string> argv = {slam_offline, br.dir, "--mode",       mode,
+                                   "--out",      out,    "--no-progress"};
+  if (!options.with_map) argv.push_back("--no-map");
+  const std::string& config = br.config_path.empty() ? options.config_path : br.config_path;
+  if (!config.empty()) argv.insert(argv.end(), {"--config", config});
+  const int rc = RunChild(argv, out + "/stdout.txt", out + "/stderr.txt");
+  if (rc != 0) {
+    c.error = ReadText(out + "/stderr.txt");
+    std::fprintf(stderr, "slam_benchmark: %s %s failed (exit %d): %s\n", br.name.c_str(),
+                 mode.c_str(), rc, c.error.c_str());
+    return c;
+  }
+  c.report = json::parse(ReadText(out + "/report.json"), nullptr, false);
+  c.ok = !c.report.is_discarded();
+  if (c.ok) c.trajectory = ReadTumFile(out + "/trajectory.tum");
+  return c;
+}
+
+// One cell's row of results.md and results.csv; returns its measurements_digest.
+std::string AppendRow(const Cell& c, std::ostream* md, std::ostream* csv) {
+  if (!c.ok) {
+    *md << "| " << c.run << " | " << c.mode << " | failed | | | | | | | | | | |\n";
+    *csv << c.run << "," << c.mode << ",,,,,,,,,,,,,,\n";
+    return "";
+  }
+  const json& r = c.report;
+  int64_t lm_rej = 0;
+  if (r.contains("rejections")) {
+    for (const auto& [key, v] : r["rejections"].items()) {
+      if (key.find("landmark") != std::string::npos && v.is_number()) lm_rej += v.get<int64_t>();
     }
   }
+  const std::string digest = r.value("measurements_digest", std::string());
+  // Loop closures accepted by verification, and how many of them the ground truth calls false
+  // (relative pose > 10 cm or > 3 deg off); "-" without loop closing.
+  std::string loops = "-", loops_acc, loops_false;
+  if (r.contains("loop_closure") && r["loop_closure"].is_object()) {
+    const json& l = r["loop_closure"];
+    loops_acc = std::to_string(l.value("accepted", 0));
+    loops_false = l.contains("false_accepted") ? std::to_string(l.value("false_accepted", 0)) : "";
+    loops = loops_acc + " / " + (loops_false.empty() ? "?" : loops_false);
+  }
+  *md << "| " << c.run << " | " << c.mode << " | " << Fmt(Get(r, "ate_rmse_m"), "%.4f") << " | "
+      << Fmt(Get(r, "ate_max_m")) << " | " << Fmt(Get(r, "rpe_trans_m_per_m"), "%.4f") << " | "
+      << Fmt(Get(r, "rpe_rot_deg_per_m")) << " | " << Fmt(Get(r, "rpe_trans_rmse_m"), "%.4f")
+      << " | " << Fmt(Get(r, "frame_ms_median"), "%.2f") << " | "
+      << Fmt(Get(r, "frame_ms_p95"), "%.2f") << " | " << Fmt(Get(r, "solve_ms_median"), "%.2f")
+      << " | " << Fmt(Get(r, "peak_rss_mb"), "%.0f") << " | " << lm_rej << " | " << loops << " |\n";
+  *csv << c.run << "," << c.mode << "," << Fmt(Get(r, "ate_rmse_m"), "%.6f") << ","
+       << Fmt(Get(r, "ate_max_m"), "%.6f") << "," << Fmt(Get(r, "rpe_trans_m_per_m"), "%.6f") << ","
+       << Fmt(Get(r, "rpe_rot_deg_per_m"), "%.6f") << "," << Fmt(Get(r, "rpe_trans_rmse_m"), "%.6f")
+       << "," << Fmt(Get(r, "frame_ms_median"), "%.4f") << ","
+       << Fmt(Get(r, "frame_ms_p95"), "%.4f") << "," << Fmt(Get(r, "solve_ms_median"), "%.4f")
+       << "," << Fmt(Get(r, "peak_rss_mb"), "%.1f") << "," << r.value("keyframes", 0) << ","
+       << lm_rej << "," << digest << "," << loops_acc << "," << loops_false << "\n";
+  return digest;
+}
 
-  // Table: Markdown + CSV.
+// results.md and results.csv; returns the Markdown.
+std::string WriteTables(const std::vector<Cell>& cells, const BenchmarkOptions& options) {
   std::ostringstream md, csv;
   md << "# tofslam benchmark\n\n"
      << "Every mode runs the same frontend and noise models on the same run. Whether `kf` and "
@@ -182,45 +195,8 @@ int RunBenchmark(const BenchmarkOptions& options) {
          "landmark_rejections,measurements_digest,loops_accepted,loops_false\n";
   std::map<std::string, std::map<std::string, std::string>> digests;
   for (const Cell& c : cells) {
-    if (!c.ok) {
-      md << "| " << c.run << " | " << c.mode << " | failed | | | | | | | | | | |\n";
-      csv << c.run << "," << c.mode << ",,,,,,,,,,,,,,\n";
-      continue;
-    }
-    const json& r = c.report;
-    int64_t lm_rej = 0;
-    if (r.contains("rejections")) {
-      for (const auto& [key, v] : r["rejections"].items()) {
-        if (key.find("landmark") != std::string::npos && v.is_number()) lm_rej += v.get<int64_t>();
-      }
-    }
-    const std::string digest = r.value("measurements_digest", std::string());
-    // Loop closures accepted by verification, and how many of them the ground truth calls false
-    // (relative pose > 10 cm or > 3 deg off); "-" without loop closing.
-    std::string loops = "-", loops_acc, loops_false;
-    if (r.contains("loop_closure") && r["loop_closure"].is_object()) {
-      const json& l = r["loop_closure"];
-      loops_acc = std::to_string(l.value("accepted", 0));
-      loops_false =
-          l.contains("false_accepted") ? std::to_string(l.value("false_accepted", 0)) : "";
-      loops = loops_acc + " / " + (loops_false.empty() ? "?" : loops_false);
-    }
-    digests[c.run][c.mode] = digest;
-    md << "| " << c.run << " | " << c.mode << " | " << Fmt(Get(r, "ate_rmse_m"), "%.4f") << " | "
-       << Fmt(Get(r, "ate_max_m")) << " | " << Fmt(Get(r, "rpe_trans_m_per_m"), "%.4f") << " | "
-       << Fmt(Get(r, "rpe_rot_deg_per_m")) << " | " << Fmt(Get(r, "rpe_trans_rmse_m"), "%.4f")
-       << " | " << Fmt(Get(r, "frame_ms_median"), "%.2f") << " | "
-       << Fmt(Get(r, "frame_ms_p95"), "%.2f") << " | " << Fmt(Get(r, "solve_ms_median"), "%.2f")
-       << " | " << Fmt(Get(r, "peak_rss_mb"), "%.0f") << " | " << lm_rej << " | " << loops
-       << " |\n";
-    csv << c.run << "," << c.mode << "," << Fmt(Get(r, "ate_rmse_m"), "%.6f") << ","
-        << Fmt(Get(r, "ate_max_m"), "%.6f") << "," << Fmt(Get(r, "rpe_trans_m_per_m"), "%.6f")
-        << "," << Fmt(Get(r, "rpe_rot_deg_per_m"), "%.6f") << ","
-        << Fmt(Get(r, "rpe_trans_rmse_m"), "%.6f") << "," << Fmt(Get(r, "frame_ms_median"), "%.4f")
-        << "," << Fmt(Get(r, "frame_ms_p95"), "%.4f") << ","
-        << Fmt(Get(r, "solve_ms_median"), "%.4f") << "," << Fmt(Get(r, "peak_rss_mb"), "%.1f")
-        << "," << r.value("keyframes", 0) << "," << lm_rej << "," << digest << "," << loops_acc
-        << "," << loops_false << "\n";
+    const std::string digest = AppendRow(c, &md, &csv);
+    if (c.ok) digests[c.run][c.mode] = digest;
   }
   md << "\n";
   for (const auto& [run, by_mode] : digests) {
@@ -236,9 +212,88 @@ int RunBenchmark(const BenchmarkOptions& options) {
   }
   WriteFileAtomic((fs::path(options.out_dir) / "results.md").string(), md.str());
   WriteFileAtomic((fs::path(options.out_dir) / "results.csv").string(), csv.str());
+  return md.str();
+}
 
-  // Plots: per run, top-down trajectories of every mode against the ground truth and the error
-  // over time; for all runs, a bar chart of ATE per mode.
+// One run's trajectories (aligned to the ground truth when there is one) and error over time;
+// its ATE per mode goes to (*bars)[mode].y[g].
+void PlotRun(const BenchmarkRun& run, size_t g, const std::vector<Cell>& cells,
+             const BenchmarkOptions& options, std::vector<plot::Series>* bars) {
+  const std::string& name = run.name;
+  const std::string& dir = run.dir;
+  std::vector<StampedPose> gt;
+  if (dir.empty()) {
+    for (size_t m = 0; m < options.modes.size(); ++m) {
+      for (const Cell& c : cells) {
+        if (c.run == name && c.mode == options.modes[m])
+          (*bars)[m].y[g] = Get(c.report, "ate_rmse_m");
+      }
+    }
+    return;
+  }
+  try {
+    RunOpenOptions ro;
+    ro.check_images_exist = false;
+    gt = RunReader::Open(dir, ro).groundtruth();
+  } catch (const std::exception&) {
+  }
+  std::vector<plot::Series> top, err;
+  if (!gt.empty()) {
+    plot::Series s;
+    s.name = "ground truth";
+    s.rgb = {0, 0, 0};
+    for (const StampedPose& p : gt) {
+      s.x.push_back(p.pose.translation().x());
+      s.y.push_back(p.pose.translation().y());
+    }
+    top.push_back(s);
+  }
+  for (size_t m = 0; m < options.modes.size(); ++m) {
+    for (const Cell& c : cells) {
+      if (c.run != name || c.mode != options.modes[m] || !c.ok) continue;
+      (*bars)[m].y[g] = Get(c.report, "ate_rmse_m");
+      plot::Series s;
+      s.name = c.mode;
+      s.rgb = plot::PaletteColor(m + 1);
+      if (!gt.empty()) {
+        const eval::TrajectoryErrors e = eval::EvaluateTrajectory(gt, c.trajectory, {});
+        for (const StampedPose& p : e.aligned_estimate) {
+          s.x.push_back(p.pose.translation().x());
+          s.y.push_back(p.pose.translation().y());
+        }
+        plot::Series es;
+        es.name = c.mode;
+        es.rgb = s.rgb;
+        for (size_t i = 0; i < e.stamps.size(); ++i) {
+          es.x.push_back(e.stamps[i] - e.stamps.front());
+          es.y.push_back(e.ate_errors_m[i]);
+        }
+        err.push_back(es);
+      } else {
+        for (const StampedPose& p : c.trajectory) {
+          s.x.push_back(p.pose.translation().x());
+          s.y.push_back(p.pose.translation().y());
+        }
+      }
+      top.push_back(s);
+    }
+  }
+  const fs::path dirp = fs::path(options.out_dir) / name;
+  EnsureDirectory(dirp.string());
+  if (!top.empty()) {
+    plot::LinePlotPng((dirp / "trajectories.png").string(), name + ": trajectories (aligned)",
+                      "x (m)", "y (m)", top, true);
+  }
+  if (!err.empty()) {
+    plot::LinePlotPng((dirp / "error_over_time.png").string(), name + ": position error",
+                      "time (s)", "error after alignment (m)", err, false);
+  }
+}
+
+// Per run, top-down trajectories of every mode against the ground truth and the error over time;
+// for all runs, a bar chart of ATE per mode.
+void WritePlots(const std::vector<BenchmarkRun>& runs, const std::vector<Cell>& cells,
+                const BenchmarkOptions& options) {
   std::vector<plot::Series> bars;
   std::vector<std::string> groups;
   for (const BenchmarkRun& r : runs) groups.push_back(r.name);
@@ -250,80 +305,43 @@ int RunBenchmark(const BenchmarkOptions& options) {
     s.x.assign(groups.size(), 0.0);
     bars.push_back(s);
   }
-  for (size_t g = 0; g < runs.size(); ++g) {
-    const std::string& name = runs[g].name;
-    const std::string& dir = runs[g].dir;
-    std::vector<StampedPose> gt;
-    if (dir.empty()) {
-      for (size_t m = 0; m < options.modes.size(); ++m) {
-        for (const Cell& c : cells) {
-          if (c.run == name && c.mode == options.modes[m])
-            bars[m].y[g] = Get(c.report, "ate_rmse_m");
-        }
-      }
-      continue;
-    }
-    try {
-      RunOpenOptions ro;
-      ro.check_images_exist = false;
-      gt = RunReader::Open(dir, ro).groundtruth();
-    } catch (const std::exception&) {
-    }
-    std::vector<plot::Series> top, err;
-    if (!gt.empty()) {
-      plot::Series s;
-      s.name = "ground truth";
-      s.rgb = {0, 0, 0};
-      for (const StampedPose& p : gt) {
-        s.x.push_back(p.pose.translation().x());
-        s.y.push_back(p.pose.translation().y());
-      }
-      top.push_back(s);
-    }
-    for (size_t m = 0; m < options.modes.size(); ++m) {
-      for (const Cell& c : cells) {
-        if (c.run != name || c.mode != options.modes[m] || !c.ok) continue;
-        bars[m].y[g] = Get(c.report, "ate_rmse_m");
-        plot::Series s;
-        s.name = c.mode;
-        s.rgb = plot::PaletteColor(m + 1);
-        if (!gt.empty()) {
-          const eval::TrajectoryErrors e = eval::EvaluateTrajectory(gt, c.trajectory, {});
-          for (const StampedPose& p : e.aligned_estimate) {
-            s.x.push_back(p.pose.translation().x());
-            s.y.push_back(p.pose.translation().y());
-          }
-          plot::Series es;
-          es.name = c.mode;
-          es.rgb = s.rgb;
-          for (size_t i = 0; i < e.stamps.size(); ++i) {
-            es.x.push_back(e.stamps[i] - e.stamps.front());
-            es.y.push_back(e.ate_errors_m[i]);
-          }
-          err.push_back(es);
-        } else {
-          for (const StampedPose& p : c.trajectory) {
-            s.x.push_back(p.pose.translation().x());
-            s.y.push_back(p.pose.translation().y());
-          }
-        }
-        top.push_back(s);
-      }
-    }
-    const fs::path dirp = fs::path(options.out_dir) / name;
-    EnsureDirectory(dirp.string());
-    if (!top.empty()) {
-      plot::LinePlotPng((dirp / "trajectories.png").string(), name + ": trajectories (aligned)",
-                        "x (m)", "y (m)", top, true);
-    }
-    if (!err.empty()) {
-      plot::LinePlotPng((dirp / "error_over_time.png").string(), name + ": position error",
-                        "time (s)", "error after alignment (m)", err, false);
-    }
-  }
+  for (size_t g = 0; g < runs.size(); ++g) PlotRun(runs[g], g, cells, options, &bars);
   plot::BarChartPng((fs::path(options.out_dir) / "ate_per_mode.png").string(), "ATE RMSE per mode",
                     "ATE RMSE (m)", groups, bars);
-  std::cout << md.str();
+}
+
+}  // namespace
+
+int RunBenchmark(const BenchmarkOptions& options) {
+  EnsureDirectory(options.out_dir);
+  const std::string slam_offline =
+      options.slam_offline.empty() ? SelfDir() + "/slam_offline" : options.slam_offline;
+  if (!fs::exists(slam_offline)) throw std::runtime_error(slam_offline + ": not found");
+  const std::vector<BenchmarkRun> runs = CollectRuns(options);
+  size_t total = 0;
+  for (const BenchmarkRun& br : runs)
+    total += br.modes.empty() ? options.modes.size() : br.modes.size();
+
+  std::vector<Cell> cells;
+  int failures = 0;
+  size_t k = 0;
+  for (const BenchmarkRun& br : runs) {
+    if (!br.mrclam_dir.empty()) {
+      std::fprintf(stderr, "slam_benchmark: [%zu/%zu] %s (mrclam_benchmark)\n", ++k, total,
+                   br.name.c_str());
+      if (!RunMrclamCells(br, options, &cells)) ++failures;
+      continue;
+    }
+    for (const std::string& mode : br.modes.empty() ? options.modes : br.modes) {
+      std::fprintf(stderr, "slam_benchmark: [%zu/%zu] %s %s\n", ++k, total, br.name.c_str(),
+                   mode.c_str());
+      cells.push_back(RunOfflineCell(br, mode, slam_offline, options));
+      if (!cells.back().ok) ++failures;
+    }
+  }
+  const std::string md = WriteTables(cells, options);
+  WritePlots(runs, cells, options);
+  std::cout << md;
   std::fprintf(stderr, "slam_benchmark: wrote %s/results.md, results.csv and plots\n",
                options.out_dir.c_str());
   return failures == 0 ? 0 : 1;

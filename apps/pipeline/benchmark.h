@@ -1,5 +1,6 @@
 // slam_benchmark: every mode on every run, one slam_offline process each (so per-mode time and
-// memory are honest), then one table (Markdown + CSV) and PNG plots.
+// memory are honest; apps/pipeline/child_process.h, no shell), MR.CLAM entries through
+// mrclam_benchmark's report.json, then one table (Markdown + CSV) and PNG plots.
 #pragma once
 
 #include <string>

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apps/pipeline/benchmark.h"
+#include "apps/pipeline/child_process.h"
 #include "sensors/atomic_file.h"
 #include "sensors/import_7scenes.h"
 #include "sensors/input_error.h"
@@ -17,12 +18,6 @@ namespace tofslam::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
@@ -97,12 +92,15 @@ std::vector<BenchmarkRun> PrepareSuite(const std::string& suite_path, const std:
     e.Finish();
     const std::string dir = (fs::path(runs_dir) / br.name).string();
     if (!scenario.empty()) {
-      std::string cmd = Quote(bin_dir + "/tofslam_simulate") + " --scenario " + Quote(scenario) +
-                        " --seed " + std::to_string(seed);
-      for (const std::string& a : args) cmd += " " + Quote(a);
+      std::vector<std::string> argv = {bin_dir + "/tofslam_simulate", "--scenario", scenario,
+                                       "--seed", std::to_string(seed)};
+      argv.insert(argv.end(), args.begin(), args.end());
+      const std::string cmd = JoinArgv(argv);
       const bool ok = EnsureRun(dir, cmd, [&](const std::string& tmp) {
         std::fprintf(stderr, "slam_benchmark: simulating %s\n", br.name.c_str());
-        return std::system((cmd + " --out " + Quote(tmp) + " 2>/dev/null").c_str()) == 0;
+        std::vector<std::string> with_out = argv;
+        with_out.insert(with_out.end(), {"--out", tmp});
+        return RunChild(with_out, "", "") == 0;
       });
       if (!ok) throw std::runtime_error("simulating " + br.name + " failed: " + cmd);
       br.dir = dir;
