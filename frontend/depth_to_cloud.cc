@@ -125,6 +125,206 @@ void FitGridPlanes(const std::vector<Eigen::Vector3f>& grid, const std::vector<u
   FitPlanes(batch, line_of_sight, planes);
 }
 
+// The output grid between the steps (one entry per output pixel).
+struct DepthGrid {
+  int width = 0, height = 0;
+  std::vector<float> z;                 // z (or range) in metres, 0 = invalid
+  std::vector<float> sigma;             // range noise from the amplitude; empty without a model
+  std::vector<uint8_t> keep;            // valid and not a flying pixel
+  std::vector<float> jump;              // the pixel's depth-jump threshold, m
+  std::vector<Eigen::Vector3f> points;  // back-projected kept pixels (zero elsewhere)
+};
+
+std::string CheckInputs(const DepthFrame& frame, const TofParameters& tof,
+                        const DepthToCloudConfig& config) {
+  const std::string config_error = config.Validate();
+  if (!config_error.empty()) return "invalid DepthToCloudConfig: " + config_error;
+  const CameraIntrinsics& K = tof.intrinsics;
+  if (!K.Validate().empty()) return "invalid intrinsics: " + K.Validate();
+  if (!(tof.depth_scale_per_m > 0) || !std::isfinite(tof.depth_scale_per_m))
+    return "depth_scale_per_m must be > 0";
+  const ImageU16& depth = frame.depth;
+  if (depth.width != K.width_px || depth.height != K.height_px ||
+      depth.data.size() != static_cast<size_t>(depth.width) * depth.height)
+    return "depth image size does not match the intrinsics";
+  if (!frame.amplitude.empty() &&
+      (frame.amplitude.width != depth.width || frame.amplitude.height != depth.height ||
+       frame.amplitude.data.size() != depth.data.size()))
+    return "amplitude image size does not match the depth image";
+  if (K.width_px < config.decimation || K.height_px < config.decimation)
+    return "image smaller than the decimation block";
+  return "";
+}
+
+// 1. Validity (depth range, amplitude) and block decimation: the lower median of a block's valid
+// depths, when at least half of the block is valid (else it straddles a hole or an edge).
+DepthGrid ValidDepths(const DepthFrame& frame, const TofParameters& tof,
+                      const DepthToCloudConfig& config, const RayTable& table) {
+  const ImageU16& depth = frame.depth;
+  const bool use_amplitude = !frame.amplitude.empty();
+  const double amp_threshold =
+      config.amplitude_threshold >= 0 ? config.amplitude_threshold : tof.amplitude_threshold;
+  const double min_m = config.min_range_m >= 0 ? config.min_range_m : tof.min_range_m;
+  const double max_m = config.max_range_m >= 0 ? config.max_range_m : tof.max_range_m;
+  const double scale = 1.0 / tof.depth_scale_per_m;
+  // Valid raw values are those in [lo, hi] (integers, so compare in PNG units).
+  const double lo = std::max(1.0, std::ceil(min_m * tof.depth_scale_per_m));
+  const double hi = std::floor(max_m * tof.depth_scale_per_m);
+  DepthGrid g;
+  g.width = table.width;
+  g.height = table.height;
+  const size_t n = static_cast<size_t>(g.width) * g.height;
+  g.z.assign(n, 0.0f);
+  const bool noise_model = use_amplitude && config.noise_sigma_at_ref_m > 0;
+  g.sigma.assign(noise_model ? n : 0, 0.0f);
+  auto sigma_of = [&](double amplitude) {
+    const double a = std::max(amplitude, 1e-3);
+    return std::min(config.max_noise_sigma_m,
+                    config.noise_sigma_at_ref_m *
+                        std::pow(config.noise_ref_amplitude / a, config.noise_amplitude_exponent));
+  };
+  auto pixel_ok = [&](size_t src) {
+    const double raw = depth.data[src];
+    if (raw < lo || raw > hi) return false;
+    return !(use_amplitude && amp_threshold > 0 && frame.amplitude.data[src] < amp_threshold);
+  };
+  const int d = config.decimation;
+  std::vector<uint16_t> block;
+  block.reserve(static_cast<size_t>(d) * d);
+  for (int v = 0; v < g.height; ++v) {
+    for (int u = 0; u < g.width; ++u) {
+      const size_t i = static_cast<size_t>(v) * g.width + u;
+      if (d == 1) {
+        if (!pixel_ok(i)) continue;
+        g.z[i] = static_cast<float>(depth.data[i] * scale);
+        if (noise_model) g.sigma[i] = static_cast<float>(sigma_of(frame.amplitude.data[i]));
+        continue;
+      }
+      block.clear();
+      double amplitude_sum = 0.0;
+      for (int dy = 0; dy < d; ++dy) {
+        const size_t row = static_cast<size_t>(v * d + dy) * depth.width;
+        for (int dx = 0; dx < d; ++dx) {
+          const size_t src = row + u * d + dx;
+          if (!pixel_ok(src)) continue;
+          block.push_back(depth.data[src]);
+          if (noise_model) amplitude_sum += frame.amplitude.data[src];
+        }
+      }
+      if (block.empty() || static_cast<int>(block.size()) * 2 < d * d) continue;
+      auto mid = block.begin() + (block.size() - 1) / 2;
+      std::nth_element(block.begin(), mid, block.end());
+      g.z[i] = static_cast<float>(*mid * scale);
+      if (noise_model)
+        g.sigma[i] = static_cast<float>(sigma_of(amplitude_sum / block.size()) /
+                                        std::sqrt(static_cast<double>(block.size())));
+    }
+  }
+  for (size_t i = 0; i < n; ++i)
+    if (!table.valid[i]) g.z[i] = 0.0f;
+  return g;
+}
+
+// 2. Flying pixels: a pixel with a depth jump to any valid neighbour lies on (or between) depth
+// discontinuities, where ToF and structured-light sensors mix foreground and background. It is
+// flying when its window's largest or smallest valid depth is beyond its threshold.
+void RejectFlyingPixels(const DepthToCloudConfig& config, DepthGrid* g) {
+  const size_t n = g->z.size();
+  std::vector<uint8_t> valid(n);
+  g->keep.assign(n, 0);
+  g->jump.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    valid[i] = g->z[i] > 0.0f;
+    g->jump[i] = static_cast<float>(config.flying_pixel_max_jump_m +
+                                    config.flying_pixel_jump_per_m * g->z[i]);
+  }
+  std::vector<float> zmin, zmax;
+  WindowDepthRange(g->z, valid, g->width, g->height, config.flying_pixel_window_px, &zmin, &zmax);
+  for (size_t i = 0; i < n; ++i) {
+    g->keep[i] = valid[i] && zmax[i] - g->z[i] <= g->jump[i] && g->z[i] - zmin[i] <= g->jump[i];
+  }
+  g->points.assign(n, Eigen::Vector3f::Zero());
+}
+
+// 4a. The fitted plane's normal, oriented towards the camera; the point is moved onto the plane
+// along its pixel ray (where the range noise is, so it stays on its pixel: n.(s p) = n.p -
+// offset), except at grazing incidence (|cos| < 0.2), where a small offset means a large range
+// change. False when there is no plane.
+bool PlaneNormal(const PlaneFitResult& planes, size_t i, bool project, Eigen::Vector3f* p,
+                 Eigen::Vector3f* normal) {
+  *normal = Eigen::Vector3f(planes.nx[i], planes.ny[i], planes.nz[i]);
+  const float offset_m = planes.offset_m[i];
+  if (!planes.valid[i]) normal->setZero();
+  if (!normal->allFinite() || normal->squaredNorm() < 0.5f) return false;
+  if (project && std::isfinite(offset_m)) {
+    const float np = normal->dot(*p);
+    if (std::abs(np) >= 0.2f * p->norm()) *p *= 1.0f - offset_m / np;
+  }
+  if (normal->dot(*p) > 0.0f) *normal = -*normal;
+  return true;
+}
+
+// 4b. Cross product of the horizontal and vertical differences (central when both neighbours are
+// on the same surface, one-sided otherwise), oriented towards the camera.
+bool DifferenceNormal(const DepthGrid& g, int u, int v, int s, Eigen::Vector3f* normal) {
+  const int W = g.width;
+  const size_t i = static_cast<size_t>(v) * W + u;
+  auto same_surface = [&](int uu, int vv) -> bool {
+    if (uu < 0 || uu >= W || vv < 0 || vv >= g.height) return false;
+    const size_t j = static_cast<size_t>(vv) * W + uu;
+    return g.keep[j] && std::abs(g.z[j] - g.z[i]) <= g.jump[i];
+  };
+  const bool r_ok = same_surface(u + s, v), l_ok = same_surface(u - s, v);
+  const bool d_ok = same_surface(u, v + s), u_ok = same_surface(u, v - s);
+  if (!((r_ok || l_ok) && (d_ok || u_ok))) return false;
+  const Eigen::Vector3f& p = g.points[i];
+  const size_t row = static_cast<size_t>(s) * W;
+  const Eigen::Vector3f dx = (r_ok ? g.points[i + s] : p) - (l_ok ? g.points[i - s] : p);
+  const Eigen::Vector3f dy = (d_ok ? g.points[i + row] : p) - (u_ok ? g.points[i - row] : p);
+  *normal = dx.cross(dy);
+  const float len = normal->norm();
+  if (!(len > 1e-12f && std::isfinite(len))) return false;
+  *normal /= len;
+  if (normal->dot(p) > 0.0f) *normal = -*normal;
+  return true;
+}
+
+// 5. The kept pixels with their normals (plane fits when given, else differences) in grid order.
+PointCloud AssembleCloud(const DepthGrid& g, const DepthToCloudConfig& config,
+                         const PlaneFitResult* planes) {
+  PointCloud cloud;
+  cloud.width = g.width;
+  cloud.height = g.height;
+  const size_t n = g.z.size();
+  cloud.points.reserve(n);
+  cloud.pixel_index.reserve(n);
+  if (config.compute_normals) cloud.normals.reserve(n);
+  if (!g.sigma.empty()) cloud.range_sigma_m.reserve(n);
+  for (int v = 0; v < g.height; ++v) {
+    for (int u = 0; u < g.width; ++u) {
+      const size_t i = static_cast<size_t>(v) * g.width + u;
+      if (!g.keep[i]) continue;
+      Eigen::Vector3f p = g.points[i];
+      if (!p.allFinite()) continue;
+      Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+      if (config.compute_normals) {
+        const bool ok = planes ? PlaneNormal(*planes, i, config.project_to_local_plane, &p, &normal)
+                               : DifferenceNormal(g, u, v, config.normal_step_px, &normal);
+        if (!ok) {
+          if (!config.keep_points_without_normal) continue;
+          normal = -p.normalized();
+          if (!normal.allFinite()) continue;
+        }
+      }
+      cloud.points.push_back(p);
+      cloud.pixel_index.push_back(static_cast<int>(i));
+      if (!g.sigma.empty()) cloud.range_sigma_m.push_back(g.sigma[i]);
+      if (config.compute_normals) cloud.normals.push_back(normal);
+    }
+  }
+  return cloud;
+}
+
 }  // namespace
 
 std::string DepthToCloudConfig::Validate() const {
@@ -176,192 +376,23 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
 
 PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
                         const DepthToCloudConfig& config, std::string* error) {
-  PointCloud cloud;
-  auto fail = [&](const std::string& why) {
+  if (error) error->clear();
+  if (const std::string why = CheckInputs(frame, tof, config); !why.empty()) {
     if (error) *error = why;
     return PointCloud();
-  };
-  if (error) error->clear();
-  const std::string config_error = config.Validate();
-  if (!config_error.empty()) return fail("invalid DepthToCloudConfig: " + config_error);
-  const CameraIntrinsics& K = tof.intrinsics;
-  if (!K.Validate().empty()) return fail("invalid intrinsics: " + K.Validate());
-  if (!(tof.depth_scale_per_m > 0) || !std::isfinite(tof.depth_scale_per_m))
-    return fail("depth_scale_per_m must be > 0");
-  const ImageU16& depth = frame.depth;
-  if (depth.width != K.width_px || depth.height != K.height_px ||
-      depth.data.size() != static_cast<size_t>(depth.width) * depth.height)
-    return fail("depth image size does not match the intrinsics");
-  const bool use_amplitude = !frame.amplitude.empty();
-  if (use_amplitude &&
-      (frame.amplitude.width != depth.width || frame.amplitude.height != depth.height ||
-       frame.amplitude.data.size() != depth.data.size()))
-    return fail("amplitude image size does not match the depth image");
-  const int d = config.decimation;
-  if (K.width_px < d || K.height_px < d) return fail("image smaller than the decimation block");
-
-  const double amp_threshold =
-      config.amplitude_threshold >= 0 ? config.amplitude_threshold : tof.amplitude_threshold;
-  const double min_m = config.min_range_m >= 0 ? config.min_range_m : tof.min_range_m;
-  const double max_m = config.max_range_m >= 0 ? config.max_range_m : tof.max_range_m;
-  const double scale = 1.0 / tof.depth_scale_per_m;
-  // Valid raw values are those in [lo, hi] (integers, so compare in PNG units).
-  const double lo = std::max(1.0, std::ceil(min_m * tof.depth_scale_per_m));
-  const double hi = std::floor(max_m * tof.depth_scale_per_m);
-
-  const auto table = GetRayTable(K, d, config.depth_is_radial);
-  const int W = table->width, H = table->height;
-  const size_t n = static_cast<size_t>(W) * H;
-
-  // 1. Validity and decimation: z (or range) in metres per output pixel, 0 = invalid.
-  std::vector<float> z(n, 0.0f);
-  // Range noise from the amplitude (config.noise_*), per output pixel; empty without a model.
-  const bool noise_model = use_amplitude && config.noise_sigma_at_ref_m > 0;
-  std::vector<float> sigma(noise_model ? n : 0, 0.0f);
-  auto sigma_of = [&](double amplitude) {
-    const double a = std::max(amplitude, 1e-3);
-    return std::min(config.max_noise_sigma_m,
-                    config.noise_sigma_at_ref_m *
-                        std::pow(config.noise_ref_amplitude / a, config.noise_amplitude_exponent));
-  };
-  auto pixel_ok = [&](size_t src) {
-    const double raw = depth.data[src];
-    if (raw < lo || raw > hi) return false;
-    if (use_amplitude && amp_threshold > 0 && frame.amplitude.data[src] < amp_threshold)
-      return false;
-    return true;
-  };
-  if (d == 1) {
-    for (size_t i = 0; i < n; ++i)
-      if (pixel_ok(i)) {
-        z[i] = static_cast<float>(depth.data[i] * scale);
-        if (noise_model) sigma[i] = static_cast<float>(sigma_of(frame.amplitude.data[i]));
-      }
-  } else {
-    std::vector<uint16_t> block;
-    block.reserve(static_cast<size_t>(d) * d);
-    for (int v = 0; v < H; ++v) {
-      for (int u = 0; u < W; ++u) {
-        block.clear();
-        double amplitude_sum = 0.0;
-        for (int dy = 0; dy < d; ++dy) {
-          const size_t row = static_cast<size_t>(v * d + dy) * depth.width;
-          for (int dx = 0; dx < d; ++dx) {
-            const size_t src = row + u * d + dx;
-            if (!pixel_ok(src)) continue;
-            block.push_back(depth.data[src]);
-            if (noise_model) amplitude_sum += frame.amplitude.data[src];
-          }
-        }
-        // At least half the block must be valid, else the block straddles a hole or an edge.
-        if (block.empty() || static_cast<int>(block.size()) * 2 < d * d) continue;
-        auto mid = block.begin() + (block.size() - 1) / 2;
-        std::nth_element(block.begin(), mid, block.end());
-        z[static_cast<size_t>(v) * W + u] = static_cast<float>(*mid * scale);
-        if (noise_model)
-          sigma[static_cast<size_t>(v) * W + u] =
-              static_cast<float>(sigma_of(amplitude_sum / block.size()) /
-                                 std::sqrt(static_cast<double>(block.size())));
-      }
-    }
   }
-  for (size_t i = 0; i < n; ++i)
-    if (!table->valid[i]) z[i] = 0.0f;
-
-  // 2. Flying pixels: a pixel with a depth jump to any valid neighbour lies on (or between)
-  // depth discontinuities, where ToF and structured-light sensors mix foreground and background.
-  auto jump_threshold = [&](float zi) {
-    return static_cast<float>(config.flying_pixel_max_jump_m + config.flying_pixel_jump_per_m * zi);
-  };
-  // A pixel is flying when the window's largest or smallest valid depth is beyond its threshold.
-  std::vector<uint8_t> keep(n, 0), valid(n);
-  std::vector<float> jump(n);
-  for (size_t i = 0; i < n; ++i) {
-    valid[i] = z[i] > 0.0f;
-    jump[i] = jump_threshold(z[i]);
-  }
-  std::vector<float> zmin, zmax;
-  WindowDepthRange(z, valid, W, H, config.flying_pixel_window_px, &zmin, &zmax);
-  for (size_t i = 0; i < n; ++i) {
-    keep[i] = valid[i] && zmax[i] - z[i] <= jump[i] && z[i] - zmin[i] <= jump[i];
-  }
-
-  // 3. Back-projection on the full grid (needed by the normal differences).
-  std::vector<Eigen::Vector3f> grid(n, Eigen::Vector3f::Zero());
-  for (size_t i = 0; i < n; ++i)
-    if (keep[i]) grid[i] = table->rays[i] * z[i];
-
-  // 4. Normals: cross product of the horizontal and vertical differences (central when both
-  // neighbours are on the same surface, one-sided otherwise), oriented towards the camera.
-  const int s = config.normal_step_px;
-  auto same_surface = [&](size_t i, int u, int v) -> bool {
-    if (u < 0 || u >= W || v < 0 || v >= H) return false;
-    const size_t j = static_cast<size_t>(v) * W + u;
-    return keep[j] && std::abs(z[j] - z[i]) <= jump[i];
-  };
+  const auto table = GetRayTable(tof.intrinsics, config.decimation, config.depth_is_radial);
+  DepthGrid g = ValidDepths(frame, tof, config, *table);  // 1.
+  RejectFlyingPixels(config, &g);                         // 2.
+  for (size_t i = 0; i < g.z.size(); ++i)                 // 3.
+    if (g.keep[i]) g.points[i] = table->rays[i] * g.z[i];
   const bool plane_fit = config.compute_normals && config.normal_window_px > 0;
-  PlaneFitResult planes;
+  PlaneFitResult planes;  // 4.
   if (plane_fit) {
-    FitGridPlanes(grid, keep, z, jump, W, H, config.normal_window_px, config.line_of_sight_normals,
-                  &planes);
+    FitGridPlanes(g.points, g.keep, g.z, g.jump, g.width, g.height, config.normal_window_px,
+                  config.line_of_sight_normals, &planes);
   }
-  cloud.width = W;
-  cloud.height = H;
-  cloud.points.reserve(n);
-  cloud.pixel_index.reserve(n);
-  if (config.compute_normals) cloud.normals.reserve(n);
-  if (noise_model) cloud.range_sigma_m.reserve(n);
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const size_t i = static_cast<size_t>(v) * W + u;
-      if (!keep[i]) continue;
-      Eigen::Vector3f p = grid[i];
-      if (!p.allFinite()) continue;
-      Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-      if (plane_fit) {
-        normal = Eigen::Vector3f(planes.nx[i], planes.ny[i], planes.nz[i]);
-        const float offset_m = planes.offset_m[i];
-        if (!planes.valid[i]) normal.setZero();
-        if (!normal.allFinite() || normal.squaredNorm() < 0.5f) {
-          if (!config.keep_points_without_normal) continue;
-          normal = -p.normalized();
-          if (!normal.allFinite()) continue;
-        } else if (config.project_to_local_plane && std::isfinite(offset_m)) {
-          // Along the pixel ray, where the range noise is, so the point stays on its pixel:
-          // n.(s p) = n.p - offset. Not at grazing incidence (|cos| < 0.2), where a small
-          // offset means a large range change.
-          const float np = normal.dot(p);
-          if (std::abs(np) >= 0.2f * p.norm()) p *= 1.0f - offset_m / np;
-        }
-        if (normal.dot(p) > 0.0f) normal = -normal;
-      } else if (config.compute_normals) {
-        const bool r_ok = same_surface(i, u + s, v), l_ok = same_surface(i, u - s, v);
-        const bool d_ok = same_surface(i, u, v + s), u_ok = same_surface(i, u, v - s);
-        bool ok = (r_ok || l_ok) && (d_ok || u_ok);
-        if (ok) {
-          const Eigen::Vector3f dx = (r_ok ? grid[i + s] : p) - (l_ok ? grid[i - s] : p);
-          const Eigen::Vector3f dy = (d_ok ? grid[i + static_cast<size_t>(s) * W] : p) -
-                                     (u_ok ? grid[i - static_cast<size_t>(s) * W] : p);
-          normal = dx.cross(dy);
-          const float len = normal.norm();
-          ok = len > 1e-12f && std::isfinite(len);
-          if (ok) {
-            normal /= len;
-            if (normal.dot(p) > 0.0f) normal = -normal;
-          }
-        }
-        if (!ok) {
-          if (!config.keep_points_without_normal) continue;
-          normal = -p.normalized();
-          if (!normal.allFinite()) continue;
-        }
-      }
-      cloud.points.push_back(p);
-      cloud.pixel_index.push_back(static_cast<int>(i));
-      if (noise_model) cloud.range_sigma_m.push_back(sigma[i]);
-      if (config.compute_normals) cloud.normals.push_back(normal);
-    }
-  }
+  PointCloud cloud = AssembleCloud(g, config, plane_fit ? &planes : nullptr);
   if (cloud.points.empty() && error) *error = "no valid depth pixel";
   return cloud;
 }
