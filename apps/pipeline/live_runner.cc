@@ -319,11 +319,9 @@ json EncoderStreamReport(const std::vector<std::unique_ptr<Source>>& sources) {
   return out;
 }
 
-}  // namespace
-
-int RunLive(LiveOptions options, std::atomic<bool>* stop) {
-  const double wall_start = SteadyNowS();
-  EnsureDirectory(options.out_dir);
+// The --config file, --set overrides and --mode; the initial pose from the ground truth when
+// the replay has one (at its first pose).
+PipelineConfig LiveConfig(const LiveOptions& options) {
   PipelineConfig config;
   if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
   for (const std::string& kv : options.overrides) ApplyPipelineOverride(kv, &config);
@@ -337,219 +335,282 @@ int RunLive(LiveOptions options, std::atomic<bool>* stop) {
             : Eigen::Isometry3d::Identity();
     config.estimator.T_world_base_initial = gt.front().pose * T_gt_base;
   }
-  SlamPipeline pipeline(options.run_config, options.landmarks, config);
-  std::unique_ptr<MappingThread> mapping;
-  // Snapshots replace map files during the run: the earlier set is no longer complete.
-  if (config.build_map && options.snapshot_every_s > 0) InvalidateOutputSet(options.out_dir);
-  if (config.build_map) {
-    mapping = std::make_unique<MappingThread>(config.map, options.map_queue_capacity,
-                                              options.snapshot_every_s, options.out_dir,
-                                              options.run_name + " (live)", options.view);
-    pipeline.SetMapSink([&mapping](int64_t, PointCloud cloud, const Eigen::Isometry3d& T) {
-      mapping->Push(std::move(cloud), T);
-    });
-  }
+  return config;
+}
 
-  std::unique_ptr<RunWriter> recorder;
-  std::mutex record_mu;
-  if (!options.record_dir.empty()) {
-    recorder =
-        std::make_unique<RunWriter>(options.record_dir, options.run_config, /*streaming=*/true);
-    if (options.landmarks) recorder->SetLandmarks(*options.landmarks);
-  }
-
-  std::unique_ptr<PoseUdp> udp;
-  if (!options.pose_udp.empty()) udp = std::make_unique<PoseUdp>(options.pose_udp);
-
-  // Latency bookkeeping: arrival time of each depth frame, by stamp.
-  std::optional<ViewFeed> view;
-  if (options.view) view.emplace(options.view, options.run_config, options.landmarks);
-  std::map<double, double> arrival_by_stamp;
-  std::vector<double> latencies_ms;
-  double first_stamp = NAN, last_stamp = NAN;
-  pipeline.on_pose = [&](double stamp, const Eigen::Isometry3d& T) {
-    auto it = arrival_by_stamp.find(stamp);
-    if (it != arrival_by_stamp.end()) {
-      latencies_ms.push_back((SteadyNowS() - it->second) * 1e3);
-      arrival_by_stamp.erase(arrival_by_stamp.begin(), std::next(it));
+// One live run: acquisition threads feed the input queues, this thread runs the pipeline on the
+// events in stamp order, the mapping thread inserts keyframe clouds; at the end one output set.
+class LiveSession {
+ public:
+  LiveSession(LiveOptions& options, std::atomic<bool>* stop)
+      : options_(options),
+        stop_(stop),
+        pipeline_(options.run_config, options.landmarks, LiveConfig(options)),
+        queues_(options.sources.size(), options.depth_queue_capacity, options.color_queue_capacity),
+        ticks_(options.run_config.wheels) {
+    StartMapping();
+    if (!options.record_dir.empty()) {
+      recorder_ = std::make_unique<RunWriter>(options.record_dir, options.run_config,
+                                              /*streaming=*/true);
+      if (options.landmarks) recorder_->SetLandmarks(*options.landmarks);
     }
-    if (view) view->OnPose(stamp, T);
-    if (options.poses_to_stdout || udp) {
-      const std::string line = FormatTumLine(stamp, T) + "\n";
-      if (options.poses_to_stdout) {
-        std::fputs(line.c_str(), stdout);
-        std::fflush(stdout);
+    if (!options.pose_udp.empty()) udp_ = std::make_unique<PoseUdp>(options.pose_udp);
+    if (options.view) view_.emplace(options.view, options.run_config, options.landmarks);
+    pipeline_.on_pose = [this](double stamp, const Eigen::Isometry3d& T) { OnPose(stamp, T); };
+  }
+
+  // After an exception (Finish() not reached): the sources stop and their threads are joined.
+  ~LiveSession() {
+    for (auto& s : options_.sources) s->Stop();
+    queues_.Close();
+    for (std::thread& t : acquisition_)
+      if (t.joinable()) t.join();
+  }
+  LiveSession(const LiveSession&) = delete;
+  LiveSession& operator=(const LiveSession&) = delete;
+
+  void StartAcquisition() {
+    for (size_t i = 0; i < options_.sources.size(); ++i) {
+      acquisition_.emplace_back([this, i] { Acquire(i); });
+    }
+  }
+
+  // Until every source is done; SIGINT (the stop flag) stops the sources, the queues drain.
+  void EventLoop() {
+    SourceEvent e;
+    while (true) {
+      if (!stopping_ && stop_ && stop_->load()) {
+        stopping_ = true;
+        for (auto& s : options_.sources) s->Stop();
       }
-      if (udp) udp->Send(line);
-    }
-  };
-
-  InputQueues queues(options.sources.size(), options.depth_queue_capacity,
-                     options.color_queue_capacity);
-  std::vector<std::thread> acquisition;
-  for (size_t i = 0; i < options.sources.size(); ++i) {
-    acquisition.emplace_back([&, i] {
-      Source& src = *options.sources[i];
-      std::string error;
-      try {
-        SourceEvent e;
-        while (src.Next(&e)) {
-          if (recorder) {
-            std::lock_guard<std::mutex> lock(record_mu);
-            switch (e.type) {
-              case EventType::kEncoder:
-                recorder->AddEncoder(e.encoder);
-                break;
-              case EventType::kOdometryPose:
-                recorder->AddOdometryPose(e.odometry_pose);
-                break;
-              case EventType::kDepth:
-                recorder->AddDepth(e.depth);
-                break;
-              case EventType::kColor:
-                recorder->AddColor(e.color, true);
-                break;
-            }
-          }
-          queues.Push(i, std::move(e));
-          e = SourceEvent{};
-        }
-      } catch (const std::exception& ex) {
-        error = src.Name() + ": " + ex.what();
-        if (stop) stop->store(true);
-      }
-      queues.Finish(i, error);
-    });
-  }
-
-  std::vector<double> frame_ms;
-  size_t depth_in = 0;
-  double last_status = SteadyNowS();
-  size_t depth_at_last_status = 0;
-  bool stopping = false;
-  EncoderTickUnwrapper ticks(options.run_config.wheels);  // wrap-around, impossible jumps
-  // Status on stderr every second, also while no event arrives.
-  auto PrintStatus = [&](bool force) {
-    const double now = SteadyNowS();
-    if ((!options.status_line && !view) || (!force && now - last_status < 1.0)) return;
-    const double rate = (depth_in - depth_at_last_status) / std::max(1e-9, now - last_status);
-    const double lat = latencies_ms.empty() ? 0.0 : latencies_ms.back();
-    if (view) view->Status(pipeline, rate, lat, static_cast<int64_t>(queues.dropped_depth()));
-    if (options.status_line)
-      std::fprintf(stderr,
-                   "\rslam_live: %.1f Hz depth in, latency %.1f ms, dropped %zu depth / %zu rgb, "
-                   "rejected %zu encoder lines, queues: input %zu map %zu   ",
-                   rate, lat, queues.dropped_depth(), queues.dropped_color(),
-                   EncoderLineRejections(options.sources) + ticks.stats().tick_jumps,
-                   queues.Depth(), mapping ? mapping->QueueDepth() : 0);
-    last_status = now;
-    depth_at_last_status = depth_in;
-  };
-  SourceEvent e;
-  while (true) {
-    if (!stopping && stop && stop->load()) {
-      stopping = true;
-      for (auto& s : options.sources) s->Stop();
-    }
-    // Wakes up at least every 50 ms to look at the stop flag (set by the signal handler).
-    const InputQueues::PopResult popped = queues.Pop(&e, options.reorder_wait_s, 0.05);
-    if (popped == InputQueues::PopResult::kDone) break;
-    if (popped == InputQueues::PopResult::kIdle) {
+      // Wakes up at least every 50 ms to look at the stop flag (set by the signal handler).
+      const InputQueues::PopResult popped = queues_.Pop(&e, options_.reorder_wait_s, 0.05);
+      if (popped == InputQueues::PopResult::kDone) break;
+      if (popped == InputQueues::PopResult::kEvent) Dispatch(&e);
       PrintStatus(false);
-      continue;
+      e = SourceEvent{};
     }
-    if (std::isnan(first_stamp)) first_stamp = e.stamp;
-    last_stamp = std::isnan(last_stamp) ? e.stamp : std::max(last_stamp, e.stamp);
+  }
+
+  // Joins the threads and finishes the pipeline, the map and the recording.
+  void Finish() {
+    queues_.Close();
+    for (std::thread& t : acquisition_) t.join();
+    PrintStatus(true);
+    if (options_.status_line) std::fprintf(stderr, "\n");
+    source_errors_ = queues_.Errors();
+    pipeline_.Finish();
+    if (mapping_) mapping_->Join();
+    if (view_) {
+      view_->AfterDepth(pipeline_);
+      options_.view->PublishEnd();
+    }
+    if (recorder_) {
+      for (const StampedPose& p : options_.groundtruth) recorder_->AddGroundTruth(p.stamp, p.pose);
+      recorder_->Close();
+    }
+  }
+
+  // report.json (with the encoder streams' counters) and live_stats.json in one output set.
+  // Returns the exit code (1 when a source failed).
+  int WriteOutputs(double wall_start) {
+    ReportInputs in;
+    in.run = options_.run_name;
+    in.duration_s = std::isnan(first_stamp_) ? 0.0 : last_stamp_ - first_stamp_;
+    in.wall_s = SteadyNowS() - wall_start;
+    in.frame_ms = frame_ms_;
+    in.groundtruth = &options_.groundtruth;
+    const map::ColorVoxelMap* map = mapping_ ? &mapping_->map() : nullptr;
+    json report = BuildReport(pipeline_, map, in);
+    const json inputs = InputCounters();
+    for (const auto& [key, value] : inputs.items()) report[key] = value;
+    // One set with the other outputs (an interrupted live run still writes a complete set: the
+    // stop flag ends acquisition, not the writing).
+    OutputOptions oo;
+    oo.extra_json["live_stats.json"] = LiveStats(in, inputs);
+    WriteSlamOutputs(options_.out_dir, pipeline_, map, options_.groundtruth, report, oo);
+    if (source_errors_.empty()) return 0;
+    std::fprintf(stderr, "slam_live: %s\n", source_errors_.c_str());
+    return 1;
+  }
+
+ private:
+  void StartMapping() {
+    const PipelineConfig& config = pipeline_.config();
+    if (!config.build_map) return;
+    // Snapshots replace map files during the run: the earlier set is no longer complete.
+    if (options_.snapshot_every_s > 0) InvalidateOutputSet(options_.out_dir);
+    mapping_ = std::make_unique<MappingThread>(config.map, options_.map_queue_capacity,
+                                               options_.snapshot_every_s, options_.out_dir,
+                                               options_.run_name + " (live)", options_.view);
+    pipeline_.SetMapSink([this](int64_t, PointCloud cloud, const Eigen::Isometry3d& T) {
+      mapping_->Push(std::move(cloud), T);
+    });
+  }
+
+  // Acquisition thread of source i: every event is recorded (--record), then queued.
+  void Acquire(size_t i) {
+    Source& src = *options_.sources[i];
+    std::string error;
+    try {
+      SourceEvent e;
+      while (src.Next(&e)) {
+        if (recorder_) Record(e);
+        queues_.Push(i, std::move(e));
+        e = SourceEvent{};
+      }
+    } catch (const std::exception& ex) {
+      error = src.Name() + ": " + ex.what();
+      if (stop_) stop_->store(true);
+    }
+    queues_.Finish(i, error);
+  }
+
+  void Record(const SourceEvent& e) {
+    std::lock_guard<std::mutex> lock(record_mu_);
     switch (e.type) {
+      case EventType::kEncoder:
+        recorder_->AddEncoder(e.encoder);
+        break;
+      case EventType::kOdometryPose:
+        recorder_->AddOdometryPose(e.odometry_pose);
+        break;
+      case EventType::kDepth:
+        recorder_->AddDepth(e.depth);
+        break;
+      case EventType::kColor:
+        recorder_->AddColor(e.color, true);
+        break;
+    }
+  }
+
+  void Dispatch(SourceEvent* e) {
+    if (std::isnan(first_stamp_)) first_stamp_ = e->stamp;
+    last_stamp_ = std::isnan(last_stamp_) ? e->stamp : std::max(last_stamp_, e->stamp);
+    switch (e->type) {
       case EventType::kEncoder: {
-        EncoderSample unwrapped;
-        if (ticks.Accept(e.encoder, &unwrapped)) pipeline.OnEncoder(unwrapped);
+        EncoderSample unwrapped;  // wrap-around and impossible jumps (sensors/encoder_ticks.h)
+        if (ticks_.Accept(e->encoder, &unwrapped)) pipeline_.OnEncoder(unwrapped);
         break;
       }
       case EventType::kOdometryPose:
-        pipeline.OnOdometryPose(e.odometry_pose);
+        pipeline_.OnOdometryPose(e->odometry_pose);
         break;
       case EventType::kDepth: {
-        ++depth_in;
-        arrival_by_stamp[e.depth.stamp] = e.arrival_wall_s;
+        ++depth_in_;
+        arrival_by_stamp_[e->depth.stamp] = e->arrival_wall_s;
         ScopedStage s(nullptr, "");
-        pipeline.OnDepth(std::move(e.depth));
-        frame_ms.push_back(s.ElapsedMs());
-        if (view) view->AfterDepth(pipeline);
+        pipeline_.OnDepth(std::move(e->depth));
+        frame_ms_.push_back(s.ElapsedMs());
+        if (view_) view_->AfterDepth(pipeline_);
         break;
       }
       case EventType::kColor:
-        if (options.view) options.view->PublishImage(e.color.stamp, e.color.image);
-        pipeline.OnColor(std::move(e.color));
+        if (options_.view) options_.view->PublishImage(e->color.stamp, e->color.image);
+        pipeline_.OnColor(std::move(e->color));
         break;
     }
-    PrintStatus(false);
-    e = SourceEvent{};
-  }
-  queues.Close();
-  for (std::thread& t : acquisition) t.join();
-  PrintStatus(true);
-  if (options.status_line) std::fprintf(stderr, "\n");
-  const std::string source_errors = queues.Errors();
-
-  pipeline.Finish();
-  if (mapping) mapping->Join();
-  if (view) {
-    view->AfterDepth(pipeline);
-    options.view->PublishEnd();
-  }
-  if (recorder) {
-    for (const StampedPose& p : gt) recorder->AddGroundTruth(p.stamp, p.pose);
-    recorder->Close();
   }
 
-  ReportInputs in;
-  in.run = options.run_name;
-  in.duration_s = std::isnan(first_stamp) ? 0.0 : last_stamp - first_stamp;
-  in.wall_s = SteadyNowS() - wall_start;
-  in.frame_ms = frame_ms;
-  in.groundtruth = &gt;
-  const map::ColorVoxelMap* map = mapping ? &mapping->map() : nullptr;
-  json report = BuildReport(pipeline, map, in);
-  const json encoder_streams = EncoderStreamReport(options.sources);
-  report["encoder_streams"] = encoder_streams;
-  report["encoder_line_rejections"] = EncoderLineRejections(options.sources);
-  const json tick_report = {{"accepted", ticks.stats().accepted},
-                            {"wraps", ticks.stats().wraps},
-                            {"rejected_jumps", ticks.stats().tick_jumps},
-                            {"resyncs", ticks.stats().resyncs}};
-  report["encoder_ticks"] = tick_report;
-
-  json stats;
-  stats["depth_frames_received"] = depth_in + queues.dropped_depth();
-  stats["depth_frames_processed"] = depth_in;
-  stats["dropped_frames"] = queues.dropped_depth();
-  stats["dropped_color_images"] = queues.dropped_color();
-  stats["latency_median_ms"] = StageTimes::Percentile(latencies_ms, 0.5);
-  stats["latency_p95_ms"] = StageTimes::Percentile(latencies_ms, 0.95);
-  stats["latency_max_ms"] = StageTimes::Percentile(latencies_ms, 1.0);
-  stats["poses_output"] = latencies_ms.size();
-  stats["peak_rss_mb"] = PeakRssMb();
-  stats["map_insertions"] = mapping ? mapping->insertions() : 0;
-  stats["map_queue_max"] = mapping ? mapping->max_depth() : 0;
-  stats["map_snapshots"] = mapping ? mapping->snapshots() : 0;
-  stats["wall_s"] = in.wall_s;
-  stats["sensor_duration_s"] = in.duration_s;
-  stats["interrupted"] = stopping;
-  stats["source_errors"] = source_errors;
-  stats["encoder_streams"] = encoder_streams;
-  stats["encoder_line_rejections"] = EncoderLineRejections(options.sources);
-  stats["encoder_ticks"] = tick_report;
-  // One set with the other outputs (an interrupted live run still writes a complete set: the
-  // stop flag ends acquisition, not the writing).
-  OutputOptions oo;
-  oo.extra_json["live_stats.json"] = stats;
-  WriteSlamOutputs(options.out_dir, pipeline, map, gt, report, oo);
-  if (!source_errors.empty()) {
-    std::fprintf(stderr, "slam_live: %s\n", source_errors.c_str());
-    return 1;
+  // A new pose: latency from its depth frame's arrival, then the view, stdout and UDP.
+  void OnPose(double stamp, const Eigen::Isometry3d& T) {
+    auto it = arrival_by_stamp_.find(stamp);
+    if (it != arrival_by_stamp_.end()) {
+      latencies_ms_.push_back((SteadyNowS() - it->second) * 1e3);
+      arrival_by_stamp_.erase(arrival_by_stamp_.begin(), std::next(it));
+    }
+    if (view_) view_->OnPose(stamp, T);
+    if (!options_.poses_to_stdout && !udp_) return;
+    const std::string line = FormatTumLine(stamp, T) + "\n";
+    if (options_.poses_to_stdout) {
+      std::fputs(line.c_str(), stdout);
+      std::fflush(stdout);
+    }
+    if (udp_) udp_->Send(line);
   }
-  return 0;
+
+  // Status on stderr (and the view) every second, also while no event arrives.
+  void PrintStatus(bool force) {
+    const double now = SteadyNowS();
+    if ((!options_.status_line && !view_) || (!force && now - last_status_ < 1.0)) return;
+    const double rate = (depth_in_ - depth_at_last_status_) / std::max(1e-9, now - last_status_);
+    const double lat = latencies_ms_.empty() ? 0.0 : latencies_ms_.back();
+    if (view_) view_->Status(pipeline_, rate, lat, static_cast<int64_t>(queues_.dropped_depth()));
+    if (options_.status_line)
+      std::fprintf(stderr,
+                   "\rslam_live: %.1f Hz depth in, latency %.1f ms, dropped %zu depth / %zu rgb, "
+                   "rejected %zu encoder lines, queues: input %zu map %zu   ",
+                   rate, lat, queues_.dropped_depth(), queues_.dropped_color(),
+                   EncoderLineRejections(options_.sources) + ticks_.stats().tick_jumps,
+                   queues_.Depth(), mapping_ ? mapping_->QueueDepth() : 0);
+    last_status_ = now;
+    depth_at_last_status_ = depth_in_;
+  }
+
+  // The encoder inputs' counters, in report.json and live_stats.json alike.
+  json InputCounters() const {
+    return {{"encoder_streams", EncoderStreamReport(options_.sources)},
+            {"encoder_line_rejections", EncoderLineRejections(options_.sources)},
+            {"encoder_ticks",
+             {{"accepted", ticks_.stats().accepted},
+              {"wraps", ticks_.stats().wraps},
+              {"rejected_jumps", ticks_.stats().tick_jumps},
+              {"resyncs", ticks_.stats().resyncs}}}};
+  }
+
+  json LiveStats(const ReportInputs& in, const json& inputs) {
+    json stats;
+    stats["depth_frames_received"] = depth_in_ + queues_.dropped_depth();
+    stats["depth_frames_processed"] = depth_in_;
+    stats["dropped_frames"] = queues_.dropped_depth();
+    stats["dropped_color_images"] = queues_.dropped_color();
+    stats["latency_median_ms"] = StageTimes::Percentile(latencies_ms_, 0.5);
+    stats["latency_p95_ms"] = StageTimes::Percentile(latencies_ms_, 0.95);
+    stats["latency_max_ms"] = StageTimes::Percentile(latencies_ms_, 1.0);
+    stats["poses_output"] = latencies_ms_.size();
+    stats["peak_rss_mb"] = PeakRssMb();
+    stats["map_insertions"] = mapping_ ? mapping_->insertions() : 0;
+    stats["map_queue_max"] = mapping_ ? mapping_->max_depth() : 0;
+    stats["map_snapshots"] = mapping_ ? mapping_->snapshots() : 0;
+    stats["wall_s"] = in.wall_s;
+    stats["sensor_duration_s"] = in.duration_s;
+    stats["interrupted"] = stopping_;
+    stats["source_errors"] = source_errors_;
+    for (const auto& [key, value] : inputs.items()) stats[key] = value;
+    return stats;
+  }
+
+  LiveOptions& options_;
+  std::atomic<bool>* stop_;
+  SlamPipeline pipeline_;
+  InputQueues queues_;
+  EncoderTickUnwrapper ticks_;  // wrap-around, impossible jumps
+  std::unique_ptr<MappingThread> mapping_;
+  std::unique_ptr<RunWriter> recorder_;
+  std::mutex record_mu_;
+  std::unique_ptr<PoseUdp> udp_;
+  std::optional<ViewFeed> view_;
+  std::vector<std::thread> acquisition_;
+  // Latency bookkeeping: arrival time of each depth frame, by stamp.
+  std::map<double, double> arrival_by_stamp_;
+  std::vector<double> latencies_ms_, frame_ms_;
+  double first_stamp_ = NAN, last_stamp_ = NAN;
+  size_t depth_in_ = 0, depth_at_last_status_ = 0;
+  double last_status_ = SteadyNowS();
+  bool stopping_ = false;
+  std::string source_errors_;
+};
+
+}  // namespace
+
+int RunLive(LiveOptions options, std::atomic<bool>* stop) {
+  const double wall_start = SteadyNowS();
+  EnsureDirectory(options.out_dir);
+  LiveSession session(options, stop);
+  session.StartAcquisition();
+  session.EventLoop();
+  session.Finish();
+  return session.WriteOutputs(wall_start);
 }
 
 }  // namespace tofslam::pipeline
