@@ -40,9 +40,8 @@ struct WindowConfig {
   int window_size = 10;            // keyframes kept as variables; older ones are marginalized
   int max_iterations = 10;         // Levenberg-Marquardt iterations per update
   double max_solve_time_s = 0.05;  // Ceres time budget per update
-  // "sparse" (SuiteSparse SPARSE_NORMAL_CHOLESKY) or "dense" (DENSE_NORMAL_CHOLESKY). bench/
-  // backend_bench (BM_WindowUpdate/0 dense, /1 sparse) measured 1.70 ms dense, 1.32 ms sparse per
-  // 10-keyframe update here: sparse is the default.
+  // "sparse" (SuiteSparse SPARSE_NORMAL_CHOLESKY) or "dense" (DENSE_NORMAL_CHOLESKY); sparse was
+  // faster per 10-keyframe update (docs/experiments.md, "Window linear solver").
   std::string linear_solver = "sparse";
   RobustLossConfig icp_loss{"huber", 2.0};
   RobustLossConfig landmark_loss{"cauchy", 2.0};

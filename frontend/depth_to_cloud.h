@@ -24,34 +24,27 @@ struct DepthToCloudConfig {
   int normal_window_px = 3;
   // With the plane-fit normals: remove the bias that range noise (along the pixel rays, not along
   // the normal) puts into a least-squares plane fit: n ∝ cov^-1 u instead of the smallest
-  // eigenvector of cov (u the pixel ray; frontend/plane_fit.h, FitPlanes). The bias is about
-  // 1-2 deg at 45 deg incidence with a few mm of noise over a 7x7 window; because it depends on the
-  // incidence angle it differs between two views of one wall, which on the simulator's corridor
-  // runs gave a yaw bias of 22 mdeg per keyframe with local planes (-3 mdeg with this correction).
-  // It takes all of the fit's residual as noise along the rays, so like the local planes it is off
-  // in icp_odometry for the Kinect frames of 7-Scenes.
+  // eigenvector of cov (u the pixel ray; frontend/plane_fit.h, FitPlanes). The bias depends on
+  // the incidence angle, so it differs between two views of one wall and turns into a yaw drift
+  // (docs/experiments.md, "Line-of-sight normals"). It takes all of the fit's residual as noise
+  // along the rays, so like the local planes it is off in icp_odometry for 7-Scenes' Kinect frames.
   bool line_of_sight_normals = true;
   // With the plane-fit normals: move each point along its pixel ray onto its fitted plane, which
   // removes most of the range noise across the surface (as KinectFusion's bilateral filter does;
   // the jump test keeps the fit on one surface; not at grazing incidence, beyond 78 deg). It also
-  // rounds creases by up to a pixel footprint within the window. On the box-scene ICP bench it
-  // lowers the median error from 4.9 to 2.8 mm; on the simulator's corridor runs (9 seeds) the
-  // window's ATE goes from 0.0262 to 0.0247 m on average and the ICP-only ATE from 0.31 to 0.23 m,
-  // together with the line-of-sight normals and the smooth point selection (point_selection.h):
-  // without that selection the two together made the ICP-only drift worse (a rotation bias of
-  // about 20 mdeg per keyframe). Assumes independent range noise per pixel: icp_odometry turns it
-  // off for the 7-Scenes Kinect frames (IcpOdometryConfig). See bench/icp_bench.cc.
+  // rounds creases by up to a pixel footprint within the window. It pays only together with the
+  // line-of-sight normals and the smooth point selection (point_selection.h); figures in
+  // docs/experiments.md, "Points on their local planes". Assumes independent range noise per
+  // pixel: icp_odometry turns it off for the 7-Scenes Kinect frames (IcpOdometryConfig).
   bool project_to_local_plane = true;
   // Range noise per point (PointCloud::range_sigma_m, which ICP weighs its pairs by) from the
   // amplitude image, when the frame has one: fewer returned photons, more phase noise,
   //   sigma = noise_sigma_at_ref_m * (noise_ref_amplitude / A)^noise_amplitude_exponent,
   // capped at max_noise_sigma_m (a block of k valid pixels: the block mean amplitude, / sqrt(k)).
   // noise_sigma_at_ref_m = 0: no noise model. Only the ratios between points matter to ICP.
-  // Off by default: on the simulator's corridor runs (whose noise follows this model with exponent
-  // 0.75) the window's ATE moved from 0.0274 / 0.0259 / 0.0280 / 0.0254 / 0.0249 m (seeds 1-5) to
-  // 0.0264 / 0.0247 / 0.0256 / 0.0256 / 0.0265 m with 0.75, but to 0.073 (0.5) and 0.052 m (1.0)
-  // on seed 1: a gain too sensitive to the exponent to be the default. Set all three from your
-  // camera's noise calibration to use it.
+  // Off by default: its small gain on the simulator's runs vanished, and turned into a loss, when
+  // the exponent was off the simulator's (docs/experiments.md, "Range noise from the amplitude").
+  // Set all three from your camera's noise calibration to use it.
   double noise_sigma_at_ref_m = 0.0;
   double noise_ref_amplitude = 1000.0;
   double noise_amplitude_exponent = 0.75;

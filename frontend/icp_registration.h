@@ -26,8 +26,8 @@ struct IcpConfig {
   // equal accuracy, see bench/icp_bench.cc).
   IcpAssociation association = IcpAssociation::kProjective;
   int projective_window_px = 1;  // search radius around the projected pixel
-  RobustKernel kernel =
-      RobustKernel::kHuber;  // won over Tukey on the 64x48 bench (99 % vs 97 % within 2 cm / 1 deg)
+  // Huber won over Tukey on the 64x48 bench (docs/experiments.md, "ICP robust kernel").
+  RobustKernel kernel = RobustKernel::kHuber;
   double kernel_scale_m = 0.0;  // > 0: fixed kernel width; 0: adaptive from the residuals' MAD
   double min_sigma_m = 0.003;   // floor of the adaptive residual sigma (sensor noise)
   double max_correspondence_m = 0.25;  // pairs further apart are not associated
@@ -57,10 +57,9 @@ struct IcpConfig {
   // > 0: along a weak direction only the points whose row has at least this component along it
   // count as data (the normal's component along a translation: noise tilts a flat wall's normals
   // by a few degrees, a pillar's side face is a real constraint), and only when there are at least
-  // weak_direction_min_points of them. Off by default. With 0.15 / 20 the simulator-run pairs (one
-  // wall in view, guess covariance passed) no longer slide along the wall (p99 error 98 instead of
-  // 253 mm, as without the covariance), but the box-scene pairs lose what the covariance gained
-  // (99.5 / 96.5 / 97.5 % within at seeds 2024 / 99 / 7, against 99.5 / 98.5 / 99.5 % with 0).
+  // weak_direction_min_points of them. Off by default: it stops the slide along a single wall but
+  // costs the box-scene pairs what the guess covariance gained (docs/experiments.md, "ICP weak
+  // directions").
   double weak_direction_min_component = 0.0;
   int weak_direction_min_points = 20;
   double min_residual_sigma_m = 0.001;  // floor of the residual sigma used for the information
@@ -108,11 +107,10 @@ class IcpRegistration {
                   const Eigen::Isometry3d& T_target_source_guess) const;
   // The same, with the guess's covariance (tangent order [δp, δθ], right perturbation; metres and
   // radians; point-to-plane only): the weak directions then follow the data where it pins them
-  // better than the guess, instead of always staying at the guess. Box-scene pairs with guesses up
-  // to 10 cm / 5 deg off: 99.8 % within 2 cm / 1 deg over five seeds, against 98.8 % without it.
-  // On views of a single wall it can slide along the wall (4 of 200 simulator-run pairs ended
-  // 0.16-0.35 m off with a 10 cm guess), so odometry that is good where the geometry is weak
-  // (wheels along a corridor wall) should not pass it: the SLAM pipeline does not.
+  // better than the guess, instead of always staying at the guess. On views of a single wall it can
+  // slide along the wall (docs/experiments.md, "ICP weak directions"), so odometry that is good
+  // where the geometry is weak (wheels along a corridor wall) should not pass it: the SLAM pipeline
+  // does not.
   IcpResult Align(const PointCloud& source, const IcpTarget& target,
                   const Eigen::Isometry3d& T_target_source_guess,
                   const Matrix6d& guess_covariance) const;
