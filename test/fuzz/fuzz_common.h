@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 namespace tofslam::fuzz {
 
@@ -46,6 +47,30 @@ inline void WriteText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << text;
 }
+
+// names[i] with contents[i], in dir.
+inline void WriteFiles(const std::string& dir, const char* const* names,
+                       const char* const* contents, size_t n) {
+  for (size_t i = 0; i < n; ++i) WriteText(dir + "/" + names[i], contents[i]);
+}
+
+// The input as one file of an otherwise valid folder, for one reader call: the valid content is
+// put back afterwards however the reader ends (rewriting the whole folder per input took most of
+// the time).
+class FuzzedFile {
+ public:
+  FuzzedFile(std::string path, const char* valid, const uint8_t* data, size_t size)
+      : path_(std::move(path)), valid_(valid) {
+    WriteText(path_, std::string(reinterpret_cast<const char*>(data), size));
+  }
+  ~FuzzedFile() { WriteText(path_, valid_); }
+  FuzzedFile(const FuzzedFile&) = delete;
+  FuzzedFile& operator=(const FuzzedFile&) = delete;
+
+ private:
+  std::string path_;
+  const char* valid_;
+};
 
 // A finding that is not a crash: print it and abort so libFuzzer keeps the input.
 [[noreturn]] inline void Finding(const std::string& what) {

@@ -25,24 +25,17 @@ const char* kValid[] = {"0.0 0 0\n0.1 10 10\n",
                         "0.0 0 0 0 0 0 0 1\n0.1 0.1 0 0 0 0 0 1\n",
                         "family: tag36h11\ntags: []\n"};
 
-// The valid run is written once; each input replaces one file, which is put back afterwards
-// (rewriting all seven files per input took most of the time).
+// The valid run, written once.
 const std::string& RunDir() {
   static const std::string dir = [] {
     const std::string d = tofslam::fuzz::ScratchDir() + "/run";
     std::filesystem::create_directories(d);
     tofslam::fuzz::WriteText(d + "/run.yaml", kRunYaml);
-    for (size_t i = 0; i < 6; ++i) tofslam::fuzz::WriteText(d + "/" + kFiles[i], kValid[i]);
+    tofslam::fuzz::WriteFiles(d, kFiles, kValid, 6);
     return d;
   }();
   return dir;
 }
-
-struct Restore {  // puts the valid file back however the reader ends
-  std::string path;
-  const char* valid;
-  ~Restore() { tofslam::fuzz::WriteText(path, valid); }
-};
 
 }  // namespace
 
@@ -50,9 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string& dir = RunDir();
   const size_t pick = data[0] % 6;
-  const Restore restore{dir + "/" + kFiles[pick], kValid[pick]};
-  tofslam::fuzz::WriteText(restore.path,
-                           std::string(reinterpret_cast<const char*>(data + 1), size - 1));
+  const tofslam::fuzz::FuzzedFile input(dir + "/" + kFiles[pick], kValid[pick], data + 1, size - 1);
   try {
     tofslam::RunOpenOptions o;
     o.check_images_exist = false;

@@ -13,30 +13,21 @@ const char* kValid[] = {"6 63\n7 25\n", "6 1.0 2.0 0 0\n7 3.0 1.0 0 0\n",
                         "10.0 0.1 0.0\n10.1 0.1 0.0\n", "10.0 0 0 0\n10.2 0.02 0 0\n",
                         "10.05 63 2.0 0.1\n"};
 
-// The valid folder is written once; each input replaces one file, put back afterwards.
+// The valid folder, written once.
 const std::string& Folder() {
   static const std::string dir = [] {
-    const std::string d = tofslam::fuzz::ScratchDir();
-    for (size_t i = 0; i < 5; ++i) tofslam::fuzz::WriteText(d + "/" + kFiles[i], kValid[i]);
-    return d;
+    tofslam::fuzz::WriteFiles(tofslam::fuzz::ScratchDir(), kFiles, kValid, 5);
+    return tofslam::fuzz::ScratchDir();
   }();
   return dir;
 }
-
-struct Restore {  // puts the valid file back however the reader ends
-  std::string path;
-  const char* valid;
-  ~Restore() { tofslam::fuzz::WriteText(path, valid); }
-};
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string& dir = Folder();
   const size_t pick = data[0] % 5;
-  const Restore restore{dir + "/" + kFiles[pick], kValid[pick]};
-  tofslam::fuzz::WriteText(restore.path,
-                           std::string(reinterpret_cast<const char*>(data + 1), size - 1));
+  const tofslam::fuzz::FuzzedFile input(dir + "/" + kFiles[pick], kValid[pick], data + 1, size - 1);
   try {
     const tofslam::backend::MrclamData d = tofslam::backend::LoadMrclam(dir, 1);
     Eigen::Vector3d xy_yaw;
