@@ -8,9 +8,13 @@
 namespace tofslam::pipeline {
 
 DepthPrefetcher::DepthPrefetcher(const RunReader& run,
-                                 const frontend::DepthToCloudConfig& cloud_config, size_t capacity)
-    : run_(run), cloud_config_(cloud_config), capacity_(std::max<size_t>(capacity, 1)) {
-  worker_ = std::thread([this] { Work(); });
+                                 const frontend::DepthToCloudConfig& cloud_config, int workers,
+                                 size_t capacity)
+    : run_(run),
+      cloud_config_(cloud_config),
+      capacity_(std::max<size_t>(capacity, 1)),
+      end_(run.depth().size()) {
+  for (int w = 0; w < std::max(workers, 1); ++w) workers_.emplace_back([this] { Work(); });
 }
 
 DepthPrefetcher::~DepthPrefetcher() {
@@ -19,34 +23,44 @@ DepthPrefetcher::~DepthPrefetcher() {
     stop_ = true;
   }
   changed_.notify_all();
-  worker_.join();
+  for (std::thread& t : workers_) t.join();
 }
 
-void DepthPrefetcher::Work() {
-  StageTimes local;
-  for (size_t i = 0; i < run_.depth().size(); ++i) {
-    Slot slot;
-    try {
-      {
-        ScopedStage s(&local, "load_depth");
-        slot.item.frame = run_.LoadDepthFrame(i);
-      }
-      ScopedStage s(&local, "cloud");
-      slot.item.icp_cloud = std::make_shared<const PointCloud>(
-          frontend::DepthToCloud(slot.item.frame, run_.config().tof, cloud_config_));
-    } catch (...) {
-      slot.error = std::current_exception();
+DepthPrefetcher::Slot DepthPrefetcher::Load(size_t index, StageTimes* times) const {
+  Slot slot;
+  try {
+    {
+      ScopedStage s(times, "load_depth");
+      slot.item.frame = run_.LoadDepthFrame(index);
     }
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [&] { return stop_ || ready_.size() < capacity_; });
-    if (stop_) break;
+    ScopedStage s(times, "cloud");
+    slot.item.icp_cloud = std::make_shared<const PointCloud>(
+        frontend::DepthToCloud(slot.item.frame, run_.config().tof, cloud_config_));
+  } catch (...) {
+    slot.error = std::current_exception();
+  }
+  return slot;
+}
+
+// Each worker claims the next frame within `capacity` of the consumer, loads it without the lock
+// and files it under its index.
+void DepthPrefetcher::Work() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    changed_.wait(lock, [&] {
+      return stop_ || next_to_load_ >= end_ || next_to_load_ < next_consumed_ + capacity_;
+    });
+    if (stop_ || next_to_load_ >= end_) return;
+    const size_t index = next_to_load_++;
+    lock.unlock();
+    StageTimes local;
+    Slot slot = Load(index, &local);
+    lock.lock();
     for (const auto& [name, v] : local.samples())
       for (double ms : v) times_.Add(name, ms);
-    local = StageTimes();
-    const bool failed = static_cast<bool>(slot.error);
-    ready_.push_back(std::move(slot));
+    if (slot.error) end_ = std::min(end_, index + 1);  // the consumer stops at this frame
+    ready_.emplace(index, std::move(slot));
     changed_.notify_all();
-    if (failed) break;  // the consumer stops at this frame
   }
 }
 
@@ -57,9 +71,9 @@ DepthPrefetcher::Item DepthPrefetcher::Next(size_t index) {
     throw std::logic_error("DepthPrefetcher: frame " + std::to_string(index) + " asked, frame " +
                            std::to_string(next_consumed_) + " is next");
   }
-  changed_.wait(lock, [&] { return !ready_.empty(); });
-  Slot slot = std::move(ready_.front());
-  ready_.pop_front();
+  changed_.wait(lock, [&] { return ready_.count(index) > 0; });
+  Slot slot = std::move(ready_.at(index));
+  ready_.erase(index);
   ++next_consumed_;
   times_.Add("wait_depth", wait.ElapsedMs());
   changed_.notify_all();

@@ -1,16 +1,19 @@
-// slam_offline --threads 2: a worker thread that decodes the run's depth frames ahead of the
-// pipeline and computes their ICP clouds (the two per-frame steps that depend on nothing but the
-// frame), so the main thread only tracks, estimates and maps. Same clouds as the frontend's own
-// (same function, same config), so the results are identical to one thread.
+// slam_offline --threads N (N >= 2): N worker threads that decode the run's depth frames ahead of
+// the pipeline and compute their ICP clouds (the two per-frame steps that depend on nothing but
+// the frame), so the main thread only tracks, estimates and maps. Frames are handed over in
+// order; same clouds as the frontend's own (same function, same config), so the results are
+// identical to one thread. N workers beside the main thread keep every core busy when decoding
+// is the larger half (7-Scenes' 640x480 PNGs), and wait on the queue when it is not.
 #pragma once
 
 #include <condition_variable>
 #include <cstddef>
-#include <deque>
 #include <exception>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "frontend/depth_to_cloud.h"
 #include "sensors/run_reader.h"
@@ -25,11 +28,11 @@ class DepthPrefetcher {
     std::shared_ptr<const PointCloud> icp_cloud;
   };
 
-  // Starts the worker on depth frames 0, 1, ... of `run` (which must outlive this object), at
-  // most `capacity` frames ahead of the consumer.
+  // Starts `workers` threads on depth frames 0, 1, ... of `run` (which must outlive this object),
+  // at most `capacity` frames ahead of the consumer.
   DepthPrefetcher(const RunReader& run, const frontend::DepthToCloudConfig& cloud_config,
-                  size_t capacity = 8);
-  ~DepthPrefetcher();  // stops and joins the worker
+                  int workers = 1, size_t capacity = 8);
+  ~DepthPrefetcher();  // stops and joins the workers
   DepthPrefetcher(const DepthPrefetcher&) = delete;
   DepthPrefetcher& operator=(const DepthPrefetcher&) = delete;
 
@@ -45,17 +48,20 @@ class DepthPrefetcher {
     std::exception_ptr error;
   };
   void Work();
+  Slot Load(size_t index, StageTimes* times) const;
 
   const RunReader& run_;
   frontend::DepthToCloudConfig cloud_config_;
   size_t capacity_;
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<Slot> ready_;  // frames next_consumed_, next_consumed_ + 1, ...
+  std::map<size_t, Slot> ready_;  // loaded frames not yet consumed, by index
   size_t next_consumed_ = 0;
+  size_t next_to_load_ = 0;
+  size_t end_ = 0;  // no frame from here on is loaded (the run's end, or after a failed frame)
   bool stop_ = false;
   StageTimes times_;  // guarded by mutex_
-  std::thread worker_;
+  std::vector<std::thread> workers_;
 };
 
 }  // namespace tofslam::pipeline

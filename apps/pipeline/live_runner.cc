@@ -427,8 +427,15 @@ class LiveSession {
     // One set with the other outputs (an interrupted live run still writes a complete set: the
     // stop flag ends acquisition, not the writing).
     OutputOptions oo;
-    oo.extra_json["live_stats.json"] = LiveStats(in, inputs);
+    const json stats = LiveStats(in, inputs);
+    oo.extra_json["live_stats.json"] = stats;
     WriteSlamOutputs(options_.out_dir, pipeline_, map, options_.groundtruth, report, oo);
+    std::fprintf(stderr,
+                 "slam_live: %zu depth frames in %.1f s, latency median %.1f ms (p95 %.1f), CPU "
+                 "%.0f %% of one core\n",
+                 depth_in_, in.wall_s, stats["latency_median_ms"].get<double>(),
+                 stats["latency_p95_ms"].get<double>(),
+                 stats["cpu_percent_of_one_core"].get<double>());
     if (source_errors_.empty()) return 0;
     std::fprintf(stderr, "slam_live: %s\n", source_errors_.c_str());
     return 1;
@@ -574,6 +581,8 @@ class LiveSession {
     stats["map_snapshots"] = mapping_ ? mapping_->snapshots() : 0;
     stats["wall_s"] = in.wall_s;
     stats["sensor_duration_s"] = in.duration_s;
+    stats["cpu_s"] = CpuSeconds();
+    stats["cpu_percent_of_one_core"] = 100.0 * CpuSeconds() / std::max(1e-9, in.wall_s);
     stats["interrupted"] = stopping_;
     stats["source_errors"] = source_errors_;
     for (const auto& [key, value] : inputs.items()) stats[key] = value;

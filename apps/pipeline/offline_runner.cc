@@ -92,7 +92,10 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   StageTimes io_times;
   std::unique_ptr<DepthPrefetcher> prefetcher;
   if (options.threads >= 2) {
-    prefetcher = std::make_unique<DepthPrefetcher>(run, pipeline.icp_cloud_config());
+    // As many decode workers as threads: with the main thread that is one more thread than
+    // cores, so no core idles whichever side is the slower one.
+    prefetcher =
+        std::make_unique<DepthPrefetcher>(run, pipeline.icp_cloud_config(), options.threads);
   }
   std::vector<double> frame_ms;
   Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);

@@ -26,6 +26,12 @@ double PeakRssMb() {
   return u.ru_maxrss / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 std::string MeasurementsDigest(const std::vector<KeyframeMeasurements>& measurements) {
   uint64_t h = 1469598103934665603ULL;  // FNV-1a
   auto mix = [&h](const void* data, size_t n) {
@@ -144,6 +150,7 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
                      {"colored_points", pipeline.counters().colored_points}};
   }
   report["peak_rss_mb"] = PeakRssMb();
+  report["cpu_s"] = CpuSeconds();  // every thread, user + system
   // Every field, under the keys of --config (the block reads back as a config file).
   report["config"] = ConfigToJson(config);
   report["icp_decimation"] = pipeline.icp_decimation();

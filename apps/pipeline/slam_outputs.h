@@ -57,5 +57,7 @@ RosbagExportInput RosbagExportOf(const SlamPipeline& pipeline);
 
 std::string MeasurementsDigest(const std::vector<KeyframeMeasurements>& measurements);
 double PeakRssMb();
+// CPU time of the process so far (every thread, user + system), seconds.
+double CpuSeconds();
 
 }  // namespace tofslam::pipeline

@@ -154,6 +154,10 @@ TEST(SlamLive, ReplayAtSensorRateMatchesOfflineAndRecordingReplaysToTheSameTraje
   }
   EXPECT_EQ(stats["dropped_frames"].get<int>(), 0);
   EXPECT_GE(stats["latency_median_ms"].get<double>(), 0.0);
+  // CPU time of the process against wall time: positive, and at most both cores.
+  EXPECT_GT(stats["cpu_s"].get<double>(), 0.0);
+  EXPECT_LE(stats["cpu_s"].get<double>(), 2.0 * stats["wall_s"].get<double>() + 0.5);
+  EXPECT_NE(ReadAll(out + "/log.txt").find("% of one core"), std::string::npos);
 
   const std::vector<StampedPose> live = ReadTumFile(out + "/live/trajectory.tum");
   const pipeline::OfflineResult off = Offline(CorridorRun(), out + "/offline");

@@ -14,6 +14,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "apps/pipeline/offline_runner.h"
 #include "map/occupancy_grid_io.h"
@@ -21,6 +22,7 @@
 #include "sensors/sim/simulator.h"
 #include "sensors/tum_io.h"
 #include "test/apps/simulated_corridor.h"
+#include "test/sensors/test_run_fixture.h"
 
 namespace tofslam {
 namespace {
@@ -230,6 +232,31 @@ TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
   EXPECT_GT(trajectory[1].size(), 1000u);
   EXPECT_EQ(trajectory[1], trajectory[2]);
   EXPECT_EQ(digest[1], digest[2]);
+}
+
+// A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
+// on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
+TEST(SlamOffline, CorruptFrameGivesTheSameErrorWithTwoThreads) {
+  const std::string run = testing::WriteTinyRun("corrupt-threads");
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(run + "/depth")) names.insert(e.path().string());
+  testing::WriteAll(*std::next(names.begin(), 4), "not a png");
+  std::map<int, std::string> error;
+  for (int threads : {1, 2}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = run;
+    o.out_dir = TempDir("corrupt" + std::to_string(threads));
+    o.progress = false;
+    o.threads = threads;
+    try {
+      pipeline::RunOffline(o);
+      ADD_FAILURE() << "no error with " << threads << " threads";
+    } catch (const InputError& e) {
+      error[threads] = e.what();
+    }
+  }
+  EXPECT_NE(error[1].find("depth.txt:6:"), std::string::npos) << error[1];
+  EXPECT_EQ(error[1], error[2]);
 }
 
 TEST(SlamOffline, MissingCalibrationKeyAndUnwritableOutputAreClearErrors) {
