@@ -1,5 +1,6 @@
 #include "sensors/interrupt_cleanup.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -16,11 +17,13 @@ constexpr size_t kPathBytes = 4096;
 enum SlotState : int { kFree = 0, kFilling = 1, kArmed = 2 };
 std::atomic<int> g_state[kSlots];
 char g_path[kSlots][kPathBytes];
+std::atomic<int> g_child{0};
 
 void OnInterrupt(int sig) {
   for (int i = 0; i < kSlots; ++i) {
     if (g_state[i].load() == kArmed) ::unlink(g_path[i]);
   }
+  if (const int child = g_child.load(); child > 0) ::kill(child, sig);
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
@@ -50,5 +53,7 @@ int RegisterTemporary(const std::string& path) {
 void UnregisterTemporary(int slot) {
   if (slot >= 0 && slot < kSlots) g_state[slot].store(kFree);
 }
+
+void SetChildToSignal(int pid) { g_child.store(pid); }
 
 }  // namespace tofslam

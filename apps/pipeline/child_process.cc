@@ -8,6 +8,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "sensors/interrupt_cleanup.h"
+
 extern char** environ;
 
 namespace tofslam::pipeline {
@@ -29,10 +31,15 @@ int RunChild(const std::vector<std::string>& argv, const std::string& stdout_pat
   const int err = posix_spawn(&pid, argv[0].c_str(), &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (err != 0) throw std::runtime_error(argv[0] + ": cannot start: " + std::strerror(err));
+  SetChildToSignal(pid);  // SIGINT / SIGTERM of this process reach the child too
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw std::runtime_error(argv[0] + ": waitpid: " + std::strerror(errno));
+    if (errno != EINTR) {
+      SetChildToSignal(0);
+      throw std::runtime_error(argv[0] + ": waitpid: " + std::strerror(errno));
+    }
   }
+  SetChildToSignal(0);
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 1;
 }

@@ -9,7 +9,8 @@
 namespace tofslam::pipeline {
 
 // Runs argv[0] with argv, waits, and returns its exit code (128 + N when killed by signal N).
-// stdout / stderr go to the named files (created or truncated; empty: /dev/null). Throws
+// stdout / stderr go to the named files (created or truncated; empty: /dev/null). While it runs,
+// SIGINT / SIGTERM of this process are passed on to it (sensors/interrupt_cleanup.h). Throws
 // std::runtime_error naming the program when it cannot be started.
 int RunChild(const std::vector<std::string>& argv, const std::string& stdout_path,
              const std::string& stderr_path);

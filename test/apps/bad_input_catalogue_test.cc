@@ -410,6 +410,28 @@ TEST(BadInputCatalogue, InterruptedSimulatorLeavesTheEarlierRunWhole) {
   EXPECT_NE(ReadAll(run + "/depth.txt"), earlier);
 }
 
+// SIGTERM to slam_benchmark while a cell runs: the cell's process gets it too (no orphan
+// simulator writing on), and no partial run is left in place of the cached one.
+TEST(BadInputCatalogue, InterruptedBenchmarkStopsItsChild) {
+  if (!fs::exists(kBin + "/slam_benchmark")) GTEST_SKIP() << "tools not built in " << kBin;
+  const std::string dir = testing::MakeTempDir("bench-int");
+  fs::create_directories(dir + "/datasets");
+  WriteAll(dir + "/datasets/suite.yaml",
+           "runs:\n  - {name: long, scenario: corridor_loop, seed: 5, args: [--duration, '60'], "
+           "modes: [odometry]}\n");
+  const std::string child = "\"[t]ofslam_simulate.*" + dir + "\"";  // [t]: not this shell
+  const Outcome o = RunCommand(
+      "bash -c '" + kBin + "/slam_benchmark --suite " + dir + "/datasets/suite.yaml --runs-dir " +
+      dir + "/runs --out " + dir + "/out & p=$!; for i in $(seq 400); do pgrep -f " + child +
+      " > /dev/null && break; sleep 0.05; done; pgrep -f " + child +
+      " > /dev/null && echo child-started; kill -TERM $p; wait $p; echo rc=$?; sleep 1; pgrep -f " +
+      child + " > /dev/null && echo child-alive || echo child-gone'");
+  EXPECT_NE(o.output.find("child-started"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("rc=143"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("child-gone"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(dir + "/runs/long")) << "a run appeared although it was interrupted";
+}
+
 // A SIGKILLed recording is a valid run up to its last flushed frame.
 TEST(BadInputCatalogue, KilledRecordingIsAValidRun) {
   if (!fs::exists(kBin + "/slam_live")) GTEST_SKIP() << "tools not built in " << kBin;
