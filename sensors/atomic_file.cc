@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 #include "sensors/interrupt_cleanup.h"
@@ -56,6 +57,11 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     out.flush();
     return static_cast<bool>(out);
   });
+}
+
+std::string ReadFileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 void EnsureDirectory(const std::string& dir) {

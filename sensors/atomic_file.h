@@ -18,6 +18,9 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 // otherwise (and on exceptions). Throws std::runtime_error when the write or rename fails.
 void WriteAtomicWith(const std::string& path, const std::function<bool(const std::string&)>& write);
 
+// The whole content of a file; empty when it cannot be read.
+std::string ReadFileText(const std::string& path);
+
 // Creates a directory (and parents); throws std::runtime_error with the path when it cannot.
 void EnsureDirectory(const std::string& dir);
 

@@ -60,13 +60,6 @@ struct Cell {
   std::vector<StampedPose> trajectory;
 };
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The runs named on the command line ("DIR" or "name=DIR") and those of the suite.
 std::vector<BenchmarkRun> CollectRuns(const BenchmarkOptions& options) {
   std::vector<BenchmarkRun> runs;
@@ -94,7 +87,7 @@ bool RunMrclamCells(const BenchmarkRun& br, const BenchmarkOptions& options,
   const int rc = RunChild({SelfDir() + "/mrclam_benchmark", br.mrclam_dir, "--robot",
                            std::to_string(br.mrclam_robot), "--out", out},
                           out + "/stdout.txt", out + "/stderr.txt");
-  const json report = json::parse(ReadText(out + "/report.json"), nullptr, false);
+  const json report = json::parse(ReadFileText(out + "/report.json"), nullptr, false);
   if (rc != 0 || report.is_discarded() || !report.contains("modes")) {
     std::fprintf(stderr, "slam_benchmark: %s failed (exit %d, see %s/stderr.txt)\n",
                  br.name.c_str(), rc, out.c_str());
@@ -127,12 +120,12 @@ Cell RunOfflineCell(const BenchmarkRun& br, const std::string& mode,
   if (!config.empty()) argv.insert(argv.end(), {"--config", config});
   const int rc = RunChild(argv, out + "/stdout.txt", out + "/stderr.txt");
   if (rc != 0) {
-    c.error = ReadText(out + "/stderr.txt");
+    c.error = ReadFileText(out + "/stderr.txt");
     std::fprintf(stderr, "slam_benchmark: %s %s failed (exit %d): %s\n", br.name.c_str(),
                  mode.c_str(), rc, c.error.c_str());
     return c;
   }
-  c.report = json::parse(ReadText(out + "/report.json"), nullptr, false);
+  c.report = json::parse(ReadFileText(out + "/report.json"), nullptr, false);
   c.ok = !c.report.is_discarded();
   if (c.ok) c.trajectory = ReadTumFile(out + "/trajectory.tum");
   return c;

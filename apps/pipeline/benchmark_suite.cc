@@ -19,19 +19,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // Runs `make(tmp_dir)` into a temporary folder and moves it into place, unless `dir` already
 // holds a run made by the same recipe.
 bool EnsureRun(const std::string& dir, const std::string& recipe,
                const std::function<bool(const std::string&)>& make) {
   const std::string stamp = (fs::path(dir) / ".recipe").string();
-  if (fs::exists(fs::path(dir) / "depth.txt") && ReadText(stamp) == recipe) return true;
+  if (fs::exists(fs::path(dir) / "depth.txt") && ReadFileText(stamp) == recipe) return true;
   const std::string tmp = dir + ".partial";
   std::error_code ec;
   fs::remove_all(tmp, ec);

@@ -581,8 +581,9 @@ class LiveSession {
     stats["map_snapshots"] = mapping_ ? mapping_->snapshots() : 0;
     stats["wall_s"] = in.wall_s;
     stats["sensor_duration_s"] = in.duration_s;
-    stats["cpu_s"] = CpuSeconds();
-    stats["cpu_percent_of_one_core"] = 100.0 * CpuSeconds() / std::max(1e-9, in.wall_s);
+    const double cpu_s = CpuSeconds();
+    stats["cpu_s"] = cpu_s;
+    stats["cpu_percent_of_one_core"] = 100.0 * cpu_s / std::max(1e-9, in.wall_s);
     stats["interrupted"] = stopping_;
     stats["source_errors"] = source_errors_;
     for (const auto& [key, value] : inputs.items()) stats[key] = value;
