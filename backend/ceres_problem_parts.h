@@ -1,6 +1,7 @@
 // The pieces every Ceres problem of the backend builds from (the sliding window and the global
-// keyframe graph): a pose as translation + quaternion parameter blocks, the configured robust
-// loss, a diagonal information matrix, and the problem options. Backend-internal: only the .cc
+// keyframe graph): a pose as translation + quaternion parameter blocks, the odometry factor with
+// or without its calibration offsets, the configured robust loss, a diagonal information matrix,
+// and the problem options. Backend-internal: only the .cc
 // files that define problems include it.
 #pragma once
 
@@ -10,7 +11,9 @@
 #include <Eigen/Geometry>
 
 #include "backend/estimator_config.h"  // RobustLossConfig
-#include "sensors/geometry.h"          // Matrix6d, Vector6d
+#include "backend/pose_factors.h"
+#include "sensors/geometry.h"      // Matrix6d, Vector6d
+#include "sensors/measurements.h"  // RelativePoseMeasurement
 
 namespace tofslam::backend {
 
@@ -31,6 +34,41 @@ struct PoseBlock {
     return T;
   }
 };
+
+// The odometry calibration offsets c a problem estimates (CalibratedOdometryFactor), in units of
+// their prior sigmas; their N(0, I) prior is added with the first odometry that carries them.
+struct OdometryCalibrationBlock {
+  double c[3] = {0, 0, 0};
+  bool in_problem = false;
+};
+
+// The odometry factor from keyframe a to b: with c estimated when `calibration` is given and the
+// measurement carries calibration Jacobians, else with the measurement's total information.
+inline void AddOdometryFactor(ceres::Problem* problem, const RelativePoseMeasurement& odometry,
+                              PoseBlock* a, PoseBlock* b, OdometryCalibrationBlock* calibration) {
+  if (calibration == nullptr || !odometry.HasCalibration()) {
+    problem->AddResidualBlock(RelativePoseFactor::Create(odometry.T_a_b, odometry.information),
+                              nullptr, a->t, a->q, b->t, b->q);
+    return;
+  }
+  if (!calibration->in_problem) {
+    problem->AddResidualBlock(CalibrationPriorFactor::Create(), nullptr, calibration->c);
+    calibration->in_problem = true;
+  }
+  problem->AddResidualBlock(
+      CalibratedOdometryFactor::Create(odometry.T_a_b, odometry.information_given_calibration,
+                                       odometry.calibration_jacobian),
+      nullptr, a->t, a->q, b->t, b->q, calibration->c);
+}
+
+// The odometry's motion with the current offsets applied, T_a_b Exp(G c) (an initial guess).
+inline Eigen::Isometry3d CorrectedOdometry(const RelativePoseMeasurement& odometry,
+                                           const OdometryCalibrationBlock* calibration) {
+  if (calibration == nullptr || !calibration->in_problem) return odometry.T_a_b;
+  const Vector6d d =
+      odometry.calibration_jacobian * Eigen::Map<const Eigen::Vector3d>(calibration->c);
+  return odometry.T_a_b * ExpSE3(d);
+}
 
 // nullptr (squared loss) unless the config names huber or cauchy; the problem owns the loss.
 inline ceres::LossFunction* MakeLoss(const RobustLossConfig& c) {

@@ -30,6 +30,9 @@ struct EstimatorStats {
   std::map<std::string, int64_t>
       rejections;                // reason -> count ("landmark_chi2", "landmark_unknown_id", ...)
   std::vector<double> solve_ms;  // one per AddKeyframe
+  // Estimated odometry calibration offsets (steering zero, wheel-radius scale, right/left ratio),
+  // in units of their prior sigmas (sensors/measurements.h); empty when not estimated.
+  std::vector<double> odometry_calibration;
 };
 
 class Estimator {

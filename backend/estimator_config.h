@@ -65,6 +65,11 @@ struct WindowConfig {
   double landmark_init_sigma_m = 1.0;
   double landmark_init_sigma_rad = 1.0;
   RelocalizationConfig relocalization;
+  // Estimate the odometry's calibration offsets (wheel-radius scale, steering zero, right/left
+  // ratio) with the poses, as one error shared by every increment, when the odometry carries
+  // their Jacobians (wheel encoders); off: each increment counts them as its own noise. Also
+  // used by the global keyframe graph.
+  bool estimate_odometry_calibration = true;
   std::string Validate() const;
 };
 

@@ -46,6 +46,7 @@ void VisitFields(V& v, WindowConfig& c) {
   v.Field("landmark_init_sigma_m", c.landmark_init_sigma_m);
   v.Field("landmark_init_sigma_rad", c.landmark_init_sigma_rad);
   v.Section("relocalization", c.relocalization);
+  v.Field("estimate_odometry_calibration", c.estimate_odometry_calibration);
 }
 
 template <class V>

@@ -32,6 +32,7 @@ struct GlobalKeyframeGraph::Impl {
   std::vector<LoopConstraint> loops;
   std::vector<std::unique_ptr<double>> switches;
   std::vector<ceres::ResidualBlockId> landmark_residuals;
+  OdometryCalibrationBlock calibration;  // when window.estimate_odometry_calibration
   EstimatorStats stats;
   int solves = 0;
 
@@ -77,8 +78,8 @@ struct GlobalKeyframeGraph::Impl {
   void AddRelative(const KeyframeMeasurements& m, PoseBlock* prev, PoseBlock* cur) {
     const WindowConfig& wc = options.window;
     if (m.has_odometry) {
-      problem.AddResidualBlock(RelativePoseFactor::Create(m.odometry.T_a_b, m.odometry.information),
-                               nullptr, prev->t, prev->q, cur->t, cur->q);
+      AddOdometryFactor(&problem, m.odometry, prev, cur,
+                        wc.estimate_odometry_calibration ? &calibration : nullptr);
       ++stats.factors["odometry"];
     }
     if (m.has_icp) {
@@ -233,6 +234,11 @@ std::vector<double> GlobalKeyframeGraph::Switches() const {
 
 int GlobalKeyframeGraph::num_keyframes() const { return static_cast<int>(impl_->poses.size()); }
 int GlobalKeyframeGraph::num_solves() const { return impl_->solves; }
-EstimatorStats GlobalKeyframeGraph::Stats() const { return impl_->stats; }
+EstimatorStats GlobalKeyframeGraph::Stats() const {
+  EstimatorStats s = impl_->stats;
+  if (impl_->calibration.in_problem)
+    s.odometry_calibration.assign(impl_->calibration.c, impl_->calibration.c + 3);
+  return s;
+}
 
 }  // namespace tofslam::backend

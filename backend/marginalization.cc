@@ -4,6 +4,7 @@
 #include <ceres/manifold.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -193,13 +194,15 @@ bool MarginalizationPrior::Evaluate(double const* const* parameters, double* res
   return true;
 }
 
-void MarginalizationPrior::ApplyRigidCorrection(const Eigen::Isometry3d& T_new_old) {
+void MarginalizationPrior::ApplyRigidCorrection(const Eigen::Isometry3d& T_new_old,
+                                                const std::vector<const double*>& unmoved) {
   const Eigen::Matrix3d R = T_new_old.linear();
   const Eigen::Quaterniond q_c(R);
   for (size_t i = 0; i < blocks_.size(); ++i) {
     // Translations: dx_new = R dx_old. Orientations: vec(q q0⁻¹) is rotated by R as well.
     // Other blocks (not positions or orientations) do not move with the world.
     if (!quaternion_[i] && ambient_sizes_[i] != 3) continue;
+    if (std::find(unmoved.begin(), unmoved.end(), blocks_[i]) != unmoved.end()) continue;
     J_.middleCols<3>(offsets_[i]) = J_.middleCols<3>(offsets_[i]) * R.transpose();
     if (quaternion_[i]) {
       const Eigen::Quaterniond q0(x0_[i][3], x0_[i][0], x0_[i][1], x0_[i][2]);

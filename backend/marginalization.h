@@ -60,9 +60,10 @@ class MarginalizationPrior : public ceres::CostFunction {
   const std::vector<double*>& blocks() const { return blocks_; }
   // Re-expresses the prior after every block it constrains was moved rigidly in the world frame
   // (x_new = T_new_old x_old; quaternion blocks are world orientations, Euclidean 3-blocks world
-  // translations, other blocks do not move): x0 moves the same way and J is rotated so that
-  // J dx is unchanged.
-  void ApplyRigidCorrection(const Eigen::Isometry3d& T_new_old);
+  // translations unless listed in `unmoved` (calibration offsets), other blocks do not move): x0
+  // moves the same way and J is rotated so that J dx is unchanged.
+  void ApplyRigidCorrection(const Eigen::Isometry3d& T_new_old,
+                            const std::vector<const double*>& unmoved = {});
 
  private:
   std::vector<double*> blocks_;

@@ -51,6 +51,51 @@ struct RelativePoseFactor {
   const Matrix6d sqrt_info;
 };
 
+// Odometry whose calibration offsets c are estimated with the poses (c: one block per problem,
+// in units of their prior sigmas, sensors/measurements.h): the measurement corrected to first
+// order, T_ab = T_ab_meas Exp(G c), gives
+//   e = Log(T_ab_meas^-1 T_ab_pred) - G c        (b's tangent, as RelativePoseFactor)
+// whitened by the information of the odometry's random part alone: the offsets are then one
+// error shared by all increments instead of fresh noise in each.
+struct CalibratedOdometryFactor {
+  CalibratedOdometryFactor(const Eigen::Isometry3d& T_a_b, const Matrix6d& sqrt_information,
+                           const Eigen::Matrix<double, 6, 3>& calibration_jacobian)
+      : relative(T_a_b, sqrt_information), G(calibration_jacobian) {}
+
+  template <typename T>
+  bool operator()(const T* ta, const T* qa, const T* tb, const T* qb, const T* c,
+                  T* residual) const {
+    Eigen::Matrix<T, 6, 1> e;
+    relative(ta, qa, tb, qb, e.data());  // sqrt_info * e_pose
+    Eigen::Map<const Eigen::Matrix<T, 3, 1>> offsets(c);
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residual);
+    r = e - (relative.sqrt_info * G).template cast<T>() * offsets;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_a_b, const Matrix6d& information,
+                                     const Eigen::Matrix<double, 6, 3>& calibration_jacobian) {
+    return new ceres::AutoDiffCostFunction<CalibratedOdometryFactor, 6, 3, 4, 3, 4, 3>(
+        new CalibratedOdometryFactor(T_a_b, SqrtInformation(information), calibration_jacobian));
+  }
+
+  const RelativePoseFactor relative;
+  const Eigen::Matrix<double, 6, 3> G;
+};
+
+// The calibration offsets' prior c ~ N(0, I) (they are in units of their prior sigmas).
+struct CalibrationPriorFactor {
+  template <typename T>
+  bool operator()(const T* c, T* residual) const {
+    for (int i = 0; i < 3; ++i) residual[i] = c[i];
+    return true;
+  }
+  static ceres::CostFunction* Create() {
+    return new ceres::AutoDiffCostFunction<CalibrationPriorFactor, 3, 3>(
+        new CalibrationPriorFactor());
+  }
+};
+
 // Absolute prior on a pose: e ≈ Log(T_world_base_prior^-1 T_world_base), base tangent.
 struct PosePriorFactor {
   PosePriorFactor(const Eigen::Isometry3d& T_world_base, const Matrix6d& sqrt_information)

@@ -46,8 +46,13 @@ struct SlidingWindowSmoother::Impl {
   std::map<std::string, int> consecutive_rejections;
   // Landmark residuals with their gate (for the batch's outlier removal).
   std::vector<std::pair<ceres::ResidualBlockId, std::string>> landmark_residuals;
+  OdometryCalibrationBlock calibration;  // estimated when window.estimate_odometry_calibration
   RejectionStreak streak;  // known-tag fixes rejected since the last one that passed its gate
   bool lost = false;       // a keyframe had no relative measurement and no absolute fix came since
+
+  OdometryCalibrationBlock* Calibration() {
+    return options.window.estimate_odometry_calibration ? &calibration : nullptr;
+  }
 
   void AddPoseBlocks(PoseVar* v) {
     problem.AddParameterBlock(v->t, 3);
@@ -272,16 +277,14 @@ struct SlidingWindowSmoother::Impl {
     } else {
       Eigen::Isometry3d T = prev ? prev->Get() : Eigen::Isometry3d::Identity();
       if (m.has_odometry) {
-        T = T * m.odometry.T_a_b;
+        T = T * CorrectedOdometry(m.odometry, Calibration());
       } else if (m.has_icp) {
         T = T * m.icp.T_a_b;
       }
       v->Set(guess ? *guess : Orthonormalized(T));
       AddPoseBlocks(v.get());
       if (prev != nullptr && m.has_odometry) {
-        problem.AddResidualBlock(
-            RelativePoseFactor::Create(m.odometry.T_a_b, m.odometry.information), nullptr, prev->t,
-            prev->q, v->t, v->q);
+        AddOdometryFactor(&problem, m.odometry, prev, v.get(), Calibration());
         ++stats.factors["odometry"];
       }
       if (prev != nullptr && m.has_icp) {
@@ -436,7 +439,12 @@ void SlidingWindowSmoother::Finish() {
   for (const auto& v : impl_->window) impl_->Finalize(*v);
 }
 
-EstimatorStats SlidingWindowSmoother::Stats() const { return impl_->stats; }
+EstimatorStats SlidingWindowSmoother::Stats() const {
+  EstimatorStats s = impl_->stats;
+  if (impl_->calibration.in_problem)
+    s.odometry_calibration.assign(impl_->calibration.c, impl_->calibration.c + 3);
+  return s;
+}
 
 bool SlidingWindowSmoother::ApplyCorrection(const Eigen::Isometry3d& T_new_old) {
   for (auto& v : impl_->window) v->Set(Orthonormalized(T_new_old * v->Get()));
@@ -446,7 +454,8 @@ bool SlidingWindowSmoother::ApplyCorrection(const Eigen::Isometry3d& T_new_old) 
   for (ceres::ResidualBlockId id : residuals) {
     const ceres::CostFunction* cost = impl_->problem.GetCostFunctionForResidualBlock(id);
     if (auto* prior = dynamic_cast<const MarginalizationPrior*>(cost)) {
-      const_cast<MarginalizationPrior*>(prior)->ApplyRigidCorrection(T_new_old);
+      const_cast<MarginalizationPrior*>(prior)->ApplyRigidCorrection(T_new_old,
+                                                                     {impl_->calibration.c});
     }
   }
   ++impl_->stats.factors["loop_corrections"];

@@ -266,14 +266,28 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
 
 // Slip / odometry-outlier detection (frontend/odometry_consistency.h): where ICP observes well
 // and disagrees, the odometry loses its information; where ICP is blind it is kept.
-Matrix6d KeyframeFrontend::CheckedOdometryInformation(const OdometryIncrement& odo,
-                                                      const KeyframeMeasurements& m,
-                                                      FrameResult* result) {
-  if (!m.has_icp) return RegularizedInverse(odo.covariance);
-  const OdometryConsistencyResult r = CheckOdometryAgainstIcp(
-      odo.T_a_b, odo.covariance, m.icp.T_a_b, m.icp.information, config_.odometry_consistency);
-  if (!r.consistent) Reject("odometry_inconsistent_with_icp", result);
-  return RegularizedInverse(r.odometry_covariance);
+// The calibration offsets' share (J Jᵀ) is taken out again for the estimators that estimate
+// them; a flagged increment (slip) is no evidence about the calibration and keeps no Jacobian.
+RelativePoseMeasurement KeyframeFrontend::CheckedOdometry(const OdometryIncrement& odo,
+                                                          const KeyframeMeasurements& m,
+                                                          FrameResult* result) {
+  RelativePoseMeasurement out;
+  out.T_a_b = odo.T_a_b;
+  out.calibration_jacobian = odo.calibration_jacobian;
+  Matrix6d covariance = odo.covariance;
+  if (m.has_icp) {
+    const OdometryConsistencyResult r = CheckOdometryAgainstIcp(
+        odo.T_a_b, odo.covariance, m.icp.T_a_b, m.icp.information, config_.odometry_consistency);
+    if (!r.consistent) {
+      Reject("odometry_inconsistent_with_icp", result);
+      out.calibration_jacobian.setZero();
+    }
+    covariance = r.odometry_covariance;
+  }
+  out.information = RegularizedInverse(covariance);
+  out.information_given_calibration = RegularizedInverse(
+      covariance - out.calibration_jacobian * out.calibration_jacobian.transpose());
+  return out;
 }
 
 // The first frame is always a keyframe; then on enough motion or time since the last one.
@@ -305,15 +319,14 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   KeyframeMeasurements m;
   m.keyframe_id = next_keyframe_id_++;
   m.stamp = t;
-  if (odo.ok) {
-    m.has_odometry = true;
-    m.odometry.T_a_b = odo.T_a_b;
-  }
   if (tracking.icp) {
     m.has_icp = true;
     m.icp = *tracking.icp;
   }
-  if (odo.ok) m.odometry.information = CheckedOdometryInformation(odo, m, result);
+  if (odo.ok) {
+    m.has_odometry = true;
+    m.odometry = CheckedOdometry(odo, m, result);
+  }
   const ColorImage* rgb = run_.has_rgb ? NearestColor(t) : nullptr;
   Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
   if (rgb && odometry_) {

@@ -200,9 +200,9 @@ class KeyframeFrontend {
                       FrameResult* result);
   Eigen::Isometry3d MotionGuess(const OdometryIncrement& odo, double t) const;
   bool IsKeyframe(const Eigen::Isometry3d& T_kf_frame, double t) const;
-  // Slip detection: the keyframe's odometry information after comparing it with ICP's.
-  Matrix6d CheckedOdometryInformation(const OdometryIncrement& odo, const KeyframeMeasurements& m,
-                                      FrameResult* result);
+  // Slip detection: the keyframe's odometry measurement after comparing it with ICP's.
+  RelativePoseMeasurement CheckedOdometry(const OdometryIncrement& odo,
+                                          const KeyframeMeasurements& m, FrameResult* result);
   void UpdateMotionModel(const Eigen::Isometry3d& T_kf_frame, double t);
   void MakeKeyframe(const DepthFrame& frame, PointCloud cloud, const OdometryIncrement& odo,
                     const Tracking& tracking, FrameResult* result);

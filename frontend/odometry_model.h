@@ -15,15 +15,21 @@ struct OdometryIncrement {
   std::string reason;  // why not ok ("no samples", "t0 before first sample", ...)
   Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();  // T_base(t0)_base(t1)
   Matrix6d covariance = Matrix6d::Zero();                   // in frame base(t1)
+  // First-order effect of the odometry's calibration offsets, one prior sigma per column (wheel
+  // odometry: steering zero, wheel-radius scale, right/left ratio; zero for reported poses):
+  // T_true = T_a_b Exp(calibration_jacobian c), c ~ N(0, I). `covariance` includes J Jᵀ.
+  Eigen::Matrix<double, 6, 3> calibration_jacobian = Eigen::Matrix<double, 6, 3>::Zero();
   double distance_m = 0.0;  // path length of the base origin (absolute, forward + backward)
 };
 
 // The motion from t1 back to t0 given the one from t0 to t1:
-// (T Exp(d))^-1 = Exp(-d) T^-1 = T^-1 Exp(-Ad(T) d), so Sigma' = Ad(T) Sigma Ad(T)^T.
+// (T Exp(d))^-1 = Exp(-d) T^-1 = T^-1 Exp(-Ad(T) d), so Sigma' = Ad(T) Sigma Ad(T)^T and the
+// calibration Jacobian becomes -Ad(T) J.
 inline OdometryIncrement Reversed(OdometryIncrement r) {
   if (!r.ok) return r;
   const Matrix6d Ad = AdjointSE3(r.T_a_b);
   r.covariance = Ad * r.covariance * Ad.transpose();
+  r.calibration_jacobian = -Ad * r.calibration_jacobian;
   r.T_a_b = r.T_a_b.inverse();
   return r;
 }

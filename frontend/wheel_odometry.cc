@@ -193,11 +193,10 @@ WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) cons
     if (i + 1 < samples_.size()) ++i;
     if (i + 1 >= samples_.size() && t < t1) break;  // cannot happen: t1 <= last stamp
   }
-  const Eigen::Vector3d bias_var(
-      config_.steering_offset_sigma_rad * config_.steering_offset_sigma_rad,
-      config_.scale_sigma * config_.scale_sigma,
-      config_.differential_scale_sigma * config_.differential_scale_sigma);
-  P += G * bias_var.asDiagonal() * G.transpose();
+  const Eigen::Vector3d bias_sigma(config_.steering_offset_sigma_rad, config_.scale_sigma,
+                                   config_.differential_scale_sigma);
+  r.calibration_jacobian = G * bias_sigma.asDiagonal();
+  P += r.calibration_jacobian * r.calibration_jacobian.transpose();
   const double fxy = config_.sigma_floor_xy_m * config_.sigma_floor_xy_m;
   const double fyaw = config_.sigma_floor_yaw_rad * config_.sigma_floor_yaw_rad;
   P(0, 0) += fxy;

@@ -52,6 +52,13 @@ struct ColorImage {
 struct RelativePoseMeasurement {
   Eigen::Isometry3d T_a_b = Eigen::Isometry3d::Identity();
   Matrix6d information = Matrix6d::Identity();
+  // Odometry only: the first-order effect of its calibration offsets (constant over a run), one
+  // prior sigma per column: T_true = T_a_b Exp(calibration_jacobian c), c ~ N(0, I).
+  // `information` treats them as noise of this measurement alone; `information_given_calibration`
+  // leaves them out, for estimators that estimate c (the window and the global graph).
+  Eigen::Matrix<double, 6, 3> calibration_jacobian = Eigen::Matrix<double, 6, 3>::Zero();
+  Matrix6d information_given_calibration = Matrix6d::Zero();
+  bool HasCalibration() const { return !calibration_jacobian.isZero(0.0); }
 };
 
 // An AprilTag seen from the ToF camera: T_cam_tag with its 6x6 information (tangent of the tag

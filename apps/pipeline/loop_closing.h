@@ -43,6 +43,8 @@ class LoopClosing {
   bool Finish(StageTimes* times);
   std::map<int64_t, Eigen::Isometry3d> Poses() const { return graph_.Poses(); }
   int accepted() const { return accepted_; }
+  // The graph's odometry calibration offsets in prior sigmas (empty: not estimated).
+  std::vector<double> OdometryCalibration() const { return graph_.Stats().odometry_calibration; }
 
   // Every attempt with its checks; with ground truth (T_world_gtframe, and T_base_gtframe to get
   // the base), each accepted closure's error against the true relative pose and the count of

@@ -32,6 +32,25 @@ double CpuSeconds() {
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+namespace {
+
+// The estimated wheel calibration offsets (window and global graph), in physical units: the
+// estimate is in prior sigmas (sensors/measurements.h). null when nothing estimated them.
+json OdometryCalibrationReport(const std::vector<double>& window, const std::vector<double>& graph,
+                               const frontend::WheelOdometryConfig& w) {
+  auto physical = [&](const std::vector<double>& c) -> json {
+    if (c.size() != 3) return nullptr;
+    return {{"steering_offset_deg", c[0] * w.steering_offset_sigma_rad * 180.0 / M_PI},
+            {"wheel_radius_scale", 1.0 + c[1] * w.scale_sigma},
+            {"right_left_radius_ratio", 1.0 + c[2] * w.differential_scale_sigma},
+            {"in_prior_sigmas", c}};
+  };
+  if (window.empty() && graph.empty()) return nullptr;
+  return {{"window", physical(window)}, {"global_graph", physical(graph)}};
+}
+
+}  // namespace
+
 std::string MeasurementsDigest(const std::vector<KeyframeMeasurements>& measurements) {
   uint64_t h = 1469598103934665603ULL;  // FNV-1a
   auto mix = [&h](const void* data, size_t n) {
@@ -48,7 +67,11 @@ std::string MeasurementsDigest(const std::vector<KeyframeMeasurements>& measurem
   for (const KeyframeMeasurements& m : measurements) {
     mix(&m.keyframe_id, sizeof(m.keyframe_id));
     mix(&m.stamp, sizeof(m.stamp));
-    if (m.has_odometry) mix_pose(m.odometry.T_a_b, m.odometry.information);
+    if (m.has_odometry) {
+      mix_pose(m.odometry.T_a_b, m.odometry.information);
+      mix(m.odometry.calibration_jacobian.data(), sizeof(double) * 18);
+      mix(m.odometry.information_given_calibration.data(), sizeof(double) * 36);
+    }
     if (m.has_icp) mix_pose(m.icp.T_a_b, m.icp.information);
     for (const LandmarkObservation& o : m.landmarks) {
       mix(&o.tag_id, sizeof(o.tag_id));
@@ -121,6 +144,11 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
   report["solve_ms_p95"] = StageTimes::Percentile(es.solve_ms, 0.95);
   report["icp"] = {{"runs", pipeline.counters().icp_runs},
                    {"accepted", pipeline.counters().icp_converged}};
+  report["odometry_calibration"] = OdometryCalibrationReport(
+      es.odometry_calibration,
+      pipeline.loop_closing() ? pipeline.loop_closing()->OdometryCalibration()
+                              : std::vector<double>{},
+      config.wheel_odometry);
   report["batch"] = in.batch;
   report["measurements_digest"] = MeasurementsDigest(pipeline.measurements());
   report["loop_closure"] = pipeline.loop_closing() ? pipeline.loop_closing()->Report(

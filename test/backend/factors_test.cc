@@ -91,6 +91,37 @@ TEST(Factors, RelativePoseZeroAtTruthMatchesNumericAndTangent) {
   ExpectJacobiansMatchNumeric(*f, moved);
 }
 
+TEST(Factors, CalibratedOdometryZeroAtTruthMatchesNumeric) {
+  std::mt19937 rng(13);
+  const Eigen::Isometry3d Ta = RandomPose(rng), T_meas = RandomPose(rng, 0.3);
+  Eigen::Matrix<double, 6, 3> G;
+  G.setRandom();
+  G *= 0.02;
+  const Eigen::Vector3d c(0.8, -1.2, 0.4);
+  // The true motion is the measurement bent by the offsets: T_b = T_a T_meas Exp(G c).
+  const Eigen::Isometry3d Tb = Ta * T_meas * ExpSE3(G * c);
+  Matrix6d info = 25.0 * Matrix6d::Identity();
+  info(1, 5) = info(5, 1) = 2.0;
+  std::unique_ptr<ceres::CostFunction> f(CalibratedOdometryFactor::Create(T_meas, info, G));
+  const Block offsets = {{c.x(), c.y(), c.z()}}, no_offsets = {{0.0, 0.0, 0.0}};
+  std::vector<Block> truth = {T(Ta), Q(Ta), T(Tb), Q(Tb), offsets};
+  // First order in G c (about 0.03 here): the residual left is second order.
+  EXPECT_LT(Residual(*f, truth).norm(), 5e-3);
+  std::vector<Block> uncorrected = {T(Ta), Q(Ta), T(Tb), Q(Tb), no_offsets};
+  EXPECT_GT(Residual(*f, uncorrected).norm(), 0.1);
+  // With no offsets it is the relative-pose factor.
+  std::unique_ptr<ceres::CostFunction> plain(RelativePoseFactor::Create(T_meas, info));
+  const Eigen::Isometry3d Tb0 = Ta * T_meas * ExpSE3(Vector6d::Constant(0.01));
+  std::vector<Block> with_c = {T(Ta), Q(Ta), T(Tb0), Q(Tb0), no_offsets};
+  std::vector<Block> without_c = {T(Ta), Q(Ta), T(Tb0), Q(Tb0)};
+  EXPECT_LT((Residual(*f, with_c) - Residual(*plain, without_c)).norm(), 1e-12);
+  ExpectJacobiansMatchNumeric(*f, truth);
+  std::unique_ptr<ceres::CostFunction> prior(CalibrationPriorFactor::Create());
+  std::vector<Block> c_only = {offsets};
+  EXPECT_NEAR(Residual(*prior, c_only).norm(), c.norm(), 1e-15);
+  ExpectJacobiansMatchNumeric(*prior, c_only);
+}
+
 TEST(Factors, PosePriorAndPlanar) {
   std::mt19937 rng(4);
   const Eigen::Isometry3d X = RandomPose(rng);
@@ -211,6 +242,30 @@ TEST(Marginalization, PriorJacobianAndSchurComplement) {
 
 // A Euclidean 4-vector (no manifold) is not a quaternion: the prior is linear in it, with the
 // Schur complement as information. (The block kind comes from the manifold, not the size.)
+// A rigid world correction moves the prior with its pose blocks (same residual after the move)
+// and leaves a block listed as unmoved (calibration offsets, a 3-vector like a translation) alone.
+TEST(Marginalization, RigidCorrectionMovesPosesNotCalibration) {
+  std::mt19937 rng(21);
+  const Eigen::Isometry3d X = RandomPose(rng), T_new_old = RandomPose(rng);
+  Block t = T(X), q = Q(X), c = {{0.3, -0.5, 0.1}};
+  Eigen::MatrixXd J = Eigen::MatrixXd::Random(9, 9);
+  const Eigen::VectorXd r0 = Eigen::VectorXd::Random(9);
+  MarginalizationPrior moved({t.v.data(), q.v.data(), c.v.data()}, {3, 4, 3}, {false, true, false},
+                             {0, 3, 6}, J, r0);
+  MarginalizationPrior naive({t.v.data(), q.v.data(), c.v.data()}, {3, 4, 3}, {false, true, false},
+                             {0, 3, 6}, J, r0);
+  // Evaluate away from the linearization point, then move the poses by the correction.
+  const Eigen::Isometry3d Y = X * ExpSE3(Vector6d::Constant(0.05));
+  const Block c1 = {{0.4, -0.45, 0.0}};
+  std::vector<Block> before = {T(Y), Q(Y), c1};
+  std::vector<Block> after = {T(T_new_old * Y), Q(T_new_old * Y), c1};
+  const Eigen::VectorXd r_before = Residual(moved, before);
+  moved.ApplyRigidCorrection(T_new_old, {c.v.data()});
+  naive.ApplyRigidCorrection(T_new_old);
+  EXPECT_LT((Residual(moved, after) - r_before).norm(), 1e-9);
+  EXPECT_GT((Residual(naive, after) - r_before).norm(), 1e-3);  // c moved as if a position
+}
+
 TEST(Marginalization, EuclideanFourVectorBlockIsAdditive) {
   ceres::Problem problem;
   Eigen::Vector4d a(0.1, -0.2, 0.3, 0.9), c(1.0, 2.0, -1.0, 0.5);

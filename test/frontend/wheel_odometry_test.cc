@@ -279,6 +279,47 @@ TEST(WheelOdometry, SystematicCalibrationTermsMatchMonteCarlo) {
   }
 }
 
+// The calibration Jacobian (one prior sigma per column) predicts, to first order, the motion a
+// robot with those offsets reports, forwards and backwards.
+TEST(WheelOdometry, CalibrationJacobianPredictsTheOffsetRobot) {
+  for (const bool ackermann : {false, true}) {
+    WheelParameters p = ackermann ? AckParams() : DiffParams();
+    p.ticks_per_revolution = 2.0 * M_PI * 1e7;
+    WheelOdometryConfig cfg;
+    cfg.steering_offset_sigma_rad = ackermann ? 0.01 : 0.0;
+    cfg.scale_sigma = 0.02;
+    cfg.differential_scale_sigma = ackermann ? 0.0 : 0.01;
+    const int n = 40;
+    const double dl = 0.02, dr = 0.023, delta = 0.2;
+    auto run = [&](const Eigen::Vector3d& c, bool backwards) {
+      const double b = c(0) * cfg.steering_offset_sigma_rad, sc = c(1) * cfg.scale_sigma,
+                   e = c(2) * cfg.differential_scale_sigma;
+      WheelOdometry odo(p, cfg);
+      for (int k = 0; k <= n; ++k) {
+        EncoderSample s;
+        s.stamp = k * 0.1;
+        s.left_ticks = std::llround(k * dl * (1 + sc - 0.5 * e) / p.MetresPerTickLeft());
+        s.right_ticks = std::llround(k * dr * (1 + sc + 0.5 * e) / p.MetresPerTickRight());
+        s.has_steering = ackermann;
+        s.steering_rad = delta + b;
+        odo.AddSample(s);
+      }
+      return backwards ? odo.Integrate(n * 0.1, 0.0) : odo.Integrate(0.0, n * 0.1);
+    };
+    for (const bool backwards : {false, true}) {
+      const auto nominal = run(Eigen::Vector3d::Zero(), backwards);
+      ASSERT_TRUE(nominal.ok);
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d c = 0.5 * Eigen::Vector3d::Unit(k);
+        const Vector6d actual = LogSE3(nominal.T_a_b.inverse() * run(c, backwards).T_a_b);
+        const Vector6d predicted = nominal.calibration_jacobian * c;
+        EXPECT_LT((actual - predicted).norm(), 0.03 * actual.norm() + 1e-9)
+            << "ackermann " << ackermann << " backwards " << backwards << " offset " << k;
+      }
+    }
+  }
+}
+
 TEST(WheelOdometry, BadInputGivesReasonsNotCrashes) {
   WheelOdometry empty(DiffParams());
   EXPECT_FALSE(empty.Integrate(0, 1).ok);

@@ -193,9 +193,11 @@ def make_run():
     return RUN
 
 
-def slam_ate(run, out):
-    subprocess.run([BIN + '/slam_offline', run, '--out', out, '--set', 'window.max_solve_time_s=100'],
-                   check=True, capture_output=True, timeout=600)
+def slam_ate(run, out, *sets):
+    args = [BIN + '/slam_offline', run, '--out', out, '--set', 'window.max_solve_time_s=100']
+    for s in sets:
+        args += ['--set', s]
+    subprocess.run(args, check=True, capture_output=True, timeout=600)
     with open(os.path.join(out, 'report.json')) as f:
         return json.load(f)['ate_rmse_m']
 
@@ -372,7 +374,8 @@ class RosbagImportTest(unittest.TestCase):
 
     def test_odometry_messages_instead_of_ticks(self):
         """nav_msgs/Odometry (the ticks' wheel odometry as poses) -> odometry_increments.txt: the
-        same poses, and slam_offline within 10 % of the ticks run's ATE."""
+        same poses, and slam_offline within 10 % of the ticks run's ATE (both without estimating
+        the wheel calibration, which only ticks can: reported poses carry no wheel model)."""
         bag = write_bag(RUN, os.path.join(TMP, 'odom.bag'), odometry='zero')
         dst = os.path.join(TMP, 'import-odom')
         r = run_import(bag, dst)
@@ -393,7 +396,8 @@ class RosbagImportTest(unittest.TestCase):
             self.assertEqual(row[0], t)
             self.assertAlmostEqual(x, wx, delta=1e-9)
             self.assertAlmostEqual(y, wy, delta=1e-9)
-        ticks_ate = slam_ate(RUN, os.path.join(TMP, 'slam-ticks'))
+        ticks_ate = slam_ate(RUN, os.path.join(TMP, 'slam-ticks'),
+                             'window.estimate_odometry_calibration=false')
         odom_ate = slam_ate(dst, os.path.join(TMP, 'slam-odom'))
         print('ATE ticks %.4f m, Odometry messages %.4f m' % (ticks_ate, odom_ate))
         self.assertLessEqual(odom_ate, 1.1 * ticks_ate)
