@@ -1,8 +1,7 @@
 // The pieces every Ceres problem of the backend builds from (the sliding window and the global
 // keyframe graph): a pose as translation + quaternion parameter blocks, the odometry factor with
 // or without its calibration offsets, the configured robust loss, a diagonal information matrix,
-// and the problem options. Backend-internal: only the .cc
-// files that define problems include it.
+// and the problem options. Backend-internal: only the .cc files that define problems include it.
 #pragma once
 
 #include <ceres/loss_function.h>
