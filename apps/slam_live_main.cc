@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
         }
         if (!o.landmarks) o.landmarks = run->landmarks();
         o.groundtruth = run->groundtruth();
+        if (!run->depth().empty()) o.first_depth_stamp = run->depth().front().stamp;
         o.run_name = run->config().name;
         runs.push_back(run);  // the replay source reads from it until the end
         o.sources.push_back(std::make_unique<tofslam::ReplaySource>(*run, rate));

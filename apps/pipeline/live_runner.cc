@@ -16,6 +16,7 @@
 #include <mutex>
 #include <thread>
 
+#include "apps/pipeline/initial_pose.h"
 #include "apps/pipeline/output_set.h"
 #include "apps/pipeline/slam_outputs.h"
 #include "apps/pipeline/slam_pipeline.h"
@@ -320,7 +321,7 @@ json EncoderStreamReport(const std::vector<std::unique_ptr<Source>>& sources) {
 }
 
 // The --config file, --set overrides and --mode; the initial pose from the ground truth when
-// the replay has one (at its first pose).
+// the replay has one (at its first depth frame, as slam_offline does).
 PipelineConfig LiveConfig(const LiveOptions& options) {
   PipelineConfig config;
   if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
@@ -328,12 +329,11 @@ PipelineConfig LiveConfig(const LiveOptions& options) {
   if (!options.mode.empty()) config.mode = options.mode;
   const std::vector<StampedPose>& gt = options.groundtruth;
   if (config.initial_pose_from_groundtruth && !gt.empty() && !config.estimator.has_initial_pose) {
-    config.estimator.has_initial_pose = true;
-    const Eigen::Isometry3d T_gt_base =
-        options.run_config.groundtruth_frame == GroundTruthFrame::kCamera
-            ? options.run_config.T_base_cam.inverse()
-            : Eigen::Isometry3d::Identity();
-    config.estimator.T_world_base_initial = gt.front().pose * T_gt_base;
+    if (const auto T0 = InitialPoseFromGroundTruth(
+            gt, options.run_config, options.first_depth_stamp.value_or(gt.front().stamp))) {
+      config.estimator.has_initial_pose = true;
+      config.estimator.T_world_base_initial = *T0;
+    }
   }
   return config;
 }

@@ -26,7 +26,8 @@ struct LiveOptions {
   std::vector<std::unique_ptr<Source>> sources;  // already opened
   RunConfig run_config;                          // calibration of the sensors
   std::optional<LandmarkMap> landmarks;
-  std::vector<StampedPose> groundtruth;  // for the report, when known (replay)
+  std::vector<StampedPose> groundtruth;     // for the report, when known (replay)
+  std::optional<double> first_depth_stamp;  // replay: where the initial pose is taken
   std::string run_name = "live";
   std::string out_dir = "out_live";
   std::string config_path;             // pipeline YAML

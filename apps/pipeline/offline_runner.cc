@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "apps/pipeline/depth_prefetcher.h"
+#include "apps/pipeline/initial_pose.h"
 #include "apps/pipeline/output_set.h"
 #include "apps/pipeline/slam_outputs.h"
 #include "apps/pipeline/slam_pipeline.h"
@@ -21,13 +22,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 namespace {
-
-// Ground truth of the frame the trajectory describes, interpolated at a stamp.
-bool InterpolateGroundTruth(const std::vector<StampedPose>& gt, double t, Eigen::Isometry3d* T) {
-  if (gt.empty() || t < gt.front().stamp - 0.05 || t > gt.back().stamp + 0.05) return false;
-  *T = PoseAtStamp(gt, t);
-  return true;
-}
 
 class Progress {
  public:
@@ -75,16 +69,11 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   if (!options.build_map) config.build_map = false;
   const std::vector<StampedPose>& gt = run.groundtruth();
   const double t0 = run.StartStamp();
-  if (config.initial_pose_from_groundtruth && !gt.empty() && !config.estimator.has_initial_pose) {
-    Eigen::Isometry3d T_world_gt;
-    if (InterpolateGroundTruth(gt, run.depth().empty() ? t0 : run.depth().front().stamp,
-                               &T_world_gt)) {
+  if (config.initial_pose_from_groundtruth && !config.estimator.has_initial_pose) {
+    if (const auto T0 = InitialPoseFromGroundTruth(
+            gt, run.config(), run.depth().empty() ? t0 : run.depth().front().stamp)) {
       config.estimator.has_initial_pose = true;
-      const Eigen::Isometry3d T_gt_base =
-          run.config().groundtruth_frame == GroundTruthFrame::kCamera
-              ? run.config().T_base_cam.inverse()
-              : Eigen::Isometry3d::Identity();
-      config.estimator.T_world_base_initial = T_world_gt * T_gt_base;
+      config.estimator.T_world_base_initial = *T0;
     }
   }
   SlamPipeline pipeline(run.config(), run.landmarks(), config);
