@@ -26,7 +26,7 @@ Eigen::Matrix3d WorldCovariance(const Eigen::Matrix3d& base_cov, double yaw) {
 }  // namespace
 
 KalmanFilter::KalmanFilter(const EstimatorOptions& options)
-    : options_(options), streak_(options.kf.relocalization) {}
+    : options_(options), gate_(options.kf.gate_reopen_after), streak_(options.kf.relocalization) {}
 
 Eigen::Isometry3d KalmanFilter::LatestPose() const { return Se2ToSe3(x_); }
 
@@ -38,23 +38,13 @@ bool KalmanFilter::Update(const Eigen::Matrix<double, M, 1>& y,
   Eigen::Matrix<double, M, M> S = H * Pa_ * H.transpose() + R;
   const double chi2 = y.dot(S.ldlt().solve(y));
   if (passed) *passed = chi2 <= gate_chi2;
-  int& run = consecutive_rejections_[kind];
-  if (!std::isfinite(chi2)) {
-    ++stats_.rejections[kind + "_invalid"];
-    return false;
-  }
-  if (chi2 > gate_chi2) {
-    if (run < options_.kf.gate_reopen_after) {
-      ++run;
-      ++stats_.rejections[kind + "_chi2"];
-      return false;
-    }
+  const GateDecision decision = gate_.Decide(chi2, gate_chi2, kind, &stats_.rejections);
+  if (decision == GateDecision::kReject) return false;
+  if (decision == GateDecision::kReopen) {
     // Re-acceptance after a run of rejections: S is inflated to S * chi2 / gate, which is the same
     // as a measurement noise R' = a R + (a - 1) H P H^T >= R, so the correction is a gentle pull.
     S *= chi2 / gate_chi2;
-    ++stats_.rejections[kind + "_gate_reopened"];
   }
-  run = 0;
   // Standard EKF update (Joseph form for symmetry): K = P H^T S^-1.
   const Eigen::Matrix<double, 6, M> K = Pa_ * H.transpose() * S.inverse();
   xa_ += K * y;
@@ -128,7 +118,7 @@ void KalmanFilter::UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
   Pa_.topRightCorner<3, 3>().setZero();
   Pa_.bottomLeftCorner<3, 3>().setZero();
   streak_.Clear();
-  consecutive_rejections_.clear();
+  gate_.Reset();
   ++stats_.factors["relocalization"];
 }
 

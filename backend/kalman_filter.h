@@ -17,6 +17,7 @@
 
 #include "backend/estimator.h"
 #include "backend/relocalization.h"
+#include "backend/reopening_gate.h"
 
 namespace tofslam::backend {
 
@@ -59,7 +60,7 @@ class KalmanFilter : public Estimator {
   Eigen::Matrix3d P_ = Eigen::Matrix3d::Identity();
   Vector6 xa_ = Vector6::Zero();  // augmented state during one keyframe
   Matrix6 Pa_ = Matrix6::Identity();
-  std::map<std::string, int> consecutive_rejections_;
+  ReopeningGate gate_;
   RejectionStreak streak_;
   std::map<int64_t, Eigen::Isometry3d> poses_;
   std::vector<FinalizedKeyframe> pending_;

@@ -18,6 +18,7 @@
 #include "backend/measurement_models.h"
 #include "backend/pose_factors.h"
 #include "backend/relocalization.h"
+#include "backend/reopening_gate.h"
 
 namespace tofslam::backend {
 namespace {
@@ -32,7 +33,10 @@ struct PoseVar : PoseBlock {
 
 struct SlidingWindowSmoother::Impl {
   explicit Impl(const EstimatorOptions& o)
-      : options(o), problem(ProblemOptions()), streak(o.window.relocalization) {}
+      : options(o),
+        problem(ProblemOptions()),
+        reopening_gate(o.window.gate_reopen_after),
+        streak(o.window.relocalization) {}
 
   EstimatorOptions options;
   ceres::EigenQuaternionManifold quaternion_manifold;
@@ -43,7 +47,7 @@ struct SlidingWindowSmoother::Impl {
   std::map<int64_t, bool> reported;
   std::vector<FinalizedKeyframe> pending;
   EstimatorStats stats;
-  std::map<std::string, int> consecutive_rejections;
+  ReopeningGate reopening_gate;  // the landmark and range-bearing gates
   // Landmark residuals with their gate (for the batch's outlier removal).
   std::vector<std::pair<ceres::ResidualBlockId, std::string>> landmark_residuals;
   OdometryCalibrationBlock calibration;  // estimated when window.estimate_odometry_calibration
@@ -90,22 +94,10 @@ struct SlidingWindowSmoother::Impl {
     return r.dot(S.ldlt().solve(r));
   }
 
-  // Gate decision with lock-out protection: after gate_reopen_after consecutive rejections of a
-  // kind, the next observation is accepted (its robust loss still bounds its pull).
-  bool Accept(double chi2, double gate, const std::string& kind) {
-    int& run = consecutive_rejections[kind];
-    if (chi2 <= gate) {
-      run = 0;
-      return true;
-    }
-    if (run >= options.window.gate_reopen_after && std::isfinite(chi2)) {
-      run = 0;
-      ++stats.rejections[kind + "_gate_reopened"];
-      return true;
-    }
-    ++run;
-    ++stats.rejections[kind + "_chi2"];
-    return false;
+  // Gate decision with lock-out protection (backend/reopening_gate.h): after gate_reopen_after
+  // consecutive rejections of a kind, the next observation is accepted.
+  bool Accept(double chi2, double gate_chi2, const std::string& kind) {
+    return reopening_gate.Decide(chi2, gate_chi2, kind, &stats.rejections) != GateDecision::kReject;
   }
 
   void AddLandmarks(const KeyframeMeasurements& m, PoseVar* pose, bool gate) {
@@ -253,7 +245,7 @@ struct SlidingWindowSmoother::Impl {
       ++stats.factors["landmark"];
     }
     streak.Clear();
-    consecutive_rejections.clear();
+    reopening_gate.Reset();
     lost = false;
     ++stats.factors["relocalization"];
   }
