@@ -1,15 +1,21 @@
 #include "frontend/camera_projection.h"
 
+#include <cmath>
+
 namespace tofslam::frontend {
 
-Eigen::Vector2d DistortNormalized(const CameraIntrinsics& k, const Eigen::Vector2d& xy) {
-  const auto& d = k.distortion;
+Eigen::Vector2d DistortCoordinates(const std::array<double, 5>& d, const Eigen::Vector2d& xy) {
   const double x = xy.x(), y = xy.y();
   const double r2 = x * x + y * y;
   const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
   const double xd = x * radial + 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x);
   const double yd = y * radial + d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y;
-  return {k.fx_px * xd + k.cx_px, k.fy_px * yd + k.cy_px};
+  return {xd, yd};
+}
+
+Eigen::Vector2d DistortNormalized(const CameraIntrinsics& k, const Eigen::Vector2d& xy) {
+  const Eigen::Vector2d d = k.HasDistortion() ? DistortCoordinates(k.distortion, xy) : xy;
+  return {k.fx_px * d.x() + k.cx_px, k.fy_px * d.y() + k.cy_px};
 }
 
 bool ProjectPoint(const CameraIntrinsics& k, const Eigen::Vector3d& p_cam, Eigen::Vector2d* px) {
@@ -18,25 +24,32 @@ bool ProjectPoint(const CameraIntrinsics& k, const Eigen::Vector3d& p_cam, Eigen
   return true;
 }
 
-Eigen::Vector2d UndistortPixel(const CameraIntrinsics& k, const Eigen::Vector2d& px) {
-  const Eigen::Vector2d xd((px.x() - k.cx_px) / k.fx_px, (px.y() - k.cy_px) / k.fy_px);
-  if (!k.HasDistortion()) return xd;
-  const auto& d = k.distortion;
-  Eigen::Vector2d xy = xd;
-  // The same fixed-point scheme as cv::undistortPoints, with more iterations.
-  for (int it = 0; it < 30; ++it) {
+bool UndistortCoordinates(const std::array<double, 5>& d, const Eigen::Vector2d& distorted,
+                          Eigen::Vector2d* undistorted) {
+  constexpr int kMaxIterations = 50;
+  constexpr double kStepSquared = 1e-24, kMaxResidual = 1e-6;
+  Eigen::Vector2d xy = distorted;
+  for (int it = 0; it < kMaxIterations; ++it) {
     const double x = xy.x(), y = xy.y();
     const double r2 = x * x + y * y;
     const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+    if (!(std::abs(radial) > 1e-6)) break;
     const double dx = 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x);
     const double dy = d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y;
-    const Eigen::Vector2d next((xd.x() - dx) / radial, (xd.y() - dy) / radial);
-    if ((next - xy).squaredNorm() < 1e-24) {
-      xy = next;
-      break;
-    }
+    const Eigen::Vector2d next((distorted.x() - dx) / radial, (distorted.y() - dy) / radial);
+    const bool converged = (next - xy).squaredNorm() < kStepSquared;
     xy = next;
+    if (converged) break;
   }
+  *undistorted = xy;
+  return xy.allFinite() && (DistortCoordinates(d, xy) - distorted).norm() <= kMaxResidual;
+}
+
+Eigen::Vector2d UndistortPixel(const CameraIntrinsics& k, const Eigen::Vector2d& px) {
+  const Eigen::Vector2d xd((px.x() - k.cx_px) / k.fx_px, (px.y() - k.cy_px) / k.fy_px);
+  if (!k.HasDistortion()) return xd;
+  Eigen::Vector2d xy;
+  UndistortCoordinates(k.distortion, xd, &xy);
   return xy;
 }
 

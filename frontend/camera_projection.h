@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 
 #include "sensors/calibration.h"
 
@@ -12,7 +13,15 @@ namespace tofslam::frontend {
 bool ProjectPoint(const CameraIntrinsics& k, const Eigen::Vector3d& p_cam, Eigen::Vector2d* px);
 // Distorted pixel of undistorted normalized coordinates (x/z, y/z).
 Eigen::Vector2d DistortNormalized(const CameraIntrinsics& k, const Eigen::Vector2d& xy);
-// Undistorted normalized coordinates (x/z, y/z) of a (distorted) pixel (fixed-point iteration).
+// The distortion alone, on normalized coordinates (k1 k2 p1 p2 k3).
+Eigen::Vector2d DistortCoordinates(const std::array<double, 5>& d, const Eigen::Vector2d& xy);
+// Its inverse by the fixed-point iteration of cv::undistortPoints (at most 50 steps); false when
+// it does not converge (the result distorts back more than 1e-6 away), as far outside a strongly
+// distorted lens's image.
+bool UndistortCoordinates(const std::array<double, 5>& d, const Eigen::Vector2d& distorted,
+                          Eigen::Vector2d* undistorted);
+// Undistorted normalized coordinates (x/z, y/z) of a (distorted) pixel; the last iterate when
+// UndistortCoordinates does not converge.
 Eigen::Vector2d UndistortPixel(const CameraIntrinsics& k, const Eigen::Vector2d& px);
 
 }  // namespace tofslam::frontend

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "frontend/camera_projection.h"
 #include "frontend/plane_fit.h"
 #include "frontend/window_moments.h"
 
@@ -31,35 +32,6 @@ bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
          a.distortion == b.distortion;
 }
 
-// Distorted normalized coordinates of undistorted (x, y), Brown-Conrady.
-Eigen::Vector2d Distort(const std::array<double, 5>& d, double x, double y) {
-  const double r2 = x * x + y * y;
-  const double radial = 1.0 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
-  const double xd = x * radial + 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x);
-  const double yd = y * radial + d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y;
-  return {xd, yd};
-}
-
-// Inverts Distort by fixed-point iteration (as cv::undistortPoints does), checking the residual.
-bool Undistort(const std::array<double, 5>& d, double xd, double yd, double* x, double* y) {
-  double ux = xd, uy = yd;
-  for (int it = 0; it < 50; ++it) {
-    const double r2 = ux * ux + uy * uy;
-    const double radial = 1.0 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
-    const double dx = 2.0 * d[2] * ux * uy + d[3] * (r2 + 2.0 * ux * ux);
-    const double dy = d[2] * (r2 + 2.0 * uy * uy) + 2.0 * d[3] * ux * uy;
-    if (!(std::abs(radial) > 1e-6)) return false;
-    ux = (xd - dx) / radial;
-    uy = (yd - dy) / radial;
-  }
-  const Eigen::Vector2d back = Distort(d, ux, uy);
-  if (!std::isfinite(ux) || !std::isfinite(uy)) return false;
-  if ((back - Eigen::Vector2d(xd, yd)).norm() > 1e-6) return false;
-  *x = ux;
-  *y = uy;
-  return true;
-}
-
 std::shared_ptr<const RayTable> BuildRayTable(const CameraIntrinsics& K, int decimation,
                                               bool radial) {
   auto table = std::make_shared<RayTable>();
@@ -77,12 +49,11 @@ std::shared_ptr<const RayTable> BuildRayTable(const CameraIntrinsics& K, int dec
     for (int u = 0; u < table->width; ++u) {
       const double xd = (u * decimation + half - K.cx_px) / K.fx_px;
       const double yd = (v * decimation + half - K.cy_px) / K.fy_px;
-      double x = xd, y = yd;
-      bool ok = true;
-      if (distorted) ok = Undistort(K.distortion, xd, yd, &x, &y);
+      Eigen::Vector2d xy(xd, yd);
+      const bool ok = !distorted || UndistortCoordinates(K.distortion, {xd, yd}, &xy);
       const size_t i = static_cast<size_t>(v) * table->width + u;
       if (!ok) continue;
-      Eigen::Vector3d ray(x, y, 1.0);
+      Eigen::Vector3d ray(xy.x(), xy.y(), 1.0);
       if (radial) ray.normalize();
       table->rays[i] = ray.cast<float>();
       table->valid[i] = 1;
@@ -362,11 +333,6 @@ CameraIntrinsics DecimatedIntrinsics(const CameraIntrinsics& K, int decimation) 
   out.cx_px = (K.cx_px - half) / decimation;
   out.cy_px = (K.cy_px - half) / decimation;
   return out;
-}
-
-Eigen::Vector2d ProjectNormalized(const CameraIntrinsics& K, double x, double y) {
-  const Eigen::Vector2d d = K.HasDistortion() ? Distort(K.distortion, x, y) : Eigen::Vector2d(x, y);
-  return {K.fx_px * d.x() + K.cx_px, K.fy_px * d.y() + K.cy_px};
 }
 
 PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,

@@ -78,8 +78,4 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
 // the normalized image plane: what projects a cloud point onto its (decimated) pixel.
 CameraIntrinsics DecimatedIntrinsics(const CameraIntrinsics& intrinsics, int decimation);
 
-// Normalized image coordinates (x/z, y/z) of an undistorted ray -> pixel (u, v) with the
-// intrinsics' distortion (OpenCV Brown-Conrady order k1 k2 p1 p2 k3).
-Eigen::Vector2d ProjectNormalized(const CameraIntrinsics& intrinsics, double x, double y);
-
 }  // namespace tofslam::frontend

@@ -5,6 +5,7 @@
 #include <limits>
 #include <nanoflann.hpp>
 
+#include "frontend/camera_projection.h"
 #include "frontend/depth_to_cloud.h"
 
 namespace tofslam::frontend {
@@ -97,7 +98,7 @@ int IcpTarget::Projective(const Eigen::Vector3f& q, int window_px, float* dist2)
   const CameraIntrinsics& K = *grid_intrinsics_;
   double u, v;
   if (grid_distorted_) {
-    const Eigen::Vector2d uv = ProjectNormalized(K, q.x() / q.z(), q.y() / q.z());
+    const Eigen::Vector2d uv = DistortNormalized(K, (q.head<2>() / q.z()).cast<double>());
     u = uv.x();
     v = uv.y();
   } else {

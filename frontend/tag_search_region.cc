@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "frontend/apriltag_detector.h"
+#include "frontend/camera_projection.h"
 #include "frontend/depth_to_cloud.h"
 
 namespace tofslam::frontend {
@@ -42,7 +43,7 @@ PixelRegion TagSearchRegion(const CameraIntrinsics& k, const Eigen::Isometry3d& 
       const Eigen::Vector3d p = T_img_world * (tag.T_world_tag * TagCornerInTag(i, tag.size_m));
       if (p.z() < 0.05) continue;
       ++in_front;
-      const Eigen::Vector2d uv = ProjectNormalized(k, p.x() / p.z(), p.y() / p.z());
+      const Eigen::Vector2d uv = DistortNormalized(k, p.head<2>() / p.z());
       tx0 = std::min(tx0, uv.x()), tx1 = std::max(tx1, uv.x());
       ty0 = std::min(ty0, uv.y()), ty1 = std::max(ty1, uv.y());
     }

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <random>
 
+#include "frontend/camera_projection.h"
+
 namespace tofslam::frontend {
 namespace {
 
@@ -32,16 +34,16 @@ DepthFrame RenderPlane(const TofParameters& tof, const Eigen::Vector3d& n, doubl
   f.depth = ImageU16(K.width_px, K.height_px);
   for (int v = 0; v < K.height_px; ++v) {
     for (int u = 0; u < K.width_px; ++u) {
-      // Find normalized (x, y) with ProjectNormalized(x, y) == (u, v) by Gauss-Newton.
+      // Find normalized (x, y) with DistortNormalized(x, y) == (u, v) by Gauss-Newton.
       Eigen::Vector2d xy((u - K.cx_px) / K.fx_px, (v - K.cy_px) / K.fy_px);
       for (int it = 0; it < 30; ++it) {
-        const Eigen::Vector2d r = ProjectNormalized(K, xy.x(), xy.y()) - Eigen::Vector2d(u, v);
+        const Eigen::Vector2d r = DistortNormalized(K, xy) - Eigen::Vector2d(u, v);
         Eigen::Matrix2d J;
         const double h = 1e-7;
         J.col(0) =
-            (ProjectNormalized(K, xy.x() + h, xy.y()) - ProjectNormalized(K, xy.x(), xy.y())) / h;
+            (DistortNormalized(K, xy + Eigen::Vector2d(h, 0.0)) - DistortNormalized(K, xy)) / h;
         J.col(1) =
-            (ProjectNormalized(K, xy.x(), xy.y() + h) - ProjectNormalized(K, xy.x(), xy.y())) / h;
+            (DistortNormalized(K, xy + Eigen::Vector2d(0.0, h)) - DistortNormalized(K, xy)) / h;
         xy -= J.inverse() * r;
       }
       const Eigen::Vector3d ray(xy.x(), xy.y(), 1.0);
@@ -146,7 +148,7 @@ TEST(DepthToCloud, DecimationHalvesTheGridAndKeepsGeometry) {
     // Lower-median sampling: the point lies on the plane within one block's depth variation.
     EXPECT_NEAR(n.dot(c.points[i].cast<double>()), 2.0, 0.02);
     const Eigen::Vector3d p = c.points[i].cast<double>();
-    const Eigen::Vector2d uv = ProjectNormalized(Kd, p.x() / p.z(), p.y() / p.z());
+    const Eigen::Vector2d uv = DistortNormalized(Kd, p.head<2>() / p.z());
     EXPECT_NEAR(uv.x(), c.pixel_index[i] % 16, 1e-3);
     EXPECT_NEAR(uv.y(), c.pixel_index[i] / 16, 1e-3);
   }
