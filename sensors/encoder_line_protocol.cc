@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "sensors/text_table.h"
+
 namespace tofslam {
 
 namespace {
@@ -35,34 +37,21 @@ std::vector<std::string> SplitFields(std::string_view line) {
   return fields;
 }
 
-bool ParseFiniteDouble(const std::string& text, const char* name, double* v, std::string* error) {
-  errno = 0;
-  char* end = nullptr;
-  *v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0' || errno == ERANGE) {
-    *error = std::string("field ") + name + ": '" + text + "' is not a number";
-    return false;
-  }
-  if (!std::isfinite(*v)) {
-    *error = std::string("field ") + name + ": '" + text + "' is not finite";
-    return false;
-  }
-  return true;
-}
-
-bool ParseInt64(const std::string& text, const char* name, int64_t* v, std::string* error) {
-  errno = 0;
-  char* end = nullptr;
-  const long long parsed = std::strtoll(text.c_str(), &end, 10);
-  if (end == text.c_str() || *end != '\0' || errno == ERANGE) {
-    *error = std::string("field ") + name + ": '" + text + "' is not an integer";
-    return false;
-  }
-  *v = static_cast<int64_t>(parsed);
-  return true;
-}
-
 }  // namespace
+
+bool ParseEncoderFields(const std::vector<std::string>& fields, EncoderSample* s,
+                        std::string* error) {
+  long long left = 0, right = 0;
+  if (!TryParseDouble(fields[0], "stamp", &s->stamp, error) ||
+      !TryParseInt(fields[1], "left_ticks", &left, error) ||
+      !TryParseInt(fields[2], "right_ticks", &right, error)) {
+    return false;
+  }
+  s->left_ticks = left;
+  s->right_ticks = right;
+  s->has_steering = fields.size() == 4;
+  return !s->has_steering || TryParseDouble(fields[3], "steering_rad", &s->steering_rad, error);
+}
 
 std::string EncoderProtocolOptions::Validate() const {
   if (!std::isfinite(time_offset_s)) return "time_offset_s must be finite";
@@ -89,15 +78,8 @@ EncoderLineResult ParseEncoderLine(std::string_view line, const EncoderProtocolO
     return r;
   }
   EncoderSample& s = r.sample;
-  double stamp = 0.0;
-  if (!ParseFiniteDouble(fields[0], "stamp", &stamp, &r.error)) return r;
-  if (!ParseInt64(fields[1], "left_ticks", &s.left_ticks, &r.error)) return r;
-  if (!ParseInt64(fields[2], "right_ticks", &s.right_ticks, &r.error)) return r;
-  if (fields.size() == 4) {
-    if (!ParseFiniteDouble(fields[3], "steering_rad", &s.steering_rad, &r.error)) return r;
-    s.has_steering = true;
-  }
-  s.stamp = (options.use_arrival_time ? arrival_wall_s : stamp) + options.time_offset_s;
+  if (!ParseEncoderFields(fields, &s, &r.error)) return r;
+  s.stamp = (options.use_arrival_time ? arrival_wall_s : s.stamp) + options.time_offset_s;
   r.status = EncoderLineStatus::kSample;
   return r;
 }

@@ -65,6 +65,11 @@ struct EncoderLineResult {
   bool ok() const { return status == EncoderLineStatus::kSample; }
 };
 
+// The columns of one reading, 3 or 4 fields (stamp left_ticks right_ticks [steering_rad]), as they
+// stand (the sender's stamp); false with `error` naming the field. Also reads odometry.txt.
+bool ParseEncoderFields(const std::vector<std::string>& fields, EncoderSample* sample,
+                        std::string* error);
+
 // Parses one line (a trailing "\r\n" is tolerated). Stateless and never throws: the monotonic
 // check and align_to_arrival need a stream, see EncoderStreamDecoder.
 EncoderLineResult ParseEncoderLine(std::string_view line, const EncoderProtocolOptions& options,

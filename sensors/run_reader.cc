@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "sensors/encoder_line_protocol.h"
 #include "sensors/encoder_ticks.h"
 #include "sensors/image_io.h"
 #include "sensors/input_error.h"
@@ -51,13 +52,8 @@ std::vector<EncoderSample> ReadOdometry(const std::string& path) {
   for (const TextRow& row : rows) {
     RequireFieldCount(path, row, 3, 4, "stamp left_ticks right_ticks [steering_rad]");
     EncoderSample s;
-    s.stamp = ParseDouble(path, row.line, "stamp", row.fields[0]);
-    s.left_ticks = ParseInt(path, row.line, "left_ticks", row.fields[1]);
-    s.right_ticks = ParseInt(path, row.line, "right_ticks", row.fields[2]);
-    if (row.fields.size() == 4) {
-      s.has_steering = true;
-      s.steering_rad = ParseDouble(path, row.line, "steering_rad", row.fields[3]);
-    }
+    std::string error;
+    if (!ParseEncoderFields(row.fields, &s, &error)) throw InputError(path, row.line, error);
     if (!out.empty() && s.stamp <= out.back().stamp) {
       throw InputError(path, row.line,
                        "stamp " + FormatStamp(s.stamp) + " does not increase (previous " +

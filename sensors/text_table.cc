@@ -33,28 +33,47 @@ std::vector<TextRow> ReadTextTable(const std::string& path) {
   return rows;
 }
 
-double ParseDouble(const std::string& file, int line, const std::string& field_name,
-                   const std::string& text) {
+bool TryParseDouble(const std::string& text, const std::string& field_name, double* v,
+                    std::string* error) {
   errno = 0;
   char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
+  *v = std::strtod(text.c_str(), &end);
   if (end == text.c_str() || *end != '\0' || errno == ERANGE) {
-    throw InputError(file, line, "field " + field_name + ": '" + text + "' is not a number");
+    *error = "field " + field_name + ": '" + text + "' is not a number";
+    return false;
   }
-  if (!std::isfinite(v)) {
-    throw InputError(file, line, "field " + field_name + ": '" + text + "' is not finite");
+  if (!std::isfinite(*v)) {
+    *error = "field " + field_name + ": '" + text + "' is not finite";
+    return false;
   }
+  return true;
+}
+
+bool TryParseInt(const std::string& text, const std::string& field_name, long long* v,
+                 std::string* error) {
+  errno = 0;
+  char* end = nullptr;
+  *v = std::strtoll(text.c_str(), &end, 10);
+  if (end == text.c_str() || *end != '\0' || errno == ERANGE) {
+    *error = "field " + field_name + ": '" + text + "' is not an integer";
+    return false;
+  }
+  return true;
+}
+
+double ParseDouble(const std::string& file, int line, const std::string& field_name,
+                   const std::string& text) {
+  double v = 0.0;
+  std::string error;
+  if (!TryParseDouble(text, field_name, &v, &error)) throw InputError(file, line, error);
   return v;
 }
 
 long long ParseInt(const std::string& file, int line, const std::string& field_name,
                    const std::string& text) {
-  errno = 0;
-  char* end = nullptr;
-  const long long v = std::strtoll(text.c_str(), &end, 10);
-  if (end == text.c_str() || *end != '\0' || errno == ERANGE) {
-    throw InputError(file, line, "field " + field_name + ": '" + text + "' is not an integer");
-  }
+  long long v = 0;
+  std::string error;
+  if (!TryParseInt(text, field_name, &v, &error)) throw InputError(file, line, error);
   return v;
 }
 

@@ -20,6 +20,11 @@ double ParseDouble(const std::string& file, int line, const std::string& field_n
                    const std::string& text);
 long long ParseInt(const std::string& file, int line, const std::string& field_name,
                    const std::string& text);
+// The same without throwing (streams that count bad lines): false with the message in `error`.
+bool TryParseDouble(const std::string& text, const std::string& field_name, double* v,
+                    std::string* error);
+bool TryParseInt(const std::string& text, const std::string& field_name, long long* v,
+                 std::string* error);
 
 // Checks that row has between min and max fields.
 void RequireFieldCount(const std::string& file, const TextRow& row, size_t min, size_t max,
