@@ -8,6 +8,7 @@
 #include <ceres/problem.h>
 
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "backend/estimator_config.h"  // RobustLossConfig
 #include "backend/pose_factors.h"
@@ -39,6 +40,10 @@ struct PoseBlock {
 struct OdometryCalibrationBlock {
   double c[3] = {0, 0, 0};
   bool in_problem = false;
+  // For EstimatorStats::odometry_calibration: empty until an odometry carried the offsets.
+  std::vector<double> Estimate() const {
+    return in_problem ? std::vector<double>(c, c + 3) : std::vector<double>{};
+  }
 };
 
 // The odometry factor from keyframe a to b: with c estimated when `calibration` is given and the

@@ -236,8 +236,7 @@ int GlobalKeyframeGraph::num_keyframes() const { return static_cast<int>(impl_->
 int GlobalKeyframeGraph::num_solves() const { return impl_->solves; }
 EstimatorStats GlobalKeyframeGraph::Stats() const {
   EstimatorStats s = impl_->stats;
-  if (impl_->calibration.in_problem)
-    s.odometry_calibration.assign(impl_->calibration.c, impl_->calibration.c + 3);
+  s.odometry_calibration = impl_->calibration.Estimate();
   return s;
 }
 

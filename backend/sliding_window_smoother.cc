@@ -433,8 +433,7 @@ void SlidingWindowSmoother::Finish() {
 
 EstimatorStats SlidingWindowSmoother::Stats() const {
   EstimatorStats s = impl_->stats;
-  if (impl_->calibration.in_problem)
-    s.odometry_calibration.assign(impl_->calibration.c, impl_->calibration.c + 3);
+  s.odometry_calibration = impl_->calibration.Estimate();
   return s;
 }
 

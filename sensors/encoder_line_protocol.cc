@@ -1,10 +1,8 @@
 #include "sensors/encoder_line_protocol.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include "sensors/text_table.h"
 

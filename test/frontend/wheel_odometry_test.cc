@@ -57,6 +57,24 @@ void ExpectPoseNear(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, doub
   EXPECT_NEAR(RotationAngle(a.inverse() * b), 0.0, tol);
 }
 
+// Encoder samples of a robot whose steering reads `b` rad off and whose wheels are (1 + sc) times
+// the nominal radius (right/left apart by e), driving n samples of (dl, dr) metres at steering
+// delta, 0.1 s apart, fed to the nominal odometry.
+WheelOdometry OffsetRobot(const WheelParameters& p, const WheelOdometryConfig& cfg, int n,
+                          double dl, double dr, double delta, double b, double sc, double e) {
+  WheelOdometry odo(p, cfg);
+  for (int k = 0; k <= n; ++k) {
+    EncoderSample s;
+    s.stamp = k * 0.1;
+    s.left_ticks = std::llround(k * dl * (1 + sc - 0.5 * e) / p.MetresPerTickLeft());
+    s.right_ticks = std::llround(k * dr * (1 + sc + 0.5 * e) / p.MetresPerTickRight());
+    s.has_steering = p.model == WheelModelType::kAckermann;
+    s.steering_rad = delta + b;
+    odo.AddSample(s);
+  }
+  return odo;
+}
+
 TEST(WheelOdometry, DifferentialStraightLine) {
   const WheelOdometry odo = MakeConstant(DiffParams(), 20, 20, 100, 0.01);  // 2 m in 1 s
   const auto r = odo.Integrate(10.0, 11.0);
@@ -230,17 +248,7 @@ TEST(WheelOdometry, SystematicCalibrationTermsMatchMonteCarlo) {
     const int n = 60;
     const double dl = 0.02, dr = 0.023, delta = 0.2;
     auto run = [&](double b, double sc, double e) {
-      WheelOdometry odo(p, cfg);
-      for (int k = 0; k <= n; ++k) {
-        EncoderSample s;
-        s.stamp = k * 0.1;
-        s.left_ticks = std::llround(k * dl * (1 + sc - 0.5 * e) / p.MetresPerTickLeft());
-        s.right_ticks = std::llround(k * dr * (1 + sc + 0.5 * e) / p.MetresPerTickRight());
-        s.has_steering = ackermann;
-        s.steering_rad = delta + b;
-        odo.AddSample(s);
-      }
-      return odo.Integrate(0.0, n * 0.1);
+      return OffsetRobot(p, cfg, n, dl, dr, delta, b, sc, e).Integrate(0.0, n * 0.1);
     };
     const auto nominal = run(0, 0, 0);
     ASSERT_TRUE(nominal.ok);
@@ -263,16 +271,7 @@ TEST(WheelOdometry, SystematicCalibrationTermsMatchMonteCarlo) {
     }
     // Linear growth of the heading sigma with distance (not sqrt): twice the stretch, twice
     // the sigma, when only the systematic heading terms act.
-    WheelOdometry odo(p, cfg);
-    for (int k = 0; k <= 2 * n; ++k) {
-      EncoderSample s;
-      s.stamp = k * 0.1;
-      s.left_ticks = std::llround(k * dl / p.MetresPerTickLeft());
-      s.right_ticks = std::llround(k * dr / p.MetresPerTickRight());
-      s.has_steering = ackermann;
-      s.steering_rad = delta;
-      odo.AddSample(s);
-    }
+    const WheelOdometry odo = OffsetRobot(p, cfg, 2 * n, dl, dr, delta, 0.0, 0.0, 0.0);
     const double s1 = std::sqrt(odo.Integrate(0.0, n * 0.1).covariance(5, 5) - 1e-8);
     const double s2 = std::sqrt(odo.Integrate(0.0, 2 * n * 0.1).covariance(5, 5) - 1e-8);
     EXPECT_NEAR(s2 / s1, 2.0, 0.02) << "ackermann " << ackermann;
@@ -292,18 +291,9 @@ TEST(WheelOdometry, CalibrationJacobianPredictsTheOffsetRobot) {
     const int n = 40;
     const double dl = 0.02, dr = 0.023, delta = 0.2;
     auto run = [&](const Eigen::Vector3d& c, bool backwards) {
-      const double b = c(0) * cfg.steering_offset_sigma_rad, sc = c(1) * cfg.scale_sigma,
-                   e = c(2) * cfg.differential_scale_sigma;
-      WheelOdometry odo(p, cfg);
-      for (int k = 0; k <= n; ++k) {
-        EncoderSample s;
-        s.stamp = k * 0.1;
-        s.left_ticks = std::llround(k * dl * (1 + sc - 0.5 * e) / p.MetresPerTickLeft());
-        s.right_ticks = std::llround(k * dr * (1 + sc + 0.5 * e) / p.MetresPerTickRight());
-        s.has_steering = ackermann;
-        s.steering_rad = delta + b;
-        odo.AddSample(s);
-      }
+      const WheelOdometry odo =
+          OffsetRobot(p, cfg, n, dl, dr, delta, c(0) * cfg.steering_offset_sigma_rad,
+                      c(1) * cfg.scale_sigma, c(2) * cfg.differential_scale_sigma);
       return backwards ? odo.Integrate(n * 0.1, 0.0) : odo.Integrate(0.0, n * 0.1);
     };
     for (const bool backwards : {false, true}) {
