@@ -21,6 +21,7 @@ include(TofslamWarnings)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(JPEG REQUIRED)  # colour JPEGs straight to RGB (sensors/jpeg_decoder.h)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

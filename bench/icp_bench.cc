@@ -4,7 +4,7 @@
 // Prints ms per registration and the error against ground truth. --export DIR writes the same
 // pairs (clouds with normals, ground truth, our figures) for scripts/bench_icp_peers.sh.
 //   build/bin/icp_bench [--pairs 200] [--export DIR] [--skip-odometry] [--only
-//   sim|7scenes|lidar|odometry]
+//   sim|sim-default|simrun|7scenes|lidar|odometry]
 //                       [--list-failures] [--set key=value]... [--sim-seed N] [--tof-cloud]
 //   --set: the default against a variant with these IcpConfig fields (the keys of the pipeline
 //   config's icp: section, frontend/frontend_config_fields.h); --sim-seed: other pairs.
@@ -139,12 +139,14 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases,
   std::printf(
       "| variant | median ms | p90 ms | within %.0f mm / %.1f deg | converged | median t err mm | "
       "median r err deg | p99 t err mm | "
-      "flagged degenerate | within, unflagged pairs | within, observed directions |\n",
+      "flagged degenerate | within, unflagged pairs | within, observed directions | median "
+      "iterations "
+      "|\n",
       ok_t * 1000, ok_r * 180 / M_PI);
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<std::string> bias_lines;
   for (const auto& v : variants) {
-    std::vector<double> ms, te, re;
+    std::vector<double> ms, te, re, its;
     int ok = 0, conv = 0, flagged = 0, ok_unflagged = 0, ok_observed = 0;
     std::vector<Outcome> outs;
     for (const auto& c : cases) {
@@ -155,6 +157,7 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases,
       ms.push_back(o.ms);
       te.push_back(o.t_err * 1000);
       re.push_back(o.r_err * 180 / M_PI);
+      its.push_back(o.iterations);
       const bool within = o.t_err <= ok_t && o.r_err <= ok_r;
       ok += within;
       conv += o.converged;
@@ -189,10 +192,13 @@ void PrintTable(const std::string& title, const std::vector<Case>& cases,
     }
     const int unflagged = static_cast<int>(cases.size()) - flagged;
     std::printf(
-        "| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f | %d | %.1f %% | %.1f %% |\n",
+        "| %s | %.3f | %.3f | %.1f %% | %d/%zu | %.2f | %.3f | %.1f | %d | %.1f %% | %.1f %% | "
+        "%.0f "
+        "|\n",
         v.name.c_str(), Median(ms), Percentile(ms, 0.9), 100.0 * ok / cases.size(), conv,
         cases.size(), Median(te), Median(re), Percentile(te, 0.99), flagged,
-        unflagged > 0 ? 100.0 * ok_unflagged / unflagged : 0.0, 100.0 * ok_observed / cases.size());
+        unflagged > 0 ? 100.0 * ok_unflagged / unflagged : 0.0, 100.0 * ok_observed / cases.size(),
+        Median(its));
   }
   for (const auto& l : bias_lines) std::printf("%s\n", l.c_str());
   std::fflush(stdout);
@@ -525,7 +531,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: icp_bench [--pairs N] [--export DIR] [--only "
-                   "sim|simrun|7scenes|lidar|odometry] [--skip-odometry] [--list-failures] [--set "
+                   "sim|sim-default|simrun|7scenes|lidar|odometry] [--skip-odometry] "
+                   "[--list-failures] [--set "
                    "key=value]... [--sim-seed N] [--tof-cloud]\n");
       return 2;
     }
@@ -576,6 +583,12 @@ int main(int argc, char** argv) {
         PrintTable(what + ", " + clouds[k].first, sets[k], {all[0]}, repeats, 0.02, M_PI / 180,
                    nullptr);
     };
+    if (only == "sim-default") {  // the default variant alone on (a), repeated: for timing A/B
+      const auto sets = SimCases(pairs, {DepthToCloudConfig()});
+      PrintTable("(a) simulated 64x48 corridor pairs, default variant only, sim seed " +
+                     std::to_string(g_sim_seed),
+                 sets[0], {all[0]}, 20, 0.02, M_PI / 180, nullptr);
+    }
     if (only.empty() || only == "sim") {
       const auto sets = SimCases(pairs, cloud_list);
       std::vector<Variant> v = all;

@@ -14,11 +14,22 @@
 namespace tofslam::frontend {
 namespace {
 
+inline bool Finite(const Eigen::Vector3f& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
 bool FinitePoint(const PointCloud& c, size_t i) {
-  if (!c.points[i].allFinite()) return false;
-  if (c.has_normals() && !c.normals[i].allFinite()) return false;
+  if (!Finite(c.points[i])) return false;
+  if (c.has_normals() && !Finite(c.normals[i])) return false;
   return true;
 }
+
+// A normal's trilinear splat over the normal-space cells: its lower corner's cell index and the
+// weights of the 8 corners (corner m = bits (x, y, z)).
+struct NormalSplat {
+  size_t cell = 0;
+  float weight[8];
+};
 
 }  // namespace
 
@@ -79,11 +90,12 @@ std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud,
   if (!config.Validate().empty() || cloud.empty()) return out;
   std::vector<int> finite;
   finite.reserve(cloud.size());
+  const bool normals = cloud.has_normals();
   for (size_t i = 0; i < cloud.size(); ++i)
-    if (FinitePoint(cloud, i)) finite.push_back(static_cast<int>(i));
+    if (Finite(cloud.points[i]) && (!normals || Finite(cloud.normals[i])))
+      finite.push_back(static_cast<int>(i));
   if (finite.size() <= static_cast<size_t>(config.budget)) return finite;
   const int B = config.bins_per_axis;
-  const bool normals = cloud.has_normals();
   // Trilinear splatting over the normal-space cells (cell centres at integer coordinates
   // 0 .. B-1): each normal's 8 corners are base + {0, 1} + {0, B} + {0, B^2} (the upper corner
   // folds onto the lower one, with weight 0, when B = 1), corner m = bits (x, y, z).
@@ -94,8 +106,8 @@ std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud,
     size_t offset[8];
     for (int m = 0; m < 8; ++m)
       offset[m] = ((m & 1) ? step_x : 0) + ((m & 2) ? step_y : 0) + ((m & 4) ? step_z : 0);
-    // The lower corner's cell index and the 8 corner weights of a normal.
-    auto corners = [B](const Eigen::Vector3f& n, float* w) {
+    auto splat = [B](const Eigen::Vector3f& n, NormalSplat* out) {
+      float* w = out->weight;
       float lo[3], hi[3];
       size_t idx = 0, stride = 1;
       for (int d = 0; d < 3; ++d) {
@@ -110,17 +122,17 @@ std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud,
       }
       for (int m = 0; m < 8; ++m)
         w[m] = ((m & 1) ? hi[0] : lo[0]) * ((m & 2) ? hi[1] : lo[1]) * ((m & 4) ? hi[2] : lo[2]);
-      return idx;
+      out->cell = idx;
     };
-    float w[8];
-    for (int i : finite) {
-      const size_t idx = corners(cloud.normals[i], w);
-      for (int m = 0; m < 8; ++m) density[idx + offset[m]] += w[m];
+    std::vector<NormalSplat> splats(finite.size());  // computed once, read twice
+    for (size_t k = 0; k < finite.size(); ++k) {
+      splat(cloud.normals[finite[k]], &splats[k]);
+      for (int m = 0; m < 8; ++m) density[splats[k].cell + offset[m]] += splats[k].weight[m];
     }
     for (size_t k = 0; k < finite.size(); ++k) {
-      const size_t idx = corners(cloud.normals[finite[k]], w);
+      const NormalSplat& sp = splats[k];
       float d = 0.0f;
-      for (int m = 0; m < 8; ++m) d += w[m] * density[idx + offset[m]];
+      for (int m = 0; m < 8; ++m) d += sp.weight[m] * density[sp.cell + offset[m]];
       weight[k] = 1.0f / std::max(d, 1e-3f);
     }
   }

@@ -5,7 +5,7 @@
 file(GLOB TOFSLAM_SENSORS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(tofslam_sensors STATIC ${TOFSLAM_SENSORS_SOURCES})
 target_include_directories(tofslam_sensors PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(tofslam_sensors PUBLIC Eigen3::Eigen yaml-cpp PRIVATE ${OpenCV_LIBS})
+target_link_libraries(tofslam_sensors PUBLIC Eigen3::Eigen yaml-cpp PRIVATE ${OpenCV_LIBS} JPEG::JPEG)
 tofslam_warnings(tofslam_sensors)
 # Live sources: OpenCV's V4L2 capture for colour cameras, and OpenNI2 (libopenni2-dev, no CMake
 # config) for depth cameras; without OpenNI2 the openni2 source reports "built without OpenNI2".

@@ -12,6 +12,7 @@
 
 #include "sensors/atomic_file.h"
 #include "sensors/input_error.h"
+#include "sensors/jpeg_decoder.h"
 
 namespace tofslam {
 
@@ -32,8 +33,12 @@ std::vector<unsigned char> ReadBytes(const std::string& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "image file is missing or unreadable");
-  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in),
-                                    std::istreambuf_iterator<char>());
+  // One read of the announced size (not byte by byte); a file that grew is read to its end.
+  std::vector<unsigned char> bytes(ec ? 0 : static_cast<size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  bytes.resize(static_cast<size_t>(in.gcount()));
+  if (in) bytes.insert(bytes.end(), std::istreambuf_iterator<char>(in), {});
+  return bytes;
 }
 
 bool IsPng(const std::vector<unsigned char>& b) {
@@ -83,10 +88,18 @@ ImageHeader ParseJpegHeader(const unsigned char* d, size_t n) {
 
 void CheckHeader(const std::string& path, const std::vector<unsigned char>& bytes, int w, int h);
 
-// Decodes with OpenCV after checking that the file is complete (libpng and libjpeg accept some
-// truncated files and return garbage rows) and that its header announces a plausible size.
-cv::Mat Decode(const std::string& path, int flags, int expected_w, int expected_h) {
-  const std::vector<unsigned char> bytes = ReadBytes(path);
+// libpng and libjpeg accept some truncated files and return garbage rows: check the end first.
+void CheckJpegComplete(const std::string& path, const std::vector<unsigned char>& bytes) {
+  size_t end = bytes.size();
+  while (end > 2 && (bytes[end - 1] == 0 || bytes[end - 1] == '\n')) --end;  // padding
+  if (end < 4 || bytes[end - 2] != 0xFF || bytes[end - 1] != 0xD9) {
+    throw InputError(path, 0, "truncated JPEG (no end-of-image marker)");
+  }
+}
+
+// Checks that the file is a PNG or JPEG, complete, and that its header announces a plausible size.
+void CheckImageFile(const std::string& path, const std::vector<unsigned char>& bytes,
+                    int expected_w, int expected_h) {
   if (bytes.empty()) throw InputError(path, 0, "image file is empty");
   CheckHeader(path, bytes, expected_w, expected_h);
   if (IsPng(bytes)) {
@@ -95,14 +108,16 @@ cv::Mat Decode(const std::string& path, int flags, int expected_w, int expected_
       throw InputError(path, 0, "truncated PNG (no IEND chunk at the end)");
     }
   } else if (IsJpeg(bytes)) {
-    size_t end = bytes.size();
-    while (end > 2 && (bytes[end - 1] == 0 || bytes[end - 1] == '\n')) --end;  // padding
-    if (end < 4 || bytes[end - 2] != 0xFF || bytes[end - 1] != 0xD9) {
-      throw InputError(path, 0, "truncated JPEG (no end-of-image marker)");
-    }
+    CheckJpegComplete(path, bytes);
   } else {
     throw InputError(path, 0, "not a PNG or JPEG file");
   }
+}
+
+// Decodes with OpenCV after the checks of CheckImageFile.
+cv::Mat Decode(const std::string& path, const std::vector<unsigned char>& bytes, int flags,
+               int expected_w, int expected_h) {
+  CheckImageFile(path, bytes, expected_w, expected_h);
   cv::Mat img;
   try {
     img = cv::imdecode(bytes, flags);
@@ -132,9 +147,9 @@ void CheckHeader(const std::string& path, const std::vector<unsigned char>& byte
   }
 }
 
-void CheckSize(const std::string& path, const cv::Mat& img, int w, int h) {
-  if ((w > 0 && img.cols != w) || (h > 0 && img.rows != h)) {
-    throw InputError(path, 0, SizeMismatch(img.cols, img.rows, w, h));
+void CheckSize(const std::string& path, int cols, int rows, int w, int h) {
+  if ((w > 0 && cols != w) || (h > 0 && rows != h)) {
+    throw InputError(path, 0, SizeMismatch(cols, rows, w, h));
   }
 }
 
@@ -178,31 +193,38 @@ ImageHeader ParseImageHeader(const unsigned char* data, size_t size) {
 }
 
 ImageU16 ReadDepthPng(const std::string& path, int expected_width, int expected_height) {
-  const cv::Mat img =
-      Decode(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH, expected_width, expected_height);
+  const cv::Mat img = Decode(path, ReadBytes(path), cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH,
+                             expected_width, expected_height);
   if (img.channels() != 1 || img.depth() != CV_16U) {
     throw InputError(path, 0,
                      "depth image must be 16-bit single-channel, found " +
                          std::to_string(img.elemSize1() * 8) + "-bit with " +
                          std::to_string(img.channels()) + " channel(s)");
   }
-  CheckSize(path, img, expected_width, expected_height);
+  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
   return ToU16(img);
 }
 
 ImageU16 ReadGrayImage(const std::string& path, int expected_width, int expected_height) {
-  const cv::Mat img =
-      Decode(path, cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH, expected_width, expected_height);
+  const cv::Mat img = Decode(path, ReadBytes(path), cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH,
+                             expected_width, expected_height);
   if (img.channels() != 1 || (img.depth() != CV_16U && img.depth() != CV_8U)) {
     throw InputError(path, 0, "amplitude image must be 8- or 16-bit single-channel");
   }
-  CheckSize(path, img, expected_width, expected_height);
+  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
   return ToU16(img);
 }
 
 ImageRgb8 ReadColorImage(const std::string& path, int expected_width, int expected_height) {
-  const cv::Mat img = Decode(path, cv::IMREAD_COLOR, expected_width, expected_height);
-  CheckSize(path, img, expected_width, expected_height);
+  const std::vector<unsigned char> bytes = ReadBytes(path);
+  if (IsJpeg(bytes)) {  // libjpeg straight to RGB (sensors/jpeg_decoder.h)
+    CheckImageFile(path, bytes, expected_width, expected_height);
+    ImageRgb8 out = DecodeJpegRgb(path, bytes.data(), bytes.size());
+    CheckSize(path, out.width, out.height, expected_width, expected_height);
+    return out;
+  }
+  const cv::Mat img = Decode(path, bytes, cv::IMREAD_COLOR, expected_width, expected_height);
+  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
   ImageRgb8 out(img.cols, img.rows);
   cv::Mat wrap(img.rows, img.cols, CV_8UC3, out.data.data());
   cv::cvtColor(img, wrap, cv::COLOR_BGR2RGB);

@@ -9,6 +9,7 @@ get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(yaml-cpp REQUIRED)
+find_package(JPEG REQUIRED)
 
 set(SAN -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 set(SAN_LIB -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
@@ -19,7 +20,8 @@ set(SAN_LIB -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=un
 set(READER_SOURCES
   sensors/atomic_file.cc sensors/interrupt_cleanup.cc sensors/calibration.cc
   sensors/encoder_line_protocol.cc
-  sensors/encoder_ticks.cc sensors/geometry.cc sensors/image_io.cc sensors/landmark_map.cc
+  sensors/encoder_ticks.cc sensors/geometry.cc sensors/image_io.cc sensors/jpeg_decoder.cc
+  sensors/landmark_map.cc
   sensors/run_config_io.cc sensors/run_reader.cc sensors/text_table.cc sensors/tum_io.cc
   sensors/yaml_fields.cc sensors/odometry_increments.cc backend/pose_graph.cc
   backend/mrclam_dataset.cc backend/measurement_models.cc)
@@ -27,7 +29,7 @@ list(TRANSFORM READER_SOURCES PREPEND ${ROOT}/)
 add_library(fuzz_readers STATIC ${READER_SOURCES})
 target_include_directories(fuzz_readers PUBLIC ${ROOT})
 target_compile_options(fuzz_readers PRIVATE ${SAN_LIB})
-target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
+target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS} JPEG::JPEG)
 
 set(TARGETS run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header)
 
