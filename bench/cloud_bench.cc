@@ -1,4 +1,5 @@
-// Depth image -> cloud speed (issue 19: DepthToCloud at 64x48 <= 0.25 ms). The frames are the
+// Depth image -> cloud speed (issue 19: DepthToCloud at 64x48 <= 0.25 ms), and ICP's point
+// selection on those clouds. The frames are the
 // simulator's corridor_loop ToF frames (seed 1, 100 poses along the path), with the frontend's
 // ICP cloud config (plane-fit normals, 7x7) and its map cloud config (no normals).
 //   build/bin/cloud_bench [--benchmark_filter=Icp]
@@ -6,6 +7,7 @@
 
 #include "frontend/depth_to_cloud.h"
 #include "frontend/keyframe_frontend.h"
+#include "frontend/point_selection.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/simulator.h"
 #include "sensors/sim/tof_renderer.h"
@@ -61,6 +63,22 @@ void BM_MapCloud64x48(benchmark::State& state) {
   RunCloud(state, config);
 }
 BENCHMARK(BM_MapCloud64x48)->Unit(benchmark::kMillisecond);
+
+// ICP's point selection on the same clouds (part of every registration, icp_bench's ms).
+void BM_SelectPoints64x48(benchmark::State& state) {
+  const Frames& f = CorridorFrames();
+  const frontend::KeyframeFrontendConfig config;
+  std::vector<PointCloud> clouds;
+  for (const auto& frame : f.frames)
+    clouds.push_back(frontend::DepthToCloud(frame, f.tof, config.icp_cloud));
+  size_t k = 0;
+  for (auto _ : state) {
+    const std::vector<int> selected =
+        frontend::SelectPoints(clouds[k++ % clouds.size()], config.icp.selection);
+    benchmark::DoNotOptimize(selected.data());
+  }
+}
+BENCHMARK(BM_SelectPoints64x48)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -73,9 +73,27 @@ IcpResult IcpRegistration::Align(const PointCloud& source, const IcpTarget& targ
   return AlignWith(source, target, guess, &guess_covariance);
 }
 
+IcpResult IcpRegistration::Align(const PointCloud& source, const std::vector<int>& selected,
+                                 const IcpTarget& target, const Eigen::Isometry3d& guess) const {
+  return AlignWith(source, target, guess, nullptr, &selected);
+}
+
+// A source normal that is not finite would poison the normal test: such points are skipped (the
+// selection only returns finite points and normals).
+std::vector<int> IcpRegistration::SelectSource(const PointCloud& source) const {
+  if (config_.select_points) return SelectPoints(source, config_.selection);
+  std::vector<int> selected;
+  const bool n = source.has_normals();
+  for (size_t i = 0; i < source.size(); ++i)
+    if (source.points[i].allFinite() && (!n || source.normals[i].allFinite()))
+      selected.push_back(static_cast<int>(i));
+  return selected;
+}
+
 IcpResult IcpRegistration::AlignWith(const PointCloud& source, const IcpTarget& target,
                                      const Eigen::Isometry3d& guess,
-                                     const Matrix6d* guess_covariance) const {
+                                     const Matrix6d* guess_covariance,
+                                     const std::vector<int>* selected) const {
   IcpResult fail;
   fail.T_target_source = guess;
   auto failed = [&](const std::string& why) {
@@ -111,16 +129,10 @@ IcpResult IcpRegistration::AlignWith(const PointCloud& source, const IcpTarget& 
     return failed("target has neither a kd-tree nor a projection for the association");
   fail.association =
       ToString(problem.projective ? IcpAssociation::kProjective : IcpAssociation::kKdTree);
-  // A source normal that is not finite would poison the normal test: such points are skipped by
-  // the selection (it only returns finite points and normals).
-  if (config_.select_points) {
-    problem.selected = SelectPoints(source, config_.selection);
-  } else {
-    const bool n = source.has_normals();
-    for (size_t i = 0; i < source.size(); ++i)
-      if (source.points[i].allFinite() && (!n || source.normals[i].allFinite()))
-        problem.selected.push_back(static_cast<int>(i));
-  }
+  problem.selected = selected ? *selected : SelectSource(source);
+  for (int i : problem.selected)
+    if (i < 0 || static_cast<size_t>(i) >= source.size())
+      return failed("selected point " + std::to_string(i) + " is not in the source cloud");
   fail.num_selected = static_cast<int>(problem.selected.size());
   if (static_cast<int>(problem.selected.size()) < config_.min_correspondences)
     return failed("too few finite source points: " + std::to_string(problem.selected.size()));

@@ -115,10 +115,18 @@ class IcpRegistration {
                   const Eigen::Isometry3d& T_target_source_guess,
                   const Matrix6d& guess_covariance) const;
 
+  // The source points Align registers (config.selection, or every finite point): depends on the
+  // source alone, so a caller may compute it ahead (slam_offline --threads 2) and pass it to the
+  // Align below, which then gives the same result as Align(source, target, guess).
+  std::vector<int> SelectSource(const PointCloud& source) const;
+  IcpResult Align(const PointCloud& source, const std::vector<int>& selected,
+                  const IcpTarget& target, const Eigen::Isometry3d& T_target_source_guess) const;
+
  private:
   IcpResult AlignWith(const PointCloud& source, const IcpTarget& target,
                       const Eigen::Isometry3d& T_target_source_guess,
-                      const Matrix6d* guess_covariance) const;
+                      const Matrix6d* guess_covariance,
+                      const std::vector<int>* selected = nullptr) const;
   IcpConfig config_;
 };
 

@@ -173,18 +173,13 @@ void KeyframeFrontend::PushColor(PendingColor c) {
 
 // One depth frame, as its steps: cloud, odometry since the last keyframe, ICP against that
 // keyframe, keyframe decision, motion model; a keyframe then gets its measurements.
-FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame, const PointCloud* icp_cloud) {
+FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame,
+                                       std::optional<PreparedFrame> prepared) {
   ++counters_.depth_frames;
   FrameResult result;
   result.stamp = frame.stamp;
-  PointCloud cloud;
-  if (icp_cloud) {
-    cloud = *icp_cloud;
-  } else {
-    ScopedStage s(&times_, "cloud");
-    cloud = DepthToCloud(frame, run_.tof, config_.icp_cloud);
-  }
-  if (cloud.empty()) Reject("empty_cloud", &result);
+  if (!prepared) prepared = PrepareFrame(frame, &times_);
+  if (prepared->icp_cloud.empty()) Reject("empty_cloud", &result);
   OdometryIncrement odo;
   if (odometry_ && last_keyframe_) {
     odo = odometry_->Integrate(last_keyframe_->stamp, frame.stamp);
@@ -197,7 +192,7 @@ FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame, const PointCloud
       encoder_gap_counted_ = false;
     }
   }
-  const Tracking tracking = TrackFrame(cloud, odo, frame.stamp, &result);
+  const Tracking tracking = TrackFrame(*prepared, odo, frame.stamp, &result);
   const bool is_keyframe = IsKeyframe(tracking.T_kf_frame, frame.stamp);
   UpdateMotionModel(tracking.T_kf_frame, frame.stamp);
   if (!is_keyframe) {
@@ -206,9 +201,22 @@ FrameResult KeyframeFrontend::AddDepth(const DepthFrame& frame, const PointCloud
     T_kflast_prev_frame_ = tracking.T_kf_frame;
     return result;
   }
-  MakeKeyframe(frame, std::move(cloud), odo, tracking, &result);
+  MakeKeyframe(frame, std::move(prepared->icp_cloud), odo, tracking, &result);
   T_kflast_prev_frame_ = Eigen::Isometry3d::Identity();
   return result;
+}
+
+PreparedFrame KeyframeFrontend::PrepareFrame(const DepthFrame& frame, StageTimes* times) const {
+  PreparedFrame p;
+  {
+    ScopedStage s(times, "cloud");
+    p.icp_cloud = DepthToCloud(frame, run_.tof, config_.icp_cloud);
+  }
+  if (config_.use_icp && !p.icp_cloud.empty()) {
+    ScopedStage s(times, "icp_select");
+    p.icp_selected = icp_->SelectSource(p.icp_cloud);
+  }
+  return p;
 }
 
 Eigen::Isometry3d KeyframeFrontend::MotionGuess(const OdometryIncrement& odo, double t) const {
@@ -222,9 +230,10 @@ Eigen::Isometry3d KeyframeFrontend::MotionGuess(const OdometryIncrement& odo, do
 
 // ICP from the motion guess, accepted when it converged, kept enough inliers and agrees with the
 // odometry; its information goes to the base frame with the extrinsic error and floors added.
-KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
+KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PreparedFrame& frame,
                                                         const OdometryIncrement& odo, double t,
                                                         FrameResult* result) {
+  const PointCloud& cloud = frame.icp_cloud;
   Tracking out;
   if (!last_keyframe_) return out;
   const Eigen::Isometry3d guess_base = MotionGuess(odo, t);
@@ -235,8 +244,8 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PointCloud& cloud,
   }
   ScopedStage s(&times_, "icp");
   ++counters_.icp_runs;
-  const IcpResult icp =
-      icp_->Align(cloud, *last_keyframe_->target, T_cam_base_ * guess_base * T_base_cam_);
+  const IcpResult icp = icp_->Align(cloud, frame.icp_selected, *last_keyframe_->target,
+                                    T_cam_base_ * guess_base * T_base_cam_);
   const Eigen::Isometry3d T_base = T_base_cam_ * icp.T_target_source * T_cam_base_;
   const Eigen::Isometry3d dev = guess_base.inverse() * T_base;
   const double inlier_fraction =

@@ -136,6 +136,14 @@ struct FrontendCounters {
 };
 
 // What one depth frame gave.
+// The work on a depth frame that depends on the frame alone: its ICP cloud and the points ICP
+// registers. slam_offline --threads 2 does it ahead on workers (KeyframeFrontend::PrepareFrame is
+// const and thread-safe); AddDepth does it itself when given none.
+struct PreparedFrame {
+  PointCloud icp_cloud;
+  std::vector<int> icp_selected;  // IcpRegistration::SelectSource(icp_cloud)
+};
+
 struct FrameResult {
   double stamp = 0.0;
   int64_t keyframe_id = 0;  // the keyframe the frame is expressed in (its own id for a keyframe)
@@ -163,9 +171,10 @@ class KeyframeFrontend {
   // Whether the encoders have passed `stamp` (or the run has none), so that odometry to a depth
   // frame at `stamp` interpolates instead of extrapolating.
   bool OdometryReady(double stamp) const;
-  // icp_cloud: the frame's ICP cloud when it was computed ahead (DepthToCloud with
-  // icp_cloud_config(); slam_offline --threads 2), else computed here.
-  FrameResult AddDepth(const DepthFrame& frame, const PointCloud* icp_cloud = nullptr);
+  // The frame's cloud and ICP points (stages "cloud" and "icp_select" timed into *times).
+  PreparedFrame PrepareFrame(const DepthFrame& frame, StageTimes* times) const;
+  // prepared: PrepareFrame's result when it was computed ahead, else computed here.
+  FrameResult AddDepth(const DepthFrame& frame, std::optional<PreparedFrame> prepared = {});
 
   // Coloured map clouds for keyframes (off: FrameResult::map_cloud_cam stays empty).
   void set_map_clouds(bool on) { map_clouds_ = on; }
@@ -196,7 +205,7 @@ class KeyframeFrontend {
     std::optional<RelativePoseMeasurement> icp;
   };
 
-  Tracking TrackFrame(const PointCloud& cloud, const OdometryIncrement& odo, double t,
+  Tracking TrackFrame(const PreparedFrame& frame, const OdometryIncrement& odo, double t,
                       FrameResult* result);
   Eigen::Isometry3d MotionGuess(const OdometryIncrement& odo, double t) const;
   bool IsKeyframe(const Eigen::Isometry3d& T_kf_frame, double t) const;

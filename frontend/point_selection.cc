@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -30,7 +31,6 @@ struct NormalSplat {
   size_t cell = 0;
   float weight[8];
 };
-
 }  // namespace
 
 std::string PointSelectionConfig::Validate() const {
@@ -84,72 +84,122 @@ std::vector<int> NormalSpaceSample(const PointCloud& cloud, const PointSelection
   return out;
 }
 
+namespace {
+
+// Indices of the points with a finite point and (when present) normal, ascending.
+std::vector<int> FiniteIndices(const PointCloud& cloud) {
+  std::vector<int> finite(cloud.size());
+  const bool normals = cloud.has_normals();
+  size_t n = 0;
+  for (size_t i = 0; i < cloud.size(); ++i) {  // branch-free: invalid pixels come in runs
+    finite[n] = static_cast<int>(i);
+    n += Finite(cloud.points[i]) && (!normals || Finite(cloud.normals[i]));
+  }
+  finite.resize(n);
+  return finite;
+}
+
+// 1 / (the density of normals at each point's normal): the normals splatted trilinearly over the
+// normal-space cells (cell centres at integer coordinates 0 .. B-1), the density read back the
+// same way. A normal's 8 corners are base + {0, 1} + {0, B} + {0, B^2} (the upper corner folds
+// onto the lower one, with weight 0, when B = 1), corner m = bits (x, y, z).
+std::vector<float> InverseNormalDensity(const PointCloud& cloud, const std::vector<int>& points,
+                                        int B) {
+  std::vector<float> density(static_cast<size_t>(B) * B * B, 0.0f);
+  const size_t step_x = B > 1 ? 1 : 0, step_y = step_x * B, step_z = step_y * B;
+  size_t offset[8];
+  for (int m = 0; m < 8; ++m)
+    offset[m] = ((m & 1) ? step_x : 0) + ((m & 2) ? step_y : 0) + ((m & 4) ? step_z : 0);
+  const float scale = 0.5f * static_cast<float>(B), top = static_cast<float>(B - 1);
+  const int max_base = std::max(B - 2, 0);
+  auto splat = [&](const Eigen::Vector3f& n, NormalSplat* out) {
+    float lo[3], hi[3];
+    size_t idx = 0, stride = 1;
+    for (int d = 0; d < 3; ++d) {
+      const float g = std::clamp((n[d] + 1.0f) * scale - 0.5f, 0.0f, top);
+      const int i0 = std::min(static_cast<int>(g), max_base);
+      const float f = B > 1 ? g - static_cast<float>(i0) : 0.0f;
+      lo[d] = 1.0f - f;
+      hi[d] = f;
+      idx += static_cast<size_t>(i0) * stride;
+      stride *= static_cast<size_t>(B);
+    }
+    const float xy[4] = {lo[0] * lo[1], hi[0] * lo[1], lo[0] * hi[1], hi[0] * hi[1]};
+    for (int m = 0; m < 4; ++m) {
+      out->weight[m] = xy[m] * lo[2];
+      out->weight[m + 4] = xy[m] * hi[2];
+    }
+    out->cell = idx;
+  };
+  std::vector<NormalSplat> splats(points.size());  // computed once, read twice
+  for (size_t k = 0; k < points.size(); ++k) {
+    NormalSplat& sp = splats[k];
+    splat(cloud.normals[points[k]], &sp);
+    for (int m = 0; m < 8; ++m) density[sp.cell + offset[m]] += sp.weight[m];
+  }
+  std::vector<float> weight(points.size());
+  for (size_t k = 0; k < points.size(); ++k) {
+    const NormalSplat& sp = splats[k];
+    float d = 0.0f;
+    for (int m = 0; m < 8; ++m) d += sp.weight[m] * density[sp.cell + offset[m]];
+    weight[k] = 1.0f / std::max(d, 1e-3f);
+  }
+  return weight;
+}
+
+// Of `points`, the `budget` with the largest keys, in ascending order. The threshold key comes
+// from a radix selection on the keys' bits (three histogram passes, 11 + 11 + 10 bits, no
+// data-dependent branches: a comparison-based selection mispredicts half of its branches), then
+// one pass in memory order; keys equal to the threshold are taken first come, first served.
+std::vector<int> LargestKeys(const std::vector<int>& points, const std::vector<float>& key,
+                             int budget) {
+  // Float order as unsigned order, reversed: the largest key has the smallest code.
+  std::vector<uint32_t> code(key.size());
+  for (size_t k = 0; k < key.size(); ++k) {
+    uint32_t b;
+    std::memcpy(&b, &key[k], sizeof b);
+    code[k] = ~(b & 0x80000000u ? ~b : b | 0x80000000u);
+  }
+  uint32_t prefix = 0, mask = 0;
+  uint32_t need = static_cast<uint32_t>(budget);  // of the codes matching the prefix
+  const int shifts[3] = {21, 10, 0}, widths[3] = {11, 11, 10};
+  for (int pass = 0; pass < 3; ++pass) {
+    const uint32_t bins = 1u << widths[pass], bin_mask = bins - 1;
+    uint32_t hist[2048] = {0};
+    for (uint32_t c : code) hist[(c >> shifts[pass]) & bin_mask] += (c & mask) == prefix;
+    uint32_t b = 0;
+    while (hist[b] < need) need -= hist[b++];
+    prefix |= b << shifts[pass];
+    mask |= bin_mask << shifts[pass];
+  }
+  std::vector<int> out(static_cast<size_t>(budget) + 1);  // +1: the branch-free write below
+  size_t n = 0;
+  for (size_t k = 0; k < points.size(); ++k) {
+    const bool tie = code[k] == prefix && need > 0;
+    out[n] = points[k];
+    n += code[k] < prefix || tie;
+    need -= tie;
+  }
+  out.resize(n);
+  return out;
+}
+
+}  // namespace
+
 std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud,
                                          const PointSelectionConfig& config) {
-  std::vector<int> out;
-  if (!config.Validate().empty() || cloud.empty()) return out;
-  std::vector<int> finite;
-  finite.reserve(cloud.size());
-  const bool normals = cloud.has_normals();
-  for (size_t i = 0; i < cloud.size(); ++i)
-    if (Finite(cloud.points[i]) && (!normals || Finite(cloud.normals[i])))
-      finite.push_back(static_cast<int>(i));
+  if (!config.Validate().empty() || cloud.empty()) return {};
+  std::vector<int> finite = FiniteIndices(cloud);
   if (finite.size() <= static_cast<size_t>(config.budget)) return finite;
-  const int B = config.bins_per_axis;
-  // Trilinear splatting over the normal-space cells (cell centres at integer coordinates
-  // 0 .. B-1): each normal's 8 corners are base + {0, 1} + {0, B} + {0, B^2} (the upper corner
-  // folds onto the lower one, with weight 0, when B = 1), corner m = bits (x, y, z).
-  std::vector<float> weight(finite.size(), 1.0f);
-  if (normals) {
-    std::vector<float> density(static_cast<size_t>(B) * B * B, 0.0f);
-    const size_t step_x = B > 1 ? 1 : 0, step_y = step_x * B, step_z = step_y * B;
-    size_t offset[8];
-    for (int m = 0; m < 8; ++m)
-      offset[m] = ((m & 1) ? step_x : 0) + ((m & 2) ? step_y : 0) + ((m & 4) ? step_z : 0);
-    auto splat = [B](const Eigen::Vector3f& n, NormalSplat* out) {
-      float* w = out->weight;
-      float lo[3], hi[3];
-      size_t idx = 0, stride = 1;
-      for (int d = 0; d < 3; ++d) {
-        const float g =
-            std::clamp((n[d] + 1.0f) * 0.5f * B - 0.5f, 0.0f, static_cast<float>(B - 1));
-        const int i0 = std::min(static_cast<int>(g), std::max(B - 2, 0));
-        const float f = B > 1 ? g - i0 : 0.0f;
-        lo[d] = 1.0f - f;
-        hi[d] = f;
-        idx += static_cast<size_t>(i0) * stride;
-        stride *= static_cast<size_t>(B);
-      }
-      for (int m = 0; m < 8; ++m)
-        w[m] = ((m & 1) ? hi[0] : lo[0]) * ((m & 2) ? hi[1] : lo[1]) * ((m & 4) ? hi[2] : lo[2]);
-      out->cell = idx;
-    };
-    std::vector<NormalSplat> splats(finite.size());  // computed once, read twice
-    for (size_t k = 0; k < finite.size(); ++k) {
-      splat(cloud.normals[finite[k]], &splats[k]);
-      for (int m = 0; m < 8; ++m) density[splats[k].cell + offset[m]] += splats[k].weight[m];
-    }
-    for (size_t k = 0; k < finite.size(); ++k) {
-      const NormalSplat& sp = splats[k];
-      float d = 0.0f;
-      for (int m = 0; m < 8; ++m) d += sp.weight[m] * density[sp.cell + offset[m]];
-      weight[k] = 1.0f / std::max(d, 1e-3f);
-    }
-  }
+  const std::vector<float> weight = cloud.has_normals()
+                                        ? InverseNormalDensity(cloud, finite, config.bins_per_axis)
+                                        : std::vector<float>(finite.size(), 1.0f);
   // Weighted sampling without replacement (Efraimidis & Spirakis): the largest log(u) / w.
   std::mt19937 rng(config.seed);
   std::uniform_real_distribution<float> U(std::numeric_limits<float>::min(), 1.0f);
-  std::vector<std::pair<float, int>> key(finite.size());
-  for (size_t k = 0; k < finite.size(); ++k) key[k] = {std::log(U(rng)) / weight[k], finite[k]};
-  std::nth_element(key.begin(), key.begin() + config.budget, key.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
-  // In memory order for the association loop (a mark per point instead of a sort).
-  std::vector<char> keep(cloud.size(), 0);
-  for (int k = 0; k < config.budget; ++k) keep[key[k].second] = 1;
-  out.reserve(config.budget);
-  for (int i : finite)
-    if (keep[i]) out.push_back(i);
-  return out;
+  std::vector<float> key(finite.size());
+  for (size_t k = 0; k < finite.size(); ++k) key[k] = std::log(U(rng)) / weight[k];
+  return LargestKeys(finite, key, config.budget);
 }
 
 std::vector<int> SelectPoints(const PointCloud& cloud, const PointSelectionConfig& config) {

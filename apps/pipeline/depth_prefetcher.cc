@@ -1,4 +1,4 @@
-// The depth prefetch worker: load, cloud, hand over in order through a bounded queue.
+// The depth prefetch workers: load, prepare, hand over in order through a bounded queue.
 #include "apps/pipeline/depth_prefetcher.h"
 
 #include <algorithm>
@@ -7,11 +7,10 @@
 
 namespace tofslam::pipeline {
 
-DepthPrefetcher::DepthPrefetcher(const RunReader& run,
-                                 const frontend::DepthToCloudConfig& cloud_config, int workers,
+DepthPrefetcher::DepthPrefetcher(const RunReader& run, Prepare prepare, int workers,
                                  size_t capacity)
     : run_(run),
-      cloud_config_(cloud_config),
+      prepare_(std::move(prepare)),
       capacity_(std::max<size_t>(capacity, 1)),
       end_(run.depth().size()) {
   for (int w = 0; w < std::max(workers, 1); ++w) workers_.emplace_back([this] { Work(); });
@@ -33,9 +32,7 @@ DepthPrefetcher::Slot DepthPrefetcher::Load(size_t index, StageTimes* times) con
       ScopedStage s(times, "load_depth");
       slot.item.frame = run_.LoadDepthFrame(index);
     }
-    ScopedStage s(times, "cloud");
-    slot.item.icp_cloud = std::make_shared<const PointCloud>(
-        frontend::DepthToCloud(slot.item.frame, run_.config().tof, cloud_config_));
+    slot.item.prepared = prepare_(slot.item.frame, times);
   } catch (...) {
     slot.error = std::current_exception();
   }

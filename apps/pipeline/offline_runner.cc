@@ -83,8 +83,10 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   if (options.threads >= 2) {
     // As many decode workers as threads: with the main thread that is one more thread than
     // cores, so no core idles whichever side is the slower one.
-    prefetcher =
-        std::make_unique<DepthPrefetcher>(run, pipeline.icp_cloud_config(), options.threads);
+    prefetcher = std::make_unique<DepthPrefetcher>(
+        run,
+        [&pipeline](const DepthFrame& f, StageTimes* t) { return pipeline.PrepareFrame(f, t); },
+        options.threads);
   }
   std::vector<double> frame_ms;
   Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);
@@ -102,7 +104,7 @@ OfflineResult RunOffline(const OfflineOptions& options) {
         ScopedStage whole(nullptr, "");
         if (prefetcher) {
           DepthPrefetcher::Item item = prefetcher->Next(e.index);
-          pipeline.OnDepth(std::move(item.frame), std::move(item.icp_cloud));
+          pipeline.OnDepth(std::move(item.frame), std::move(item.prepared));
         } else {
           DepthFrame f;
           {

@@ -74,27 +74,29 @@ void SlamPipeline::OnColorLazy(double stamp, std::function<ColorImage()> load) {
   frontend_->AddColorLazy(stamp, std::move(load));
 }
 
-void SlamPipeline::OnDepth(DepthFrame frame, std::shared_ptr<const PointCloud> icp_cloud) {
-  pending_depth_.push_back({std::move(frame), std::move(icp_cloud)});
+void SlamPipeline::OnDepth(DepthFrame frame, std::optional<frontend::PreparedFrame> prepared) {
+  pending_depth_.push_back({std::move(frame), std::move(prepared)});
   ProcessReadyFrames(false);
 }
 
-const frontend::DepthToCloudConfig& SlamPipeline::icp_cloud_config() const {
-  return frontend_->icp_cloud_config();
+frontend::PreparedFrame SlamPipeline::PrepareFrame(const DepthFrame& frame,
+                                                   StageTimes* times) const {
+  return frontend_->PrepareFrame(frame, times);
 }
 
 void SlamPipeline::ProcessReadyFrames(bool flush) {
   while (!pending_depth_.empty()) {
     if (!flush && !frontend_->OdometryReady(pending_depth_.front().frame.stamp)) return;
-    const PendingDepth d = std::move(pending_depth_.front());
+    PendingDepth d = std::move(pending_depth_.front());
     pending_depth_.pop_front();
-    ProcessDepth(d.frame, d.icp_cloud.get());
+    ProcessDepth(d.frame, std::move(d.prepared));
   }
 }
 
 // Frontend first; a keyframe then goes to the estimator and, once final, to the map.
-void SlamPipeline::ProcessDepth(const DepthFrame& frame, const PointCloud* icp_cloud) {
-  frontend::FrameResult r = frontend_->AddDepth(frame, icp_cloud);
+void SlamPipeline::ProcessDepth(const DepthFrame& frame,
+                                std::optional<frontend::PreparedFrame> prepared) {
+  frontend::FrameResult r = frontend_->AddDepth(frame, std::move(prepared));
   frames_.push_back({r.stamp, r.keyframe_id, r.T_kf_frame});
   if (r.keyframe) {
     AddKeyframe(std::move(r));

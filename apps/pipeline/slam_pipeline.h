@@ -37,9 +37,10 @@ class SlamPipeline {
 
   void OnEncoder(const EncoderSample& sample);
   void OnOdometryPose(const OdometryPoseSample& sample);
-  // icp_cloud: the frame's ICP cloud computed ahead with icp_cloud_config() (DepthPrefetcher).
-  void OnDepth(DepthFrame frame, std::shared_ptr<const PointCloud> icp_cloud = nullptr);
-  const frontend::DepthToCloudConfig& icp_cloud_config() const;
+  // prepared: the frame's PrepareFrame computed ahead (DepthPrefetcher).
+  void OnDepth(DepthFrame frame, std::optional<frontend::PreparedFrame> prepared = {});
+  // The frontend's per-frame work that depends on the frame alone; const and thread-safe.
+  frontend::PreparedFrame PrepareFrame(const DepthFrame& frame, StageTimes* times) const;
   void OnColor(ColorImage image);
   // A colour image that is decoded only if a keyframe uses it (offline runs: most are not).
   void OnColorLazy(double stamp, std::function<ColorImage()> load);
@@ -88,7 +89,7 @@ class SlamPipeline {
   };
 
   void ProcessReadyFrames(bool flush);
-  void ProcessDepth(const DepthFrame& frame, const PointCloud* icp_cloud);
+  void ProcessDepth(const DepthFrame& frame, std::optional<frontend::PreparedFrame> prepared);
   void AddKeyframe(frontend::FrameResult result);
   void InsertFinalized();
   // Map clouds are kept and inserted at the end (final batch, or loop closing, which may move
@@ -109,7 +110,7 @@ class SlamPipeline {
 
   struct PendingDepth {
     DepthFrame frame;
-    std::shared_ptr<const PointCloud> icp_cloud;  // null: the frontend computes it
+    std::optional<frontend::PreparedFrame> prepared;  // none: the frontend computes it
   };
   std::deque<PendingDepth> pending_depth_;  // waiting for the encoders to pass their stamps
   std::map<int64_t, PointCloud> unfinalized_clouds_;  // map clouds waiting for final poses

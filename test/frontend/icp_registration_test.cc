@@ -300,6 +300,30 @@ TEST(IcpRegistration, BoxCornerIsFullyObservable) {
   EXPECT_EQ(r.information.llt().info(), Eigen::Success);  // positive definite
 }
 
+// Points selected ahead (slam_offline --threads 2 does it on a worker) give the same registration
+// as the selection inside Align; an index outside the source is refused.
+TEST(IcpRegistration, SelectionComputedAheadGivesTheSameResult) {
+  const IcpRegistration reg{IcpConfig()};
+  std::mt19937 rng(3);
+  const Pair p = MakePair(testing::MakeCorridor(3), testing::CorridorCameraPose(3),
+                          testing::RandomOffset(rng, 0.08, 4.0 * M_PI / 180.0), 3);
+  const IcpTarget target = Prepare(reg, p.target);
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  const std::vector<int> selected = reg.SelectSource(p.source);
+  const IcpResult inside = reg.Align(p.source, target, I);
+  const IcpResult ahead = reg.Align(p.source, selected, target, I);
+  ASSERT_TRUE(inside.converged) << inside.reason;
+  EXPECT_EQ(ahead.num_selected, static_cast<int>(selected.size()));
+  EXPECT_EQ(ahead.iterations, inside.iterations);
+  EXPECT_EQ(ahead.num_inliers, inside.num_inliers);
+  EXPECT_TRUE(ahead.T_target_source.matrix() == inside.T_target_source.matrix());
+  std::vector<int> bad = selected;
+  bad.back() = static_cast<int>(p.source.size());
+  const IcpResult refused = reg.Align(p.source, bad, target, I);
+  EXPECT_FALSE(refused.converged);
+  EXPECT_NE(refused.reason.find("not in the source"), std::string::npos) << refused.reason;
+}
+
 TEST(IcpRegistration, BadInputFailsWithReason) {
   const IcpRegistration reg{IcpConfig()};
   const Pair p = MakePair(testing::MakeCorridor(2), testing::CorridorCameraPose(2),

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -138,6 +139,86 @@ TEST(PointSelection, SmoothSamplingWorksForEveryGridSize) {
       no_normals.normals.clear();
       EXPECT_EQ(sel, SelectPoints(no_normals, cfg));
     }
+  }
+}
+
+// The definition the fast code must match: Efraimidis-Spirakis keys log(u) / w with w = 1 / the
+// trilinearly splatted normal density, the `budget` largest by a comparison-based selection.
+std::vector<int> ReferenceSmoothSample(const PointCloud& cloud, const PointSelectionConfig& cfg) {
+  std::vector<int> finite;
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.points[i].allFinite() && (!cloud.has_normals() || cloud.normals[i].allFinite()))
+      finite.push_back(static_cast<int>(i));
+  if (finite.size() <= static_cast<size_t>(cfg.budget)) return finite;
+  const int B = cfg.bins_per_axis;
+  std::vector<float> weight(finite.size(), 1.0f);
+  if (cloud.has_normals()) {
+    std::vector<float> density(static_cast<size_t>(B) * B * B, 0.0f);
+    auto corners = [B](const Eigen::Vector3f& n, size_t* idx, float* w) {
+      float lo[3], hi[3];
+      size_t base = 0, stride = 1;
+      for (int d = 0; d < 3; ++d) {
+        const float g =
+            std::clamp((n[d] + 1.0f) * 0.5f * B - 0.5f, 0.0f, static_cast<float>(B - 1));
+        const int i0 = std::min(static_cast<int>(g), std::max(B - 2, 0));
+        const float f = B > 1 ? g - i0 : 0.0f;
+        lo[d] = 1.0f - f;
+        hi[d] = f;
+        base += static_cast<size_t>(i0) * stride;
+        stride *= static_cast<size_t>(B);
+      }
+      const size_t sx = B > 1 ? 1 : 0, sy = sx * B, sz = sy * B;
+      for (int m = 0; m < 8; ++m) {
+        idx[m] = base + ((m & 1) ? sx : 0) + ((m & 2) ? sy : 0) + ((m & 4) ? sz : 0);
+        w[m] = ((m & 1) ? hi[0] : lo[0]) * ((m & 2) ? hi[1] : lo[1]) * ((m & 4) ? hi[2] : lo[2]);
+      }
+    };
+    size_t idx[8];
+    float w[8];
+    for (int i : finite) {
+      corners(cloud.normals[i], idx, w);
+      for (int m = 0; m < 8; ++m) density[idx[m]] += w[m];
+    }
+    for (size_t k = 0; k < finite.size(); ++k) {
+      corners(cloud.normals[finite[k]], idx, w);
+      float d = 0.0f;
+      for (int m = 0; m < 8; ++m) d += w[m] * density[idx[m]];
+      weight[k] = 1.0f / std::max(d, 1e-3f);
+    }
+  }
+  std::mt19937 rng(cfg.seed);
+  std::uniform_real_distribution<float> U(std::numeric_limits<float>::min(), 1.0f);
+  std::vector<std::pair<float, int>> key(finite.size());
+  for (size_t k = 0; k < finite.size(); ++k) key[k] = {std::log(U(rng)) / weight[k], finite[k]};
+  std::nth_element(key.begin(), key.begin() + cfg.budget, key.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<int> out;
+  for (int k = 0; k < cfg.budget; ++k) out.push_back(key[k].second);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The radix selection and the one-pass splat pick exactly the reference's points: corridor-like
+// clouds with invalid pixels, every grid size, budgets from 1 to nearly all points, no normals.
+TEST(PointSelection, SmoothSamplingEqualsItsDefinition) {
+  for (uint32_t seed = 1; seed <= 4; ++seed) {
+    PointCloud c = NoisyWall(seed, 10.0 * seed);
+    for (size_t i = 0; i < c.size(); i += 7) c.points[i].x() = std::nanf("");
+    for (int bins : {1, 2, 4, 7}) {
+      for (int budget : {1, 100, 800, static_cast<int>(c.size()) - 300}) {
+        PointSelectionConfig cfg;
+        cfg.bins_per_axis = bins;
+        cfg.budget = budget;
+        cfg.seed = seed;
+        EXPECT_EQ(SmoothNormalSpaceSample(c, cfg), ReferenceSmoothSample(c, cfg))
+            << "seed " << seed << " bins " << bins << " budget " << budget;
+      }
+    }
+    PointCloud no_normals = c;
+    no_normals.normals.clear();
+    PointSelectionConfig cfg;
+    cfg.seed = seed;
+    EXPECT_EQ(SmoothNormalSpaceSample(no_normals, cfg), ReferenceSmoothSample(no_normals, cfg));
   }
 }
 
