@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <nanoflann.hpp>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "frontend/camera_projection.h"
 #include "frontend/depth_to_cloud.h"
@@ -67,7 +70,28 @@ IcpTarget::IcpTarget(const PointCloud& cloud, bool build_kdtree,
       if (px >= 0 && static_cast<size_t>(px) < pixel_to_point_.size())
         pixel_to_point_[px] = static_cast<int>(i);
     }
+    BuildPaddedGrid(cloud.width, cloud.height);
   }
+}
+
+void IcpTarget::BuildPaddedGrid(int width, int height) {
+  padded_stride_ = width + 2 * kPad + 1;
+  const size_t cells = static_cast<size_t>(padded_stride_) * (height + 2 * kPad);
+  const float inf = std::numeric_limits<float>::infinity();
+  padded_x_.assign(cells, inf);
+  padded_y_.assign(cells, inf);
+  padded_z_.assign(cells, inf);
+  padded_index_.assign(cells, -1);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const int j = pixel_to_point_[static_cast<size_t>(y) * width + x];
+      if (j < 0) continue;
+      const size_t c = static_cast<size_t>(y + kPad) * padded_stride_ + (x + kPad);
+      padded_x_[c] = cloud_.points[j].x();
+      padded_y_[c] = cloud_.points[j].y();
+      padded_z_[c] = cloud_.points[j].z();
+      padded_index_[c] = j;
+    }
 }
 
 int IcpTarget::Nearest(const Eigen::Vector3f& q, float* dist2) const {
@@ -93,23 +117,20 @@ int IcpTarget::KNearest(const Eigen::Vector3f& q, int k, int* indices, float* di
   return n;
 }
 
-int IcpTarget::Projective(const Eigen::Vector3f& q, int window_px, float* dist2) const {
-  if (!grid_intrinsics_ || !(q.z() > 1e-3f)) return -1;
+int IcpTarget::ProjectiveDistorted(const Eigen::Vector3f& q, int window_px, float* dist2) const {
   const CameraIntrinsics& K = *grid_intrinsics_;
-  double u, v;
-  if (grid_distorted_) {
-    const Eigen::Vector2d uv = DistortNormalized(K, (q.head<2>() / q.z()).cast<double>());
-    u = uv.x();
-    v = uv.y();
-  } else {
-    u = K.fx_px * q.x() / q.z() + K.cx_px;
-    v = K.fy_px * q.y() / q.z() + K.cy_px;
-  }
-  if (!(u > -0.5 - window_px && v > -0.5 - window_px && u < K.width_px - 0.5 + window_px &&
-        v < K.height_px - 0.5 + window_px))
-    return -1;
-  // Nearest pixel (u, v > -6 here, so truncation after an offset is floor: no libm call).
-  const int cu = static_cast<int>(u + 8.5) - 8, cv = static_cast<int>(v + 8.5) - 8;
+  const Eigen::Vector2d uv = DistortNormalized(K, (q.head<2>() / q.z()).cast<double>());
+  if (!InGrid(uv.x(), uv.y(), window_px)) return -1;
+  return SearchWindow(q, NearestPixel(uv.x()), NearestPixel(uv.y()), window_px, dist2);
+}
+
+// The first closest point in row-major order among the pixels within window_px of (cu, cv).
+int IcpTarget::SearchWindow(const Eigen::Vector3f& q, int cu, int cv, int window_px,
+                            float* dist2) const {
+#ifdef __SSE2__
+  if (window_px == 1) return ProjectiveWindow1(q, cu, cv, dist2);
+#endif
+  const CameraIntrinsics& K = *grid_intrinsics_;
   int best = -1;
   float best_d2 = std::numeric_limits<float>::max();
   for (int y = std::max(0, cv - window_px); y <= std::min(K.height_px - 1, cv + window_px); ++y) {
@@ -128,3 +149,45 @@ int IcpTarget::Projective(const Eigen::Vector3f& q, int window_px, float* dist2)
 }
 
 }  // namespace tofslam::frontend
+
+#ifdef __SSE2__
+namespace tofslam::frontend {
+
+// The general search's result for window 1: the first closest point in row-major order of the
+// 3x3 pixels around (cu, cv) (the pixel after them on each row is masked out), with the same
+// single-precision distances, four lanes at a time.
+int IcpTarget::ProjectiveWindow1(const Eigen::Vector3f& q, int cu, int cv, float* dist2) const {
+  const size_t top_left =
+      static_cast<size_t>(cv - 1 + kPad) * padded_stride_ + static_cast<size_t>(cu - 1 + kPad);
+  const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()), qz = _mm_set1_ps(q.z());
+  const __m128 fourth = _mm_castsi128_ps(_mm_set_epi32(-1, 0, 0, 0));
+  const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  __m128 d2[3];
+  for (int r = 0; r < 3; ++r) {
+    const size_t c = top_left + static_cast<size_t>(r) * padded_stride_;
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(&padded_x_[c]), qx);
+    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(&padded_y_[c]), qy);
+    const __m128 dz = _mm_sub_ps(_mm_loadu_ps(&padded_z_[c]), qz);
+    // Eigen's order for squaredNorm of a 3-vector: x^2 + (y^2 + z^2).
+    const __m128 d =
+        _mm_add_ps(_mm_mul_ps(dx, dx), _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));
+    d2[r] = _mm_or_ps(_mm_andnot_ps(fourth, d), _mm_and_ps(fourth, inf));
+  }
+  __m128 m = _mm_min_ps(_mm_min_ps(d2[0], d2[1]), d2[2]);
+  m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+  m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
+  const float best_d2 = _mm_cvtss_f32(m);
+  if (!(best_d2 < std::numeric_limits<float>::max())) return -1;
+  for (int r = 0; r < 3; ++r) {
+    const int hit = _mm_movemask_ps(_mm_cmpeq_ps(d2[r], m));
+    if (hit) {
+      *dist2 = best_d2;
+      return padded_index_[top_left + static_cast<size_t>(r) * padded_stride_ +
+                           static_cast<size_t>(__builtin_ctz(static_cast<unsigned>(hit)))];
+    }
+  }
+  return -1;
+}
+
+}  // namespace tofslam::frontend
+#endif

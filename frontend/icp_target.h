@@ -36,7 +36,16 @@ class IcpTarget {
   int KNearest(const Eigen::Vector3f& q, int k, int* indices, float* dist2) const;
   // Projective association: projects q (target frame) onto the target's grid and returns the
   // closest target point among the pixels within `window_px` of the projection; -1 when none.
-  int Projective(const Eigen::Vector3f& q, int window_px, float* dist2) const;
+  // (Inline: it runs for every point in every ICP iteration.)
+  int Projective(const Eigen::Vector3f& q, int window_px, float* dist2) const {
+    if (!grid_intrinsics_ || !(q.z() > 1e-3f)) return -1;
+    if (grid_distorted_) return ProjectiveDistorted(q, window_px, dist2);
+    const CameraIntrinsics& K = *grid_intrinsics_;
+    const double u = K.fx_px * q.x() / q.z() + K.cx_px;
+    const double v = K.fy_px * q.y() / q.z() + K.cy_px;
+    if (!InGrid(u, v, window_px)) return -1;
+    return SearchWindow(q, NearestPixel(u), NearestPixel(v), window_px, dist2);
+  }
 
  private:
   struct KdTree;
@@ -45,6 +54,24 @@ class IcpTarget {
   std::optional<CameraIntrinsics> grid_intrinsics_;
   bool grid_distorted_ = false;
   std::vector<int> pixel_to_point_;  // width*height, -1 = no point
+  // The same grid padded by kPad cells of nothing (infinite coordinates) on every side plus one
+  // more column on the right, the coordinates in planes: the 3x3 search (window 1, the default)
+  // then reads three rows of four lanes with no bounds test (icp_target.cc).
+  static constexpr int kPad = 2;
+  int padded_stride_ = 0;
+  std::vector<float> padded_x_, padded_y_, padded_z_;
+  std::vector<int> padded_index_;
+  bool InGrid(double u, double v, int window_px) const {
+    const CameraIntrinsics& K = *grid_intrinsics_;
+    return u > -0.5 - window_px && v > -0.5 - window_px && u < K.width_px - 0.5 + window_px &&
+           v < K.height_px - 0.5 + window_px;
+  }
+  // Nearest pixel of a coordinate > -6 (InGrid): truncation after an offset is floor, no libm.
+  static int NearestPixel(double u) { return static_cast<int>(u + 8.5) - 8; }
+  int ProjectiveDistorted(const Eigen::Vector3f& q, int window_px, float* dist2) const;
+  int SearchWindow(const Eigen::Vector3f& q, int cu, int cv, int window_px, float* dist2) const;
+  void BuildPaddedGrid(int width, int height);
+  int ProjectiveWindow1(const Eigen::Vector3f& q, int cu, int cv, float* dist2) const;
 };
 
 }  // namespace tofslam::frontend
