@@ -41,6 +41,21 @@ IcpTarget& IcpTarget::operator=(IcpTarget&&) noexcept = default;
 
 IcpTarget::IcpTarget(const PointCloud& cloud, bool build_kdtree,
                      const std::optional<CameraIntrinsics>& grid_intrinsics) {
+  CopyValidPoints(cloud);
+  if (build_kdtree && !cloud_.empty()) tree_ = std::make_unique<KdTree>(cloud_.points);
+  const bool organized = cloud.pixel_index.size() == cloud.points.size();
+  if (grid_intrinsics && organized && !cloud_.empty() && grid_intrinsics->width_px == cloud.width &&
+      grid_intrinsics->height_px == cloud.height && cloud.width > 0 && cloud.height > 0 &&
+      grid_intrinsics->Validate().empty()) {
+    grid_intrinsics_ = grid_intrinsics;
+    grid_distorted_ = grid_intrinsics->HasDistortion();
+    BuildPaddedGrid(cloud.width, cloud.height);
+  }
+}
+
+// The points with a finite position and (when there are normals) a finite unit normal, with
+// their normals, noise and pixels.
+void IcpTarget::CopyValidPoints(const PointCloud& cloud) {
   const bool normals = cloud.has_normals();
   const bool organized = cloud.pixel_index.size() == cloud.points.size();
   const bool sigma = cloud.has_range_sigma();
@@ -58,20 +73,6 @@ IcpTarget::IcpTarget(const PointCloud& cloud, bool build_kdtree,
     if (sigma) cloud_.range_sigma_m.push_back(cloud.range_sigma_m[i]);
     if (organized) cloud_.pixel_index.push_back(cloud.pixel_index[i]);
   }
-  if (build_kdtree && !cloud_.empty()) tree_ = std::make_unique<KdTree>(cloud_.points);
-  if (grid_intrinsics && organized && !cloud_.empty() && grid_intrinsics->width_px == cloud.width &&
-      grid_intrinsics->height_px == cloud.height && cloud.width > 0 && cloud.height > 0 &&
-      grid_intrinsics->Validate().empty()) {
-    grid_intrinsics_ = grid_intrinsics;
-    grid_distorted_ = grid_intrinsics->HasDistortion();
-    pixel_to_point_.assign(static_cast<size_t>(cloud.width) * cloud.height, -1);
-    for (size_t i = 0; i < cloud_.size(); ++i) {
-      const int px = cloud_.pixel_index[i];
-      if (px >= 0 && static_cast<size_t>(px) < pixel_to_point_.size())
-        pixel_to_point_[px] = static_cast<int>(i);
-    }
-    BuildPaddedGrid(cloud.width, cloud.height);
-  }
 }
 
 void IcpTarget::BuildPaddedGrid(int width, int height) {
@@ -82,16 +83,20 @@ void IcpTarget::BuildPaddedGrid(int width, int height) {
   padded_y_.assign(cells, inf);
   padded_z_.assign(cells, inf);
   padded_index_.assign(cells, -1);
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      const int j = pixel_to_point_[static_cast<size_t>(y) * width + x];
-      if (j < 0) continue;
-      const size_t c = static_cast<size_t>(y + kPad) * padded_stride_ + (x + kPad);
-      padded_x_[c] = cloud_.points[j].x();
-      padded_y_[c] = cloud_.points[j].y();
-      padded_z_[c] = cloud_.points[j].z();
-      padded_index_[c] = j;
-    }
+  const int pixels = width * height;
+  // Row of pixel px without an integer division: (px + 1/2) / width is at least 1 / (2 width)
+  // away from an integer, far more than the product's rounding error.
+  const double inv_width = 1.0 / width;
+  for (size_t j = 0; j < cloud_.size(); ++j) {  // a later point on the same pixel wins
+    const int px = cloud_.pixel_index[j];
+    if (px < 0 || px >= pixels) continue;
+    const int y = static_cast<int>((px + 0.5) * inv_width), x = px - y * width;
+    const size_t c = static_cast<size_t>(y + kPad) * padded_stride_ + (x + kPad);
+    padded_x_[c] = cloud_.points[j].x();
+    padded_y_[c] = cloud_.points[j].y();
+    padded_z_[c] = cloud_.points[j].z();
+    padded_index_[c] = static_cast<int>(j);
+  }
 }
 
 int IcpTarget::Nearest(const Eigen::Vector3f& q, float* dist2) const {
@@ -135,7 +140,7 @@ int IcpTarget::SearchWindow(const Eigen::Vector3f& q, int cu, int cv, int window
   float best_d2 = std::numeric_limits<float>::max();
   for (int y = std::max(0, cv - window_px); y <= std::min(K.height_px - 1, cv + window_px); ++y) {
     for (int x = std::max(0, cu - window_px); x <= std::min(K.width_px - 1, cu + window_px); ++x) {
-      const int j = pixel_to_point_[static_cast<size_t>(y) * K.width_px + x];
+      const int j = padded_index_[static_cast<size_t>(y + kPad) * padded_stride_ + (x + kPad)];
       if (j < 0) continue;
       const float d2 = (cloud_.points[j] - q).squaredNorm();
       if (d2 < best_d2) {

@@ -53,10 +53,9 @@ class IcpTarget {
   std::unique_ptr<KdTree> tree_;
   std::optional<CameraIntrinsics> grid_intrinsics_;
   bool grid_distorted_ = false;
-  std::vector<int> pixel_to_point_;  // width*height, -1 = no point
-  // The same grid padded by kPad cells of nothing (infinite coordinates) on every side plus one
-  // more column on the right, the coordinates in planes: the 3x3 search (window 1, the default)
-  // then reads three rows of four lanes with no bounds test (icp_target.cc).
+  // The pixel -> point lookup, padded by kPad cells of nothing (index -1, infinite coordinates)
+  // on every side plus one more column on the right, the coordinates in planes beside it: the
+  // 3x3 search (window 1, the default) then reads three rows of four lanes with no bounds test.
   static constexpr int kPad = 2;
   int padded_stride_ = 0;
   std::vector<float> padded_x_, padded_y_, padded_z_;
@@ -70,6 +69,7 @@ class IcpTarget {
   static int NearestPixel(double u) { return static_cast<int>(u + 8.5) - 8; }
   int ProjectiveDistorted(const Eigen::Vector3f& q, int window_px, float* dist2) const;
   int SearchWindow(const Eigen::Vector3f& q, int cu, int cv, int window_px, float* dist2) const;
+  void CopyValidPoints(const PointCloud& cloud);
   void BuildPaddedGrid(int width, int height);
   int ProjectiveWindow1(const Eigen::Vector3f& q, int cu, int cv, float* dist2) const;
 };
