@@ -85,6 +85,27 @@ std::vector<EncoderSample> UnwrapTicks(const std::vector<EncoderSample>& raw,
 
 }  // namespace
 
+namespace {
+
+// A TUM RGB-D folder (no run.yaml): depth in 1/5000 m by default, ground truth of the camera.
+RunConfig TumFolderConfig(const fs::path& root, const RunOpenOptions& options) {
+  RunConfig c;
+  c.name = root.filename().string();
+  c.groundtruth_frame = GroundTruthFrame::kCamera;
+  c.tof.intrinsics = options.intrinsics.value_or(CameraIntrinsics::KinectDefault());
+  c.tof.depth_scale_per_m = options.tum_depth_scale_per_m;
+  c.tof.min_range_m = 0.3;
+  c.tof.max_range_m = 8.0;
+  c.tof.rate_hz = 30.0;
+  c.tof.modulation_frequency_hz = 1e6;  // structured light: no practical wrap
+  c.has_rgb = fs::exists(root / "rgb.txt");
+  c.rgb.intrinsics = c.tof.intrinsics;
+  c.rgb.rate_hz = 30.0;
+  return c;
+}
+
+}  // namespace
+
 RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options) {
   RunReader r;
   r.dir_ = dir;
@@ -94,25 +115,12 @@ RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options)
   if (fs::exists(run_yaml)) {
     r.has_run_yaml_ = true;
     r.config_ = LoadRunConfig(run_yaml);
+  } else if (fs::exists(root / "depth.txt") && fs::exists(root / "rgb.txt")) {
+    r.config_ = TumFolderConfig(root, options);  // only a folder with the TUM layout
   } else {
-    // TUM RGB-D folder: depth in 1/5000 m, ground truth of the camera. Only a folder that has
-    // the TUM layout (depth.txt and rgb.txt) is read so: anything else lacks its run.yaml.
-    if (!fs::exists(root / "depth.txt") || !fs::exists(root / "rgb.txt")) {
-      throw InputError(run_yaml, 0,
-                       "missing: not a run directory (no run.yaml) and not a TUM RGB-D folder "
-                       "(no depth.txt and rgb.txt)");
-    }
-    r.config_.name = root.filename().string();
-    r.config_.groundtruth_frame = GroundTruthFrame::kCamera;
-    r.config_.tof.intrinsics = options.intrinsics.value_or(CameraIntrinsics::KinectDefault());
-    r.config_.tof.depth_scale_per_m = options.tum_depth_scale_per_m;
-    r.config_.tof.min_range_m = 0.3;
-    r.config_.tof.max_range_m = 8.0;
-    r.config_.tof.rate_hz = 30.0;
-    r.config_.tof.modulation_frequency_hz = 1e6;  // structured light: no practical wrap
-    r.config_.has_rgb = fs::exists(root / "rgb.txt");
-    r.config_.rgb.intrinsics = r.config_.tof.intrinsics;
-    r.config_.rgb.rate_hz = 30.0;
+    throw InputError(run_yaml, 0,
+                     "missing: not a run directory (no run.yaml) and not a TUM RGB-D folder "
+                     "(no depth.txt and rgb.txt)");
   }
   if (!fs::exists(root / "depth.txt") && !fs::exists(root / "odometry.txt") &&
       !fs::exists(root / "odometry_increments.txt")) {
@@ -120,50 +128,8 @@ RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options)
                      "empty run: neither depth.txt nor odometry.txt (nor odometry_increments.txt) "
                      "exists");
   }
-  if (fs::exists(root / "depth.txt")) {
-    r.depth_ = ReadImageList(dir, "depth.txt", options.check_images_exist);
-  }
-  if (fs::exists(root / "amplitude.txt")) {
-    const std::string path = (root / "amplitude.txt").string();
-    r.amplitude_ = ReadImageList(dir, "amplitude.txt", options.check_images_exist);
-    if (r.amplitude_.size() != r.depth_.size()) {
-      throw InputError(path, 0,
-                       "has " + std::to_string(r.amplitude_.size()) + " images but depth.txt has " +
-                           std::to_string(r.depth_.size()) + " (they must share stamps)");
-    }
-    for (size_t i = 0; i < r.depth_.size(); ++i) {
-      if (std::abs(r.amplitude_[i].stamp - r.depth_[i].stamp) > 1e-6) {
-        throw InputError(path, r.amplitude_[i].line,
-                         "stamp " + FormatStamp(r.amplitude_[i].stamp) +
-                             " differs from the depth frame's " + FormatStamp(r.depth_[i].stamp));
-      }
-    }
-  }
-  if (fs::exists(root / "rgb.txt")) {
-    r.rgb_ = ReadImageList(dir, "rgb.txt", options.check_images_exist);
-    if (!r.config_.has_rgb) {
-      throw InputError(run_yaml, 0, "rgb.txt exists but run.yaml has no 'rgb' section");
-    }
-  }
-  if (fs::exists(root / "odometry.txt")) {
-    r.encoders_ = UnwrapTicks(ReadOdometry((root / "odometry.txt").string()), r.config_.wheels,
-                              &r.encoder_ticks_);
-    if (r.has_run_yaml_ && !r.config_.has_wheels && !r.encoders_.empty()) {
-      throw InputError(run_yaml, 0, "odometry.txt exists but run.yaml has no 'wheels' section");
-    }
-    if (r.config_.has_wheels && r.config_.wheels.model == WheelModelType::kAckermann) {
-      for (const EncoderSample& s : r.encoders_) {
-        if (!s.has_steering) {
-          throw InputError((root / "odometry.txt").string(), 0,
-                           "the ackermann wheel model needs a steering_rad column on every line");
-        }
-      }
-    }
-  }
-  if (fs::exists(root / "odometry_increments.txt")) {
-    r.odometry_poses_ = ReadOdometryIncrements((root / "odometry_increments.txt").string());
-    r.config_.has_odometry_increments = true;
-  }
+  r.ReadImageStreams(options);
+  r.ReadOdometryStreams();
   if (fs::exists(root / "groundtruth.txt")) {
     r.groundtruth_ = ReadTumFile((root / "groundtruth.txt").string());
   }
@@ -174,26 +140,79 @@ RunReader RunReader::Open(const std::string& dir, const RunOpenOptions& options)
     throw InputError((root / "depth.txt").string(), 0,
                      "empty run: no depth frames and no odometry");
   }
+  r.MergeEvents();
+  return r;
+}
 
-  r.events_.reserve(r.encoders_.size() + r.odometry_poses_.size() + r.depth_.size() +
-                    r.rgb_.size());
-  for (size_t i = 0; i < r.encoders_.size(); ++i) {
-    r.events_.push_back({EventType::kEncoder, r.encoders_[i].stamp, i});
+void RunReader::ReadImageStreams(const RunOpenOptions& options) {
+  const fs::path root(dir_);
+  if (fs::exists(root / "depth.txt")) {
+    depth_ = ReadImageList(dir_, "depth.txt", options.check_images_exist);
   }
-  for (size_t i = 0; i < r.odometry_poses_.size(); ++i) {
-    r.events_.push_back({EventType::kOdometryPose, r.odometry_poses_[i].stamp, i});
+  if (fs::exists(root / "amplitude.txt")) {
+    const std::string path = (root / "amplitude.txt").string();
+    amplitude_ = ReadImageList(dir_, "amplitude.txt", options.check_images_exist);
+    if (amplitude_.size() != depth_.size()) {
+      throw InputError(path, 0,
+                       "has " + std::to_string(amplitude_.size()) + " images but depth.txt has " +
+                           std::to_string(depth_.size()) + " (they must share stamps)");
+    }
+    for (size_t i = 0; i < depth_.size(); ++i) {
+      if (std::abs(amplitude_[i].stamp - depth_[i].stamp) > 1e-6) {
+        throw InputError(path, amplitude_[i].line,
+                         "stamp " + FormatStamp(amplitude_[i].stamp) +
+                             " differs from the depth frame's " + FormatStamp(depth_[i].stamp));
+      }
+    }
   }
-  for (size_t i = 0; i < r.depth_.size(); ++i) {
-    r.events_.push_back({EventType::kDepth, r.depth_[i].stamp, i});
+  if (fs::exists(root / "rgb.txt")) {
+    rgb_ = ReadImageList(dir_, "rgb.txt", options.check_images_exist);
+    if (!config_.has_rgb) {
+      throw InputError((root / "run.yaml").string(), 0,
+                       "rgb.txt exists but run.yaml has no 'rgb' section");
+    }
   }
-  for (size_t i = 0; i < r.rgb_.size(); ++i) {
-    r.events_.push_back({EventType::kColor, r.rgb_[i].stamp, i});
+}
+
+void RunReader::ReadOdometryStreams() {
+  const fs::path root(dir_);
+  if (fs::exists(root / "odometry.txt")) {
+    const std::string path = (root / "odometry.txt").string();
+    encoders_ = UnwrapTicks(ReadOdometry(path), config_.wheels, &encoder_ticks_);
+    if (has_run_yaml_ && !config_.has_wheels && !encoders_.empty()) {
+      throw InputError((root / "run.yaml").string(), 0,
+                       "odometry.txt exists but run.yaml has no 'wheels' section");
+    }
+    if (config_.has_wheels && config_.wheels.model == WheelModelType::kAckermann) {
+      for (const EncoderSample& s : encoders_) {
+        if (!s.has_steering) {
+          throw InputError(path, 0,
+                           "the ackermann wheel model needs a steering_rad column on every line");
+        }
+      }
+    }
   }
-  std::stable_sort(r.events_.begin(), r.events_.end(), [](const RunEvent& a, const RunEvent& b) {
+  if (fs::exists(root / "odometry_increments.txt")) {
+    odometry_poses_ = ReadOdometryIncrements((root / "odometry_increments.txt").string());
+    config_.has_odometry_increments = true;
+  }
+}
+
+// One event per sample of every stream, in stamp order (ties: encoders, odometry poses, depth,
+// colour, so that the odometry up to a frame's stamp is there when the frame is).
+void RunReader::MergeEvents() {
+  events_.reserve(encoders_.size() + odometry_poses_.size() + depth_.size() + rgb_.size());
+  for (size_t i = 0; i < encoders_.size(); ++i)
+    events_.push_back({EventType::kEncoder, encoders_[i].stamp, i});
+  for (size_t i = 0; i < odometry_poses_.size(); ++i)
+    events_.push_back({EventType::kOdometryPose, odometry_poses_[i].stamp, i});
+  for (size_t i = 0; i < depth_.size(); ++i)
+    events_.push_back({EventType::kDepth, depth_[i].stamp, i});
+  for (size_t i = 0; i < rgb_.size(); ++i) events_.push_back({EventType::kColor, rgb_[i].stamp, i});
+  std::stable_sort(events_.begin(), events_.end(), [](const RunEvent& a, const RunEvent& b) {
     if (a.stamp != b.stamp) return a.stamp < b.stamp;
     return static_cast<int>(a.type) < static_cast<int>(b.type);
   });
-  return r;
 }
 
 double RunReader::StartStamp() const { return events_.empty() ? 0.0 : events_.front().stamp; }

@@ -71,6 +71,12 @@ class RunReader {
   ColorImage LoadColor(size_t index) const;
 
  private:
+  // The steps of Open: the image lists (amplitude checked against depth), the wheel streams, and
+  // every stream merged into one time-ordered event list.
+  void ReadImageStreams(const RunOpenOptions& options);
+  void ReadOdometryStreams();
+  void MergeEvents();
+
   std::string dir_;
   RunConfig config_;
   bool has_run_yaml_ = false;

@@ -53,6 +53,96 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+// The config file, the --set overrides and the command-line switches, and the initial pose from
+// the ground truth at the first depth frame when asked.
+PipelineConfig LoadConfig(const OfflineOptions& options, const RunReader& run) {
+  PipelineConfig config;
+  if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
+  for (const std::string& kv : options.overrides) ApplyPipelineOverride(kv, &config);
+  if (!options.mode.empty()) config.mode = options.mode;
+  if (options.final_batch) config.final_batch = true;
+  if (!options.build_map) config.build_map = false;
+  if (config.initial_pose_from_groundtruth && !config.estimator.has_initial_pose) {
+    const double t = run.depth().empty() ? run.StartStamp() : run.depth().front().stamp;
+    if (const auto T0 = InitialPoseFromGroundTruth(run.groundtruth(), run.config(), t)) {
+      config.estimator.has_initial_pose = true;
+      config.estimator.T_world_base_initial = *T0;
+    }
+  }
+  return config;
+}
+
+// Every event of the run through the pipeline in stamp order, the depth frames prepared ahead by
+// options.threads workers when threads >= 2; fills the I/O stage times and each frame's time.
+void ReplayRun(const OfflineOptions& options, const RunReader& run, SlamPipeline* pipeline,
+               StageTimes* io_times, std::vector<double>* frame_ms) {
+  std::unique_ptr<DepthPrefetcher> prefetcher;
+  if (options.threads >= 2) {
+    // As many decode workers as threads: with the main thread that is one more thread than
+    // cores, so no core idles whichever side is the slower one.
+    prefetcher = std::make_unique<DepthPrefetcher>(
+        run,
+        [pipeline](const DepthFrame& f, StageTimes* t) { return pipeline->PrepareFrame(f, t); },
+        options.threads);
+  }
+  const double t0 = run.StartStamp();
+  Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);
+  size_t frames = 0;
+  for (const RunEvent& e : run.events()) {
+    if (options.stop && options.stop->load()) throw Interrupted();
+    switch (e.type) {
+      case EventType::kEncoder:
+        pipeline->OnEncoder(run.encoders()[e.index]);
+        break;
+      case EventType::kOdometryPose:
+        pipeline->OnOdometryPose(run.odometry_poses()[e.index]);
+        break;
+      case EventType::kDepth: {
+        ScopedStage whole(nullptr, "");
+        if (prefetcher) {
+          DepthPrefetcher::Item item = prefetcher->Next(e.index);
+          pipeline->OnDepth(std::move(item.frame), std::move(item.prepared));
+        } else {
+          DepthFrame f;
+          {
+            ScopedStage s(io_times, "load_depth");
+            f = run.LoadDepthFrame(e.index);
+          }
+          pipeline->OnDepth(std::move(f));
+        }
+        frame_ms->push_back(whole.ElapsedMs());
+        ++frames;
+        break;
+      }
+      case EventType::kColor: {
+        const size_t index = e.index;
+        pipeline->OnColorLazy(e.stamp, [&run, index] { return run.LoadColor(index); });
+        break;
+      }
+    }
+    progress.Update(e.stamp - t0, frames);
+  }
+  pipeline->Finish();
+  if (prefetcher) {
+    *io_times = prefetcher->times();  // its load_depth and cloud, and the pipeline's wait for it
+    prefetcher.reset();
+  }
+  progress.Update(run.EndStamp() - t0, frames, true);
+  progress.Done();
+}
+
+// --final-batch: every keyframe re-optimized in one batch, the map rebuilt from those poses.
+json FinalBatch(SlamPipeline* pipeline) {
+  ScopedStage s(nullptr, "");
+  const backend::BatchResult br = backend::OptimizeKeyframeGraph(
+      pipeline->measurements(), pipeline->estimator().Poses(), pipeline->estimator_options());
+  pipeline->ReplaceKeyframePoses(br.T_world_base);
+  return {{"solve_ms", s.ElapsedMs()},
+          {"final_cost", br.final_cost},
+          {"factors", br.stats.factors},
+          {"rejections", br.stats.rejections}};
+}
+
 }  // namespace
 
 OfflineResult RunOffline(const OfflineOptions& options) {
@@ -60,101 +150,23 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   // Fail early (before any work) when the output folder cannot be written.
   EnsureDirectory(options.out_dir);
   const RunReader run = RunReader::Open(options.run_dir, options.open);
-
-  PipelineConfig config;
-  if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
-  for (const std::string& kv : options.overrides) ApplyPipelineOverride(kv, &config);
-  if (!options.mode.empty()) config.mode = options.mode;
-  if (options.final_batch) config.final_batch = true;
-  if (!options.build_map) config.build_map = false;
-  const std::vector<StampedPose>& gt = run.groundtruth();
-  const double t0 = run.StartStamp();
-  if (config.initial_pose_from_groundtruth && !config.estimator.has_initial_pose) {
-    if (const auto T0 = InitialPoseFromGroundTruth(
-            gt, run.config(), run.depth().empty() ? t0 : run.depth().front().stamp)) {
-      config.estimator.has_initial_pose = true;
-      config.estimator.T_world_base_initial = *T0;
-    }
-  }
+  const PipelineConfig config = LoadConfig(options, run);
   SlamPipeline pipeline(run.config(), run.landmarks(), config);
-
   StageTimes io_times;
-  std::unique_ptr<DepthPrefetcher> prefetcher;
-  if (options.threads >= 2) {
-    // As many decode workers as threads: with the main thread that is one more thread than
-    // cores, so no core idles whichever side is the slower one.
-    prefetcher = std::make_unique<DepthPrefetcher>(
-        run,
-        [&pipeline](const DepthFrame& f, StageTimes* t) { return pipeline.PrepareFrame(f, t); },
-        options.threads);
-  }
   std::vector<double> frame_ms;
-  Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);
-  size_t frames = 0;
-  for (const RunEvent& e : run.events()) {
-    if (options.stop && options.stop->load()) throw Interrupted();
-    switch (e.type) {
-      case EventType::kEncoder:
-        pipeline.OnEncoder(run.encoders()[e.index]);
-        break;
-      case EventType::kOdometryPose:
-        pipeline.OnOdometryPose(run.odometry_poses()[e.index]);
-        break;
-      case EventType::kDepth: {
-        ScopedStage whole(nullptr, "");
-        if (prefetcher) {
-          DepthPrefetcher::Item item = prefetcher->Next(e.index);
-          pipeline.OnDepth(std::move(item.frame), std::move(item.prepared));
-        } else {
-          DepthFrame f;
-          {
-            ScopedStage s(&io_times, "load_depth");
-            f = run.LoadDepthFrame(e.index);
-          }
-          pipeline.OnDepth(std::move(f));
-        }
-        frame_ms.push_back(whole.ElapsedMs());
-        ++frames;
-        break;
-      }
-      case EventType::kColor: {
-        const size_t index = e.index;
-        pipeline.OnColorLazy(e.stamp, [&run, index] { return run.LoadColor(index); });
-        break;
-      }
-    }
-    progress.Update(e.stamp - t0, frames);
-  }
-  pipeline.Finish();
-  if (prefetcher) {
-    io_times = prefetcher->times();  // its load_depth and cloud, and the pipeline's wait for it
-    prefetcher.reset();
-  }
-  progress.Update(run.EndStamp() - t0, frames, true);
-  progress.Done();
-
-  json batch_report = nullptr;
-  if (config.final_batch) {
-    ScopedStage s(nullptr, "");
-    const backend::BatchResult br = backend::OptimizeKeyframeGraph(
-        pipeline.measurements(), pipeline.estimator().Poses(), pipeline.estimator_options());
-    pipeline.ReplaceKeyframePoses(br.T_world_base);
-    batch_report = {{"solve_ms", s.ElapsedMs()},
-                    {"final_cost", br.final_cost},
-                    {"factors", br.stats.factors},
-                    {"rejections", br.stats.rejections}};
-  }
+  ReplayRun(options, run, &pipeline, &io_times, &frame_ms);
+  const json batch_report = config.final_batch ? FinalBatch(&pipeline) : json(nullptr);
 
   OfflineResult result;
   result.trajectory = pipeline.FrameTrajectory();
-  result.groundtruth = gt;
+  result.groundtruth = run.groundtruth();
   ReportInputs in;
   in.run = options.run_dir;
-  in.duration_s = run.EndStamp() - t0;
+  in.duration_s = run.EndStamp() - run.StartStamp();
   in.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   in.frame_ms = frame_ms;
   in.extra_times = &io_times;
-  in.groundtruth = &gt;
+  in.groundtruth = &run.groundtruth();
   in.batch = batch_report;
   result.report = BuildReport(pipeline, pipeline.voxel_map(), in);
   const EncoderTickStats& ticks = run.encoder_ticks();
@@ -166,8 +178,8 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   oo.write_map_files = options.write_map_files;
   oo.write_pngs = options.write_pngs;
   oo.stop = options.stop;
-  result.report =
-      WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(), gt, result.report, oo);
+  result.report = WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(),
+                                   run.groundtruth(), result.report, oo);
   if (!options.rosbag_out.empty()) WriteRosbagExport(options.rosbag_out, RosbagExportOf(pipeline));
   return result;
 }
