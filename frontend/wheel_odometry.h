@@ -78,6 +78,7 @@ class WheelOdometry : public OdometryModel {
   };
   State StateAt(size_t i, double t) const;
   Result IntegrateForward(double t0, double t1) const;
+  void AddCalibrationAndFloors(const Eigen::Matrix<double, 6, 3>& G, Result* r) const;
 
   WheelParameters params_;
   WheelOdometryConfig config_;
