@@ -151,70 +151,11 @@ void KalmanFilter::CorrectWithRangeBearing(const RangeBearingObservation& obs) {
 
 void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
   const auto start = std::chrono::steady_clock::now();
-  const double min_eig = options_.kf.min_information_eigenvalue;
-  if (!initialized_) {
-    bool from_landmark = false;
-    x_ = Se3ToSe2(InitialPose(options_, m, &from_landmark));
-    const double sm = from_landmark ? 1.0 : options_.kf.initial_sigma_m;
-    const double sr = from_landmark ? 1.0 : options_.kf.initial_sigma_rad;
-    P_ = Eigen::Vector3d(sm * sm, sm * sm, sr * sr).asDiagonal();
-    initialized_ = true;
-  }
-  // 1. Delayed state: xa = [x_prev; x_curr] with x_curr = x_prev (fully correlated).
-  xa_ << x_, x_;
-  Pa_ << P_, P_, P_, P_;
-  // 2. Prediction x_curr = x_prev ⊕ u; the noise of u is in the current base tangent, so in the
-  //    world it is rotated by the predicted yaw: Q_w = G(yaw_curr) Q G^T. F = d(x ⊕ u)/dx.
-  const RelativePoseMeasurement* predict = nullptr;
-  if (m.has_odometry) {
-    predict = &m.odometry;
-    ++stats_.factors["odometry"];
-  } else if (m.has_icp) {
-    predict = &m.icp;
-    ++stats_.factors["icp"];
-  } else if (poses_.size() > 0) {
-    // Nothing says how the robot moved (a kidnap, sensors off): the state is held with a
-    // covariance grown by 1 m and 1 rad, as the window's weak identity factor, so the next tag
-    // fix can bring it back.
-    ++stats_.rejections["no_relative_measurement"];
-    Pa_.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity();
-  }
-  if (predict != nullptr) {
-    const Eigen::Vector3d u = Se3ToSe2(predict->T_a_b);
-    const Eigen::Vector3d xp = xa_.head<3>();
-    const Eigen::Vector3d xc = PlanarCompose(xp, u);
-    Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-    const double c = std::cos(xp.z()), s = std::sin(xp.z());
-    F(0, 2) = -s * u.x() - c * u.y();
-    F(1, 2) = c * u.x() - s * u.y();
-    const Eigen::Matrix3d Q =
-        WorldCovariance(PlanarBlock(RegularizedInverse(predict->information, min_eig)), xc.z());
-    xa_.tail<3>() = xc;
-    Pa_.bottomRightCorner<3, 3>() = F * P_ * F.transpose() + Q;
-    Pa_.topRightCorner<3, 3>() = P_ * F.transpose();
-    Pa_.bottomLeftCorner<3, 3>() = F * P_;
-  }
-  // 3. ICP displacement as a measurement of both states: h = x_prev ⊖ x_curr (in x_prev's frame).
-  if (predict == &m.odometry && m.has_icp) {
-    const Eigen::Vector3d z = Se3ToSe2(m.icp.T_a_b);
-    const Eigen::Vector3d xp = xa_.head<3>(), xc = xa_.tail<3>();
-    const Eigen::Vector3d h = PlanarBetween(xp, xc);
-    Eigen::Vector3d y = z - h;
-    y.z() = WrapAngle(y.z());
-    const double c = std::cos(xp.z()), s = std::sin(xp.z());
-    const Eigen::Vector2d d = xc.head<2>() - xp.head<2>();
-    Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
-    H.block<2, 2>(0, 0) << -c, -s, s, -c;
-    H(0, 2) = -s * d.x() + c * d.y();
-    H(1, 2) = -c * d.x() - s * d.y();
-    H(2, 2) = -1.0;
-    H.block<2, 2>(0, 3) << c, s, -s, c;
-    H(2, 5) = 1.0;
-    // The ICP noise is in the current base tangent; in x_prev's frame it is rotated by z's yaw.
-    const Eigen::Matrix3d R =
-        WorldCovariance(PlanarBlock(RegularizedInverse(m.icp.information, min_eig)), z.z());
-    if (Update<3>(y, H, R, options_.kf.icp_gate_chi2, "icp")) ++stats_.factors["icp"];
-  }
+  if (!initialized_) Initialize(m);
+  // 1.-2. Delayed state and prediction.
+  const RelativePoseMeasurement* predict = Predict(m);
+  // 3. ICP as a measurement of both states, when the odometry made the prediction.
+  if (predict == &m.odometry && m.has_icp) CorrectWithIcp(m.icp);
   // 4. Absolute corrections.
   bool any_passed = false;
   std::vector<RejectedFix> rejected;
@@ -230,6 +171,77 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
   pending_.push_back({m.keyframe_id, m.stamp, T});
   stats_.solve_ms.push_back(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+}
+
+void KalmanFilter::Initialize(const KeyframeMeasurements& m) {
+  bool from_landmark = false;
+  x_ = Se3ToSe2(InitialPose(options_, m, &from_landmark));
+  const double sm = from_landmark ? 1.0 : options_.kf.initial_sigma_m;
+  const double sr = from_landmark ? 1.0 : options_.kf.initial_sigma_rad;
+  P_ = Eigen::Vector3d(sm * sm, sm * sm, sr * sr).asDiagonal();
+  initialized_ = true;
+}
+
+// 1. Delayed state: xa = [x_prev; x_curr] with x_curr = x_prev (fully correlated).
+// 2. Prediction x_curr = x_prev (+) u; the noise of u is in the current base tangent, so in the
+//    world it is rotated by the predicted yaw: Q_w = G(yaw_curr) Q G^T. F = d(x (+) u)/dx.
+const RelativePoseMeasurement* KalmanFilter::Predict(const KeyframeMeasurements& m) {
+  xa_ << x_, x_;
+  Pa_ << P_, P_, P_, P_;
+  const RelativePoseMeasurement* predict = nullptr;
+  if (m.has_odometry) {
+    predict = &m.odometry;
+    ++stats_.factors["odometry"];
+  } else if (m.has_icp) {
+    predict = &m.icp;
+    ++stats_.factors["icp"];
+  } else if (poses_.size() > 0) {
+    // Nothing says how the robot moved (a kidnap, sensors off): the state is held with a
+    // covariance grown by 1 m and 1 rad, as the window's weak identity factor, so the next tag
+    // fix can bring it back.
+    ++stats_.rejections["no_relative_measurement"];
+    Pa_.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity();
+  }
+  if (predict == nullptr) return nullptr;
+  const Eigen::Vector3d u = Se3ToSe2(predict->T_a_b);
+  const Eigen::Vector3d xp = xa_.head<3>();
+  const Eigen::Vector3d xc = PlanarCompose(xp, u);
+  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+  const double c = std::cos(xp.z()), s = std::sin(xp.z());
+  F(0, 2) = -s * u.x() - c * u.y();
+  F(1, 2) = c * u.x() - s * u.y();
+  const Eigen::Matrix3d Q = WorldCovariance(
+      PlanarBlock(RegularizedInverse(predict->information, options_.kf.min_information_eigenvalue)),
+      xc.z());
+  xa_.tail<3>() = xc;
+  Pa_.bottomRightCorner<3, 3>() = F * P_ * F.transpose() + Q;
+  Pa_.topRightCorner<3, 3>() = P_ * F.transpose();
+  Pa_.bottomLeftCorner<3, 3>() = F * P_;
+  return predict;
+}
+
+// The ICP displacement as a measurement of both states: h = x_prev (-) x_curr (in x_prev's
+// frame).
+void KalmanFilter::CorrectWithIcp(const RelativePoseMeasurement& icp) {
+  const Eigen::Vector3d z = Se3ToSe2(icp.T_a_b);
+  const Eigen::Vector3d xp = xa_.head<3>(), xc = xa_.tail<3>();
+  const Eigen::Vector3d h = PlanarBetween(xp, xc);
+  Eigen::Vector3d y = z - h;
+  y.z() = WrapAngle(y.z());
+  const double c = std::cos(xp.z()), s = std::sin(xp.z());
+  const Eigen::Vector2d d = xc.head<2>() - xp.head<2>();
+  Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
+  H.block<2, 2>(0, 0) << -c, -s, s, -c;
+  H(0, 2) = -s * d.x() + c * d.y();
+  H(1, 2) = -c * d.x() - s * d.y();
+  H(2, 2) = -1.0;
+  H.block<2, 2>(0, 3) << c, s, -s, c;
+  H(2, 5) = 1.0;
+  // The ICP noise is in the current base tangent; in x_prev's frame it is rotated by z's yaw.
+  const Eigen::Matrix3d R = WorldCovariance(
+      PlanarBlock(RegularizedInverse(icp.information, options_.kf.min_information_eigenvalue)),
+      z.z());
+  if (Update<3>(y, H, R, options_.kf.icp_gate_chi2, "icp")) ++stats_.factors["icp"];
 }
 
 std::vector<FinalizedKeyframe> KalmanFilter::TakeFinalized() {

@@ -53,6 +53,11 @@ class KalmanFilter : public Estimator {
   void UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
                     const std::vector<RejectedFix>& rejected);
   void CorrectWithRangeBearing(const RangeBearingObservation& obs);
+  // The steps of AddKeyframe: the first state, the delayed-state prediction (returns the
+  // relative measurement it used, if any) and the ICP displacement as a measurement of both.
+  void Initialize(const KeyframeMeasurements& m);
+  const RelativePoseMeasurement* Predict(const KeyframeMeasurements& m);
+  void CorrectWithIcp(const RelativePoseMeasurement& icp);
 
   EstimatorOptions options_;
   bool initialized_ = false;
