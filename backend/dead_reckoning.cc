@@ -29,13 +29,14 @@ void DeadReckoning::AddKeyframe(const KeyframeMeasurements& m) {
     T_world_base_ = InitialPose(options_, m, &from_landmark);
     initialized_ = true;
   } else {
-    const bool use_odo = m.has_odometry && (primary_ == Primary::kOdometry || !m.has_icp);
-    const bool use_icp = !use_odo && m.has_icp;
+    const bool use_odo =
+        m.odometry.has_value() && (primary_ == Primary::kOdometry || !m.icp.has_value());
+    const bool use_icp = !use_odo && m.icp.has_value();
     if (use_odo) {
-      T_world_base_ = T_world_base_ * m.odometry.T_a_b;
+      T_world_base_ = T_world_base_ * m.odometry->T_a_b;
       ++stats_.factors["odometry"];
     } else if (use_icp) {
-      T_world_base_ = T_world_base_ * m.icp.T_a_b;
+      T_world_base_ = T_world_base_ * m.icp->T_a_b;
       ++stats_.factors["icp"];
     } else {
       ++stats_.rejections["no_relative_measurement"];  // pose held: nothing to chain

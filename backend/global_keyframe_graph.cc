@@ -77,17 +77,17 @@ struct GlobalKeyframeGraph::Impl {
   // The window's relative factors (SlidingWindowSmoother::Impl::Add), without gating.
   void AddRelative(const KeyframeMeasurements& m, PoseBlock* prev, PoseBlock* cur) {
     const WindowConfig& wc = options.window;
-    if (m.has_odometry) {
-      AddOdometryFactor(&problem, m.odometry, prev, cur,
+    if (m.odometry.has_value()) {
+      AddOdometryFactor(&problem, *m.odometry, prev, cur,
                         wc.estimate_odometry_calibration ? &calibration : nullptr);
       ++stats.factors["odometry"];
     }
-    if (m.has_icp) {
-      problem.AddResidualBlock(RelativePoseFactor::Create(m.icp.T_a_b, m.icp.information),
+    if (m.icp.has_value()) {
+      problem.AddResidualBlock(RelativePoseFactor::Create(m.icp->T_a_b, m.icp->information),
                                MakeLoss(wc.icp_loss), prev->t, prev->q, cur->t, cur->q);
       ++stats.factors["icp"];
     }
-    if (!m.has_odometry && !m.has_icp) {
+    if (!m.odometry.has_value() && !m.icp.has_value()) {
       problem.AddResidualBlock(
           RelativePoseFactor::Create(Eigen::Isometry3d::Identity(), DiagonalInformation(1.0, 1.0)),
           nullptr, prev->t, prev->q, cur->t, cur->q);

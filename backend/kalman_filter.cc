@@ -155,7 +155,7 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
   // 1.-2. Delayed state and prediction.
   const RelativePoseMeasurement* predict = Predict(m);
   // 3. ICP as a measurement of both states, when the odometry made the prediction.
-  if (predict == &m.odometry && m.has_icp) CorrectWithIcp(m.icp);
+  if (m.odometry && predict == &*m.odometry && m.icp) CorrectWithIcp(*m.icp);
   // 4. Absolute corrections.
   bool any_passed = false;
   std::vector<RejectedFix> rejected;
@@ -189,11 +189,11 @@ const RelativePoseMeasurement* KalmanFilter::Predict(const KeyframeMeasurements&
   xa_ << x_, x_;
   Pa_ << P_, P_, P_, P_;
   const RelativePoseMeasurement* predict = nullptr;
-  if (m.has_odometry) {
-    predict = &m.odometry;
+  if (m.odometry.has_value()) {
+    predict = &*m.odometry;
     ++stats_.factors["odometry"];
-  } else if (m.has_icp) {
-    predict = &m.icp;
+  } else if (m.icp.has_value()) {
+    predict = &*m.icp;
     ++stats_.factors["icp"];
   } else if (poses_.size() > 0) {
     // Nothing says how the robot moved (a kidnap, sensors off): the state is held with a

@@ -21,10 +21,10 @@ BatchResult OptimizeKeyframeGraph(const std::vector<KeyframeMeasurements>& keyfr
     auto it = T_world_base_initial.find(m.keyframe_id);
     if (it != T_world_base_initial.end()) {
       guess = it->second;
-    } else if (!first && m.has_odometry) {
-      guess = T_prev * m.odometry.T_a_b;
-    } else if (!first && m.has_icp) {
-      guess = T_prev * m.icp.T_a_b;
+    } else if (!first && m.odometry.has_value()) {
+      guess = T_prev * m.odometry->T_a_b;
+    } else if (!first && m.icp.has_value()) {
+      guess = T_prev * m.icp->T_a_b;
     }
     graph.AddKeyframeUnsolved(m, guess);
     T_prev = graph.LatestPose();

@@ -159,9 +159,9 @@ std::vector<KeyframeMeasurements> MrclamKeyframes(const MrclamData& d, const Mrc
       for (int r = 0; r < 3; ++r)
         for (int cc = 0; cc < 3; ++cc) cov(idx[r], idx[cc]) = Pb(r, cc);
       cov(2, 2) = cov(3, 3) = cov(4, 4) = 1e-6;  // planar robot: z, roll, pitch do not move
-      m.has_odometry = true;
-      m.odometry.T_a_b = Se2ToSe3(x);
-      m.odometry.information = cov.inverse();
+      m.odometry.emplace();
+      m.odometry->T_a_b = Se2ToSe3(x);
+      m.odometry->information = cov.inverse();
     }
     // Sightings at this keyframe's stamp (keyframes sit exactly on sighting stamps).
     while (si < d.sightings.size() && d.sightings[si].stamp < m.stamp - 1e-6) ++si;

@@ -268,23 +268,23 @@ struct SlidingWindowSmoother::Impl {
       ++stats.factors["prior"];
     } else {
       Eigen::Isometry3d T = prev ? prev->Get() : Eigen::Isometry3d::Identity();
-      if (m.has_odometry) {
-        T = T * CorrectedOdometry(m.odometry, Calibration());
-      } else if (m.has_icp) {
-        T = T * m.icp.T_a_b;
+      if (m.odometry.has_value()) {
+        T = T * CorrectedOdometry(*m.odometry, Calibration());
+      } else if (m.icp.has_value()) {
+        T = T * m.icp->T_a_b;
       }
       v->Set(guess ? *guess : Orthonormalized(T));
       AddPoseBlocks(v.get());
-      if (prev != nullptr && m.has_odometry) {
-        AddOdometryFactor(&problem, m.odometry, prev, v.get(), Calibration());
+      if (prev != nullptr && m.odometry.has_value()) {
+        AddOdometryFactor(&problem, *m.odometry, prev, v.get(), Calibration());
         ++stats.factors["odometry"];
       }
-      if (prev != nullptr && m.has_icp) {
-        problem.AddResidualBlock(RelativePoseFactor::Create(m.icp.T_a_b, m.icp.information),
+      if (prev != nullptr && m.icp.has_value()) {
+        problem.AddResidualBlock(RelativePoseFactor::Create(m.icp->T_a_b, m.icp->information),
                                  MakeLoss(wc.icp_loss), prev->t, prev->q, v->t, v->q);
         ++stats.factors["icp"];
       }
-      if (prev != nullptr && !m.has_odometry && !m.has_icp) {
+      if (prev != nullptr && !m.odometry.has_value() && !m.icp.has_value()) {
         // Nothing links this keyframe to the previous one: a weak identity motion keeps the
         // problem well posed (counted, so reports show the gap).
         problem.AddResidualBlock(RelativePoseFactor::Create(Eigen::Isometry3d::Identity(),

@@ -65,9 +65,8 @@ Run MakeRun(int n, uint32_t seed) {
     m.stamp = 0.2 * i;
     if (i > 0) {
       const Eigen::Isometry3d rel = truth(i - 1).inverse() * truth(i);
-      m.has_odometry = m.has_icp = true;
-      m.odometry = {rel * noise(), info};
-      m.icp = {rel * noise(), info};
+      m.odometry = RelativePoseMeasurement{rel * noise(), info};
+      m.icp = RelativePoseMeasurement{rel * noise(), info};
     }
     for (const auto& [id, tag] : run.options.landmarks.tags) {
       const Eigen::Isometry3d T_ct =

@@ -284,9 +284,9 @@ RelativePoseMeasurement KeyframeFrontend::CheckedOdometry(const OdometryIncremen
   out.T_a_b = odo.T_a_b;
   out.calibration_jacobian = odo.calibration_jacobian;
   Matrix6d covariance = odo.covariance;
-  if (m.has_icp) {
+  if (m.icp.has_value()) {
     const OdometryConsistencyResult r = CheckOdometryAgainstIcp(
-        odo.T_a_b, odo.covariance, m.icp.T_a_b, m.icp.information, config_.odometry_consistency);
+        odo.T_a_b, odo.covariance, m.icp->T_a_b, m.icp->information, config_.odometry_consistency);
     if (!r.consistent) {
       Reject("odometry_inconsistent_with_icp", result);
       out.calibration_jacobian.setZero();
@@ -329,11 +329,9 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   m.keyframe_id = next_keyframe_id_++;
   m.stamp = t;
   if (tracking.icp) {
-    m.has_icp = true;
     m.icp = *tracking.icp;
   }
   if (odo.ok) {
-    m.has_odometry = true;
     m.odometry = CheckedOdometry(odo, m, result);
   }
   const ColorImage* rgb = run_.has_rgb ? NearestColor(t) : nullptr;
@@ -347,10 +345,11 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   // The tracker's motion covariance: ICP's when ICP gave the motion, else the odometry's, else
   // (constant-velocity guess) large enough to make the visibility test look everywhere.
   const Matrix6d motion_covariance =
-      m.has_icp ? RegularizedInverse(m.icp.information)
-                : (m.has_odometry
-                       ? odo.covariance
-                       : DiagonalCovariance(kConstantVelocitySigmaM, kConstantVelocitySigmaRad));
+      m.icp.has_value()
+          ? RegularizedInverse(m.icp->information)
+          : (m.odometry.has_value()
+                 ? odo.covariance
+                 : DiagonalCovariance(kConstantVelocitySigmaM, kConstantVelocitySigmaRad));
   tracker_->AddKeyframe(tracking.T_kf_frame, motion_covariance, m.landmarks, landmarks_);
   ++counters_.keyframes;
   if (odometry_) odometry_->DropBefore(t - kEncoderHistoryS);

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,10 +85,8 @@ struct RangeBearingObservation {
 struct KeyframeMeasurements {
   int64_t keyframe_id = 0;
   double stamp = 0.0;
-  bool has_odometry = false;
-  RelativePoseMeasurement odometry;  // wheel encoders, T_prev_curr of the base
-  bool has_icp = false;
-  RelativePoseMeasurement icp;  // ICP, already expressed for the base: T_prev_curr
+  std::optional<RelativePoseMeasurement> odometry;  // wheel encoders, T_prev_curr of the base
+  std::optional<RelativePoseMeasurement> icp;  // ICP, already expressed for the base: T_prev_curr
   std::vector<LandmarkObservation> landmarks;
   std::vector<RangeBearingObservation> range_bearing;
 };

@@ -26,10 +26,10 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
   const Eigen::Isometry3d T_world_cur = estimator->LatestPose();
   graph_.AddKeyframe(m, T_world_cur);
   if (!order_.empty()) {
-    if (m.has_icp)
-      path_m_ += TranslationNorm(m.icp.T_a_b);
-    else if (m.has_odometry)
-      path_m_ += TranslationNorm(m.odometry.T_a_b);
+    if (m.icp.has_value())
+      path_m_ += TranslationNorm(m.icp->T_a_b);
+    else if (m.odometry.has_value())
+      path_m_ += TranslationNorm(m.odometry->T_a_b);
   }
   poses_[m.keyframe_id] = T_world_cur;
   stamps_[m.keyframe_id] = m.stamp;

@@ -67,12 +67,12 @@ std::string MeasurementsDigest(const std::vector<KeyframeMeasurements>& measurem
   for (const KeyframeMeasurements& m : measurements) {
     mix(&m.keyframe_id, sizeof(m.keyframe_id));
     mix(&m.stamp, sizeof(m.stamp));
-    if (m.has_odometry) {
-      mix_pose(m.odometry.T_a_b, m.odometry.information);
-      mix(m.odometry.calibration_jacobian.data(), sizeof(double) * 18);
-      mix(m.odometry.information_given_calibration.data(), sizeof(double) * 36);
+    if (m.odometry.has_value()) {
+      mix_pose(m.odometry->T_a_b, m.odometry->information);
+      mix(m.odometry->calibration_jacobian.data(), sizeof(double) * 18);
+      mix(m.odometry->information_given_calibration.data(), sizeof(double) * 36);
     }
-    if (m.has_icp) mix_pose(m.icp.T_a_b, m.icp.information);
+    if (m.icp.has_value()) mix_pose(m.icp->T_a_b, m.icp->information);
     for (const LandmarkObservation& o : m.landmarks) {
       mix(&o.tag_id, sizeof(o.tag_id));
       mix_pose(o.T_cam_tag, o.information);

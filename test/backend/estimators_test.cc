@@ -33,13 +33,13 @@ TEST(Estimators, DeadReckoningChainsAndFallsBack) {
   c.num_keyframes = 10;
   c.with_icp = true;
   auto run = MakeCircleRun(c);
-  run.keyframes[4].has_odometry = false;  // odometry mode falls back to ICP here
+  run.keyframes[4].odometry.reset();  // odometry mode falls back to ICP here
   auto est = CreateEstimator("odometry", run.options);
   Eigen::Isometry3d T = run.options.T_world_base_initial;
   for (size_t i = 0; i < run.keyframes.size(); ++i) {
     const auto& m = run.keyframes[i];
     est->AddKeyframe(m);
-    if (i > 0) T = T * (m.has_odometry ? m.odometry.T_a_b : m.icp.T_a_b);
+    if (i > 0) T = T * (m.odometry.has_value() ? m.odometry->T_a_b : m.icp->T_a_b);
     EXPECT_LT((est->LatestPose().matrix() - T.matrix()).norm(), 1e-9);
   }
   EXPECT_EQ(est->TakeFinalized().size(), run.keyframes.size());

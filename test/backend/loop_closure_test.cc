@@ -108,7 +108,7 @@ testing::SyntheticRun DriftingCircle() {
   testing::SyntheticRun run = testing::MakeCircleRun(c);
   const Eigen::Isometry3d bias = Se2ToSe3(0.0, 0.0, 0.01);  // 0.6 deg per keyframe
   for (KeyframeMeasurements& m : run.keyframes)
-    if (m.has_odometry) m.odometry.T_a_b = m.odometry.T_a_b * bias;
+    if (m.odometry.has_value()) m.odometry->T_a_b = m.odometry->T_a_b * bias;
   return run;
 }
 
@@ -116,7 +116,7 @@ std::unique_ptr<GlobalKeyframeGraph> GraphOf(const testing::SyntheticRun& run) {
   auto g = std::make_unique<GlobalKeyframeGraph>(run.options, GlobalGraphConfig{});
   Eigen::Isometry3d T = run.options.T_world_base_initial;
   for (const KeyframeMeasurements& m : run.keyframes) {
-    if (m.has_odometry) T = T * m.odometry.T_a_b;
+    if (m.odometry.has_value()) T = T * m.odometry->T_a_b;
     g->AddKeyframe(m, T);
   }
   return g;

@@ -56,21 +56,21 @@ CalibrationRun MakeCorridorRun(const Eigen::Vector3d& c_true, uint32_t seed) {
       G(0, 1) = dT.translation().x() * scale_sigma;
       G(1, 1) = dT.translation().y() * scale_sigma;
       G(5, 1) = phi * scale_sigma;
-      m.has_odometry = true;
-      m.odometry.T_a_b = dT * ExpSE3(-G * c_true) * ExpSE3(testing::SampleTangent(rng, odo_sigma));
+      m.odometry.emplace();
+      m.odometry->T_a_b = dT * ExpSE3(-G * c_true) * ExpSE3(testing::SampleTangent(rng, odo_sigma));
       const Matrix6d R = odo_sigma.cwiseAbs2().asDiagonal();
-      m.odometry.calibration_jacobian = G;
-      m.odometry.information_given_calibration = R.inverse();
-      m.odometry.information = (R + G * G.transpose()).inverse();
+      m.odometry->calibration_jacobian = G;
+      m.odometry->information_given_calibration = R.inverse();
+      m.odometry->information = (R + G * G.transpose()).inverse();
       // ICP: 1 mm and 0.5 mrad where it sees; along the corridor 0.5 m (blind).
       const bool corner = phi > 0;
       const Vector6d icp_sigma =
           (Vector6d() << (corner ? 0.002 : 0.5), 0.002, 0.002, 0.001, 0.001, 0.0005).finished();
       Vector6d noise = testing::SampleTangent(rng, icp_sigma);
       if (!corner) noise(0) = 0.0;  // a blind direction keeps the prediction
-      m.has_icp = true;
-      m.icp.T_a_b = dT * ExpSE3(noise);
-      m.icp.information = testing::InformationOf(icp_sigma);
+      m.icp.emplace();
+      m.icp->T_a_b = dT * ExpSE3(noise);
+      m.icp->information = testing::InformationOf(icp_sigma);
     }
     run.truth[m.keyframe_id] = T;
     run.keyframes.push_back(m);
@@ -124,7 +124,7 @@ TEST(OdometryCalibration, GlobalGraphEstimatesTheOffsetsToo) {
     // Guesses from the odometry alone: the graph has to find the offsets itself.
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     for (const auto& m : run.keyframes) {
-      if (m.has_odometry) T = T * m.odometry.T_a_b;
+      if (m.odometry.has_value()) T = T * m.odometry->T_a_b;
       graph.AddKeyframe(m, T);
     }
     ASSERT_TRUE(graph.Optimize().solved);

@@ -24,7 +24,7 @@ SyntheticRun KidnappedRun(const std::vector<int>& tag_keyframes) {
   c.tag_keyframes = tag_keyframes;
   SyntheticRun run = MakeCircleRun(c);
   KeyframeMeasurements& m = run.keyframes[kKidnapKeyframe];
-  m.odometry.T_a_b = m.odometry.T_a_b * Se2ToSe3(1.2, 0.6, 0.15);
+  m.odometry->T_a_b = m.odometry->T_a_b * Se2ToSe3(1.2, 0.6, 0.15);
   run.options.window.gate_reopen_after = 1000;  // only relocalization may bring it back
   run.options.kf.gate_reopen_after = 1000;
   return run;

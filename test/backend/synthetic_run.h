@@ -96,13 +96,13 @@ inline SyntheticRun MakeCircleRun(const SyntheticConfig& c) {
     run.truth[m.keyframe_id] = T[i];
     if (i > 0) {
       const Eigen::Isometry3d rel = T[i - 1].inverse() * T[i];
-      m.has_odometry = true;
-      m.odometry.T_a_b = rel * ExpSE3(SampleTangent(rng, c.odometry_sigma));
-      m.odometry.information = InformationOf(c.odometry_sigma);
+      m.odometry.emplace();
+      m.odometry->T_a_b = rel * ExpSE3(SampleTangent(rng, c.odometry_sigma));
+      m.odometry->information = InformationOf(c.odometry_sigma);
       if (c.with_icp) {
-        m.has_icp = true;
-        m.icp.T_a_b = rel * ExpSE3(SampleTangent(rng, c.icp_sigma));
-        m.icp.information = InformationOf(c.icp_sigma);
+        m.icp.emplace();
+        m.icp->T_a_b = rel * ExpSE3(SampleTangent(rng, c.icp_sigma));
+        m.icp->information = InformationOf(c.icp_sigma);
       }
     }
     for (const auto& [id, T_wt] : run.tags) {
