@@ -31,6 +31,7 @@ struct NormalSplat {
   size_t cell = 0;
   float weight[8];
 };
+
 }  // namespace
 
 std::string PointSelectionConfig::Validate() const {

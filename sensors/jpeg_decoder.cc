@@ -1,10 +1,11 @@
 #include "sensors/jpeg_decoder.h"
 
-// jpeglib.h needs size_t and FILE declared before it.
-#include <jpeglib.h>
-
 #include <csetjmp>
+#include <cstddef>
 #include <cstdio>
+
+// jpeglib.h needs size_t and FILE declared before it (the block above).
+#include <jpeglib.h>
 
 #include "sensors/input_error.h"
 
