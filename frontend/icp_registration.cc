@@ -130,9 +130,11 @@ IcpResult IcpRegistration::AlignWith(const PointCloud& source, const IcpTarget& 
   fail.association =
       ToString(problem.projective ? IcpAssociation::kProjective : IcpAssociation::kKdTree);
   problem.selected = selected ? *selected : SelectSource(source);
-  for (int i : problem.selected)
-    if (i < 0 || static_cast<size_t>(i) >= source.size())
-      return failed("selected point " + std::to_string(i) + " is not in the source cloud");
+  if (selected) {  // only a caller's selection can be out of range
+    for (int i : problem.selected)
+      if (i < 0 || static_cast<size_t>(i) >= source.size())
+        return failed("selected point " + std::to_string(i) + " is not in the source cloud");
+  }
   fail.num_selected = static_cast<int>(problem.selected.size());
   if (static_cast<int>(problem.selected.size()) < config_.min_correspondences)
     return failed("too few finite source points: " + std::to_string(problem.selected.size()));
