@@ -48,18 +48,20 @@ struct OdometryCalibrationBlock {
 
 // The odometry factor from keyframe a to b: with c estimated when `calibration` is given and the
 // measurement carries calibration Jacobians, else with the measurement's total information.
-inline void AddOdometryFactor(ceres::Problem* problem, const RelativePoseMeasurement& odometry,
-                              PoseBlock* a, PoseBlock* b, OdometryCalibrationBlock* calibration) {
+inline ceres::ResidualBlockId AddOdometryFactor(ceres::Problem* problem,
+                                                const RelativePoseMeasurement& odometry,
+                                                PoseBlock* a, PoseBlock* b,
+                                                OdometryCalibrationBlock* calibration) {
   if (calibration == nullptr || !odometry.HasCalibration()) {
-    problem->AddResidualBlock(RelativePoseFactor::Create(odometry.T_a_b, odometry.information),
-                              nullptr, a->t, a->q, b->t, b->q);
-    return;
+    return problem->AddResidualBlock(
+        RelativePoseFactor::Create(odometry.T_a_b, odometry.information), nullptr, a->t, a->q, b->t,
+        b->q);
   }
   if (!calibration->in_problem) {
     problem->AddResidualBlock(CalibrationPriorFactor::Create(), nullptr, calibration->c);
     calibration->in_problem = true;
   }
-  problem->AddResidualBlock(
+  return problem->AddResidualBlock(
       CalibratedOdometryFactor::Create(odometry.T_a_b, odometry.information_given_calibration,
                                        odometry.calibration_jacobian),
       nullptr, a->t, a->q, b->t, b->q, calibration->c);

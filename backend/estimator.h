@@ -35,6 +35,16 @@ struct EstimatorStats {
   std::vector<double> odometry_calibration;
 };
 
+// A relocalization's verdict on the odometry (backend/relocalization.h): the estimate agreed with
+// the landmarks at keyframe `after_keyframe` and already disagreed beyond its covariance at
+// `through_keyframe`, so a fault the frontend could not see (a slip along a wall, where ICP is
+// blind) lies in the relative motion between them. after_keyframe is -1 when no landmark had
+// agreed before.
+struct OdometryFault {
+  int64_t after_keyframe = -1;
+  int64_t through_keyframe = 0;
+};
+
 class Estimator {
  public:
   virtual ~Estimator() = default;
@@ -47,6 +57,8 @@ class Estimator {
   TakeFinalized() = 0;        // newly final keyframes since the last call
   virtual void Finish() = 0;  // finalize everything left
   virtual EstimatorStats Stats() const = 0;
+  // Odometry faults found by relocalizations since the last call (none by default).
+  virtual std::vector<OdometryFault> TakeOdometryFaults() { return {}; }
   // A loop closure moved the map: re-express the state that is still open (not finalized) in the
   // corrected world frame, x_new = T_new_old * x_old (a rigid correction; the window moves its
   // marginalization prior with it). Returns false when the estimator cannot (default).

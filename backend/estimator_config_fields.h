@@ -68,6 +68,7 @@ void VisitFields(V& v, GlobalGraphConfig& c) {
   v.Field("max_iterations", c.max_iterations);
   v.Field("max_solve_time_s", c.max_solve_time_s);
   v.Field("landmark_outlier_rounds", c.landmark_outlier_rounds);
+  v.Field("odometry_fault_variance_factor", c.odometry_fault_variance_factor);
 }
 
 // The estimator sections of a config file: `window:` and `kf:`.

@@ -17,6 +17,9 @@ std::string GlobalGraphConfig::Validate() const {
     e << "max_solve_time_s: must be > 0";
   else if (landmark_outlier_rounds < 0)
     e << "landmark_outlier_rounds: must be >= 0";
+  else if (!(odometry_fault_variance_factor == 0 || odometry_fault_variance_factor >= 1) ||
+           !std::isfinite(odometry_fault_variance_factor))
+    e << "odometry_fault_variance_factor: must be 0 (off) or >= 1";
   return e.str();
 }
 

@@ -21,6 +21,12 @@ struct GlobalGraphConfig {
   // Landmark factors whose whitened chi2 at the solution exceeds the window's gate are removed
   // and the graph solved again (as the final batch does), up to this many rounds.
   int landmark_outlier_rounds = 1;
+  // An odometry fault found by a relocalization (backend/estimator.h, OdometryFault): the wheel
+  // increments between the last agreeing landmark and the first disagreeing one keep their
+  // direction but their variance grows by this factor (and they no longer inform the wheel
+  // calibration), so the landmarks at both ends, which agree with each other, place the
+  // keyframes between them instead of the faulty wheels. 0 disables.
+  double odometry_fault_variance_factor = 1e4;
   std::string Validate() const;  // "" when valid, else "field: problem"
 };
 

@@ -32,6 +32,14 @@ struct GlobalKeyframeGraph::Impl {
   std::vector<LoopConstraint> loops;
   std::vector<std::unique_ptr<double>> switches;
   std::vector<ceres::ResidualBlockId> landmark_residuals;
+  // Per keyframe: its wheel increment's factor and measurement, and the keyframe before it.
+  struct Odometry {
+    ceres::ResidualBlockId residual = nullptr;
+    RelativePoseMeasurement measurement;
+    int64_t prev_id = 0;
+    bool faulty = false;
+  };
+  std::map<int64_t, Odometry> odometry;
   OdometryCalibrationBlock calibration;  // when window.estimate_odometry_calibration
   EstimatorStats stats;
   int solves = 0;
@@ -75,11 +83,14 @@ struct GlobalKeyframeGraph::Impl {
   }
 
   // The window's relative factors (SlidingWindowSmoother::Impl::Add), without gating.
-  void AddRelative(const KeyframeMeasurements& m, PoseBlock* prev, PoseBlock* cur) {
+  void AddRelative(const KeyframeMeasurements& m, int64_t prev_id, PoseBlock* prev,
+                   PoseBlock* cur) {
     const WindowConfig& wc = options.window;
     if (m.odometry.has_value()) {
-      AddOdometryFactor(&problem, *m.odometry, prev, cur,
-                        wc.estimate_odometry_calibration ? &calibration : nullptr);
+      odometry[m.keyframe_id] = {
+          AddOdometryFactor(&problem, *m.odometry, prev, cur,
+                            wc.estimate_odometry_calibration ? &calibration : nullptr),
+          *m.odometry, prev_id};
       ++stats.factors["odometry"];
     }
     if (m.icp.has_value()) {
@@ -157,7 +168,7 @@ void GlobalKeyframeGraph::AddKeyframe(const KeyframeMeasurements& m,
   } else {
     cur->Set(Orthonormalized(guess));
     g.AddPoseBlocks(cur);
-    g.AddRelative(m, g.poses.at(g.last_id).get(), cur);
+    g.AddRelative(m, g.last_id, g.poses.at(g.last_id).get(), cur);
   }
   if (wc.planar_prior) {
     g.problem.AddResidualBlock(
@@ -186,6 +197,28 @@ int GlobalKeyframeGraph::AddLoop(const LoopConstraint& loop) {
   g.loops.push_back(loop);
   ++g.stats.factors["loop"];
   return static_cast<int>(g.loops.size()) - 1;
+}
+
+int GlobalKeyframeGraph::MarkOdometryFault(const OdometryFault& fault) {
+  Impl& g = *impl_;
+  const double k = g.config.odometry_fault_variance_factor;
+  if (k == 0) return 0;
+  int changed = 0;
+  for (auto it = g.odometry.upper_bound(fault.after_keyframe);
+       it != g.odometry.end() && it->first <= fault.through_keyframe; ++it) {
+    Impl::Odometry& o = it->second;
+    if (o.faulty) continue;
+    g.problem.RemoveResidualBlock(o.residual);
+    RelativePoseMeasurement weak = o.measurement;
+    weak.information /= k;
+    weak.calibration_jacobian.setZero();  // a faulty increment says nothing about calibration
+    o.residual = AddOdometryFactor(&g.problem, weak, g.poses.at(o.prev_id).get(),
+                                   g.poses.at(it->first).get(), nullptr);
+    o.faulty = true;
+    ++changed;
+  }
+  g.stats.factors["odometry_faulty"] += changed;
+  return changed;
 }
 
 GlobalSolveSummary GlobalKeyframeGraph::Optimize() {

@@ -45,6 +45,9 @@ class GlobalKeyframeGraph {
   bool HasKeyframe(int64_t id) const;
   // Both keyframes must have been added; returns the constraint's index.
   int AddLoop(const LoopConstraint& loop);
+  // The wheel increments into keyframes after_keyframe+1 .. through_keyframe lose weight
+  // (GlobalGraphConfig::odometry_fault_variance_factor); returns how many were changed.
+  int MarkOdometryFault(const OdometryFault& fault);
   GlobalSolveSummary Optimize();
 
   std::map<int64_t, Eigen::Isometry3d> Poses() const;

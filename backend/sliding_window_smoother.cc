@@ -5,6 +5,7 @@
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <deque>
@@ -53,6 +54,8 @@ struct SlidingWindowSmoother::Impl {
   OdometryCalibrationBlock calibration;  // estimated when window.estimate_odometry_calibration
   RejectionStreak streak;  // known-tag fixes rejected since the last one that passed its gate
   bool lost = false;       // a keyframe had no relative measurement and no absolute fix came since
+  int64_t last_agreeing_keyframe = -1;  // the newest keyframe whose known tag passed its gate
+  std::vector<OdometryFault> faults;    // found by relocalizations, not yet taken
 
   OdometryCalibrationBlock* Calibration() {
     return options.window.estimate_odometry_calibration ? &calibration : nullptr;
@@ -199,6 +202,7 @@ struct SlidingWindowSmoother::Impl {
                     const std::set<int>& reopened) {
     if (any_passed) {
       streak.Clear();
+      last_agreeing_keyframe = keyframe_id;
       return;
     }
     if (rejected.empty()) return;
@@ -244,6 +248,12 @@ struct SlidingWindowSmoother::Impl {
            "landmark"});
       ++stats.factors["landmark"];
     }
+    // The fault lies between the last agreement and the first fix that disagreed.
+    int64_t first_disagreeing = newest_id;
+    for (const RejectedFix& f : fix.agreeing)
+      first_disagreeing = std::min(first_disagreeing, f.keyframe_id);
+    faults.push_back({last_agreeing_keyframe, first_disagreeing});
+    last_agreeing_keyframe = newest_id;
     streak.Clear();
     reopening_gate.Reset();
     lost = false;
@@ -407,6 +417,12 @@ int SlidingWindowSmoother::RemoveLandmarkOutliers() {
   }
   impl_->landmark_residuals.swap(kept);
   return removed;
+}
+
+std::vector<OdometryFault> SlidingWindowSmoother::TakeOdometryFaults() {
+  std::vector<OdometryFault> out;
+  out.swap(impl_->faults);
+  return out;
 }
 
 Eigen::Isometry3d SlidingWindowSmoother::LatestPose() const {

@@ -27,6 +27,7 @@ class SlidingWindowSmoother : public Estimator {
   std::vector<FinalizedKeyframe> TakeFinalized() override;
   void Finish() override;
   EstimatorStats Stats() const override;
+  std::vector<OdometryFault> TakeOdometryFaults() override;
   // Moves the window's poses, its unknown-tag landmarks and its marginalization prior
   // (linearization point and Jacobian) rigidly by T_worldnew_worldold.
   bool ApplyCorrection(const Eigen::Isometry3d& T_worldnew_worldold) override;

@@ -25,6 +25,9 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
                              backend::Estimator* estimator, StageTimes* times) {
   const Eigen::Isometry3d T_world_cur = estimator->LatestPose();
   graph_.AddKeyframe(m, T_world_cur);
+  for (const backend::OdometryFault& f : estimator->TakeOdometryFaults()) {
+    if (graph_.MarkOdometryFault(f) > 0) ++odometry_faults_;
+  }
   if (!order_.empty()) {
     if (m.icp.has_value())
       path_m_ += TranslationNorm(m.icp->T_a_b);
@@ -108,7 +111,7 @@ void LoopClosing::Optimize(backend::Estimator* estimator, int64_t newest, StageT
 }
 
 bool LoopClosing::Finish(StageTimes* times) {
-  if (graph_.loops().empty()) return false;
+  if (graph_.loops().empty() && odometry_faults_ == 0) return false;
   ScopedStage s(times, "global_graph");
   last_solve_ = graph_.Optimize();
   return last_solve_.solved;

@@ -38,7 +38,9 @@ class LoopClosing {
   // Returns true when the poses were corrected.
   bool OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
                   backend::Estimator* estimator, StageTimes* times);
-  // Solves the graph a last time when it holds a closure; returns whether Poses() should replace
+  // Solves the graph a last time when it holds a closure or an odometry fault found by a
+  // relocalization (the window's finalized keyframes before it keep the faulty odometry's poses);
+  // returns whether Poses() should replace
   // the estimator's trajectory.
   bool Finish(StageTimes* times);
   std::map<int64_t, Eigen::Isometry3d> Poses() const { return graph_.Poses(); }
@@ -77,7 +79,8 @@ class LoopClosing {
   std::vector<Attempt> attempts_;
   std::map<std::string, int64_t> reasons_;
   int accepted_ = 0;
-  int pending_loops_ = 0;  // added since the last solve
+  int pending_loops_ = 0;    // added since the last solve
+  int odometry_faults_ = 0;  // relocalizations' odometry faults marked in the graph
   std::vector<double> search_ms_;
   backend::GlobalSolveSummary last_solve_;
   Eigen::Isometry3d T_base_cam_;
