@@ -128,11 +128,11 @@ struct GlobalKeyframeGraph::Impl {
     return removed;
   }
 
-  ceres::Solver::Summary Solve() {
+  ceres::Solver::Summary Solve(const GlobalKeyframeGraph::Budget& budget) {
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    so.max_num_iterations = config.max_iterations;
-    so.max_solver_time_in_seconds = config.max_solve_time_s;
+    so.max_num_iterations = budget.max_iterations;
+    so.max_solver_time_in_seconds = budget.max_solve_time_s;
     so.num_threads = 1;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
@@ -222,18 +222,23 @@ int GlobalKeyframeGraph::MarkOdometryFault(const OdometryFault& fault) {
 }
 
 GlobalSolveSummary GlobalKeyframeGraph::Optimize() {
+  const GlobalGraphConfig& c = impl_->config;
+  return Optimize({c.max_iterations, c.max_solve_time_s, c.landmark_outlier_rounds});
+}
+
+GlobalSolveSummary GlobalKeyframeGraph::Optimize(const Budget& budget) {
   Impl& g = *impl_;
   GlobalSolveSummary out;
   if (g.poses.empty()) return out;
   const auto start = std::chrono::steady_clock::now();
-  ceres::Solver::Summary s = g.Solve();
+  ceres::Solver::Summary s = g.Solve(budget);
   out.initial_cost = s.initial_cost;
   out.iterations = static_cast<int>(s.iterations.size());
-  for (int round = 0; round < g.config.landmark_outlier_rounds; ++round) {
+  for (int round = 0; round < budget.landmark_outlier_rounds; ++round) {
     const int removed = g.RemoveLandmarkOutliers();
     out.landmark_outliers_removed += removed;
     if (removed == 0) break;
-    s = g.Solve();
+    s = g.Solve(budget);
     out.iterations += static_cast<int>(s.iterations.size());
   }
   out.final_cost = s.final_cost;

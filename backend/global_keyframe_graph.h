@@ -48,7 +48,15 @@ class GlobalKeyframeGraph {
   // The wheel increments into keyframes after_keyframe+1 .. through_keyframe lose weight
   // (GlobalGraphConfig::odometry_fault_variance_factor); returns how many were changed.
   int MarkOdometryFault(const OdometryFault& fault);
+  // With the config's budget (max_iterations, max_solve_time_s, landmark_outlier_rounds) ...
   GlobalSolveSummary Optimize();
+  // ... or with another (slam_offline --final-batch: solved to convergence).
+  struct Budget {
+    int max_iterations = 50;
+    double max_solve_time_s = 5.0;
+    int landmark_outlier_rounds = 1;
+  };
+  GlobalSolveSummary Optimize(const Budget& budget);
 
   std::map<int64_t, Eigen::Isometry3d> Poses() const;
   Eigen::Isometry3d Pose(int64_t id) const;  // identity when unknown

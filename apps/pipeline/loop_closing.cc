@@ -9,6 +9,12 @@ namespace tofslam::pipeline {
 
 using json = nlohmann::json;
 
+namespace {
+// --final-batch with loop closing: the global graph to convergence (OptimizeKeyframeGraph's
+// defaults, backend/keyframe_graph_batch.h).
+constexpr backend::GlobalKeyframeGraph::Budget kRefineBudget{100, 60.0, 2};
+}  // namespace
+
 LoopClosing::LoopClosing(const LoopClosingConfig& config,
                          const backend::EstimatorOptions& estimator_options,
                          const TofParameters& tof, const frontend::DepthToCloudConfig& icp_cloud,
@@ -110,10 +116,10 @@ void LoopClosing::Optimize(backend::Estimator* estimator, int64_t newest, StageT
   estimator->ApplyCorrection(Orthonormalized(T_new_old));
 }
 
-bool LoopClosing::Finish(StageTimes* times) {
-  if (graph_.loops().empty() && odometry_faults_ == 0) return false;
+bool LoopClosing::Finish(StageTimes* times, bool refine) {
+  if (graph_.num_keyframes() == 0) return false;
   ScopedStage s(times, "global_graph");
-  last_solve_ = graph_.Optimize();
+  last_solve_ = refine ? graph_.Optimize(kRefineBudget) : graph_.Optimize();
   return last_solve_.solved;
 }
 
@@ -196,6 +202,7 @@ json LoopClosing::Report(const std::vector<StampedPose>* gt,
             {"reasons", reasons_},
             {"neutralised_by_switch", neutralised},
             {"global_solves", graph_.num_solves()},
+            {"odometry_faults", odometry_faults_},
             {"last_solve_ms", last_solve_.solve_ms},
             {"last_solve_landmark_outliers", last_solve_.landmark_outliers_removed},
             {"stored_keyframes", detector_.size()},

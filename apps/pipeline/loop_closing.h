@@ -38,11 +38,13 @@ class LoopClosing {
   // Returns true when the poses were corrected.
   bool OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
                   backend::Estimator* estimator, StageTimes* times);
-  // Solves the graph a last time when it holds a closure or an odometry fault found by a
-  // relocalization (the window's finalized keyframes before it keep the faulty odometry's poses);
-  // returns whether Poses() should replace
+  // Solves the graph a last time (the window's finalized keyframes were fixed before the later
+  // landmarks, closures and relocalizations' odometry faults could correct them), with `refine`
+  // (--final-batch) to convergence with the batch's budget; returns whether Poses() should replace
   // the estimator's trajectory.
-  bool Finish(StageTimes* times);
+  bool Finish(StageTimes* times, bool refine = false);
+  const backend::GlobalSolveSummary& last_solve() const { return last_solve_; }
+  backend::EstimatorStats GraphStats() const { return graph_.Stats(); }
   std::map<int64_t, Eigen::Isometry3d> Poses() const { return graph_.Poses(); }
   int accepted() const { return accepted_; }
   // The graph's odometry calibration offsets in prior sigmas (empty: not estimated).

@@ -131,13 +131,23 @@ void ReplayRun(const OfflineOptions& options, const RunReader& run, SlamPipeline
   progress.Done();
 }
 
-// --final-batch: every keyframe re-optimized in one batch, the map rebuilt from those poses.
+// --final-batch: every keyframe re-optimized in one batch, the map rebuilt from those poses. With
+// loop closing the global keyframe graph (closures, odometry faults) was that batch, in Finish().
 json FinalBatch(SlamPipeline* pipeline) {
+  if (const LoopClosing* loop = pipeline->loop_closing()) {
+    const backend::EstimatorStats stats = loop->GraphStats();
+    return {{"by", "global_graph"},
+            {"solve_ms", loop->last_solve().solve_ms},
+            {"final_cost", loop->last_solve().final_cost},
+            {"factors", stats.factors},
+            {"rejections", stats.rejections}};
+  }
   ScopedStage s(nullptr, "");
   const backend::BatchResult br = backend::OptimizeKeyframeGraph(
       pipeline->measurements(), pipeline->estimator().Poses(), pipeline->estimator_options());
   pipeline->ReplaceKeyframePoses(br.T_world_base);
-  return {{"solve_ms", s.ElapsedMs()},
+  return {{"by", "keyframe_graph_batch"},
+          {"solve_ms", s.ElapsedMs()},
           {"final_cost", br.final_cost},
           {"factors", br.stats.factors},
           {"rejections", br.stats.rejections}};

@@ -153,11 +153,13 @@ void SlamPipeline::Finish() {
   for (const auto& [id, T] : estimator_->Poses()) {
     if (!final_poses_.count(id)) final_poses_[id] = T;
   }
-  // The trajectory after the global graph's last optimization, and the map rebuilt from it.
-  if (loop_ && loop_->Finish(&times_)) {
+  // The trajectory after the global graph's last optimization (with --final-batch, solved to
+  // convergence: it is the batch, closures and odometry faults included), and the map rebuilt
+  // from it.
+  if (loop_ && loop_->Finish(&times_, config_.final_batch)) {
     for (const auto& [id, T] : loop_->Poses()) final_poses_[id] = T;
   }
-  if (loop_ && !config_.final_batch) InsertDeferredClouds();
+  if (loop_) InsertDeferredClouds();
 }
 
 void SlamPipeline::ReplaceKeyframePoses(const std::map<int64_t, Eigen::Isometry3d>& poses) {

@@ -46,8 +46,9 @@ class SlamPipeline {
   void OnColorLazy(double stamp, std::function<ColorImage()> load);
   // Processes what is pending, finalizes every keyframe and inserts the rest into the map.
   void Finish();
-  // --final-batch: replaces keyframe poses by a batch solution (after Finish()) and builds the
-  // map from them (with config.final_batch, clouds are kept until then instead of inserted).
+  // --final-batch without loop closing: replaces keyframe poses by a batch solution (after
+  // Finish()) and builds the map from them (with config.final_batch, clouds are kept until then
+  // instead of inserted). With loop closing, Finish() solves the global graph as the batch.
   void ReplaceKeyframePoses(const std::map<int64_t, Eigen::Isometry3d>& T_world_base);
 
   // Called with (stamp, T_world_gtframe) each time a depth frame has been processed (live output).

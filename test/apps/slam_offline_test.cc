@@ -234,6 +234,30 @@ TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
   EXPECT_EQ(digest[1], digest[2]);
 }
 
+// --final-batch in window mode is the global keyframe graph solved to convergence (closures and
+// odometry faults included); without loop closing it is the separate keyframe batch.
+TEST(SlamOffline, FinalBatchIsTheGlobalGraphWhenLoopsAreClosed) {
+  std::map<bool, double> ate;
+  for (bool loops : {true, false}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = CorridorRun();
+    o.out_dir = TempDir(loops ? "batch-graph" : "batch-plain");
+    o.progress = false;
+    o.write_pngs = false;
+    o.build_map = false;
+    o.final_batch = true;
+    if (!loops) o.overrides = {"loop_closure.enabled=false"};
+    const pipeline::OfflineResult r = pipeline::RunOffline(o);
+    EXPECT_TRUE(r.report["final_batch"].get<bool>());
+    EXPECT_EQ(r.report["batch"]["by"], loops ? "global_graph" : "keyframe_graph_batch");
+    EXPECT_GT(r.report["batch"]["factors"]["odometry"].get<int>(), 10);
+    ate[loops] = r.report["ate_rmse_m"].get<double>();
+    EXPECT_LT(ate[loops], 0.10);
+  }
+  // The same factors but for the graph's wheel calibration: close results.
+  EXPECT_NEAR(ate[true], ate[false], 0.02);
+}
+
 // A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
 // on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
 TEST(SlamOffline, CorruptFrameGivesTheSameErrorWithTwoThreads) {
