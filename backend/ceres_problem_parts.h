@@ -76,10 +76,16 @@ inline Eigen::Isometry3d CorrectedOdometry(const RelativePoseMeasurement& odomet
   return odometry.T_a_b * ExpSE3(d);
 }
 
-// nullptr (squared loss) unless the config names huber or cauchy; the problem owns the loss.
+// nullptr (squared loss) for RobustLoss::kNone; the problem owns the loss.
 inline ceres::LossFunction* MakeLoss(const RobustLossConfig& c) {
-  if (c.type == "huber") return new ceres::HuberLoss(c.scale_sigma);
-  if (c.type == "cauchy") return new ceres::CauchyLoss(c.scale_sigma);
+  switch (c.type) {
+    case RobustLoss::kHuber:
+      return new ceres::HuberLoss(c.scale_sigma);
+    case RobustLoss::kCauchy:
+      return new ceres::CauchyLoss(c.scale_sigma);
+    case RobustLoss::kNone:
+      break;
+  }
   return nullptr;
 }
 

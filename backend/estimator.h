@@ -7,9 +7,11 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "backend/estimator_config.h"
@@ -81,12 +83,24 @@ struct EstimatorOptions {
   KalmanConfig kf;
 };
 
-// Modes: "window", "kf", "odometry", "icp". Throws std::invalid_argument on an unknown mode or an
-// invalid configuration.
-std::unique_ptr<Estimator> CreateEstimator(const std::string& mode,
-                                           const EstimatorOptions& options);
+// The fusion modes and their names (command line, YAML `mode:`, report.json).
+enum class EstimatorMode { kWindow, kKf, kOdometry, kIcp };
+inline constexpr std::initializer_list<std::pair<const char*, EstimatorMode>> kEstimatorModeNames =
+    {{"window", EstimatorMode::kWindow},
+     {"kf", EstimatorMode::kKf},
+     {"odometry", EstimatorMode::kOdometry},
+     {"icp", EstimatorMode::kIcp}};
+std::string EstimatorModeName(EstimatorMode mode);
+// Throws std::invalid_argument naming the accepted names.
+EstimatorMode ParseEstimatorMode(const std::string& name);
+std::vector<std::string> EstimatorModes();  // the names, in the order above
 
-// Names accepted by CreateEstimator.
-std::vector<std::string> EstimatorModes();
+// Throws std::invalid_argument on an invalid configuration.
+std::unique_ptr<Estimator> CreateEstimator(EstimatorMode mode, const EstimatorOptions& options);
+// By name (tests, the benchmark tools' mode lists); an unknown name throws too.
+inline std::unique_ptr<Estimator> CreateEstimator(const std::string& mode,
+                                                  const EstimatorOptions& options) {
+  return CreateEstimator(ParseEstimatorMode(mode), options);
+}
 
 }  // namespace tofslam::backend

@@ -8,8 +8,6 @@ bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 }  // namespace
 
 std::string RobustLossConfig::Validate(const std::string& prefix) const {
-  if (type != "none" && type != "huber" && type != "cauchy")
-    return prefix + ".type: must be none, huber or cauchy";
   if (!Positive(scale_sigma)) return prefix + ".scale_sigma: must be > 0";
   return "";
 }
@@ -32,8 +30,6 @@ std::string WindowConfig::Validate() const {
   if (window_size < 2) return "window.window_size: must be >= 2";
   if (max_iterations < 1) return "window.max_iterations: must be >= 1";
   if (!Positive(max_solve_time_s)) return "window.max_solve_time_s: must be > 0";
-  if (linear_solver != "dense" && linear_solver != "sparse")
-    return "window.linear_solver: must be dense or sparse";
   if (auto e = icp_loss.Validate("window.icp_loss"); !e.empty()) return e;
   if (auto e = landmark_loss.Validate("window.landmark_loss"); !e.empty()) return e;
   if (!Positive(tag_gate_chi2)) return "window.tag_gate_chi2: must be > 0";

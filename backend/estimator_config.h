@@ -7,10 +7,11 @@
 
 namespace tofslam::backend {
 
-// Robust loss applied to the whitened residual of a factor: "none", "huber" or "cauchy"; the scale
+// Robust loss applied to the whitened residual of a factor (YAML: none, huber, cauchy); the scale
 // is in units of standard deviations (the whitened residual norm where the loss starts to bend).
+enum class RobustLoss { kNone, kHuber, kCauchy };
 struct RobustLossConfig {
-  std::string type = "huber";
+  RobustLoss type = RobustLoss::kHuber;
   double scale_sigma = 2.0;
   std::string Validate(const std::string& prefix) const;
 };
@@ -40,11 +41,12 @@ struct WindowConfig {
   int window_size = 10;            // keyframes kept as variables; older ones are marginalized
   int max_iterations = 10;         // Levenberg-Marquardt iterations per update
   double max_solve_time_s = 0.05;  // Ceres time budget per update
-  // "sparse" (SuiteSparse SPARSE_NORMAL_CHOLESKY) or "dense" (DENSE_NORMAL_CHOLESKY); sparse was
+  // sparse (SuiteSparse SPARSE_NORMAL_CHOLESKY) or dense (DENSE_NORMAL_CHOLESKY); sparse was
   // faster per 10-keyframe update (docs/experiments.md, "Window linear solver").
-  std::string linear_solver = "sparse";
-  RobustLossConfig icp_loss{"huber", 2.0};
-  RobustLossConfig landmark_loss{"cauchy", 2.0};
+  enum class LinearSolver { kSparse, kDense };
+  LinearSolver linear_solver = LinearSolver::kSparse;
+  RobustLossConfig icp_loss{RobustLoss::kHuber, 2.0};
+  RobustLossConfig landmark_loss{RobustLoss::kCauchy, 2.0};
   // chi2 gate of a landmark observation against the prediction (innovation covariance includes the
   // window's marginal covariance of the pose): 6-dof tag poses and 2-dof range-bearing sightings.
   double tag_gate_chi2 = 22.46;            // chi2(6) at 99.9 %

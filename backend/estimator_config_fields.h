@@ -9,9 +9,14 @@
 
 namespace tofslam::backend {
 
+inline constexpr EnumNames<RobustLoss> kRobustLossNames = {
+    {"none", RobustLoss::kNone}, {"huber", RobustLoss::kHuber}, {"cauchy", RobustLoss::kCauchy}};
+inline constexpr EnumNames<WindowConfig::LinearSolver> kLinearSolverNames = {
+    {"sparse", WindowConfig::LinearSolver::kSparse}, {"dense", WindowConfig::LinearSolver::kDense}};
+
 template <class V>
 void VisitFields(V& v, RobustLossConfig& c) {
-  v.Field("type", c.type);
+  v.Enum("type", c.type, kRobustLossNames);
   v.Field("scale_sigma", c.scale_sigma);
 }
 
@@ -32,7 +37,7 @@ void VisitFields(V& v, WindowConfig& c) {
   v.Field("window_size", c.window_size);
   v.Field("max_iterations", c.max_iterations);
   v.Field("max_solve_time_s", c.max_solve_time_s);
-  v.Field("linear_solver", c.linear_solver);
+  v.Enum("linear_solver", c.linear_solver, kLinearSolverNames);
   v.Section("icp_loss", c.icp_loss);
   v.Section("landmark_loss", c.landmark_loss);
   v.Field("tag_gate_chi2", c.tag_gate_chi2);

@@ -12,7 +12,7 @@ BatchResult OptimizeKeyframeGraph(const std::vector<KeyframeMeasurements>& keyfr
   if (auto e = options.window.Validate(); !e.empty()) throw std::invalid_argument(e);
   EstimatorOptions o = options;
   o.window.window_size = 0;  // never marginalize
-  o.window.linear_solver = "sparse";
+  o.window.linear_solver = WindowConfig::LinearSolver::kSparse;
   SlidingWindowSmoother graph(o);
   Eigen::Isometry3d T_prev = Eigen::Isometry3d::Identity();
   bool first = true;

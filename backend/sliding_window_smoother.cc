@@ -318,8 +318,9 @@ struct SlidingWindowSmoother::Impl {
 
   double Solve(int max_iterations, double max_time_s) {
     ceres::Solver::Options so;
-    so.linear_solver_type = options.window.linear_solver == "sparse" ? ceres::SPARSE_NORMAL_CHOLESKY
-                                                                     : ceres::DENSE_NORMAL_CHOLESKY;
+    so.linear_solver_type = options.window.linear_solver == WindowConfig::LinearSolver::kSparse
+                                ? ceres::SPARSE_NORMAL_CHOLESKY
+                                : ceres::DENSE_NORMAL_CHOLESKY;
     so.max_num_iterations = max_iterations;
     so.max_solver_time_in_seconds = max_time_s;
     so.num_threads = 1;

@@ -97,8 +97,9 @@ double Mean(const std::vector<double>& v, size_t from, size_t to) {
 void BM_WindowUpdate(benchmark::State& state) {
   const int n_short = 200;
   Run run = MakeRun(10 * n_short, 7);
-  run.options.window.linear_solver = state.range(0) == 0 ? "dense" : "sparse";
-  state.SetLabel(run.options.window.linear_solver);
+  using Solver = backend::WindowConfig::LinearSolver;
+  run.options.window.linear_solver = state.range(0) == 0 ? Solver::kDense : Solver::kSparse;
+  state.SetLabel(state.range(0) == 0 ? "dense" : "sparse");
   for (auto _ : state) {
     (void)_;
     auto est = backend::CreateEstimator("window", run.options);

@@ -326,7 +326,7 @@ PipelineConfig LiveConfig(const LiveOptions& options) {
   PipelineConfig config;
   if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
   for (const std::string& kv : options.overrides) ApplyPipelineOverride(kv, &config);
-  if (!options.mode.empty()) config.mode = options.mode;
+  if (!options.mode.empty()) config.mode = backend::ParseEstimatorMode(options.mode);
   const std::vector<StampedPose>& gt = options.groundtruth;
   if (config.initial_pose_from_groundtruth && !gt.empty() && !config.estimator.has_initial_pose) {
     if (const auto T0 = InitialPoseFromGroundTruth(

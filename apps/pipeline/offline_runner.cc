@@ -59,7 +59,7 @@ PipelineConfig LoadConfig(const OfflineOptions& options, const RunReader& run) {
   PipelineConfig config;
   if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
   for (const std::string& kv : options.overrides) ApplyPipelineOverride(kv, &config);
-  if (!options.mode.empty()) config.mode = options.mode;
+  if (!options.mode.empty()) config.mode = backend::ParseEstimatorMode(options.mode);
   if (options.final_batch) config.final_batch = true;
   if (!options.build_map) config.build_map = false;
   if (config.initial_pose_from_groundtruth && !config.estimator.has_initial_pose) {

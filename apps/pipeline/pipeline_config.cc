@@ -7,9 +7,6 @@
 namespace tofslam::pipeline {
 
 std::string PipelineConfig::Validate() const {
-  if (mode != "window" && mode != "kf" && mode != "odometry" && mode != "icp") {
-    return "mode must be window, kf, odometry or icp (got '" + mode + "')";
-  }
   if (!IsAprilTagFamilyName(tags.family)) {
     return "tags: unknown tag family '" + tags.family + "'";
   }

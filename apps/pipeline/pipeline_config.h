@@ -16,7 +16,7 @@ namespace tofslam::pipeline {
 // The pipeline's settings: the frontend's (frontend/keyframe_frontend.h) and, here, the
 // estimator's and the map's.
 struct PipelineConfig : frontend::KeyframeFrontendConfig {
-  std::string mode = "window";  // window | kf | odometry | icp
+  backend::EstimatorMode mode = backend::EstimatorMode::kWindow;
   bool build_map = true;
   map::VoxelMapConfig map;
   map::OccupancyGridConfig grid;  // the 2D grid for navigation (map_grid.pgm/.yaml), from `map`

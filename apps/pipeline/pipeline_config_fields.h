@@ -21,7 +21,7 @@ void VisitFields(V& v, LoopClosingConfig& c) {
 
 template <class V>
 void VisitFields(V& v, PipelineConfig& c) {
-  v.Field("mode", c.mode);
+  v.Enum("mode", c.mode, backend::kEstimatorModeNames);
   frontend::VisitFields(v, static_cast<frontend::KeyframeFrontendConfig&>(c));
   v.Field("build_map", c.build_map);
   v.Section("map", c.map);

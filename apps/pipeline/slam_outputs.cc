@@ -111,7 +111,7 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
   const PipelineConfig& config = pipeline.config();
   json report;
   report["run"] = in.run;
-  report["mode"] = config.mode;
+  report["mode"] = backend::EstimatorModeName(config.mode);
   report["final_batch"] = config.final_batch;
   report["frames"] = pipeline.counters().depth_frames;
   report["keyframes"] = pipeline.counters().keyframes;
@@ -232,7 +232,7 @@ json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
                       const map::ColorVoxelMap* map, const std::vector<StampedPose>& gt,
                       const json& report, const OutputOptions& options) {
   OutputSet set(out_dir, options.stop);
-  const std::string mode = pipeline.config().mode;
+  const std::string mode = backend::EstimatorModeName(pipeline.config().mode);
   json full_report = report;
   // Writing is timed too (stages write_*), each group once.
   auto timed = [&full_report](const char* stage, const auto& write) {

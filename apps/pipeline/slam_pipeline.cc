@@ -24,7 +24,8 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
                                                            estimator_options_.T_world_base_initial);
   if (config_.build_map) map_ = std::make_unique<map::ColorVoxelMap>(config_.map);
   frontend_->set_map_clouds(config_.build_map);
-  if (config_.mode == "window" && config_.loop_closure.detector.enabled && config_.use_icp) {
+  if (config_.mode == backend::EstimatorMode::kWindow && config_.loop_closure.detector.enabled &&
+      config_.use_icp) {
     const frontend::KeyframeFrontend* f = frontend_.get();
     loop_ = std::make_unique<LoopClosing>(
         config_.loop_closure, estimator_options_, run_.tof, frontend_->icp_cloud_config(),

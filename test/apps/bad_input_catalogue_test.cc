@@ -140,6 +140,20 @@ TEST(BadInputCatalogue, EveryToolRejectsBrokenInputClearly) {
                 "/cfg.yaml --out " + out;
        },
        {"cfg.yaml:2:", "mode: duplicate key"}},
+      {"unknown estimator mode",
+       [](auto run, auto out) {
+         WriteAll(run + "/cfg.yaml", "map:\n  resolution_m: 0.05\nmode: ukf\n");
+         return kBin + "/slam_offline " + run + " --no-progress --config " + run +
+                "/cfg.yaml --out " + out;
+       },
+       {"cfg.yaml:3:", "mode", "expected one of window, kf, odometry, icp, got 'ukf'"}},
+      {"unknown robust loss",
+       [](auto run, auto out) {
+         WriteAll(run + "/cfg.yaml", "window:\n  icp_loss:\n    type: tukey\n");
+         return kBin + "/slam_offline " + run + " --no-progress --config " + run +
+                "/cfg.yaml --out " + out;
+       },
+       {"cfg.yaml:3:", "window.icp_loss.type", "expected one of none, huber, cauchy"}},
       {"zero information",
        [](auto run, auto out) {
          WriteAll(run + "/g.g2o",

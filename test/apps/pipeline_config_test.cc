@@ -35,14 +35,14 @@ int CountLeaves(const nlohmann::json& j) {
 
 TEST(PipelineConfig, ReportConfigReloadsToAnEqualStruct) {
   PipelineConfig c;
-  c.mode = "kf";
+  c.mode = backend::EstimatorMode::kKf;
   c.icp.max_iterations = 17;
   c.icp.kernel = frontend::RobustKernel::kTukey;
   c.icp.selection.budget = 600;
   c.tag_detection = frontend::TagDetectionPolicy::kAlways;
   c.landmark_observer.refine.ransac.seed = 7;
   c.landmark_observer.covariance.corner_sigma_px = 0.7;
-  c.estimator.window.landmark_loss.type = "huber";
+  c.estimator.window.landmark_loss.type = backend::RobustLoss::kHuber;
   c.estimator.kf.icp_gate_chi2 = 12.5;
   c.map.resolution_m = 0.1;
   c.icp_cloud.noise_sigma_at_ref_m = 0.01;

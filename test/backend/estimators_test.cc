@@ -71,8 +71,8 @@ TEST(Estimators, WindowNewestPoseMatchesFullBatch) {
   run.options.window.window_size = 5;
   run.options.window.max_iterations = 50;
   run.options.window.max_solve_time_s = 10.0;
-  run.options.window.icp_loss.type = "none";
-  run.options.window.landmark_loss.type = "none";
+  run.options.window.icp_loss.type = RobustLoss::kNone;
+  run.options.window.landmark_loss.type = RobustLoss::kNone;
   SlidingWindowSmoother window(run.options);
   for (const auto& m : run.keyframes) window.AddKeyframe(m);
   const BatchResult batch = OptimizeKeyframeGraph(run.keyframes, {}, run.options);
