@@ -1,6 +1,7 @@
 #include "backend/pose_graph.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -86,108 +87,135 @@ Eigen::Isometry3d Pose3(const double* v) {  // x y z qx qy qz qw
 
 }  // namespace
 
+namespace {
+
+// No vertices listed: the odometry edges (i, i+1) chained from the smallest id.
+void ChainOdometryEdges(PoseGraph* g) {
+  std::map<int, const PoseGraphEdge*> odo;
+  int first = g->edges.front().i;
+  for (const auto& e : g->edges) {
+    first = std::min(first, std::min(e.i, e.j));
+    if (e.j == e.i + 1) odo.emplace(e.i, &e);
+  }
+  g->vertices[first] = Eigen::Isometry3d::Identity();
+  for (int id = first;; ++id) {
+    auto it = odo.find(id);
+    if (it == odo.end()) break;
+    g->vertices[id + 1] = g->vertices[id] * it->second->T_i_j;
+  }
+}
+
+// One g2o file being read line by line: the graph so far and the line each vertex was listed on.
+class G2oReader {
+ public:
+  explicit G2oReader(const std::string& path) : path_(path) {}
+
+  void ReadLine(const std::string& line) {
+    ++line_no_;
+    std::istringstream s(line);
+    std::string tag;
+    if (!(s >> tag) || tag[0] == '#') return;
+    if (tag == "VERTEX_SE2" || tag == "VERTEX_SE3:QUAT") {
+      ReadVertex(s, tag);
+    } else if (tag == "EDGE_SE2" || tag == "EDGE_SE3:QUAT") {
+      ReadEdge(s, tag);
+    } else if (tag != "FIX") {  // FIX: gauge hints; we always fix the first vertex
+      Fail("unknown element '" + tag + "'");
+    }
+  }
+
+  // After the last line: vertices chained when none were listed, then every edge's vertices
+  // known and every vertex connected to the first.
+  PoseGraph Finish() {
+    if (g_.edges.empty()) throw InputError(path_, 0, "no edges");
+    g_.has_vertex_lines = !g_.vertices.empty();
+    if (!g_.has_vertex_lines) ChainOdometryEdges(&g_);
+    for (const PoseGraphEdge& e : g_.edges) {
+      if (!g_.vertices.count(e.i) || !g_.vertices.count(e.j))
+        throw InputError(path_, e.line,
+                         "edge " + std::to_string(e.i) + "-" + std::to_string(e.j) +
+                             " refers to a vertex that is neither listed nor reachable by "
+                             "chaining (i, i+1) edges");
+    }
+    if (const int* id = FindDisconnectedVertex(g_)) {
+      const auto it = vertex_lines_.find(*id);
+      throw InputError(path_, it == vertex_lines_.end() ? 0 : it->second,
+                       "vertex " + std::to_string(*id) + " is connected to vertex " +
+                           std::to_string(g_.vertices.begin()->first) +
+                           " by no chain of edges (its pose would be undetermined)");
+    }
+    return std::move(g_);
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& what) const { throw InputError(path_, line_no_, what); }
+
+  void SetDimension(int d) {
+    if (g_.dimension != 0 && g_.dimension != d) Fail("mixes 2D and 3D elements");
+    g_.dimension = d;
+  }
+
+  void ReadVertex(std::istringstream& s, const std::string& tag) {
+    const bool se2 = tag == "VERTEX_SE2";
+    SetDimension(se2 ? 2 : 3);
+    int id;
+    double v[7];
+    if (se2) {
+      if (!(s >> id) || !ReadNumbers<3>(s, v)) Fail("VERTEX_SE2: expected id x y theta");
+      AddVertex(id, Se2ToSe3(v[0], v[1], v[2]));
+      return;
+    }
+    if (!(s >> id) || !ReadNumbers<7>(s, v)) Fail(tag + ": expected id x y z qx qy qz qw");
+    if (const std::string q = CheckQuaternion(v + 3); !q.empty()) Fail(tag + ": " + q);
+    AddVertex(id, Pose3(v));
+  }
+
+  void AddVertex(int id, const Eigen::Isometry3d& T) {
+    vertex_lines_.emplace(id, line_no_);
+    if (!g_.vertices.emplace(id, T).second) Fail("duplicate vertex " + std::to_string(id));
+  }
+
+  void ReadEdge(std::istringstream& s, const std::string& tag) {
+    const bool se2 = tag == "EDGE_SE2";
+    SetDimension(se2 ? 2 : 3);
+    PoseGraphEdge e;
+    double v[28];
+    if (se2) {
+      if (!(s >> e.i >> e.j) || !ReadNumbers<9>(s, v))
+        Fail(tag + ": expected i j dx dy dtheta and 6 information values");
+      e.T_i_j = Se2ToSe3(v[0], v[1], v[2]);
+      e.information = UpperTriangleToMatrix(v + 3, 3);
+    } else {
+      if (!(s >> e.i >> e.j) || !ReadNumbers<28>(s, v))
+        Fail(tag + ": expected i j x y z qx qy qz qw and 21 information values");
+      if (const std::string q = CheckQuaternion(v + 3); !q.empty()) Fail(tag + ": " + q);
+      e.T_i_j = Pose3(v);
+      e.information = UpperTriangleToMatrix(v + 7, 6);
+    }
+    e.line = line_no_;
+    if (e.i == e.j)
+      Fail(tag + ": edge " + std::to_string(e.i) + "-" + std::to_string(e.j) +
+           " connects a vertex to itself");
+    if (const std::string why = CheckInformation(e.information); !why.empty())
+      Fail(tag + ": " + why);
+    g_.edges.push_back(e);
+  }
+
+  std::string path_;
+  int line_no_ = 0;
+  PoseGraph g_;
+  std::map<int, int> vertex_lines_;
+};
+
+}  // namespace
+
 PoseGraph ReadG2o(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "cannot open");
-  PoseGraph g;
+  G2oReader reader(path);
   std::string line;
-  int line_no = 0;
-  auto fail = [&](const std::string& what) { throw InputError(path, line_no, what); };
-  auto set_dim = [&](int d) {
-    if (g.dimension != 0 && g.dimension != d) fail("mixes 2D and 3D elements");
-    g.dimension = d;
-  };
-  std::map<int, int> vertex_lines;
-  auto check_edge = [&](PoseGraphEdge* e, const std::string& tag) {
-    e->line = line_no;
-    if (e->i == e->j)
-      fail(tag + ": edge " + std::to_string(e->i) + "-" + std::to_string(e->j) +
-           " connects a vertex to itself");
-    if (const std::string why = CheckInformation(e->information); !why.empty())
-      fail(tag + ": " + why);
-  };
-  while (std::getline(in, line)) {
-    ++line_no;
-    std::istringstream s(line);
-    std::string tag;
-    if (!(s >> tag) || tag[0] == '#') continue;
-    if (tag == "VERTEX_SE2") {
-      set_dim(2);
-      int id;
-      double v[3];
-      if (!(s >> id) || !ReadNumbers<3>(s, v)) fail("VERTEX_SE2: expected id x y theta");
-      vertex_lines.emplace(id, line_no);
-      if (!g.vertices.emplace(id, Se2ToSe3(v[0], v[1], v[2])).second)
-        fail("duplicate vertex " + std::to_string(id));
-    } else if (tag == "VERTEX_SE3:QUAT") {
-      set_dim(3);
-      int id;
-      double v[7];
-      if (!(s >> id) || !ReadNumbers<7>(s, v))
-        fail("VERTEX_SE3:QUAT: expected id x y z qx qy qz qw");
-      if (const std::string q = CheckQuaternion(v + 3); !q.empty()) fail("VERTEX_SE3:QUAT: " + q);
-      vertex_lines[id] = line_no;
-      if (!g.vertices.emplace(id, Pose3(v)).second) fail("duplicate vertex " + std::to_string(id));
-    } else if (tag == "EDGE_SE2") {
-      set_dim(2);
-      PoseGraphEdge e;
-      double v[9];
-      if (!(s >> e.i >> e.j) || !ReadNumbers<9>(s, v))
-        fail("EDGE_SE2: expected i j dx dy dtheta and 6 information values");
-      e.T_i_j = Se2ToSe3(v[0], v[1], v[2]);
-      e.information = UpperTriangleToMatrix(v + 3, 3);
-      check_edge(&e, "EDGE_SE2");
-      g.edges.push_back(e);
-    } else if (tag == "EDGE_SE3:QUAT") {
-      set_dim(3);
-      PoseGraphEdge e;
-      double v[28];
-      if (!(s >> e.i >> e.j) || !ReadNumbers<28>(s, v))
-        fail("EDGE_SE3:QUAT: expected i j x y z qx qy qz qw and 21 information values");
-      if (const std::string q = CheckQuaternion(v + 3); !q.empty()) fail("EDGE_SE3:QUAT: " + q);
-      e.T_i_j = Pose3(v);
-      e.information = UpperTriangleToMatrix(v + 7, 6);
-      check_edge(&e, "EDGE_SE3:QUAT");
-      g.edges.push_back(e);
-    } else if (tag == "FIX") {
-      continue;  // gauge hints: we always fix the first vertex
-    } else {
-      fail("unknown element '" + tag + "'");
-    }
-  }
-  if (g.edges.empty()) throw InputError(path, 0, "no edges");
-  g.has_vertex_lines = !g.vertices.empty();
-  if (!g.has_vertex_lines) {
-    // No vertices: chain the odometry edges (i, i+1) from the smallest id.
-    std::map<int, const PoseGraphEdge*> odo;
-    int first = g.edges.front().i;
-    for (const auto& e : g.edges) {
-      first = std::min(first, std::min(e.i, e.j));
-      if (e.j == e.i + 1) odo.emplace(e.i, &e);
-    }
-    g.vertices[first] = Eigen::Isometry3d::Identity();
-    for (int id = first;; ++id) {
-      auto it = odo.find(id);
-      if (it == odo.end()) break;
-      g.vertices[id + 1] = g.vertices[id] * it->second->T_i_j;
-    }
-  }
-  for (size_t k = 0; k < g.edges.size(); ++k) {
-    const auto& e = g.edges[k];
-    if (!g.vertices.count(e.i) || !g.vertices.count(e.j))
-      throw InputError(path, e.line,
-                       "edge " + std::to_string(e.i) + "-" + std::to_string(e.j) +
-                           " refers to a vertex that is neither listed nor reachable by chaining "
-                           "(i, i+1) edges");
-  }
-  if (const int* id = FindDisconnectedVertex(g)) {
-    const auto it = vertex_lines.find(*id);
-    throw InputError(path, it == vertex_lines.end() ? 0 : it->second,
-                     "vertex " + std::to_string(*id) + " is connected to vertex " +
-                         std::to_string(g.vertices.begin()->first) +
-                         " by no chain of edges (its pose would be undetermined)");
-  }
-  return g;
+  while (std::getline(in, line)) reader.ReadLine(line);
+  return reader.Finish();
 }
 
 void WriteG2o(const std::string& path, const PoseGraph& g,

@@ -101,72 +101,69 @@ std::string PoseGraphOptions::Validate() const {
   return "";
 }
 
-PoseGraphResult OptimizePoseGraph(const PoseGraph& g, const PoseGraphOptions& options) {
-  if (auto e = options.Validate(); !e.empty()) throw std::invalid_argument(e);
-  PoseGraphResult result;
-  const int anchor = g.vertices.begin()->first;
-  const auto t0 = std::chrono::steady_clock::now();
-  result.poses = options.init == "chordal" ? ChordalInitialization(g, anchor) : g.vertices;
-  result.init_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.initial_F = ChordalObjective(g, result.poses);
-  result.initial_chi2 = Chi2Objective(g, result.poses);
+namespace {
 
-  // Parameter blocks: 2D (x, y) + theta; 3D t + q (x y z w).
-  std::map<int, std::array<double, 7>> x;
-  for (const auto& [id, T] : result.poses) {
-    std::array<double, 7> v{};
-    if (g.dimension == 2) {
+// Parameter blocks per vertex: 2D (x, y) + theta; 3D t + q (x y z w).
+using VertexParameters = std::map<int, std::array<double, 7>>;
+
+VertexParameters ToParameters(const std::map<int, Eigen::Isometry3d>& poses, int dimension) {
+  VertexParameters x;
+  for (const auto& [id, T] : poses) {
+    if (dimension == 2) {
       const Eigen::Vector3d p = Se3ToSe2(T);
-      v = {p.x(), p.y(), p.z(), 0, 0, 0, 0};
+      x[id] = {p.x(), p.y(), p.z(), 0, 0, 0, 0};
     } else {
       const Eigen::Quaterniond q(T.linear());
-      v = {T.translation().x(),
-           T.translation().y(),
-           T.translation().z(),
-           q.x(),
-           q.y(),
-           q.z(),
-           q.w()};
-    }
-    x[id] = v;
-  }
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  ceres::EigenQuaternionManifold quaternion;
-  for (const auto& e : g.edges) {
-    double* pi = x[e.i].data();
-    double* pj = x[e.j].data();
-    ceres::CostFunction* f = nullptr;
-    double tau, kappa;
-    ChordalWeights(e, g.dimension, &tau, &kappa);
-    if (g.dimension == 2) {
-      const Eigen::Vector3d z = Se3ToSe2(e.T_i_j);
-      if (options.cost == "chi2") {
-        f = new ceres::AutoDiffCostFunction<Se2Chi2Factor, 3, 2, 1, 2, 1>(
-            new Se2Chi2Factor(z, Sqrt3(e.information)));
-      } else {
-        f = new ceres::AutoDiffCostFunction<Se2ChordalFactor, 6, 2, 1, 2, 1>(
-            new Se2ChordalFactor(z, tau, kappa));
-      }
-      problem.AddResidualBlock(f, nullptr, pi, pi + 2, pj, pj + 2);
-    } else {
-      if (options.cost == "chi2") {
-        // Rotation error 2 vec(q_err): the log map to first order (exact chi2 is reported below).
-        f = RelativePoseFactor::Create(e.T_i_j, e.information);
-      } else {
-        f = new ceres::AutoDiffCostFunction<Se3ChordalFactor, 12, 3, 4, 3, 4>(
-            new Se3ChordalFactor(e.T_i_j, tau, kappa));
-      }
-      problem.AddResidualBlock(f, nullptr, pi, pi + 3, pj, pj + 3);
-      problem.SetManifold(pi + 3, &quaternion);
-      problem.SetManifold(pj + 3, &quaternion);
+      const Eigen::Vector3d t = T.translation();
+      x[id] = {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
     }
   }
-  double* a = x[anchor].data();
-  problem.SetParameterBlockConstant(a);
-  problem.SetParameterBlockConstant(a + (g.dimension == 2 ? 2 : 3));
+  return x;
+}
 
+std::map<int, Eigen::Isometry3d> FromParameters(const VertexParameters& x, int dimension) {
+  std::map<int, Eigen::Isometry3d> poses;
+  for (const auto& [id, v] : x) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    if (dimension == 2) {
+      T = Se2ToSe3(v[0], v[1], WrapAngle(v[2]));
+    } else {
+      T.linear() = Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix();
+      T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    }
+    poses[id] = T;
+  }
+  return poses;
+}
+
+// The edge's factor: chi2 (its information) or chordal (isotropic weights tau, kappa).
+void AddEdgeFactor(const PoseGraphEdge& e, int dimension, bool chi2, VertexParameters* x,
+                   ceres::Manifold* quaternion, ceres::Problem* problem) {
+  double* pi = (*x)[e.i].data();
+  double* pj = (*x)[e.j].data();
+  double tau, kappa;
+  ChordalWeights(e, dimension, &tau, &kappa);
+  if (dimension == 2) {
+    const Eigen::Vector3d z = Se3ToSe2(e.T_i_j);
+    ceres::CostFunction* f =
+        chi2 ? static_cast<ceres::CostFunction*>(
+                   new ceres::AutoDiffCostFunction<Se2Chi2Factor, 3, 2, 1, 2, 1>(
+                       new Se2Chi2Factor(z, Sqrt3(e.information))))
+             : new ceres::AutoDiffCostFunction<Se2ChordalFactor, 6, 2, 1, 2, 1>(
+                   new Se2ChordalFactor(z, tau, kappa));
+    problem->AddResidualBlock(f, nullptr, pi, pi + 2, pj, pj + 2);
+    return;
+  }
+  // chi2: rotation error 2 vec(q_err), the log map to first order (exact chi2 is reported).
+  ceres::CostFunction* f = chi2 ? RelativePoseFactor::Create(e.T_i_j, e.information)
+                                : new ceres::AutoDiffCostFunction<Se3ChordalFactor, 12, 3, 4, 3, 4>(
+                                      new Se3ChordalFactor(e.T_i_j, tau, kappa));
+  problem->AddResidualBlock(f, nullptr, pi, pi + 3, pj, pj + 3);
+  problem->SetManifold(pi + 3, quaternion);
+  problem->SetManifold(pj + 3, quaternion);
+}
+
+ceres::Solver::Options SolverOptions(const PoseGraphOptions& options) {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = options.max_iterations;
@@ -176,22 +173,45 @@ PoseGraphResult OptimizePoseGraph(const PoseGraph& g, const PoseGraphOptions& op
   so.parameter_tolerance = 1e-12;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
+  return so;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+// Initialization (chordal or the file's poses), one factor per edge with the first vertex held,
+// Levenberg-Marquardt, and both objectives before and after.
+PoseGraphResult OptimizePoseGraph(const PoseGraph& g, const PoseGraphOptions& options) {
+  if (auto e = options.Validate(); !e.empty()) throw std::invalid_argument(e);
+  PoseGraphResult result;
+  const int anchor = g.vertices.begin()->first;
+  const auto t0 = std::chrono::steady_clock::now();
+  result.poses = options.init == "chordal" ? ChordalInitialization(g, anchor) : g.vertices;
+  result.init_s = SecondsSince(t0);
+  result.initial_F = ChordalObjective(g, result.poses);
+  result.initial_chi2 = Chi2Objective(g, result.poses);
+
+  VertexParameters x = ToParameters(result.poses, g.dimension);
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  ceres::EigenQuaternionManifold quaternion;
+  for (const auto& e : g.edges)
+    AddEdgeFactor(e, g.dimension, options.cost == "chi2", &x, &quaternion, &problem);
+  double* a = x[anchor].data();
+  problem.SetParameterBlockConstant(a);
+  problem.SetParameterBlockConstant(a + (g.dimension == 2 ? 2 : 3));
+
   ceres::Solver::Summary summary;
   const auto t1 = std::chrono::steady_clock::now();
-  ceres::Solve(so, &problem, &summary);
-  result.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  ceres::Solve(SolverOptions(options), &problem, &summary);
+  result.solve_s = SecondsSince(t1);
   result.iterations = static_cast<int>(summary.iterations.size());
   result.converged = summary.termination_type == ceres::CONVERGENCE;
-  for (auto& [id, v] : x) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    if (g.dimension == 2) {
-      T = Se2ToSe3(v[0], v[1], WrapAngle(v[2]));
-    } else {
-      T.linear() = Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix();
-      T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    }
-    result.poses[id] = T;
-  }
+  result.poses = FromParameters(x, g.dimension);
   result.F = ChordalObjective(g, result.poses);
   result.chi2 = Chi2Objective(g, result.poses);
   return result;
