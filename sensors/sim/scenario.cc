@@ -63,109 +63,117 @@ TextureType ParseTexture(YamlObject& m, const std::string& name) {
   return it->second;
 }
 
-void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
-  int world_seed = 1;
-  w.Get("world_seed", &world_seed);
+std::map<std::string, Material> ReadMaterials(YamlObject& w) {
   std::map<std::string, Material> materials;
-  {
-    YamlObject ms = w.Child("materials");
-    if (ms.node() && ms.node().IsMap()) {
-      for (auto it = ms.node().begin(); it != ms.node().end(); ++it) {
-        const std::string name = it->first.as<std::string>();
-        YamlObject m = ms.Child(name);
-        Material mat;
-        std::string tex = "plain";
-        m.Get("texture", &tex);
-        mat.texture = ParseTexture(m, tex);
-        std::array<double, 3> a{0.8, 0.8, 0.8}, b{0.3, 0.3, 0.3};
-        m.Get("color", &a);
-        m.Get("color_b", &b);
-        mat.color_a = Vec3(a).cast<float>();
-        mat.color_b = Vec3(b).cast<float>();
-        m.Get("scale_m", &mat.scale_m);
-        if (!(mat.scale_m > 0)) m.Fail("scale_m", "must be positive");
-        m.Get("nir_reflectivity", &mat.nir_reflectivity);
-        m.Finish();
-        materials[name] = mat;
-      }
-    }
+  YamlObject ms = w.Child("materials");
+  if (!ms.node() || !ms.node().IsMap()) return materials;
+  for (auto it = ms.node().begin(); it != ms.node().end(); ++it) {
+    const std::string name = it->first.as<std::string>();
+    YamlObject m = ms.Child(name);
+    Material mat;
+    std::string tex = "plain";
+    m.Get("texture", &tex);
+    mat.texture = ParseTexture(m, tex);
+    std::array<double, 3> a{0.8, 0.8, 0.8}, b{0.3, 0.3, 0.3};
+    m.Get("color", &a);
+    m.Get("color_b", &b);
+    mat.color_a = Vec3(a).cast<float>();
+    mat.color_b = Vec3(b).cast<float>();
+    m.Get("scale_m", &mat.scale_m);
+    if (!(mat.scale_m > 0)) m.Fail("scale_m", "must be positive");
+    m.Get("nir_reflectivity", &mat.nir_reflectivity);
+    m.Finish();
+    materials[name] = mat;
   }
-  Scene& scene = sc->scene;
-  int object_index = 0;
-  // Each object gets its own copy of its material, with a layout seed from the world seed.
-  auto material = [&](YamlObject& o, const std::string& key) {
+  return materials;
+}
+
+// The world's named materials. Each object gets its own copy of its material, with a layout seed
+// from the world seed, the object's index and the scene's material count.
+struct MaterialTable {
+  std::map<std::string, Material> named;
+  int world_seed = 1;
+  int AddFor(YamlObject& o, const std::string& key, int object_index, Scene* scene) const {
     std::string name;
     o.Get(key, &name);
-    auto it = materials.find(name);
-    if (it == materials.end()) o.Fail(key, "unknown material '" + name + "'");
+    auto it = named.find(name);
+    if (it == named.end()) o.Fail(key, "unknown material '" + name + "'");
     Material m = it->second;
     m.layout_seed = HashInts(static_cast<uint64_t>(world_seed), static_cast<uint64_t>(object_index),
-                             scene.materials.size());
-    return scene.AddMaterial(m);
-  };
+                             scene->materials.size());
+    return scene->AddMaterial(m);
+  }
+};
+
+void ReadWall(YamlObject& o, const std::string& file, const MaterialTable& materials, int index,
+              Scene* scene) {
+  std::array<double, 2> from{0, 0}, to{0, 0}, z{0, 2.5};
+  o.Get("from_m", &from);
+  o.Get("to_m", &to);
+  o.Get("z_m", &z);
+  const int mat = materials.AddFor(o, "material", index, scene);
+  std::vector<WallOpening> openings;
+  YAML::Node oh;
+  int k = 0;
+  for (const YAML::Node& on : o.List("openings", &oh)) {
+    YamlObject op(
+        on, file,
+        "world.objects[" + std::to_string(index) + "].openings[" + std::to_string(k++) + "]");
+    WallOpening wo;
+    op.Get("at_m", &wo.at_m);
+    op.Get("width_m", &wo.width_m);
+    op.Get("height_m", &wo.height_m);
+    op.Get("sill_m", &wo.sill_m);
+    op.Get("depth_m", &wo.depth_m);
+    wo.material = op.Has("material") ? materials.AddFor(op, "material", index, scene) : mat;
+    op.MarkUsed("material");
+    op.Finish();
+    openings.push_back(wo);
+  }
+  AddWall(scene, Vec2(from), Vec2(to), z[0], z[1], mat, openings);
+}
+
+// One entry of world.objects: a wall (with openings), a box, a horizontal rectangle or a quad.
+void ReadObject(YamlObject& o, const std::string& file, const MaterialTable& materials, int index,
+                Scene* scene) {
+  std::string type;
+  o.Get("type", &type);
+  if (type == "wall") {
+    ReadWall(o, file, materials, index, scene);
+  } else if (type == "box") {
+    std::array<double, 3> lo{0, 0, 0}, hi{1, 1, 1};
+    double yaw = 0;
+    o.Get("min_m", &lo);
+    o.Get("max_m", &hi);
+    o.Get("yaw_deg", &yaw);
+    AddBox(scene, Vec3(lo), Vec3(hi), yaw * kDeg, materials.AddFor(o, "material", index, scene));
+  } else if (type == "horizontal") {
+    std::array<double, 2> lo{0, 0}, hi{1, 1};
+    double z = 0;
+    o.Get("min_m", &lo);
+    o.Get("max_m", &hi);
+    o.Get("z_m", &z);
+    AddHorizontal(scene, Vec2(lo), Vec2(hi), z, materials.AddFor(o, "material", index, scene));
+  } else if (type == "quad") {
+    std::array<double, 3> origin{0, 0, 0}, eu{1, 0, 0}, ev{0, 1, 0};
+    o.Get("origin_m", &origin);
+    o.Get("edge_u_m", &eu);
+    o.Get("edge_v_m", &ev);
+    Quad q;
+    q.origin = Vec3(origin);
+    q.edge_u = Vec3(eu);
+    q.edge_v = Vec3(ev);
+    q.material = materials.AddFor(o, "material", index, scene);
+    scene->quads.push_back(q);
+  } else {
+    o.Fail("type", "unknown object type '" + type + "' (wall, box, horizontal, quad)");
+  }
+  o.Finish();
+}
+
+void ReadTags(YamlObject& w, const std::string& file, Scene* scene) {
   YAML::Node holder;
   int index = 0;
-  for (const YAML::Node& n : w.List("objects", &holder)) {
-    YamlObject o(n, file, "world.objects[" + std::to_string(index++) + "]");
-    std::string type;
-    o.Get("type", &type);
-    if (type == "wall") {
-      std::array<double, 2> from{0, 0}, to{0, 0}, z{0, 2.5};
-      o.Get("from_m", &from);
-      o.Get("to_m", &to);
-      o.Get("z_m", &z);
-      const int mat = material(o, "material");
-      std::vector<WallOpening> openings;
-      YAML::Node oh;
-      int k = 0;
-      for (const YAML::Node& on : o.List("openings", &oh)) {
-        YamlObject op(on, file,
-                      "world.objects[" + std::to_string(index - 1) + "].openings[" +
-                          std::to_string(k++) + "]");
-        WallOpening wo;
-        op.Get("at_m", &wo.at_m);
-        op.Get("width_m", &wo.width_m);
-        op.Get("height_m", &wo.height_m);
-        op.Get("sill_m", &wo.sill_m);
-        op.Get("depth_m", &wo.depth_m);
-        wo.material = op.Has("material") ? material(op, "material") : mat;
-        op.MarkUsed("material");
-        op.Finish();
-        openings.push_back(wo);
-      }
-      AddWall(&scene, Vec2(from), Vec2(to), z[0], z[1], mat, openings);
-    } else if (type == "box") {
-      std::array<double, 3> lo{0, 0, 0}, hi{1, 1, 1};
-      double yaw = 0;
-      o.Get("min_m", &lo);
-      o.Get("max_m", &hi);
-      o.Get("yaw_deg", &yaw);
-      AddBox(&scene, Vec3(lo), Vec3(hi), yaw * kDeg, material(o, "material"));
-    } else if (type == "horizontal") {
-      std::array<double, 2> lo{0, 0}, hi{1, 1};
-      double z = 0;
-      o.Get("min_m", &lo);
-      o.Get("max_m", &hi);
-      o.Get("z_m", &z);
-      AddHorizontal(&scene, Vec2(lo), Vec2(hi), z, material(o, "material"));
-    } else if (type == "quad") {
-      std::array<double, 3> origin{0, 0, 0}, eu{1, 0, 0}, ev{0, 1, 0};
-      o.Get("origin_m", &origin);
-      o.Get("edge_u_m", &eu);
-      o.Get("edge_v_m", &ev);
-      Quad q;
-      q.origin = Vec3(origin);
-      q.edge_u = Vec3(eu);
-      q.edge_v = Vec3(ev);
-      q.material = material(o, "material");
-      scene.quads.push_back(q);
-    } else {
-      o.Fail("type", "unknown object type '" + type + "' (wall, box, horizontal, quad)");
-    }
-    o.Finish();
-    ++object_index;
-  }
-  index = 0;
   for (const YAML::Node& n : w.List("tags", &holder)) {
     YamlObject t(n, file, "world.tags[" + std::to_string(index++) + "]");
     SceneTag tag;
@@ -189,53 +197,75 @@ void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
     }
     t.MarkUsed("T_world_tag");
     t.Finish();
-    for (const SceneTag& other : scene.tags) {
+    for (const SceneTag& other : scene->tags) {
       if (other.id == tag.id) t.Fail("id", "duplicate tag id " + std::to_string(tag.id));
     }
     tag.T_world_tag_mapped = tag.T_world_tag;
-    scene.tags.push_back(tag);
+    scene->tags.push_back(tag);
   }
+}
+
+// A chessboard pose: centre, facing (about z), tilt (about the board's x), roll (about its
+// normal); T_world_object is the board's corner.
+Eigen::Isometry3d ReadChessboardPose(YamlObject& p, double bw, double bh) {
+  std::array<double, 3> c{0, 0, 1};
+  double facing = 0, tilt = 0, roll = 0;
+  p.Get("center_m", &c);
+  p.Get("facing_deg", &facing);
+  p.Get("tilt_deg", &tilt);
+  p.Get("roll_deg", &roll);
+  p.Finish();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = FacingRotation(facing * kDeg) *
+               Eigen::AngleAxisd(tilt * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+               Eigen::AngleAxisd(roll * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Vec3(c);
+  return T * Eigen::Translation3d(-0.5 * bw, -0.5 * bh, 0.0);
+}
+
+void ReadChessboard(YamlObject& cb, const std::string& file, Scene* scene) {
+  std::array<double, 2> corners{5, 4};
+  double square = 0.08, margin = 0.04, period = 1.0, hold = 0.6;
+  cb.Get("inner_corners", &corners);
+  cb.Get("square_m", &square);
+  cb.Get("margin_m", &margin);
+  cb.Get("period_s", &period);
+  cb.Get("hold_s", &hold);
+  if (!(square > 0) || corners[0] < 2 || corners[1] < 2) cb.Fail("square_m", "bad board size");
+  if (!(period > 0) || hold < 0 || hold > period) cb.Fail("hold_s", "need 0 <= hold_s <= period_s");
+  const int cols = static_cast<int>(corners[0]), rows = static_cast<int>(corners[1]);
+  const double bw = (cols + 1) * square + 2 * margin, bh = (rows + 1) * square + 2 * margin;
+  Mover mover;
+  YAML::Node ph;
+  int k = 0;
+  for (const YAML::Node& pn : cb.List("poses", &ph)) {
+    YamlObject p(pn, file, "world.chessboard.poses[" + std::to_string(k) + "]");
+    const Eigen::Isometry3d T = ReadChessboardPose(p, bw, bh);
+    mover.key_stamps_s.push_back(k * period);  // held for hold_s, then moved to the next
+    mover.T_world_object.push_back(T);
+    mover.key_stamps_s.push_back(k * period + hold);
+    mover.T_world_object.push_back(T);
+    ++k;
+  }
+  if (k == 0) cb.Fail("poses", "the chessboard needs at least one pose");
+  cb.Finish();
+  AddChessboardMover(scene, cols, rows, square, margin, mover);
+}
+
+void ReadWorld(YamlObject w, const std::string& file, Scenario* sc) {
+  MaterialTable materials;
+  w.Get("world_seed", &materials.world_seed);
+  materials.named = ReadMaterials(w);
+  YAML::Node holder;
+  int index = 0;
+  for (const YAML::Node& n : w.List("objects", &holder)) {
+    YamlObject o(n, file, "world.objects[" + std::to_string(index) + "]");
+    ReadObject(o, file, materials, index++, &sc->scene);
+  }
+  ReadTags(w, file, &sc->scene);
   if (w.Has("chessboard")) {
     YamlObject cb = w.Child("chessboard");
-    std::array<double, 2> corners{5, 4};
-    double square = 0.08, margin = 0.04, period = 1.0, hold = 0.6;
-    cb.Get("inner_corners", &corners);
-    cb.Get("square_m", &square);
-    cb.Get("margin_m", &margin);
-    cb.Get("period_s", &period);
-    cb.Get("hold_s", &hold);
-    if (!(square > 0) || corners[0] < 2 || corners[1] < 2) cb.Fail("square_m", "bad board size");
-    if (!(period > 0) || hold < 0 || hold > period)
-      cb.Fail("hold_s", "need 0 <= hold_s <= period_s");
-    const int cols = static_cast<int>(corners[0]), rows = static_cast<int>(corners[1]);
-    const double bw = (cols + 1) * square + 2 * margin, bh = (rows + 1) * square + 2 * margin;
-    Mover mover;
-    YAML::Node ph;
-    int k = 0;
-    for (const YAML::Node& pn : cb.List("poses", &ph)) {
-      YamlObject p(pn, file, "world.chessboard.poses[" + std::to_string(k) + "]");
-      std::array<double, 3> c{0, 0, 1};
-      double facing = 0, tilt = 0, roll = 0;
-      p.Get("center_m", &c);
-      p.Get("facing_deg", &facing);
-      p.Get("tilt_deg", &tilt);
-      p.Get("roll_deg", &roll);
-      p.Finish();
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.linear() = FacingRotation(facing * kDeg) *
-                   Eigen::AngleAxisd(tilt * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-                   Eigen::AngleAxisd(roll * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      T.translation() = Vec3(c);
-      T = T * Eigen::Translation3d(-0.5 * bw, -0.5 * bh, 0.0);
-      mover.key_stamps_s.push_back(k * period);
-      mover.T_world_object.push_back(T);
-      mover.key_stamps_s.push_back(k * period + hold);
-      mover.T_world_object.push_back(T);
-      ++k;
-    }
-    if (k == 0) cb.Fail("poses", "the chessboard needs at least one pose");
-    cb.Finish();
-    AddChessboardMover(&scene, cols, rows, square, margin, mover);
+    ReadChessboard(cb, file, &sc->scene);
   } else {
     w.Child("chessboard");
   }
@@ -394,6 +424,118 @@ std::vector<Kidnap> ReadKidnaps(YamlObject& faults) {
   return out;
 }
 
+namespace {
+
+PathConfig ReadPath(YamlObject p, const std::string& file) {
+  PathConfig path;
+  YAML::Node holder;
+  int i = 0;
+  for (const YAML::Node& n : p.List("waypoints_m", &holder)) {
+    std::vector<double> xy;
+    if (n.IsSequence()) {
+      for (const YAML::Node& e : n) xy.push_back(e.as<double>(NAN));
+    }
+    if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1])) {
+      throw InputError(file, n.Mark().line + 1,
+                       "path.waypoints_m[" + std::to_string(i) + "]: expected [x, y]");
+    }
+    path.waypoints_m.emplace_back(xy[0], xy[1]);
+    ++i;
+  }
+  p.Get("closed", &path.closed);
+  p.Get("corner_radius_m", &path.corner_radius_m);
+  p.Get("speed_mps", &path.speed_mps);
+  p.Get("accel_mps2", &path.accel_mps2);
+  p.Get("start_hold_s", &path.start_hold_s);
+  p.Get("end_hold_s", &path.end_hold_s);
+  double yaw_deg = 0;
+  p.Get("yaw_deg", &yaw_deg);
+  path.yaw_rad = yaw_deg * kDeg;
+  const std::string e = path.Validate();
+  if (!e.empty()) p.Fail("waypoints_m", e);
+  p.Finish();
+  return path;
+}
+
+// The ToF camera (default: the paper's 64x48 at 40 deg) and its simulation parameters.
+void ReadTof(YamlObject t, Scenario* sc) {
+  sc->tof.intrinsics = IntrinsicsFromFov(64, 48, 40 * kDeg);
+  ReadCamera(t, &sc->tof.intrinsics, &sc->tof.rate_hz, 40.0);
+  t.Get("modulation_frequency_hz", &sc->tof.modulation_frequency_hz);
+  t.Get("amplitude_threshold", &sc->tof.amplitude_threshold);
+  t.Get("min_range_m", &sc->tof.min_range_m);
+  t.Get("max_range_m", &sc->tof.max_range_m);
+  t.Get("supersample", &sc->tof_sim.supersample);
+  t.Get("amplitude_at_1m", &sc->tof_sim.amplitude_at_1m);
+  t.Get("depth_noise_at_ref_m", &sc->tof_sim.depth_noise_at_ref_m);
+  t.Get("noise_exponent", &sc->tof_sim.noise_exponent);
+  t.Get("amplitude_noise", &sc->tof_sim.amplitude_noise);
+  for (const std::string& e : {sc->tof.Validate(), sc->tof_sim.Validate()}) {
+    if (!e.empty()) t.Fail("rate_hz", e);
+  }
+  t.Finish();
+}
+
+// The colour camera (default: 640x480 at 60 deg, 10 Hz).
+void ReadRgb(YamlObject c, Scenario* sc) {
+  c.Get("enabled", &sc->has_rgb);
+  sc->rgb.rate_hz = 10.0;
+  sc->rgb.intrinsics = IntrinsicsFromFov(640, 480, 60 * kDeg);
+  ReadCamera(c, &sc->rgb.intrinsics, &sc->rgb.rate_hz, 60.0);
+  c.Get("noise_sigma", &sc->rgb_sim.noise_sigma);
+  c.Get("ambient", &sc->rgb_sim.ambient);
+  for (const std::string& e : {sc->rgb.Validate(), sc->rgb_sim.Validate()}) {
+    if (!e.empty()) c.Fail("rate_hz", e);
+  }
+  c.Finish();
+}
+
+// The true mount and the nominal one the run's calibration states (default: equal); the colour
+// camera's default offset is that of a measured PMD + colour rig.
+void ReadMount(YamlObject m, Scenario* sc) {
+  ReadPose(m, "T_base_cam", &sc->T_base_cam);
+  sc->T_base_cam_nominal = sc->T_base_cam;
+  ReadPose(m, "T_base_cam_nominal", &sc->T_base_cam_nominal);
+  sc->T_cam_rgb = PoseFromXyzRpy(Eigen::Vector3d(0.01432, 0.06397, 0.07084),
+                                 Eigen::Vector3d(0.05058, 0.07940, -0.01120) * kDeg);
+  ReadPose(m, "T_cam_rgb", &sc->T_cam_rgb);
+  sc->T_cam_rgb_nominal = sc->T_cam_rgb;
+  ReadPose(m, "T_cam_rgb_nominal", &sc->T_cam_rgb_nominal);
+  m.Finish();
+}
+
+Faults ReadFaults(YamlObject f, const std::string& file) {
+  Faults faults;
+  YAML::Node holder;
+  int i = 0;
+  faults.slip_bursts = ReadSlipBursts(f);
+  faults.depth_gaps = ReadDepthGaps(f);
+  faults.kidnaps = ReadKidnaps(f);
+  for (const YAML::Node& n : f.List("moved_landmarks", &holder)) {
+    YamlObject g(n, file, "faults.moved_landmarks[" + std::to_string(i++) + "]");
+    MovedLandmark m;
+    std::array<double, 3> off{0, 0, 0};
+    g.Get("id", &m.id);
+    g.Get("offset_m", &off);
+    m.offset_m = Vec3(off);
+    g.Finish();
+    faults.moved_landmarks.push_back(m);
+  }
+  i = 0;
+  for (const YAML::Node& n : f.List("misidentified_tags", &holder)) {
+    YamlObject g(n, file, "faults.misidentified_tags[" + std::to_string(i++) + "]");
+    MisidentifiedTag m;
+    g.Get("id", &m.id);
+    g.Get("rendered_id", &m.rendered_id);
+    g.Finish();
+    faults.misidentified_tags.push_back(m);
+  }
+  f.Finish();
+  return faults;
+}
+
+}  // namespace
+
 Scenario LoadScenario(const std::string& path) {
   Scenario sc;
   sc.file = path;
@@ -403,113 +545,18 @@ Scenario LoadScenario(const std::string& path) {
   if (!(sc.duration_s >= 0)) root.Fail("duration_s", "must be >= 0");
   if (!root.Has("world")) root.Fail("world", "missing key");
   ReadWorld(root.Child("world"), path, &sc);
-  {
-    YamlObject p = root.Child("path");
-    YAML::Node holder;
-    int i = 0;
-    for (const YAML::Node& n : p.List("waypoints_m", &holder)) {
-      std::vector<double> xy;
-      if (n.IsSequence()) {
-        for (const YAML::Node& e : n) xy.push_back(e.as<double>(NAN));
-      }
-      if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1])) {
-        throw InputError(path, n.Mark().line + 1,
-                         "path.waypoints_m[" + std::to_string(i) + "]: expected [x, y]");
-      }
-      sc.path.waypoints_m.emplace_back(xy[0], xy[1]);
-      ++i;
-    }
-    p.Get("closed", &sc.path.closed);
-    p.Get("corner_radius_m", &sc.path.corner_radius_m);
-    p.Get("speed_mps", &sc.path.speed_mps);
-    p.Get("accel_mps2", &sc.path.accel_mps2);
-    p.Get("start_hold_s", &sc.path.start_hold_s);
-    p.Get("end_hold_s", &sc.path.end_hold_s);
-    double yaw_deg = 0;
-    p.Get("yaw_deg", &yaw_deg);
-    sc.path.yaw_rad = yaw_deg * kDeg;
-    const std::string e = sc.path.Validate();
-    if (!e.empty()) p.Fail("waypoints_m", e);
-    p.Finish();
-  }
+  sc.path = ReadPath(root.Child("path"), path);
   ReadRobot(root.Child("robot"), &sc);
-  {
-    YamlObject t = root.Child("tof");
-    sc.tof.intrinsics = IntrinsicsFromFov(64, 48, 40 * kDeg);
-    ReadCamera(t, &sc.tof.intrinsics, &sc.tof.rate_hz, 40.0);
-    t.Get("modulation_frequency_hz", &sc.tof.modulation_frequency_hz);
-    t.Get("amplitude_threshold", &sc.tof.amplitude_threshold);
-    t.Get("min_range_m", &sc.tof.min_range_m);
-    t.Get("max_range_m", &sc.tof.max_range_m);
-    t.Get("supersample", &sc.tof_sim.supersample);
-    t.Get("amplitude_at_1m", &sc.tof_sim.amplitude_at_1m);
-    t.Get("depth_noise_at_ref_m", &sc.tof_sim.depth_noise_at_ref_m);
-    t.Get("noise_exponent", &sc.tof_sim.noise_exponent);
-    t.Get("amplitude_noise", &sc.tof_sim.amplitude_noise);
-    for (const std::string& e : {sc.tof.Validate(), sc.tof_sim.Validate()}) {
-      if (!e.empty()) t.Fail("rate_hz", e);
-    }
-    t.Finish();
-  }
-  {
-    YamlObject c = root.Child("rgb");
-    c.Get("enabled", &sc.has_rgb);
-    sc.rgb.rate_hz = 10.0;
-    sc.rgb.intrinsics = IntrinsicsFromFov(640, 480, 60 * kDeg);
-    ReadCamera(c, &sc.rgb.intrinsics, &sc.rgb.rate_hz, 60.0);
-    c.Get("noise_sigma", &sc.rgb_sim.noise_sigma);
-    c.Get("ambient", &sc.rgb_sim.ambient);
-    for (const std::string& e : {sc.rgb.Validate(), sc.rgb_sim.Validate()}) {
-      if (!e.empty()) c.Fail("rate_hz", e);
-    }
-    c.Finish();
-  }
-  {
-    YamlObject m = root.Child("mount");
-    ReadPose(m, "T_base_cam", &sc.T_base_cam);
-    sc.T_base_cam_nominal = sc.T_base_cam;
-    ReadPose(m, "T_base_cam_nominal", &sc.T_base_cam_nominal);
-    sc.T_cam_rgb = PoseFromXyzRpy(Eigen::Vector3d(0.01432, 0.06397, 0.07084),
-                                  Eigen::Vector3d(0.05058, 0.07940, -0.01120) * kDeg);
-    ReadPose(m, "T_cam_rgb", &sc.T_cam_rgb);
-    sc.T_cam_rgb_nominal = sc.T_cam_rgb;
-    ReadPose(m, "T_cam_rgb_nominal", &sc.T_cam_rgb_nominal);
-    m.Finish();
-  }
+  ReadTof(root.Child("tof"), &sc);
+  ReadRgb(root.Child("rgb"), &sc);
+  ReadMount(root.Child("mount"), &sc);
   {
     YamlObject l = root.Child("landmarks");
     l.Get("survey_noise_m", &sc.survey_noise_m);
     l.Get("survey_noise_deg", &sc.survey_noise_deg);
     l.Finish();
   }
-  {
-    YamlObject f = root.Child("faults");
-    YAML::Node holder;
-    int i = 0;
-    sc.faults.slip_bursts = ReadSlipBursts(f);
-    sc.faults.depth_gaps = ReadDepthGaps(f);
-    sc.faults.kidnaps = ReadKidnaps(f);
-    for (const YAML::Node& n : f.List("moved_landmarks", &holder)) {
-      YamlObject g(n, path, "faults.moved_landmarks[" + std::to_string(i++) + "]");
-      MovedLandmark m;
-      std::array<double, 3> off{0, 0, 0};
-      g.Get("id", &m.id);
-      g.Get("offset_m", &off);
-      m.offset_m = Vec3(off);
-      g.Finish();
-      sc.faults.moved_landmarks.push_back(m);
-    }
-    i = 0;
-    for (const YAML::Node& n : f.List("misidentified_tags", &holder)) {
-      YamlObject g(n, path, "faults.misidentified_tags[" + std::to_string(i++) + "]");
-      MisidentifiedTag m;
-      g.Get("id", &m.id);
-      g.Get("rendered_id", &m.rendered_id);
-      g.Finish();
-      sc.faults.misidentified_tags.push_back(m);
-    }
-    f.Finish();
-  }
+  sc.faults = ReadFaults(root.Child("faults"), path);
   root.Finish();
   return sc;
 }

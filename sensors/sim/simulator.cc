@@ -48,27 +48,23 @@ Scene PrepareScene(const Scenario& sc, const Faults& faults, int seed, double su
   return scene;
 }
 
-SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
-  if (opt.out_dir.empty()) throw std::invalid_argument("no output directory given");
-  Faults faults = sc.faults;
-  const Faults& x = opt.extra_faults;
-  faults.slip_bursts.insert(faults.slip_bursts.end(), x.slip_bursts.begin(), x.slip_bursts.end());
-  faults.depth_gaps.insert(faults.depth_gaps.end(), x.depth_gaps.begin(), x.depth_gaps.end());
-  faults.moved_landmarks.insert(faults.moved_landmarks.end(), x.moved_landmarks.begin(),
-                                x.moved_landmarks.end());
-  faults.misidentified_tags.insert(faults.misidentified_tags.end(), x.misidentified_tags.begin(),
-                                   x.misidentified_tags.end());
-  faults.kidnaps.insert(faults.kidnaps.end(), x.kidnaps.begin(), x.kidnaps.end());
-  const double survey_m = opt.survey_noise_m >= 0 ? opt.survey_noise_m : sc.survey_noise_m;
-  const double survey_deg = opt.survey_noise_deg >= 0 ? opt.survey_noise_deg : sc.survey_noise_deg;
-  const Scene scene = PrepareScene(sc, faults, opt.seed, survey_m, survey_deg);
-  const Trajectory trajectory = Trajectory::Build(sc.path);
-  const KidnappedPath motion(trajectory, faults.kidnaps);  // the path itself without kidnaps
-  double duration = sc.duration_s > 0 ? sc.duration_s : trajectory.duration_s();
-  if (opt.duration_s > 0) duration = std::min(duration, opt.duration_s);
-  const uint64_t seed = static_cast<uint64_t>(opt.seed);
-  const bool with_rgb = sc.has_rgb && opt.write_rgb;
+namespace {
 
+// The scenario's faults and the command line's, together.
+Faults MergedFaults(const Faults& a, const Faults& x) {
+  Faults f = a;
+  f.slip_bursts.insert(f.slip_bursts.end(), x.slip_bursts.begin(), x.slip_bursts.end());
+  f.depth_gaps.insert(f.depth_gaps.end(), x.depth_gaps.begin(), x.depth_gaps.end());
+  f.moved_landmarks.insert(f.moved_landmarks.end(), x.moved_landmarks.begin(),
+                           x.moved_landmarks.end());
+  f.misidentified_tags.insert(f.misidentified_tags.end(), x.misidentified_tags.begin(),
+                              x.misidentified_tags.end());
+  f.kidnaps.insert(f.kidnaps.end(), x.kidnaps.begin(), x.kidnaps.end());
+  return f;
+}
+
+// What run.yaml states: the nominal calibration, not the true one.
+RunConfig NominalRunConfig(const Scenario& sc, bool with_rgb) {
   RunConfig config;
   config.name = sc.name;
   config.tof = sc.tof;
@@ -80,41 +76,50 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   config.T_cam_rgb = sc.T_cam_rgb_nominal;
   const std::string err = config.Validate();
   if (!err.empty()) throw std::invalid_argument(sc.file + ": run configuration: " + err);
+  return config;
+}
 
-  // Written whole or not at all; an earlier run in out_dir is replaced at the end.
-  StagingDir staging(opt.out_dir, StagingDir::Existing::kReplaceRun);
-  RunWriter writer(staging.path(), config);
-  if (!scene.tags.empty()) {
-    LandmarkMap map;
-    for (const SceneTag& t : scene.tags) {
-      Landmark lm;
-      lm.id = t.id;
-      lm.size_m = t.size_m;
-      lm.T_world_tag = t.T_world_tag_mapped;
-      map.tags[t.id] = lm;
-    }
-    writer.SetLandmarks(map);
+// landmarks.yaml: the surveyed (perturbed) tag poses.
+LandmarkMap SurveyedLandmarks(const Scene& scene) {
+  LandmarkMap map;
+  for (const SceneTag& t : scene.tags) {
+    Landmark lm;
+    lm.id = t.id;
+    lm.size_m = t.size_m;
+    lm.T_world_tag = t.T_world_tag_mapped;
+    map.tags[t.id] = lm;
   }
-  SimResult result;
-  result.duration_s = duration;
-  result.path_length_m = trajectory.ArcLengthAt(duration);
+  return map;
+}
 
-  // Wheels and ground truth (100 Hz, same stamps).
+// Encoders (with slip and kidnaps) and the ground truth at their stamps (100 Hz), the truth also
+// while the robot is carried (encoders off).
+void WriteWheelsAndTruth(const Scenario& sc, const SimOptions& opt, const Faults& faults,
+                         const Trajectory& trajectory, const KidnappedPath& motion, double duration,
+                         RunWriter* writer, SimResult* result) {
   WheelSimConfig wheels = sc.wheels;
   wheels.noise = opt.sensor_noise;
   wheels.slip_bursts = faults.slip_bursts;
   wheels.kidnaps = faults.kidnaps;
-  for (const EncoderSample& e : SimulateEncoders(trajectory, wheels, duration, seed)) {
-    writer.AddEncoder(e);
-    ++result.encoder_samples;
+  for (const EncoderSample& e :
+       SimulateEncoders(trajectory, wheels, duration, static_cast<uint64_t>(opt.seed))) {
+    writer->AddEncoder(e);
+    ++result->encoder_samples;
   }
-  // Ground truth at the encoder stamps, also while the robot is carried (encoders off).
   const long n_truth = static_cast<long>(std::floor(duration * wheels.truth.rate_hz + 1e-9));
   for (long k = 0; k <= n_truth; ++k) {
     const double t = static_cast<double>(k) / wheels.truth.rate_hz;
-    writer.AddGroundTruth(t, motion.T_world_base(t));
+    writer->AddGroundTruth(t, motion.T_world_base(t));
   }
+}
 
+// The ToF and colour frames, in chunks of one second: colour frames render on worker threads
+// (each into its own slot with its own noise stream) while this thread renders and writes the
+// ToF frames. Cameras are off while the robot is carried, the ToF camera also in depth gaps.
+void RenderCameras(const Scenario& sc, const SimOptions& opt, const Faults& faults,
+                   const Scene& scene, const KidnappedPath& motion, double duration, bool with_rgb,
+                   RunWriter* writer, SimResult* result) {
+  const uint64_t seed = static_cast<uint64_t>(opt.seed);
   TofSimConfig tof_sim = sc.tof_sim;
   tof_sim.noise = opt.sensor_noise;
   const TofRenderer tof(sc.tof, tof_sim);
@@ -125,11 +130,7 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   const long n_tof = static_cast<long>(std::floor(duration * sc.tof.rate_hz + 1e-9)) + 1;
   const long n_rgb =
       with_rgb ? static_cast<long>(std::floor(duration * sc.rgb.rate_hz + 1e-9)) + 1 : 0;
-  const Eigen::Isometry3d T_cam_rgb = sc.T_cam_rgb;
   auto cam_pose = [&](double t) { return motion.T_world_base(t) * sc.T_base_cam; };
-
-  // Work in chunks of one second: colour frames render on worker threads (each into its own
-  // slot with its own noise stream) while this thread renders and writes the ToF frames.
   const int threads = std::max(1, opt.threads);
   long next_tof = 0, next_rgb = 0;
   for (double chunk_end = 1.0;; chunk_end += 1.0) {
@@ -143,11 +144,11 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
         for (size_t i = static_cast<size_t>(w); i < images.size(); i += threads) {
           const long k = first + static_cast<long>(i);
           const double t = k / sc.rgb.rate_hz;
-          if (motion.Carried(t)) continue;  // cameras off while carried
+          if (motion.Carried(t)) continue;
           const std::vector<Quad> quads = moving ? scene.QuadsAt(t) : std::vector<Quad>();
           images[i].stamp = t;
           images[i].image = rgb.Render(moving ? quads : scene.quads, scene.materials,
-                                       cam_pose(t) * T_cam_rgb, seed, static_cast<uint64_t>(k));
+                                       cam_pose(t) * sc.T_cam_rgb, seed, static_cast<uint64_t>(k));
         }
       });
     }
@@ -155,27 +156,30 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
       const double t = next_tof / sc.tof.rate_hz;
       if (faults.InDepthGap(t) || motion.Carried(t)) continue;
       const std::vector<Quad> quads = moving ? scene.QuadsAt(t) : std::vector<Quad>();
-      writer.AddDepth(tof.Render(moving ? quads : scene.quads, scene.materials, cam_pose(t), t,
-                                 seed, static_cast<uint64_t>(next_tof)));
-      ++result.depth_frames;
+      writer->AddDepth(tof.Render(moving ? quads : scene.quads, scene.materials, cam_pose(t), t,
+                                  seed, static_cast<uint64_t>(next_tof)));
+      ++result->depth_frames;
     }
     for (std::thread& th : workers) th.join();
     for (size_t i = 0; i < images.size(); ++i) {
-      const ColorImage& im = images[i];
       if (motion.Carried(static_cast<double>(next_rgb + static_cast<long>(i)) / sc.rgb.rate_hz))
         continue;
-      writer.AddColor(im, /*jpeg=*/true);
-      ++result.color_frames;
+      writer->AddColor(images[i], /*jpeg=*/true);
+      ++result->color_frames;
     }
     next_rgb = rgb_end;
     if (opt.progress) {
       opt.progress(std::min(1.0, chunk_end / std::max(duration, 1e-9)),
-                   std::to_string(result.depth_frames) + " depth, " +
-                       std::to_string(result.color_frames) + " colour frames");
+                   std::to_string(result->depth_frames) + " depth, " +
+                       std::to_string(result->color_frames) + " colour frames");
     }
     if (last) break;
   }
+}
 
+// truth.yaml: what the run's files do not say (true calibration, tags, faults, chessboard).
+SimTruth Truth(const Scenario& sc, const SimOptions& opt, const Scene& scene,
+               const Faults& faults) {
   SimTruth truth;
   truth.scenario = sc.name;
   truth.seed = opt.seed;
@@ -201,7 +205,34 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   truth.slip_bursts = faults.slip_bursts;
   truth.depth_gaps = faults.depth_gaps;
   truth.kidnaps = faults.kidnaps;
-  SaveSimTruth((fs::path(staging.path()) / "truth.yaml").string(), truth);
+  return truth;
+}
+
+}  // namespace
+
+SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
+  if (opt.out_dir.empty()) throw std::invalid_argument("no output directory given");
+  const Faults faults = MergedFaults(sc.faults, opt.extra_faults);
+  const double survey_m = opt.survey_noise_m >= 0 ? opt.survey_noise_m : sc.survey_noise_m;
+  const double survey_deg = opt.survey_noise_deg >= 0 ? opt.survey_noise_deg : sc.survey_noise_deg;
+  const Scene scene = PrepareScene(sc, faults, opt.seed, survey_m, survey_deg);
+  const Trajectory trajectory = Trajectory::Build(sc.path);
+  const KidnappedPath motion(trajectory, faults.kidnaps);  // the path itself without kidnaps
+  double duration = sc.duration_s > 0 ? sc.duration_s : trajectory.duration_s();
+  if (opt.duration_s > 0) duration = std::min(duration, opt.duration_s);
+  const bool with_rgb = sc.has_rgb && opt.write_rgb;
+  const RunConfig config = NominalRunConfig(sc, with_rgb);
+
+  // Written whole or not at all; an earlier run in out_dir is replaced at the end.
+  StagingDir staging(opt.out_dir, StagingDir::Existing::kReplaceRun);
+  RunWriter writer(staging.path(), config);
+  if (!scene.tags.empty()) writer.SetLandmarks(SurveyedLandmarks(scene));
+  SimResult result;
+  result.duration_s = duration;
+  result.path_length_m = trajectory.ArcLengthAt(duration);
+  WriteWheelsAndTruth(sc, opt, faults, trajectory, motion, duration, &writer, &result);
+  RenderCameras(sc, opt, faults, scene, motion, duration, with_rgb, &writer, &result);
+  SaveSimTruth((fs::path(staging.path()) / "truth.yaml").string(), Truth(sc, opt, scene, faults));
   writer.Close();
   staging.Commit();
   return result;
