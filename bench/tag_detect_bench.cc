@@ -35,14 +35,7 @@ const Frames& TagFrames() {
     const sim::Trajectory tr = sim::Trajectory::Build(sc.path);
     const sim::TofRenderer tof(sc.tof, sc.tof_sim);
     const sim::ColorRenderer rgb(sc.rgb.intrinsics, sc.rgb_sim);
-    LandmarkMap map;
-    for (const sim::SceneTag& tag : scene.tags) {
-      Landmark lm;
-      lm.id = tag.id;
-      lm.size_m = tag.size_m;
-      lm.T_world_tag = tag.T_world_tag_mapped;
-      map.tags[tag.id] = lm;
-    }
+    const LandmarkMap map = sim::SurveyedLandmarks(scene);
     Frames out;
     for (double t = 0; t < tr.duration_s() && out.colour.size() < 40; t += 0.5) {
       const Eigen::Isometry3d T_world_cam = tr.T_world_base(t) * sc.T_base_cam;

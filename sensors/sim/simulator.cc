@@ -79,19 +79,6 @@ RunConfig NominalRunConfig(const Scenario& sc, bool with_rgb) {
   return config;
 }
 
-// landmarks.yaml: the surveyed (perturbed) tag poses.
-LandmarkMap SurveyedLandmarks(const Scene& scene) {
-  LandmarkMap map;
-  for (const SceneTag& t : scene.tags) {
-    Landmark lm;
-    lm.id = t.id;
-    lm.size_m = t.size_m;
-    lm.T_world_tag = t.T_world_tag_mapped;
-    map.tags[t.id] = lm;
-  }
-  return map;
-}
-
 // Encoders (with slip and kidnaps) and the ground truth at their stamps (100 Hz), the truth also
 // while the robot is carried (encoders off).
 void WriteWheelsAndTruth(const Scenario& sc, const SimOptions& opt, const Faults& faults,
@@ -209,6 +196,18 @@ SimTruth Truth(const Scenario& sc, const SimOptions& opt, const Scene& scene,
 }
 
 }  // namespace
+
+LandmarkMap SurveyedLandmarks(const Scene& scene) {
+  LandmarkMap map;
+  for (const SceneTag& t : scene.tags) {
+    Landmark lm;
+    lm.id = t.id;
+    lm.size_m = t.size_m;
+    lm.T_world_tag = t.T_world_tag_mapped;
+    map.tags[t.id] = lm;
+  }
+  return map;
+}
 
 SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   if (opt.out_dir.empty()) throw std::invalid_argument("no output directory given");

@@ -17,6 +17,7 @@
 #include <functional>
 #include <string>
 
+#include "sensors/landmark_map.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/sim_truth.h"
 
@@ -48,6 +49,8 @@ struct SimResult {
 // Throws std::invalid_argument for faults naming unknown tags.
 Scene PrepareScene(const Scenario& scenario, const Faults& faults, int seed, double survey_noise_m,
                    double survey_noise_deg);
+// The landmark map a run states (landmarks.yaml): the scene's surveyed, perturbed tag poses.
+LandmarkMap SurveyedLandmarks(const Scene& scene);
 
 // Writes the run. Throws std::runtime_error / std::invalid_argument with a clear message.
 SimResult Simulate(const Scenario& scenario, const SimOptions& options);
