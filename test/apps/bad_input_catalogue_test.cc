@@ -406,11 +406,16 @@ TEST(BadInputCatalogue, InterruptedSimulatorLeavesTheEarlierRunWhole) {
   const std::string sim = kBin + "/tofslam_simulate --scenario corridor_loop --seed 3 --out " + run;
   ASSERT_EQ(RunCommand(sim + " --duration 2").exit_code, 0);
   const std::string earlier = ReadAll(run + "/depth.txt");
+  const std::string log = testing::MakeTempDir("sim-int-log") + "/stderr.txt";
   for (const char* sig : {"INT", "TERM"}) {
     SCOPED_TRACE(sig);
-    // Interrupted while it renders (a 60 s run takes about 10 s).
-    const Outcome o = RunCommand("bash -c '" + sim + " --duration 60 & p=$!; sleep 1; kill -" +
-                                 sig + " $p; wait $p; echo rc=$?'");
+    // Interrupted while it renders (a 60 s run takes about 10 s), once its progress line shows:
+    // before it has installed its handlers, a background job of a non-interactive shell ignores
+    // SIGINT, and on a loaded machine that can take longer than a fixed delay.
+    const Outcome o =
+        RunCommand("bash -c '" + sim + " --duration 60 2> " + log +
+                   " & p=$!; for i in $(seq 3000); do grep -q % " + log +
+                   " && break; sleep 0.01; done; kill -" + sig + " $p; wait $p; echo rc=$?'");
     EXPECT_NE(o.output.find(std::string("rc=") + (sig[0] == 'I' ? "130" : "143")),
               std::string::npos)
         << o.output;
