@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "backend/keyframe_graph_batch.h"
 #include "sensors/geometry.h"
 
 namespace tofslam::pipeline {
@@ -10,9 +11,12 @@ namespace tofslam::pipeline {
 using json = nlohmann::json;
 
 namespace {
-// --final-batch with loop closing: the global graph to convergence (OptimizeKeyframeGraph's
-// defaults, backend/keyframe_graph_batch.h).
-constexpr backend::GlobalKeyframeGraph::Budget kRefineBudget{100, 60.0, 2};
+// --final-batch with loop closing: the global graph to convergence, with the keyframe batch's
+// budget (backend/keyframe_graph_batch.h).
+backend::GlobalKeyframeGraph::Budget RefineBudget() {
+  const backend::BatchOptions b;
+  return {b.max_iterations, b.max_solve_time_s, b.outlier_rounds};
+}
 }  // namespace
 
 LoopClosing::LoopClosing(const LoopClosingConfig& config,
@@ -119,7 +123,7 @@ void LoopClosing::Optimize(backend::Estimator* estimator, int64_t newest, StageT
 bool LoopClosing::Finish(StageTimes* times, bool refine) {
   if (graph_.num_keyframes() == 0) return false;
   ScopedStage s(times, "global_graph");
-  last_solve_ = refine ? graph_.Optimize(kRefineBudget) : graph_.Optimize();
+  last_solve_ = refine ? graph_.Optimize(RefineBudget()) : graph_.Optimize();
   return last_solve_.solved;
 }
 
