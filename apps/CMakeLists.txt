@@ -1,6 +1,9 @@
 # Every apps/<name>_main.cc becomes build/bin/<name>. Mains are thin: parse, validate, Run().
-# Shared app code (the pipeline) lives in apps/pipeline/ as tofslam_pipeline.
+# Shared app code (the pipeline) lives in apps/pipeline/ as tofslam_pipeline; evaluation and the
+# benchmark in apps/eval/ as tofslam_eval.
 set(TOFSLAM_APP_LIBS ${TOFSLAM_LIBS})
+add_subdirectory(eval)  # tofslam_eval
+list(PREPEND TOFSLAM_APP_LIBS tofslam_eval)
 add_subdirectory(view)  # tofslam_view: the browser view (issue 16)
 list(PREPEND TOFSLAM_APP_LIBS tofslam_view)
 file(GLOB pipeline_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cc)

@@ -17,8 +17,8 @@
 #include "sensors/atomic_file.h"
 #include "sensors/geometry.h"
 #include "sensors/interrupt_cleanup.h"
-#include "sensors/run_config_io.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_config_io.h"
+#include "sensors/io/run_reader.h"
 #include "sensors/sim/sim_truth.h"
 #include "sensors/yaml_fields.h"
 
@@ -68,69 +68,50 @@ void PrintIntrinsicsErrors(const char* name, const CameraIntrinsics& truth,
   std::printf("%s_max_pixel_error_px %.4f\n", name, MaxPixelError(truth, est));
 }
 
-int Run(const Options& o) {
-  const RunReader run = RunReader::Open(o.run_dir);
-  const std::string truth_path = o.run_dir + "/truth.yaml";
-  const bool has_truth = std::filesystem::exists(truth_path);
-  sim::SimTruth truth;
-  if (has_truth) truth = sim::LoadSimTruth(truth_path);
-
-  frontend::RgbTofCalibrationConfig cfg;
-  if (has_truth && truth.has_chessboard) {
-    cfg.board.inner_cols = truth.chessboard_inner_cols;
-    cfg.board.inner_rows = truth.chessboard_inner_rows;
-    cfg.board.square_m = truth.chessboard_square_m;
+// The calibration's settings from the options and, when the run has one, truth.yaml's board;
+// an empty string, or what is wrong with the options.
+std::string MakeConfig(const Options& o, const sim::SimTruth* truth,
+                       frontend::RgbTofCalibrationConfig* cfg) {
+  if (truth && truth->has_chessboard) {
+    cfg->board.inner_cols = truth->chessboard_inner_cols;
+    cfg->board.inner_rows = truth->chessboard_inner_rows;
+    cfg->board.square_m = truth->chessboard_square_m;
   }
   if (!o.board.empty()) {
     int c = 0, r = 0;
     char x = 0, extra = 0;
     if (std::sscanf(o.board.c_str(), "%d%c%d%c", &c, &x, &r, &extra) != 3 ||
         (x != 'x' && x != 'X')) {
-      std::fprintf(stderr,
-                   "calibrate_rgb_tof: --board: expected COLSxROWS (inner corners), got '%s'\n",
-                   o.board.c_str());
-      return 2;
+      return "--board: expected COLSxROWS (inner corners), got '" + o.board + "'";
     }
-    cfg.board.inner_cols = c;
-    cfg.board.inner_rows = r;
+    cfg->board.inner_cols = c;
+    cfg->board.inner_rows = r;
   }
-  if (o.square_m > 0) cfg.board.square_m = o.square_m;
-  cfg.amplitude_upsample = o.upsample;
-  cfg.min_views = o.min_views;
-  cfg.max_still_motion_px = o.max_still_motion_px;
-  cfg.stereo_refine_intrinsics = !o.stereo_fix_intrinsics;
-  cfg.fix_principal_point = o.fix_principal_point;
-  cfg.select_models = o.select_models;
-  if (!frontend::ParseDistortionModel(o.tof_distortion, &cfg.tof_distortion) ||
-      !frontend::ParseDistortionModel(o.rgb_distortion, &cfg.rgb_distortion)) {
-    std::fprintf(stderr, "calibrate_rgb_tof: distortion models: none, k1, k1k2, k1k2p1p2, full\n");
-    return 2;
+  if (o.square_m > 0) cfg->board.square_m = o.square_m;
+  cfg->amplitude_upsample = o.upsample;
+  cfg->min_views = o.min_views;
+  cfg->max_still_motion_px = o.max_still_motion_px;
+  cfg->stereo_refine_intrinsics = !o.stereo_fix_intrinsics;
+  cfg->fix_principal_point = o.fix_principal_point;
+  cfg->select_models = o.select_models;
+  if (!frontend::ParseDistortionModel(o.tof_distortion, &cfg->tof_distortion) ||
+      !frontend::ParseDistortionModel(o.rgb_distortion, &cfg->rgb_distortion)) {
+    return "distortion models: none, k1, k1k2, k1k2p1p2, full";
   }
-  const std::string err = cfg.Validate();
-  if (!err.empty()) {
-    std::fprintf(stderr, "calibrate_rgb_tof: %s\n", err.c_str());
-    return 2;
-  }
-  std::fprintf(stderr,
-               "calibrate_rgb_tof: board %dx%d inner corners, %.4f m squares; %zu colour images\n",
-               cfg.board.inner_cols, cfg.board.inner_rows, cfg.board.square_m, run.rgb().size());
-  const frontend::RgbTofCalibrationResult r = frontend::CalibrateRgbTof(run, cfg, [](double f) {
-    std::fprintf(stderr, "\rcalibrate_rgb_tof: detecting %3.0f%%", 100.0 * f);
-    if (f >= 1.0) std::fprintf(stderr, "\n");
-  });
-  std::printf("pairs %d\nrgb_detected %d\ntof_detected %d\nmoving_rejected %d\nviews %d\n", r.pairs,
-              r.rgb_detected, r.tof_detected, r.moving_rejected, r.views);
-  if (!r.ok) {
-    std::fprintf(stderr, "calibrate_rgb_tof: %s\n", r.reason.c_str());
-    return 1;
-  }
+  return cfg->Validate();
+}
+
+void PrintResult(const RunReader& run, const frontend::RgbTofCalibrationResult& r) {
   std::printf("tof_rms_px %.4f\nrgb_rms_px %.4f\nstereo_rms_px %.4f\n", r.tof_rms_px, r.rgb_rms_px,
               r.stereo_rms_px);
   std::printf("tof_model %s\nrgb_model %s\n", r.tof_model.c_str(), r.rgb_model.c_str());
   std::printf("change_from_nominal_deg %.4f\nchange_from_nominal_m %.5f\n",
               RotationAngle(run.config().T_cam_rgb.inverse() * r.T_cam_rgb) * 180.0 / M_PI,
               (run.config().T_cam_rgb.translation() - r.T_cam_rgb.translation()).norm());
+}
 
+// The `tof: intrinsics:`, `rgb: intrinsics:` and `T_cam_rgb:` blocks in run.yaml's keys.
+std::string CalibrationYaml(const Options& o, const frontend::RgbTofCalibrationResult& r) {
   YAML::Emitter out;
   out.SetDoublePrecision(12);
   out << YAML::BeginMap;
@@ -150,7 +131,13 @@ int Run(const Options& o) {
       header, sizeof(header),
       "# calibrate_rgb_tof: %d views; RMS reprojection tof %.3f px, rgb %.3f px, stereo %.3f px\n",
       r.views, r.tof_rms_px, r.rgb_rms_px, r.stereo_rms_px);
-  const std::string text = std::string(header) + "# run: " + o.run_dir + "\n" + out.c_str() + "\n";
+  return std::string(header) + "# run: " + o.run_dir + "\n" + out.c_str() + "\n";
+}
+
+// The YAML to --out (or stdout), and the calibrated run.yaml to --run-yaml; both atomic.
+void WriteOutputs(const Options& o, const RunReader& run,
+                  const frontend::RgbTofCalibrationResult& r) {
+  const std::string text = CalibrationYaml(o, r);
   if (!o.out_path.empty()) {
     WriteFileAtomic(o.out_path, text);
   } else {
@@ -161,16 +148,48 @@ int Run(const Options& o) {
     updated.tof.intrinsics = r.tof;
     updated.rgb.intrinsics = r.rgb;
     updated.T_cam_rgb = r.T_cam_rgb;
-    SaveRunConfig(o.run_yaml_path, updated);  // atomic
+    SaveRunConfig(o.run_yaml_path, updated);
   }
-  if (has_truth) {
-    const Eigen::Isometry3d E = truth.T_cam_rgb.inverse() * r.T_cam_rgb;
-    std::printf("rotation_error_deg %.4f\n", RotationAngle(E) * 180.0 / M_PI);
-    std::printf("translation_error_m %.5f\n",
-                (r.T_cam_rgb.translation() - truth.T_cam_rgb.translation()).norm());
-    PrintIntrinsicsErrors("tof", run.config().tof.intrinsics, r.tof);
-    PrintIntrinsicsErrors("rgb", run.config().rgb.intrinsics, r.rgb);
+}
+
+// Against the simulator's truth (its run.yaml intrinsics are the true ones).
+void PrintTruthErrors(const RunReader& run, const sim::SimTruth& truth,
+                      const frontend::RgbTofCalibrationResult& r) {
+  const Eigen::Isometry3d E = truth.T_cam_rgb.inverse() * r.T_cam_rgb;
+  std::printf("rotation_error_deg %.4f\n", RotationAngle(E) * 180.0 / M_PI);
+  std::printf("translation_error_m %.5f\n",
+              (r.T_cam_rgb.translation() - truth.T_cam_rgb.translation()).norm());
+  PrintIntrinsicsErrors("tof", run.config().tof.intrinsics, r.tof);
+  PrintIntrinsicsErrors("rgb", run.config().rgb.intrinsics, r.rgb);
+}
+
+int Run(const Options& o) {
+  const RunReader run = RunReader::Open(o.run_dir);
+  const std::string truth_path = o.run_dir + "/truth.yaml";
+  const bool has_truth = std::filesystem::exists(truth_path);
+  sim::SimTruth truth;
+  if (has_truth) truth = sim::LoadSimTruth(truth_path);
+  frontend::RgbTofCalibrationConfig cfg;
+  if (const std::string err = MakeConfig(o, has_truth ? &truth : nullptr, &cfg); !err.empty()) {
+    std::fprintf(stderr, "calibrate_rgb_tof: %s\n", err.c_str());
+    return 2;
   }
+  std::fprintf(stderr,
+               "calibrate_rgb_tof: board %dx%d inner corners, %.4f m squares; %zu colour images\n",
+               cfg.board.inner_cols, cfg.board.inner_rows, cfg.board.square_m, run.rgb().size());
+  const frontend::RgbTofCalibrationResult r = frontend::CalibrateRgbTof(run, cfg, [](double f) {
+    std::fprintf(stderr, "\rcalibrate_rgb_tof: detecting %3.0f%%", 100.0 * f);
+    if (f >= 1.0) std::fprintf(stderr, "\n");
+  });
+  std::printf("pairs %d\nrgb_detected %d\ntof_detected %d\nmoving_rejected %d\nviews %d\n", r.pairs,
+              r.rgb_detected, r.tof_detected, r.moving_rejected, r.views);
+  if (!r.ok) {
+    std::fprintf(stderr, "calibrate_rgb_tof: %s\n", r.reason.c_str());
+    return 1;
+  }
+  PrintResult(run, r);
+  WriteOutputs(o, run, r);
+  if (has_truth) PrintTruthErrors(run, truth, r);
   return 0;
 }
 

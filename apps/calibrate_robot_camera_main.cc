@@ -14,7 +14,7 @@
 #include "sensors/geometry.h"
 #include "sensors/input_error.h"
 #include "sensors/interrupt_cleanup.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 #include "sensors/sim/sim_truth.h"
 #include "sensors/yaml_fields.h"
 

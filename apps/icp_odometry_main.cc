@@ -9,8 +9,8 @@
 #include "frontend/icp_odometry.h"
 #include "sensors/input_error.h"
 #include "sensors/interrupt_cleanup.h"
-#include "sensors/run_reader.h"
-#include "sensors/tum_io.h"
+#include "sensors/io/run_reader.h"
+#include "sensors/io/tum_io.h"
 
 namespace {
 

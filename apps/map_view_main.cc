@@ -12,7 +12,7 @@
 #include "apps/view/view_hub.h"
 #include "apps/view/view_server.h"
 #include "map/color_voxel_map.h"
-#include "sensors/tum_io.h"
+#include "sensors/io/tum_io.h"
 
 namespace {
 std::atomic<bool> g_stop{false};

@@ -1,7 +1,7 @@
 // mrclam_benchmark DIR --robot N: the real-data fusion benchmark on UTIAS MR.CLAM (real odometry,
 // range-bearing sightings of known landmarks, Vicon ground truth). Runs dead reckoning, the Kalman
 // filter and the sliding window on the same keyframes and noise models and prints, per mode,
-// "MODE ate_rmse_m VALUE" (ATE after SE(3) alignment, sensors/trajectory_metrics.h), then extra
+// "MODE ate_rmse_m VALUE" (ATE after SE(3) alignment, apps/eval/trajectory_metrics.h), then extra
 // figures (keyframes, factor/rejection counts, solve times). With --out DIR the same figures go to
 // DIR/report.json ({"modes": {MODE: {...}}}) and each mode's trajectory to DIR/MODE.tum.
 #include <CLI/CLI.hpp>
@@ -11,14 +11,14 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "apps/eval/trajectory_metrics.h"
 #include "backend/estimator.h"
 #include "backend/estimator_config_io.h"
 #include "backend/mrclam_dataset.h"
 #include "sensors/atomic_file.h"
 #include "sensors/geometry.h"
 #include "sensors/interrupt_cleanup.h"
-#include "sensors/trajectory_metrics.h"
-#include "sensors/tum_io.h"
+#include "sensors/io/tum_io.h"
 
 namespace {
 

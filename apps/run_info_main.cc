@@ -2,10 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "apps/eval/run_summary.h"
 #include "sensors/input_error.h"
 #include "sensors/interrupt_cleanup.h"
-#include "sensors/run_reader.h"
-#include "sensors/run_summary.h"
+#include "sensors/io/run_reader.h"
 
 int main(int argc, char** argv) {
   tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM

@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "apps/pipeline/benchmark.h"
+#include "apps/eval/benchmark.h"
 #include "sensors/interrupt_cleanup.h"
 
 int main(int argc, char** argv) {

@@ -1,14 +1,14 @@
 // trajectory_eval GT.tum EST.tum: ATE and RPE with the TUM RGB-D benchmark definitions
-// (sensors/trajectory_metrics.h), printed as "key value" lines; --plot writes the top-down and
+// (apps/eval/trajectory_metrics.h), printed as "key value" lines; --plot writes the top-down and
 // error-over-time pictures.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 
-#include "apps/pipeline/trajectory_plots.h"
+#include "apps/eval/trajectory_metrics.h"
+#include "apps/eval/trajectory_plots.h"
 #include "sensors/interrupt_cleanup.h"
-#include "sensors/trajectory_metrics.h"
 
 namespace {
 

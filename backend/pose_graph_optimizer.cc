@@ -94,9 +94,15 @@ Eigen::Matrix3d Sqrt3(const Eigen::Matrix3d& I) {
 
 }  // namespace
 
+const char* PoseGraphCostName(PoseGraphCost cost) {
+  return cost == PoseGraphCost::kChi2 ? "chi2" : "chordal";
+}
+
+const char* PoseGraphInitName(PoseGraphInit init) {
+  return init == PoseGraphInit::kChordal ? "chordal" : "file";
+}
+
 std::string PoseGraphOptions::Validate() const {
-  if (cost != "chi2" && cost != "chordal") return "cost: must be chi2 or chordal";
-  if (init != "chordal" && init != "file") return "init: must be chordal or file";
   if (max_iterations < 0) return "max_iterations: must be >= 0";
   return "";
 }
@@ -189,7 +195,8 @@ PoseGraphResult OptimizePoseGraph(const PoseGraph& g, const PoseGraphOptions& op
   PoseGraphResult result;
   const int anchor = g.vertices.begin()->first;
   const auto t0 = std::chrono::steady_clock::now();
-  result.poses = options.init == "chordal" ? ChordalInitialization(g, anchor) : g.vertices;
+  result.poses =
+      options.init == PoseGraphInit::kChordal ? ChordalInitialization(g, anchor) : g.vertices;
   result.init_s = SecondsSince(t0);
   result.initial_F = ChordalObjective(g, result.poses);
   result.initial_chi2 = Chi2Objective(g, result.poses);
@@ -200,7 +207,7 @@ PoseGraphResult OptimizePoseGraph(const PoseGraph& g, const PoseGraphOptions& op
   ceres::Problem problem(po);
   ceres::EigenQuaternionManifold quaternion;
   for (const auto& e : g.edges)
-    AddEdgeFactor(e, g.dimension, options.cost == "chi2", &x, &quaternion, &problem);
+    AddEdgeFactor(e, g.dimension, options.cost == PoseGraphCost::kChi2, &x, &quaternion, &problem);
   double* a = x[anchor].data();
   problem.SetParameterBlockConstant(a);
   problem.SetParameterBlockConstant(a + (g.dimension == 2 ? 2 : 3));

@@ -1,5 +1,5 @@
 // Batch pose-graph optimization with Ceres (Levenberg-Marquardt, sparse Cholesky) of a g2o graph
-// under either objective: "chi2" (g2o's error with full information) or "chordal" (SE-Sync's F).
+// under either objective: chi2 (g2o's error with full information) or chordal (SE-Sync's F).
 // The first vertex is held fixed (gauge). Initialization from the file's vertices (or chained
 // odometry) or from the chordal relaxation (default: it avoids the local minima plain LM stalls
 // in).
@@ -12,9 +12,15 @@
 
 namespace tofslam::backend {
 
+enum class PoseGraphCost { kChi2, kChordal };
+enum class PoseGraphInit { kChordal, kFile };
+// The names on the command line and in the output: "chi2", "chordal"; "chordal", "file".
+const char* PoseGraphCostName(PoseGraphCost cost);
+const char* PoseGraphInitName(PoseGraphInit init);
+
 struct PoseGraphOptions {
-  std::string cost = "chordal";  // "chi2" or "chordal"
-  std::string init = "chordal";  // "chordal" or "file"
+  PoseGraphCost cost = PoseGraphCost::kChordal;
+  PoseGraphInit init = PoseGraphInit::kChordal;
   int max_iterations = 200;
   double max_solve_time_s = 600.0;
   double function_tolerance = 1e-12;

@@ -1,6 +1,6 @@
 // ICP bench: (a) simulated 64x48 corridor pairs at offsets up to 10 cm / 5 deg, (b) real 7-Scenes
 // pairs at 640x480 and 160x120, (c) the real LiDAR pair, (d) ICP odometry over the 700 7-Scenes
-// frames (ATE after SE(3) alignment, own Umeyama until sensors/trajectory_metrics.h lands).
+// frames (ATE after SE(3) alignment, own Umeyama until apps/eval/trajectory_metrics.h lands).
 // Prints ms per registration and the error against ground truth. --export DIR writes the same
 // pairs (clouds with normals, ground truth, our figures) for scripts/bench_icp_peers.sh.
 //   build/bin/icp_bench [--pairs 200] [--export DIR] [--skip-odometry] [--only
@@ -29,8 +29,8 @@
 #include "frontend/icp_registration.h"
 #include "frontend/point_selection.h"
 #include "sensors/atomic_file.h"
-#include "sensors/image_io.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/image_io.h"
+#include "sensors/io/run_reader.h"
 #include "test/frontend/icp_synthetic_scene.h"
 
 using namespace tofslam;

@@ -18,7 +18,7 @@
 
 #include "frontend/landmark_observer.h"
 #include "sensors/geometry.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 #include "sensors/sim/sim_truth.h"
 
 namespace {

@@ -1,6 +1,6 @@
 # Debian's ROS 1 bag and message libraries, found without catkin (Debian's rosbag CMake config
 # wants it). Sets ROSBAG_FOUND and ROSBAG_LIBRARIES; tofslam_ros1_target() makes the INTERFACE
-# target tofslam_ros1 with their headers and libraries. Used by sensors/rosbag and test/fuzz.
+# target tofslam_ros1 with their headers and libraries. Used by sensors/io/rosbag and test/fuzz.
 find_path(ROSBAG_INCLUDE_DIR rosbag/bag.h)
 find_path(ROS_MSGS_INCLUDE_DIR NAMES sensor_msgs/Image.h nav_msgs/Odometry.h geometry_msgs/PoseStamped.h)
 find_path(TF2_MSGS_INCLUDE_DIR tf2_msgs/TFMessage.h)

@@ -11,7 +11,7 @@ if(NOT TOFSLAM_FRONTEND_SOURCES)
   return()
 endif()
 add_library(tofslam_frontend STATIC ${TOFSLAM_FRONTEND_SOURCES})
-target_link_libraries(tofslam_frontend PUBLIC tofslam_sensors PRIVATE ${OpenCV_LIBS}
+target_link_libraries(tofslam_frontend PUBLIC tofslam_sensors_io PRIVATE ${OpenCV_LIBS}
                       apriltag::apriltag nanoflann::nanoflann)
 tofslam_warnings(tofslam_frontend)
 # The plane-fit batch vectorizes only when its square roots need not set errno and its divisions

@@ -203,6 +203,26 @@ IcpResult Failed(IcpResult res, const Eigen::Isometry3d& T, std::string reason) 
   return res;
 }
 
+// The per-iteration buffers, reserved once per alignment.
+struct IterationBuffers {
+  explicit IterationBuffers(size_t n) {
+    corr.reserve(n);
+    abs_r.reserve(n);
+  }
+  std::vector<Correspondence> corr;
+  std::vector<double> abs_r;
+  std::vector<float> var, var_sorted;
+  std::vector<IcpRow> rows;  // for the weak directions' data when the guess covariance is given
+};
+
+// IRLS on noisy data can keep stepping by a fraction of a millimetre: accept that at the
+// iteration limit, but not a solution that is still moving.
+void JudgeIterationLimit(const ConvergenceTest& convergence, IcpResult* res) {
+  res->converged = convergence.last_step_t < 1e-3 && convergence.last_step_r < 1e-3;
+  res->reason = "maximum iterations reached, last step " +
+                std::to_string(convergence.last_step_t * 1000) + " mm";
+}
+
 }  // namespace
 
 IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess) {
@@ -215,19 +235,15 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
   IcpResult res;
   res.T_target_source = guess;
   Eigen::Isometry3d T = guess;
-  std::vector<Correspondence> corr;
-  corr.reserve(pb.selected.size());
-  std::vector<double> abs_r;
-  abs_r.reserve(pb.selected.size());
-  std::vector<float> var, var_sorted;
-  std::vector<IcpRow> rows;  // for the weak directions' data when the guess covariance is given
+  IterationBuffers b(pb.selected.size());
+  std::vector<Correspondence>& corr = b.corr;
   NormalEquations ne;
   ConvergenceTest convergence;
   for (int it = 0; it < cfg.max_iterations; ++it) {
     res.iterations = it + 1;
     Associate(pb, T, &corr);
     if (noise_weights && !corr.empty())
-      ApplyNoiseWeights(src, tgt, floor2, &corr, &var, &var_sorted);
+      ApplyNoiseWeights(src, tgt, floor2, &corr, &b.var, &b.var_sorted);
     if (static_cast<int>(corr.size()) < cfg.min_correspondences) {
       res.num_inliers = static_cast<int>(corr.size());
       return Failed(res, T,
@@ -235,7 +251,7 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
                         std::to_string(cfg.min_correspondences));
     }
     ne = NormalEquations{};
-    Accumulate(pb, T, corr, KernelWidth(cfg, corr, &abs_r), noise_weights, &rows, &ne);
+    Accumulate(pb, T, corr, KernelWidth(cfg, corr, &b.abs_r), noise_weights, &b.rows, &ne);
     res.num_inliers = ne.inliers;
     if (ne.inliers < cfg.min_correspondences) {
       return Failed(res, T,
@@ -243,7 +259,7 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
     }
     const double rmse = std::sqrt(ne.sum_r2_in / ne.inliers);
     res.rmse_m = rmse;
-    const Vector6d delta = Step(pb, guess, T, ne, noise_weights, rows);
+    const Vector6d delta = Step(pb, guess, T, ne, noise_weights, b.rows);
     if (!delta.allFinite()) return Failed(res, T, "non-finite Gauss-Newton step");
     T = T * ExpSE3(delta);
     if (const char* why = convergence.Update(cfg, delta, rmse)) {
@@ -252,13 +268,7 @@ IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess
       break;
     }
   }
-  if (!res.converged) {
-    // IRLS on noisy data can keep stepping by a fraction of a millimetre: accept that, but not a
-    // solution that is still moving.
-    res.converged = convergence.last_step_t < 1e-3 && convergence.last_step_r < 1e-3;
-    res.reason = "maximum iterations reached, last step " +
-                 std::to_string(convergence.last_step_t * 1000) + " mm";
-  }
+  if (!res.converged) JudgeIterationLimit(convergence, &res);
   res.T_target_source = Orthonormalized(T);
   // With noise weights, the degenerate directions and the information are those of the unweighted
   // problem: degeneracy is a property of the geometry, and the weighted estimate is at least as

@@ -25,7 +25,7 @@
 
 #include "sensors/calibration.h"
 #include "sensors/image.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 
 namespace tofslam::frontend {
 

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "frontend/plane_ransac.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 
 namespace tofslam::frontend {
 

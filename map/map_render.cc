@@ -7,7 +7,7 @@
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 
-#include "sensors/image_io.h"
+#include "sensors/io/image_io.h"
 
 namespace tofslam::map {
 

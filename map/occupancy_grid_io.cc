@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "sensors/atomic_file.h"
-#include "sensors/image_io.h"
 #include "sensors/input_error.h"
+#include "sensors/io/image_io.h"
 #include "sensors/yaml_fields.h"
 
 namespace tofslam::map {

@@ -12,7 +12,7 @@ PACKAGES=(cmake g++ make pkg-config libeigen3-dev libceres-dev libsuitesparse-de
   libgtest-dev libgmock-dev libbenchmark-dev libopenni2-dev libjpeg62-turbo-dev
   libcivetweb-dev libjs-three python3-websockets  # the browser view (apps/view) and its tests
   librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
-  libvisualization-msgs-dev)  # ROS bags (sensors/rosbag)
+  libvisualization-msgs-dev)  # ROS bags (sensors/io/rosbag)
 if [ "${1:-}" = "--test-deps" ]; then
   # chromium: the browser view test; python3-rosbag + messages: the tests write ROS bags;
   # clang-format: the format check.

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "sensors/rosbag/rosbag_import.h"
+#include "sensors/io/rosbag/rosbag_import.h"
 
 namespace tofslam::pipeline {
 

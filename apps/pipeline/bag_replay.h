@@ -1,4 +1,4 @@
-// slam_live --source rosbag:BAG: the bag is imported (sensors/rosbag/rosbag_import.h) into a
+// slam_live --source rosbag:BAG: the bag is imported (sensors/io/rosbag/rosbag_import.h) into a
 // temporary run directory, which then replays at sensor rate like replay:RUN; the directory is
 // removed when this object goes.
 #pragma once

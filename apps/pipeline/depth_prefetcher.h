@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "frontend/keyframe_frontend.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 #include "sensors/stage_timer.h"
 
 namespace tofslam::pipeline {

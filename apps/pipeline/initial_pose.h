@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "sensors/calibration.h"
-#include "sensors/tum_io.h"
+#include "sensors/io/tum_io.h"
 
 namespace tofslam::pipeline {
 

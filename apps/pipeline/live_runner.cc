@@ -26,7 +26,7 @@
 #include "sensors/atomic_file.h"
 #include "sensors/encoder_ticks.h"
 #include "sensors/input_error.h"
-#include "sensors/run_writer.h"
+#include "sensors/io/run_writer.h"
 
 namespace tofslam::pipeline {
 

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "sensors/calibration.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/landmark_map.h"
-#include "sensors/source.h"
-#include "sensors/tum_io.h"
+#include "sensors/live/source.h"
 
 namespace tofslam::view {
 class ViewHub;

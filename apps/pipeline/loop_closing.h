@@ -16,8 +16,8 @@
 #include "backend/estimator.h"
 #include "backend/global_keyframe_graph.h"
 #include "frontend/loop_closure_detector.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/stage_timer.h"
-#include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
 

@@ -13,8 +13,8 @@
 #include "backend/keyframe_graph_batch.h"
 #include "sensors/atomic_file.h"
 #include "sensors/geometry.h"
-#include "sensors/rosbag/rosbag_export.h"
-#include "sensors/tum_io.h"
+#include "sensors/io/rosbag/rosbag_export.h"
+#include "sensors/io/tum_io.h"
 
 namespace tofslam::pipeline {
 

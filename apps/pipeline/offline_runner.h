@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "apps/pipeline/pipeline_config.h"
+#include "sensors/io/run_reader.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/measurements.h"
-#include "sensors/run_reader.h"
-#include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
 

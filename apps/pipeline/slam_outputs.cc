@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "apps/eval/trajectory_metrics.h"
 #include "apps/pipeline/config_json.h"
 #include "apps/pipeline/output_set.h"
 #include "apps/pipeline/pipeline_config_fields.h"
@@ -13,7 +14,6 @@
 #include "map/occupancy_grid_io.h"
 #include "sensors/atomic_file.h"
 #include "sensors/stage_timer.h"
-#include "sensors/trajectory_metrics.h"
 
 namespace tofslam::pipeline {
 

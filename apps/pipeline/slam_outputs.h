@@ -10,9 +10,9 @@
 
 #include "apps/pipeline/slam_pipeline.h"
 #include "map/map_render.h"
-#include "sensors/rosbag/rosbag_export.h"
+#include "sensors/io/rosbag/rosbag_export.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/stage_timer.h"
-#include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
 

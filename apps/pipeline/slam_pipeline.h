@@ -21,10 +21,10 @@
 #include "frontend/keyframe_frontend.h"
 #include "map/color_voxel_map.h"
 #include "sensors/calibration.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/landmark_map.h"
 #include "sensors/measurements.h"
 #include "sensors/stage_timer.h"
-#include "sensors/tum_io.h"
 
 namespace tofslam::pipeline {
 

@@ -2,7 +2,7 @@
 # Debian's libcivetweb-dev is found, else the feature is dropped with a message). The page and
 # its JavaScript are in web/; three.js comes from Debian's libjs-three (no CDN, no npm).
 add_library(tofslam_view STATIC view_hub.cc view_protocol.cc view_server.cc)
-target_link_libraries(tofslam_view PUBLIC tofslam_map tofslam_sensors nlohmann_json::nlohmann_json
+target_link_libraries(tofslam_view PUBLIC tofslam_map tofslam_sensors_io nlohmann_json::nlohmann_json
                       Threads::Threads PRIVATE ${OpenCV_LIBS})
 target_include_directories(tofslam_view PUBLIC ${CMAKE_SOURCE_DIR})
 # Not find_package(civetweb): Debian's config also imports the civetweb executable

@@ -19,8 +19,8 @@
 
 #include "map/color_voxel_map.h"
 #include "sensors/image.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/landmark_map.h"
-#include "sensors/tum_io.h"
 
 namespace tofslam::view {
 

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "map/color_voxel_map.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/measurements.h"
-#include "sensors/tum_io.h"
 
 namespace tofslam::view {
 

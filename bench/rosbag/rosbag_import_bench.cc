@@ -16,7 +16,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sensors/rosbag/rosbag_import.h"
+#include "sensors/io/rosbag/rosbag_import.h"
 
 namespace {
 

@@ -67,12 +67,9 @@ SimTruth LoadSimTruth(const std::string& path) {
   return t;
 }
 
-std::string SimTruthToYaml(const SimTruth& t) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(12);
-  out << YAML::BeginMap;
-  out << YAML::Key << "scenario" << YAML::Value << t.scenario;
-  out << YAML::Key << "seed" << YAML::Value << t.seed;
+namespace {
+
+void EmitWheels(const SimTruth& t, YAML::Emitter& out) {
   out << YAML::Key << "wheels" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "model" << YAML::Value << ToString(t.wheels.model);
   out << YAML::Key << "ticks_per_revolution" << YAML::Value << t.wheels.ticks_per_revolution;
@@ -84,17 +81,17 @@ std::string SimTruthToYaml(const SimTruth& t) {
   out << YAML::Key << "steering_bias_rad" << YAML::Value << t.steering_bias_rad;
   out << YAML::Key << "slip_noise_m_per_sqrt_m" << YAML::Value << t.slip_noise_m_per_sqrt_m;
   out << YAML::EndMap;
-  out << YAML::Key << "T_base_cam" << YAML::Value;
-  EmitPose(out, t.T_base_cam);
-  out << YAML::Key << "T_cam_rgb" << YAML::Value;
-  EmitPose(out, t.T_cam_rgb);
-  if (t.has_chessboard) {
-    out << YAML::Key << "chessboard" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "inner_cols" << YAML::Value << t.chessboard_inner_cols;
-    out << YAML::Key << "inner_rows" << YAML::Value << t.chessboard_inner_rows;
-    out << YAML::Key << "square_m" << YAML::Value << t.chessboard_square_m;
-    out << YAML::EndMap;
-  }
+}
+
+void EmitChessboard(const SimTruth& t, YAML::Emitter& out) {
+  out << YAML::Key << "chessboard" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "inner_cols" << YAML::Value << t.chessboard_inner_cols;
+  out << YAML::Key << "inner_rows" << YAML::Value << t.chessboard_inner_rows;
+  out << YAML::Key << "square_m" << YAML::Value << t.chessboard_square_m;
+  out << YAML::EndMap;
+}
+
+void EmitTags(const SimTruth& t, YAML::Emitter& out) {
   out << YAML::Key << "tags" << YAML::Value << YAML::BeginSeq;
   for (const TagTruth& tag : t.tags) {
     out << YAML::BeginMap;
@@ -108,6 +105,9 @@ std::string SimTruthToYaml(const SimTruth& t) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
+}
+
+void EmitFaults(const SimTruth& t, YAML::Emitter& out) {
   out << YAML::Key << "faults" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "slip_bursts" << YAML::Value << YAML::BeginSeq;
   for (const SlipBurst& s : t.slip_bursts) {
@@ -130,6 +130,24 @@ std::string SimTruthToYaml(const SimTruth& t) {
         << YAML::Value << k.distance_m << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
+}
+
+}  // namespace
+
+std::string SimTruthToYaml(const SimTruth& t) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  out << YAML::Key << "scenario" << YAML::Value << t.scenario;
+  out << YAML::Key << "seed" << YAML::Value << t.seed;
+  EmitWheels(t, out);
+  out << YAML::Key << "T_base_cam" << YAML::Value;
+  EmitPose(out, t.T_base_cam);
+  out << YAML::Key << "T_cam_rgb" << YAML::Value;
+  EmitPose(out, t.T_cam_rgb);
+  if (t.has_chessboard) EmitChessboard(t, out);
+  EmitTags(t, out);
+  EmitFaults(t, out);
   out << YAML::EndMap;
   return std::string(
              "# tofslam simulator ground truth (true calibration, true tag poses, faults).\n"

@@ -7,9 +7,9 @@
 #include <thread>
 
 #include "sensors/geometry.h"
-#include "sensors/run_writer.h"
+#include "sensors/io/run_writer.h"
+#include "sensors/io/staging_dir.h"
 #include "sensors/sim/sim_random.h"
-#include "sensors/staging_dir.h"
 
 namespace tofslam::sim {
 

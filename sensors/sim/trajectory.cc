@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "sensors/geometry.h"
 
@@ -18,85 +19,118 @@ std::string PathConfig::Validate() const {
   return "";
 }
 
+namespace {
+
+// Unit direction of edge i -> i+1 (the last edge of a closed path ends at waypoint 0).
+Eigen::Vector2d EdgeDirection(const std::vector<Eigen::Vector2d>& w, size_t i) {
+  const Eigen::Vector2d d = w[(i + 1) % w.size()] - w[i];
+  if (d.norm() < 1e-9) throw std::invalid_argument("repeated waypoint in path");
+  return Eigen::Vector2d(d / d.norm());
+}
+
+// The fillet at a waypoint with an incoming and an outgoing edge.
+struct Corner {
+  Eigen::Vector2d in, out;  // tangent points
+  double turn = 0.0;        // signed turning angle
+};
+
+// Fillets at every waypoint with an incoming and an outgoing edge; throws when two fillets take
+// more than their edge.
+std::vector<Corner> Fillets(const PathConfig& config) {
+  const auto& w = config.waypoints_m;
+  const size_t n = w.size();
+  const size_t first = config.closed ? 0 : 1, last = config.closed ? n : n - 1;
+  std::vector<Corner> corners(n);
+  std::vector<double> used(n, 0.0);  // tangent length taken at each end of edge i
+  for (size_t i = first; i < last; ++i) {
+    const Eigen::Vector2d a = EdgeDirection(w, (i + n - 1) % n), b = EdgeDirection(w, i);
+    const double turn = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
+    const double tl = config.corner_radius_m * std::tan(0.5 * std::abs(turn));
+    corners[i] = {w[i] - a * tl, w[i] + b * tl, turn};
+    used[(i + n - 1) % n] += tl;
+    used[i] += tl;
+  }
+  for (size_t i = 0; i < (config.closed ? n : n - 1); ++i) {
+    if (used[i] > (w[(i + 1) % n] - w[i]).norm() + 1e-9) {
+      throw std::invalid_argument("corner_radius_m too large for path edge " + std::to_string(i));
+    }
+  }
+  return corners;
+}
+
+// Appends lines and arcs end to end, keeping the arc length and the unwrapped heading.
+class SegmentChain {
+ public:
+  SegmentChain(double heading, double corner_radius_m)
+      : heading_(heading), radius_m_(corner_radius_m) {}
+  void Line(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { Add(a, (b - a).norm(), 0.0); }
+  void Arc(const Corner& c) {
+    if (std::abs(c.turn) < 1e-9 || radius_m_ == 0.0) return;
+    Add(c.in, radius_m_ * std::abs(c.turn), (c.turn > 0 ? 1.0 : -1.0) / radius_m_);
+  }
+  double length_m() const { return s_; }
+  std::vector<PathSegment> segments;
+
+ private:
+  void Add(const Eigen::Vector2d& p, double len, double curvature) {
+    if (len <= 1e-12) return;
+    segments.push_back({p, heading_, s_, len, curvature});
+    s_ += len;
+    heading_ += curvature * len;
+  }
+  double heading_, radius_m_, s_ = 0.0;
+};
+
+// A closed path starts and ends in the middle of its first edge; an open one runs first to last.
+SegmentChain ChainPath(const PathConfig& config, const std::vector<Corner>& corners) {
+  const auto& w = config.waypoints_m;
+  const size_t n = w.size();
+  const Eigen::Vector2d d0 = EdgeDirection(w, 0);
+  SegmentChain chain(std::atan2(d0.y(), d0.x()), config.corner_radius_m);
+  if (config.closed) {
+    const Eigen::Vector2d mid = 0.5 * (w[0] + w[1]);
+    chain.Line(mid, corners[1].in);
+    for (size_t k = 1; k <= n; ++k) {
+      const size_t i = k % n;
+      chain.Arc(corners[i]);
+      chain.Line(corners[i].out, (k == n) ? mid : corners[(i + 1) % n].in);
+    }
+  } else {
+    Eigen::Vector2d p = w[0];
+    for (size_t i = 1; i + 1 < n; ++i) {
+      chain.Line(p, corners[i].in);
+      chain.Arc(corners[i]);
+      p = corners[i].out;
+    }
+    chain.Line(p, w[n - 1]);
+  }
+  return chain;
+}
+
+}  // namespace
+
 Trajectory Trajectory::Build(const PathConfig& config) {
   const std::string err = config.Validate();
   if (!err.empty()) throw std::invalid_argument(err);
   Trajectory tr;
   tr.config_ = config;
-  const auto& w = config.waypoints_m;
-  const size_t n = w.size();
-  if (n >= 2) {
-    auto dir = [&](size_t i) {  // unit direction of edge i -> i+1
-      const Eigen::Vector2d d = w[(i + 1) % n] - w[i];
-      if (d.norm() < 1e-9) throw std::invalid_argument("repeated waypoint in path");
-      return Eigen::Vector2d(d / d.norm());
-    };
-    // Corners: fillet at every vertex with an incoming and an outgoing edge.
-    struct Corner {
-      Eigen::Vector2d in, out;  // tangent points
-      double turn = 0.0;        // signed turning angle
-    };
-    const size_t first = config.closed ? 0 : 1, last = config.closed ? n : n - 1;
-    std::vector<Corner> corners(n);
-    std::vector<double> used(n, 0.0);  // tangent length taken at each end of edge i
-    for (size_t i = first; i < last; ++i) {
-      const Eigen::Vector2d a = dir((i + n - 1) % n), b = dir(i);
-      const double turn = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b));
-      const double tl = config.corner_radius_m * std::tan(0.5 * std::abs(turn));
-      corners[i] = {w[i] - a * tl, w[i] + b * tl, turn};
-      used[(i + n - 1) % n] += tl;
-      used[i] += tl;
-    }
-    for (size_t i = 0; i < (config.closed ? n : n - 1); ++i) {
-      if (used[i] > (w[(i + 1) % n] - w[i]).norm() + 1e-9) {
-        throw std::invalid_argument("corner_radius_m too large for path edge " + std::to_string(i));
-      }
-    }
-    double heading = std::atan2(dir(0).y(), dir(0).x());
-    double s = 0.0;
-    auto add = [&](const Eigen::Vector2d& p, double len, double curvature) {
-      if (len <= 1e-12) return;
-      tr.segments_.push_back({p, heading, s, len, curvature});
-      s += len;
-      heading += curvature * len;
-    };
-    auto add_line = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-      add(a, (b - a).norm(), 0.0);
-    };
-    auto add_corner = [&](size_t i) {
-      const Corner& c = corners[i];
-      if (std::abs(c.turn) < 1e-9 || config.corner_radius_m == 0.0) return;
-      add(c.in, config.corner_radius_m * std::abs(c.turn),
-          (c.turn > 0 ? 1.0 : -1.0) / config.corner_radius_m);
-    };
-    if (config.closed) {
-      const Eigen::Vector2d mid = 0.5 * (w[0] + w[1]);
-      add_line(mid, corners[1].in);
-      for (size_t k = 1; k <= n; ++k) {
-        const size_t i = k % n;
-        add_corner(i);
-        const Eigen::Vector2d end = (k == n) ? mid : corners[(i + 1) % n].in;
-        add_line(corners[i].out, end);
-      }
-    } else {
-      Eigen::Vector2d p = w[0];
-      for (size_t i = 1; i + 1 < n; ++i) {
-        add_line(p, corners[i].in);
-        add_corner(i);
-        p = corners[i].out;
-      }
-      add_line(p, w[n - 1]);
-    }
-    tr.length_m_ = s;
+  if (config.waypoints_m.size() >= 2) {
+    SegmentChain chain = ChainPath(config, Fillets(config));
+    tr.segments_ = std::move(chain.segments);
+    tr.length_m_ = chain.length_m();
   }
-  // Trapezoidal speed profile over length L (triangular when too short to reach speed_mps).
-  const double L = tr.length_m_, a = config.accel_mps2;
-  tr.v_peak_ = std::min(config.speed_mps, std::sqrt(a * L));
-  tr.t_accel_ = tr.v_peak_ / a;
-  tr.t_cruise_ = L > 0 ? (L - tr.v_peak_ * tr.t_accel_) / tr.v_peak_ : 0.0;
-  if (L <= 0) tr.t_accel_ = 0.0;
-  tr.duration_s_ = config.start_hold_s + 2.0 * tr.t_accel_ + tr.t_cruise_ + config.end_hold_s;
+  tr.SetSpeedProfile();
   return tr;
+}
+
+// Trapezoidal speed profile over length L (triangular when too short to reach speed_mps).
+void Trajectory::SetSpeedProfile() {
+  const double L = length_m_, a = config_.accel_mps2;
+  v_peak_ = std::min(config_.speed_mps, std::sqrt(a * L));
+  t_accel_ = v_peak_ / a;
+  t_cruise_ = L > 0 ? (L - v_peak_ * t_accel_) / v_peak_ : 0.0;
+  if (L <= 0) t_accel_ = 0.0;
+  duration_s_ = config_.start_hold_s + 2.0 * t_accel_ + t_cruise_ + config_.end_hold_s;
 }
 
 double Trajectory::ArcLengthAt(double t) const {
@@ -135,7 +169,7 @@ PathState Trajectory::StateAtArcLength(double s) const {
   s = std::clamp(s, 0.0, length_m_);
   size_t i = 0;
   while (i + 1 < segments_.size() && s >= segments_[i + 1].start_s) ++i;
-  const Segment& g = segments_[i];
+  const PathSegment& g = segments_[i];
   const double ds = std::clamp(s - g.start_s, 0.0, g.length);
   const double h = g.start_heading + g.curvature * ds;
   if (g.curvature == 0.0) {

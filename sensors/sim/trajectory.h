@@ -34,6 +34,15 @@ struct PathState {
   double speed_mps = 0.0;
 };
 
+// One piece of the path: a line (curvature 0) or a circular arc, parametrized by arc length.
+struct PathSegment {
+  Eigen::Vector2d start;
+  double start_heading = 0.0;  // unwrapped
+  double start_s = 0.0;
+  double length = 0.0;
+  double curvature = 0.0;
+};
+
 class Trajectory {
  public:
   // Throws std::invalid_argument when the path cannot be built (corner radius too large for an
@@ -49,15 +58,10 @@ class Trajectory {
   Eigen::Isometry3d T_world_base(double t) const;
 
  private:
-  struct Segment {
-    Eigen::Vector2d start;
-    double start_heading = 0.0;  // unwrapped
-    double start_s = 0.0;
-    double length = 0.0;
-    double curvature = 0.0;
-  };
+  void SetSpeedProfile();
+
   PathConfig config_;
-  std::vector<Segment> segments_;
+  std::vector<PathSegment> segments_;
   double length_m_ = 0.0;
   double duration_s_ = 0.0;
   // Speed profile.

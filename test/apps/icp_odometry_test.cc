@@ -11,9 +11,9 @@
 #include <sstream>
 #include <string>
 
-#include "sensors/run_reader.h"
-#include "sensors/trajectory_metrics.h"
-#include "sensors/tum_io.h"
+#include "apps/eval/trajectory_metrics.h"
+#include "sensors/io/run_reader.h"
+#include "sensors/io/tum_io.h"
 #include "test/apps/simulated_corridor.h"
 
 namespace tofslam {

@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "apps/pipeline/offline_runner.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/sim/simulator.h"
-#include "sensors/tum_io.h"
 #include "test/apps/simulated_corridor.h"
 
 namespace tofslam {

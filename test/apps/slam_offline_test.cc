@@ -19,8 +19,8 @@
 #include "apps/pipeline/offline_runner.h"
 #include "map/occupancy_grid_io.h"
 #include "sensors/input_error.h"
+#include "sensors/io/tum_io.h"
 #include "sensors/sim/simulator.h"
-#include "sensors/tum_io.h"
 #include "test/apps/simulated_corridor.h"
 #include "test/sensors/test_run_fixture.h"
 

@@ -9,8 +9,8 @@
 #include <map>
 #include <sstream>
 
-#include "sensors/trajectory_metrics.h"
-#include "sensors/tum_io.h"
+#include "apps/eval/trajectory_metrics.h"
+#include "sensors/io/tum_io.h"
 
 namespace tofslam {
 namespace {

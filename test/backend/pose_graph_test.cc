@@ -26,9 +26,9 @@ TEST(PoseGraph, OptimizesTinyGridAndRoundTrips) {
   EXPECT_EQ(g.edges.size(), 11u);
   PoseGraphOptions o;
   const PoseGraphResult chordal = OptimizePoseGraph(g, o);
-  o.init = "file";
+  o.init = PoseGraphInit::kFile;
   const PoseGraphResult from_file = OptimizePoseGraph(g, o);
-  o.cost = "chi2";
+  o.cost = PoseGraphCost::kChi2;
   const PoseGraphResult chi2 = OptimizePoseGraph(g, o);
   EXPECT_LT(chordal.F, chordal.initial_F);
   EXPECT_NEAR(chordal.F, from_file.F, 1e-6 * chordal.F);

@@ -12,7 +12,7 @@
 #include "frontend/keyframe_frontend.h"
 #include "frontend/tag_search_region.h"
 #include "sensors/geometry.h"
-#include "sensors/image_io.h"
+#include "sensors/io/image_io.h"
 #include "tag_render.h"
 
 namespace tofslam::frontend {

@@ -15,7 +15,7 @@
 
 #include "frontend/camera_projection.h"
 #include "sensors/geometry.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/simulator.h"
 

@@ -10,7 +10,7 @@
 #include <filesystem>
 
 #include "sensors/geometry.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/simulator.h"
 

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 
 namespace tofslam::frontend {
@@ -343,6 +345,29 @@ TEST(WheelOdometry, ReverseIntervalIsInverseAndDropBeforeKeepsBracket) {
   ASSERT_TRUE(after.ok);
   ExpectPoseNear(after.T_a_b, odo.Integrate(10.215, 10.77).T_a_b, 0.0);
   EXPECT_LT(odo.size(), 100u);
+}
+
+// int64 tick extremes (a 64-bit counter from a driver): the tick difference never overflows
+// (UBSan would flag it) and the odometry stays finite.
+TEST(WheelOdometry, Int64TickExtremesDoNotOverflow) {
+  const int64_t max = std::numeric_limits<int64_t>::max(),
+                min = std::numeric_limits<int64_t>::min();
+  WheelParameters p = DiffParams();
+  p.counter_bits = 64;
+  p.max_wheel_speed_mps = 5.0;
+  WheelOdometry odo(p);
+  EncoderSample a, b;
+  a.stamp = 0.0;
+  a.left_ticks = min;
+  a.right_ticks = max;
+  b.stamp = 1.0;
+  b.left_ticks = max;
+  b.right_ticks = min;
+  odo.AddSample(a);
+  odo.AddSample(b);
+  const WheelOdometry::Result r = odo.Integrate(0.0, 1.0);
+  ASSERT_TRUE(r.ok);
+  EXPECT_TRUE(r.T_a_b.matrix().allFinite());
 }
 
 }  // namespace

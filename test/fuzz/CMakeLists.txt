@@ -19,11 +19,11 @@ set(SAN_LIB -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=un
 # MR.CLAM.
 set(READER_SOURCES
   sensors/atomic_file.cc sensors/interrupt_cleanup.cc sensors/calibration.cc
-  sensors/encoder_line_protocol.cc
-  sensors/encoder_ticks.cc sensors/geometry.cc sensors/image_io.cc sensors/jpeg_decoder.cc
+  sensors/live/encoder_line_protocol.cc sensors/io/encoder_fields.cc
+  sensors/encoder_ticks.cc sensors/geometry.cc sensors/io/image_io.cc sensors/io/jpeg_decoder.cc
   sensors/landmark_map.cc
-  sensors/run_config_io.cc sensors/run_reader.cc sensors/text_table.cc sensors/tum_io.cc
-  sensors/yaml_fields.cc sensors/odometry_increments.cc backend/pose_graph.cc
+  sensors/io/run_config_io.cc sensors/io/run_reader.cc sensors/text_table.cc sensors/io/tum_io.cc
+  sensors/yaml_fields.cc sensors/io/odometry_increments.cc backend/pose_graph.cc
   backend/mrclam_dataset.cc backend/measurement_models.cc)
 list(TRANSFORM READER_SOURCES PREPEND ${ROOT}/)
 add_library(fuzz_readers STATIC ${READER_SOURCES})
@@ -38,9 +38,9 @@ set(TARGETS run_yaml index_files landmarks encoder_lines g2o tum mrclam png_head
 include(${ROOT}/cmake/TofslamRos1.cmake)
 if(ROSBAG_FOUND)
   tofslam_ros1_target()
-  set(ROSBAG_SOURCES sensors/rosbag/rosbag_import.cc sensors/rosbag/rosbag_tf_tree.cc
-    sensors/rosbag/rosbag_record_check.cc sensors/rosbag/rosbag_message_check.cc
-    sensors/run_writer.cc sensors/staging_dir.cc)
+  set(ROSBAG_SOURCES sensors/io/rosbag/rosbag_import.cc sensors/io/rosbag/rosbag_tf_tree.cc
+    sensors/io/rosbag/rosbag_record_check.cc sensors/io/rosbag/rosbag_message_check.cc
+    sensors/io/run_writer.cc sensors/io/staging_dir.cc)
   list(TRANSFORM ROSBAG_SOURCES PREPEND ${ROOT}/)
   add_library(fuzz_rosbag_lib STATIC ${ROSBAG_SOURCES})
   target_compile_options(fuzz_rosbag_lib PRIVATE ${SAN_LIB})

@@ -3,8 +3,8 @@
 // throws. Input: 1 byte options, then chunks of [1 byte length, 1 byte arrival step, bytes].
 #include <vector>
 
-#include "sensors/encoder_line_protocol.h"
 #include "sensors/encoder_ticks.h"
+#include "sensors/live/encoder_line_protocol.h"
 #include "test/fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "sensors/input_error.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 #include "test/fuzz/fuzz_common.h"
 
 namespace {

@@ -1,8 +1,8 @@
 // PNG / JPEG headers (ParseImageHeader) and, for headers of at most 64x64, the full validated
 // reader (ReadDepthPng / ReadColorImage through OpenCV): no crash, no allocation beyond the
 // header's size, InputError for everything invalid.
-#include "sensors/image_io.h"
 #include "sensors/input_error.h"
+#include "sensors/io/image_io.h"
 #include "test/fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

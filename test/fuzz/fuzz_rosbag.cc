@@ -1,10 +1,10 @@
-// A ROS 1 bag (ImportRosbag, sensors/rosbag/): the input is the bag file. A damaged bag must be
+// A ROS 1 bag (ImportRosbag, sensors/io/rosbag/): the input is the bag file. A damaged bag must be
 // an InputError naming the bag; anything else (a crash in our code or in librosbag, another
 // exception, an allocation of what a damaged header announces) is a finding.
 #include <filesystem>
 
 #include "sensors/input_error.h"
-#include "sensors/rosbag/rosbag_import.h"
+#include "sensors/io/rosbag/rosbag_import.h"
 #include "test/fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

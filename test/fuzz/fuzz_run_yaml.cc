@@ -1,6 +1,6 @@
 // run.yaml (LoadRunConfig): every input is either a valid RunConfig or an InputError.
 #include "sensors/input_error.h"
-#include "sensors/run_config_io.h"
+#include "sensors/io/run_config_io.h"
 #include "test/fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,6 +1,6 @@
 // TUM trajectories (ReadTumFile): accepted poses are finite with unit quaternions, stamps increase.
 #include "sensors/input_error.h"
-#include "sensors/tum_io.h"
+#include "sensors/io/tum_io.h"
 #include "test/fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

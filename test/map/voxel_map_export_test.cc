@@ -15,7 +15,7 @@
 #include "map/color_voxel_map.h"
 #include "map/map_render.h"
 #include "sensors/atomic_file.h"
-#include "sensors/image_io.h"
+#include "sensors/io/image_io.h"
 
 namespace tofslam::map {
 namespace {

@@ -4,9 +4,9 @@
 
 #include <random>
 
-#include "sensors/device_clock.h"
-#include "sensors/openni2_source.h"
-#include "sensors/v4l2_color_source.h"
+#include "sensors/live/device_clock.h"
+#include "sensors/live/openni2_source.h"
+#include "sensors/live/v4l2_color_source.h"
 #include "test/sensors/openni2_lsan_suppressions.h"
 
 namespace tofslam {

@@ -1,6 +1,6 @@
 // The encoder line protocol: every field error is named, comments and CRLF are tolerated, time
 // offsets apply, and a stream rejects (and counts) stamps that do not increase.
-#include "sensors/encoder_line_protocol.h"
+#include "sensors/live/encoder_line_protocol.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Encoder tick unwrapping (issue 18 item 7): narrow counters that wrap are unwrapped exactly,
 // impossible jumps are rejected and counted, a counter reset resyncs, and 64-bit extremes never
-// overflow (also in WheelOdometry's tick difference).
+// overflow (WheelOdometry's tick difference: test/frontend/wheel_odometry_test.cc).
 #include "sensors/encoder_ticks.h"
 
 #include <gtest/gtest.h>
@@ -8,8 +8,6 @@
 #include <cstdint>
 #include <limits>
 #include <vector>
-
-#include "frontend/wheel_odometry.h"
 
 namespace tofslam {
 namespace {
@@ -97,12 +95,6 @@ TEST(EncoderTicks, Int64ExtremesDoNotOverflow) {
   ASSERT_TRUE(u.Accept(Sample(0.0, max - 2, max - 2), &out));
   EXPECT_FALSE(u.Accept(Sample(0.01, min + 3, min + 3), &out));  // would leave int64
   EXPECT_EQ(u.stats().overflows, 1u);
-  frontend::WheelOdometry odo(Wheels(64));
-  odo.AddSample(Sample(0.0, min, max));
-  odo.AddSample(Sample(1.0, max, min));
-  const frontend::WheelOdometry::Result r = odo.Integrate(0.0, 1.0);
-  ASSERT_TRUE(r.ok);
-  EXPECT_TRUE(r.T_a_b.matrix().allFinite());
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // Image reading: the libjpeg colour path gives the pixels OpenCV gives (baseline, progressive,
 // grey), and corrupt or truncated JPEGs raise InputError naming the file.
-#include "sensors/image_io.h"
+#include "sensors/io/image_io.h"
 
 #include <gtest/gtest.h>
 

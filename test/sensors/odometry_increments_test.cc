@@ -1,14 +1,14 @@
 // odometry_increments.txt: reported odometry poses written as increments read back as the same
 // poses (1e-9) and variances, merged into the run's events; bad lines name file, line and field.
-#include "sensors/odometry_increments.h"
+#include "sensors/io/odometry_increments.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "sensors/input_error.h"
-#include "sensors/run_reader.h"
-#include "sensors/run_writer.h"
+#include "sensors/io/run_reader.h"
+#include "sensors/io/run_writer.h"
 #include "test_run_fixture.h"
 
 namespace tofslam {

@@ -1,6 +1,6 @@
 // Included by exactly one file of a test executable that initializes OpenNI2: the OpenNI2 drivers
-// (loaded with dlopen, never unloaded, see sensors/openni2_source.cc) leak a few hundred bytes at
-// initialization. These are not ours; LeakSanitizer reads this list at exit. Harmless without
+// (loaded with dlopen, never unloaded, see sensors/live/openni2_source.cc) leak a few hundred bytes
+// at initialization. These are not ours; LeakSanitizer reads this list at exit. Harmless without
 // sanitizers.
 #pragma once
 

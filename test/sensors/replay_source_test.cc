@@ -1,6 +1,6 @@
 // ReplaySource: the run's events in order with their payloads, pacing by the wall clock, Stop()
 // interrupting a wait, and an invalid image surfacing as InputError without ending the replay.
-#include "sensors/replay_source.h"
+#include "sensors/live/replay_source.h"
 
 #include <gtest/gtest.h>
 

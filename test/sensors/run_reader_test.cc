@@ -1,6 +1,6 @@
 // The run-directory reader: a valid run streams in time order with lazy images, and every kind of
 // bad input produces "file:line: what is wrong" (one test per case).
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <regex>
 
 #include "sensors/input_error.h"
-#include "sensors/run_config_io.h"
+#include "sensors/io/run_config_io.h"
 #include "test_run_fixture.h"
 
 namespace tofslam {

@@ -1,6 +1,6 @@
 // SerialEncoderSource on a pseudo-terminal (no hardware): lines split across writes, CRLF,
 // hang-up ending the stream, Stop(), and clear errors for a missing device or a non-tty.
-#include "sensors/serial_encoder_source.h"
+#include "sensors/live/serial_encoder_source.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>

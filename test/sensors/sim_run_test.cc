@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "sensors/input_error.h"
-#include "sensors/run_reader.h"
+#include "sensors/io/run_reader.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/sim_truth.h"
 #include "sensors/sim/simulator.h"

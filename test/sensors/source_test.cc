@@ -1,15 +1,15 @@
 // The Source interface and the spec factory: each accepted form opens the right source, malformed
 // and unknown specs are rejected with the accepted forms, devices that are absent say so.
-#include "sensors/source.h"
+#include "sensors/live/source.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "sensors/input_error.h"
-#include "sensors/replay_source.h"
-#include "sensors/source_factory.h"
-#include "sensors/udp_encoder_source.h"
+#include "sensors/live/replay_source.h"
+#include "sensors/live/source_factory.h"
+#include "sensors/live/udp_encoder_source.h"
 #include "test/sensors/openni2_lsan_suppressions.h"
 #include "test/sensors/test_run_fixture.h"
 

@@ -7,7 +7,7 @@
 #include <mutex>
 #include <thread>
 
-#include "sensors/source.h"
+#include "sensors/live/source.h"
 
 namespace tofslam::testing {
 

@@ -1,6 +1,6 @@
 // StagingDir: a run directory appears whole or not at all; what may be replaced; orphans of
 // killed writers go.
-#include "sensors/staging_dir.h"
+#include "sensors/io/staging_dir.h"
 
 #include <gtest/gtest.h>
 

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "sensors/run_writer.h"
+#include "sensors/io/run_writer.h"
 
 namespace tofslam::testing {
 

@@ -1,4 +1,4 @@
-#include "sensors/tum_io.h"
+#include "sensors/io/tum_io.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // UdpEncoderSource over loopback only (127.0.0.1): datagrams with several lines, bad lines
 // counted and skipped, Stop() ending a blocked Next(), a busy port giving a clear error.
-#include "sensors/udp_encoder_source.h"
+#include "sensors/live/udp_encoder_source.h"
 
 #include <arpa/inet.h>
 #include <gtest/gtest.h>

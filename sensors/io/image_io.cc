@@ -1,0 +1,253 @@
+#include "sensors/io/image_io.h"
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "sensors/atomic_file.h"
+#include "sensors/input_error.h"
+#include "sensors/io/jpeg_decoder.h"
+
+namespace tofslam {
+
+namespace {
+
+constexpr std::uintmax_t kMaxImageFileBytes = 512u << 20;
+
+std::vector<unsigned char> ReadBytes(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(path, 0, "is a directory, expected an image file");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxImageFileBytes) {
+    throw InputError(path, 0,
+                     "image file is " + std::to_string(size >> 20) + " MB, more than " +
+                         std::to_string(kMaxImageFileBytes >> 20) + " MB");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "image file is missing or unreadable");
+  // One read of the announced size (not byte by byte); a file that grew is read to its end.
+  std::vector<unsigned char> bytes(ec ? 0 : static_cast<size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  bytes.resize(static_cast<size_t>(in.gcount()));
+  if (in) bytes.insert(bytes.end(), std::istreambuf_iterator<char>(in), {});
+  return bytes;
+}
+
+bool IsPng(const std::vector<unsigned char>& b) {
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  return b.size() >= 8 && std::memcmp(b.data(), kSig, 8) == 0;
+}
+bool IsJpeg(const std::vector<unsigned char>& b) {
+  return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF;
+}
+
+uint32_t BigEndian32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
+
+// Walks the JPEG markers up to the first start-of-frame (SOF0..SOF15 except DHT, JPG, DAC).
+ImageHeader ParseJpegHeader(const unsigned char* d, size_t n) {
+  ImageHeader h;
+  size_t i = 2;
+  while (i + 4 <= n) {
+    if (d[i] != 0xFF) {
+      h.error = "JPEG marker expected";
+      return h;
+    }
+    const unsigned char m = d[i + 1];
+    if (m == 0xFF) {  // fill byte
+      ++i;
+      continue;
+    }
+    const size_t len = (size_t{d[i + 2]} << 8) | d[i + 3];
+    if (len < 2) {
+      h.error = "JPEG segment length below 2";
+      return h;
+    }
+    if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) {
+      if (len < 7 || i + 2 + 7 > n) break;
+      h.height = (d[i + 5] << 8) | d[i + 6];
+      h.width = (d[i + 7] << 8) | d[i + 8];
+      h.ok = h.width > 0 && h.height > 0;
+      if (!h.ok) h.error = "JPEG frame has a zero side";
+      return h;
+    }
+    i += 2 + len;
+  }
+  h.error = "no JPEG start-of-frame marker";
+  return h;
+}
+
+void CheckHeader(const std::string& path, const std::vector<unsigned char>& bytes, int w, int h);
+
+// libpng and libjpeg accept some truncated files and return garbage rows: check the end first.
+void CheckJpegComplete(const std::string& path, const std::vector<unsigned char>& bytes) {
+  size_t end = bytes.size();
+  while (end > 2 && (bytes[end - 1] == 0 || bytes[end - 1] == '\n')) --end;  // padding
+  if (end < 4 || bytes[end - 2] != 0xFF || bytes[end - 1] != 0xD9) {
+    throw InputError(path, 0, "truncated JPEG (no end-of-image marker)");
+  }
+}
+
+// Checks that the file is a PNG or JPEG, complete, and that its header announces a plausible size.
+void CheckImageFile(const std::string& path, const std::vector<unsigned char>& bytes,
+                    int expected_w, int expected_h) {
+  if (bytes.empty()) throw InputError(path, 0, "image file is empty");
+  CheckHeader(path, bytes, expected_w, expected_h);
+  if (IsPng(bytes)) {
+    // A complete PNG ends with the IEND chunk: 4-byte length 0, "IEND", 4-byte CRC.
+    if (bytes.size() < 20 || std::memcmp(&bytes[bytes.size() - 8], "IEND", 4) != 0) {
+      throw InputError(path, 0, "truncated PNG (no IEND chunk at the end)");
+    }
+  } else if (IsJpeg(bytes)) {
+    CheckJpegComplete(path, bytes);
+  } else {
+    throw InputError(path, 0, "not a PNG or JPEG file");
+  }
+}
+
+// Decodes with OpenCV after the checks of CheckImageFile.
+cv::Mat Decode(const std::string& path, const std::vector<unsigned char>& bytes, int flags,
+               int expected_w, int expected_h) {
+  CheckImageFile(path, bytes, expected_w, expected_h);
+  cv::Mat img;
+  try {
+    img = cv::imdecode(bytes, flags);
+  } catch (const cv::Exception& e) {
+    throw InputError(path, 0, std::string("corrupt image: ") + e.what());
+  }
+  if (img.empty()) throw InputError(path, 0, "corrupt image (the decoder rejected it)");
+  return img;
+}
+
+std::string SizeMismatch(int cols, int rows, int w, int h) {
+  return "image is " + std::to_string(cols) + "x" + std::to_string(rows) + ", expected " +
+         std::to_string(w) + "x" + std::to_string(h);
+}
+
+void CheckHeader(const std::string& path, const std::vector<unsigned char>& bytes, int w, int h) {
+  const ImageHeader header = ParseImageHeader(bytes.data(), bytes.size());
+  if (!header.ok) throw InputError(path, 0, header.error);
+  if (header.width > kMaxImageSidePx || header.height > kMaxImageSidePx) {
+    throw InputError(path, 0,
+                     "image header says " + std::to_string(header.width) + "x" +
+                         std::to_string(header.height) + ", more than " +
+                         std::to_string(kMaxImageSidePx) + " px on a side");
+  }
+  if ((w > 0 && header.width != w) || (h > 0 && header.height != h)) {
+    throw InputError(path, 0, SizeMismatch(header.width, header.height, w, h));
+  }
+}
+
+void CheckSize(const std::string& path, int cols, int rows, int w, int h) {
+  if ((w > 0 && cols != w) || (h > 0 && rows != h)) {
+    throw InputError(path, 0, SizeMismatch(cols, rows, w, h));
+  }
+}
+
+ImageU16 ToU16(const cv::Mat& img) {
+  ImageU16 out(img.cols, img.rows);
+  cv::Mat wrap(img.rows, img.cols, CV_16UC1, out.data.data());
+  if (img.depth() == CV_16U) {
+    img.copyTo(wrap);
+  } else {
+    img.convertTo(wrap, CV_16U);
+  }
+  return out;
+}
+
+}  // namespace
+
+ImageHeader ParseImageHeader(const unsigned char* data, size_t size) {
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  ImageHeader h;
+  if (size >= 8 && std::memcmp(data, kSig, 8) == 0) {
+    // The first chunk must be IHDR: length 13, "IHDR", width, height (big endian).
+    if (size < 24 || BigEndian32(data + 8) != 13 || std::memcmp(data + 12, "IHDR", 4) != 0) {
+      h.error = "PNG without an IHDR chunk first";
+      return h;
+    }
+    const uint32_t w = BigEndian32(data + 16), ht = BigEndian32(data + 20);
+    if (w == 0 || ht == 0 || w > 0x7fffffffu || ht > 0x7fffffffu) {
+      h.error = "PNG header has an invalid size " + std::to_string(w) + "x" + std::to_string(ht);
+      return h;
+    }
+    h.width = static_cast<int>(w);
+    h.height = static_cast<int>(ht);
+    h.ok = true;
+    return h;
+  }
+  if (size >= 3 && data[0] == 0xFF && data[1] == 0xD8 && data[2] == 0xFF) {
+    return ParseJpegHeader(data, size);
+  }
+  h.error = "not a PNG or JPEG file";
+  return h;
+}
+
+ImageU16 ReadDepthPng(const std::string& path, int expected_width, int expected_height) {
+  const cv::Mat img = Decode(path, ReadBytes(path), cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH,
+                             expected_width, expected_height);
+  if (img.channels() != 1 || img.depth() != CV_16U) {
+    throw InputError(path, 0,
+                     "depth image must be 16-bit single-channel, found " +
+                         std::to_string(img.elemSize1() * 8) + "-bit with " +
+                         std::to_string(img.channels()) + " channel(s)");
+  }
+  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
+  return ToU16(img);
+}
+
+ImageU16 ReadGrayImage(const std::string& path, int expected_width, int expected_height) {
+  const cv::Mat img = Decode(path, ReadBytes(path), cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH,
+                             expected_width, expected_height);
+  if (img.channels() != 1 || (img.depth() != CV_16U && img.depth() != CV_8U)) {
+    throw InputError(path, 0, "amplitude image must be 8- or 16-bit single-channel");
+  }
+  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
+  return ToU16(img);
+}
+
+ImageRgb8 ReadColorImage(const std::string& path, int expected_width, int expected_height) {
+  const std::vector<unsigned char> bytes = ReadBytes(path);
+  if (IsJpeg(bytes)) {  // libjpeg straight to RGB (sensors/io/jpeg_decoder.h)
+    CheckImageFile(path, bytes, expected_width, expected_height);
+    ImageRgb8 out = DecodeJpegRgb(path, bytes.data(), bytes.size());
+    CheckSize(path, out.width, out.height, expected_width, expected_height);
+    return out;
+  }
+  const cv::Mat img = Decode(path, bytes, cv::IMREAD_COLOR, expected_width, expected_height);
+  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
+  ImageRgb8 out(img.cols, img.rows);
+  cv::Mat wrap(img.rows, img.cols, CV_8UC3, out.data.data());
+  cv::cvtColor(img, wrap, cv::COLOR_BGR2RGB);
+  return out;
+}
+
+void WritePng16(const std::string& path, const ImageU16& image) {
+  const cv::Mat wrap(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.data.data()));
+  WriteAtomicWith(path, [&](const std::string& tmp) { return cv::imwrite(tmp, wrap); });
+}
+
+void WriteGray8Png(const std::string& path, const ImageU16& image) {
+  const cv::Mat wrap(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.data.data()));
+  cv::Mat gray;
+  wrap.convertTo(gray, CV_8U);  // saturates at 255
+  WriteAtomicWith(path, [&](const std::string& tmp) { return cv::imwrite(tmp, gray); });
+}
+
+void WriteColorImage(const std::string& path, const ImageRgb8& image) {
+  const cv::Mat wrap(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.data.data()));
+  cv::Mat bgr;
+  cv::cvtColor(wrap, bgr, cv::COLOR_RGB2BGR);
+  WriteAtomicWith(path, [&](const std::string& tmp) { return cv::imwrite(tmp, bgr); });
+}
+
+}  // namespace tofslam
