@@ -340,6 +340,12 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
   return DepthToCloud(frame, tof, config, nullptr);
 }
 
+std::shared_ptr<const std::vector<Eigen::Vector3f>> CloudRays(const TofParameters& tof,
+                                                              const DepthToCloudConfig& config) {
+  const auto table = GetRayTable(tof.intrinsics, config.decimation, config.depth_is_radial);
+  return std::shared_ptr<const std::vector<Eigen::Vector3f>>(table, &table->rays);
+}
+
 PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
                         const DepthToCloudConfig& config, std::string* error) {
   if (error) error->clear();

@@ -3,7 +3,9 @@
 // range), flying-pixel removal and normals from the organized pixel grid (no kd-tree).
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "sensors/calibration.h"
 #include "sensors/measurements.h"
@@ -73,6 +75,11 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
 // The same, and says why the cloud is empty when it is (empty string otherwise).
 PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
                         const DepthToCloudConfig& config, std::string* error);
+
+// The per-pixel rays DepthToCloud back-projects along (point = ray * depth; z-depth: (x, y, 1),
+// radial: unit; zero where undistortion failed), row-major over the decimated grid.
+std::shared_ptr<const std::vector<Eigen::Vector3f>> CloudRays(const TofParameters& tof,
+                                                              const DepthToCloudConfig& config);
 
 // Pinhole intrinsics of the decimated grid (block centres), with the same distortion applied in
 // the normalized image plane: what projects a cloud point onto its (decimated) pixel.

@@ -401,14 +401,18 @@ std::vector<LandmarkObservation> KeyframeFrontend::ObserveTags(
 }
 
 // The keyframe's cloud for the map: every valid pixel (normals not needed), coloured.
-PointCloud KeyframeFrontend::MapCloud(const DepthFrame& frame, const ColorImage* rgb,
-                                      const Eigen::Isometry3d& T_camdepth_camrgb) {
-  ScopedStage s(&times_, "map_cloud");
+DepthToCloudConfig KeyframeFrontend::map_cloud_config() const {
   DepthToCloudConfig mc = config_.icp_cloud;
   mc.compute_normals = false;
   mc.keep_points_without_normal = true;
   mc.decimation = DecimationFor(run_.tof.intrinsics.width_px, config_.map_max_width_px);
-  PointCloud cloud = DepthToCloud(frame, run_.tof, mc);
+  return mc;
+}
+
+PointCloud KeyframeFrontend::MapCloud(const DepthFrame& frame, const ColorImage* rgb,
+                                      const Eigen::Isometry3d& T_camdepth_camrgb) {
+  ScopedStage s(&times_, "map_cloud");
+  PointCloud cloud = DepthToCloud(frame, run_.tof, map_cloud_config());
   if (config_.colorize && rgb) {
     const ColorizeStats cs =
         ColorizeCloud(rgb->image, run_.rgb.intrinsics, run_.T_cam_rgb, T_camdepth_camrgb, &cloud);

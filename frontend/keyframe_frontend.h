@@ -187,6 +187,8 @@ class KeyframeFrontend {
   Matrix6d IcpInformationToBase(const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b) const;
   // The ICP cloud configuration actually used (decimation resolved).
   const DepthToCloudConfig& icp_cloud_config() const { return config_.icp_cloud; }
+  // How the keyframes' map clouds are made (no normals, at most map_max_width_px wide).
+  DepthToCloudConfig map_cloud_config() const;
 
  private:
   struct LastKeyframe {

@@ -175,6 +175,8 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
                      {"volume_m3", st.volume_m3},
                      {"memory_mb", st.memory_bytes / 1e6},
                      {"insertions", pipeline.map_insertions()},
+                     {"stored_keyframe_clouds", pipeline.peak_stored_clouds()},
+                     {"stored_keyframe_clouds_mb", pipeline.peak_stored_cloud_bytes() / 1e6},
                      {"colored_points", pipeline.counters().colored_points}};
   }
   report["peak_rss_mb"] = PeakRssMb();

@@ -139,7 +139,7 @@ void SlamPipeline::InsertFinalized() {
       map_->Insert(cloud, f.T_world_base * T_base_cam_);
       ++map_insertions_;
     }
-    if (DeferMap()) batch_clouds_[f.keyframe_id] = std::move(cloud);
+    if (DeferMap()) StoreCloud(f.keyframe_id, cloud);
     unfinalized_clouds_.erase(it);
   }
 }
@@ -168,16 +168,28 @@ void SlamPipeline::ReplaceKeyframePoses(const std::map<int64_t, Eigen::Isometry3
   if (config_.final_batch) InsertDeferredClouds();
 }
 
+void SlamPipeline::StoreCloud(int64_t keyframe_id, const PointCloud& cloud) {
+  if (!map_cloud_rays_) {
+    map_cloud_rays_ = frontend::CloudRays(run_.tof, frontend_->map_cloud_config());
+  }
+  frontend::CompactCloud& stored = batch_clouds_[keyframe_id];
+  stored = frontend::CompactCloud(cloud, map_cloud_rays_);
+  batch_cloud_bytes_ += stored.MemoryBytes();
+  peak_batch_cloud_bytes_ = std::max(peak_batch_cloud_bytes_, batch_cloud_bytes_);
+  peak_batch_clouds_ = std::max(peak_batch_clouds_, batch_clouds_.size());
+}
+
 void SlamPipeline::InsertDeferredClouds() {
   if (map_) {
-    for (auto& [id, cloud] : batch_clouds_) {
+    for (auto& [id, stored] : batch_clouds_) {
       auto it = final_poses_.find(id);
-      if (it == final_poses_.end() || cloud.empty()) continue;
+      if (it == final_poses_.end() || stored.empty()) continue;
       ScopedStage s(&times_, "map_insert");
-      map_->Insert(cloud, it->second * T_base_cam_);
+      map_->Insert(stored.Expand(), it->second * T_base_cam_);
       ++map_insertions_;
     }
     batch_clouds_.clear();
+    batch_cloud_bytes_ = 0;
   }
 }
 

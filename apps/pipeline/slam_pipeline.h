@@ -18,6 +18,7 @@
 #include "apps/pipeline/loop_closing.h"
 #include "apps/pipeline/pipeline_config.h"
 #include "backend/estimator.h"
+#include "frontend/compact_cloud.h"
 #include "frontend/keyframe_frontend.h"
 #include "map/color_voxel_map.h"
 #include "sensors/calibration.h"
@@ -64,6 +65,9 @@ class SlamPipeline {
   StageTimes times() const;
   const frontend::FrontendCounters& counters() const { return frontend_->counters(); }
   int64_t map_insertions() const { return map_insertions_; }
+  // The keyframe map clouds kept for the map built at the end: the most at once, and their bytes.
+  size_t peak_stored_clouds() const { return peak_batch_clouds_; }
+  size_t peak_stored_cloud_bytes() const { return peak_batch_cloud_bytes_; }
   // Landmark observer counts (detections, accepted, rejections by reason) for report.json.
   nlohmann::json landmark_report() const;
   int icp_decimation() const { return frontend_->icp_decimation(); }
@@ -97,7 +101,8 @@ class SlamPipeline {
   // every keyframe) instead of as keyframes are finalized.
   bool DeferMap() const { return config_.final_batch || (loop_ && !map_sink_); }
   void InsertDeferredClouds();
-  Eigen::Isometry3d GtFrameOffset() const;  // T_base_gtframe
+  void StoreCloud(int64_t keyframe_id, const PointCloud& cloud);  // compact, until the end
+  Eigen::Isometry3d GtFrameOffset() const;                        // T_base_gtframe
 
   RunConfig run_;
   PipelineConfig config_;
@@ -119,7 +124,12 @@ class SlamPipeline {
   std::vector<KeyframeMeasurements> measurements_;
   std::map<int64_t, Eigen::Isometry3d> final_poses_;  // T_world_base of finalized keyframes
   std::map<int64_t, double> keyframe_stamps_;
-  std::map<int64_t, PointCloud> batch_clouds_;  // map clouds kept for --final-batch
+  // Map clouds kept, compact, until the map is built from the final poses (loop closing offline,
+  // --final-batch); their peak size is in report.json.
+  std::map<int64_t, frontend::CompactCloud> batch_clouds_;
+  std::shared_ptr<const frontend::CompactCloud::Rays> map_cloud_rays_;
+  size_t batch_cloud_bytes_ = 0, peak_batch_cloud_bytes_ = 0;
+  size_t peak_batch_clouds_ = 0;
 
   StageTimes times_;  // the pipeline's own stages
   int64_t map_insertions_ = 0;

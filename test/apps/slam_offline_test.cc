@@ -163,6 +163,11 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
     if (line == "end_header") break;
   }
   EXPECT_EQ(vertices, r.report["map"]["occupied_voxels"].get<size_t>());
+  // Loop closing keeps every keyframe's map cloud for the map built at the end, compact: at most
+  // 20 kB for a 64x48 keyframe (200 MB for 10 000; a PointCloud takes about 60 kB).
+  const auto stored = r.report["map"]["stored_keyframe_clouds"].get<size_t>();
+  EXPECT_EQ(stored, r.report["keyframes"].get<size_t>());
+  EXPECT_LE(r.report["map"]["stored_keyframe_clouds_mb"].get<double>() * 1e6, 20e3 * stored);
   EXPECT_EQ(fs::file_size(out + "/map.ply"), header_bytes + vertices * 15);
   for (const char* f :
        {"keyframes.tum", "map_top.png", "map_side.png", "map_grid.pgm", "map_grid.png"}) {
