@@ -164,7 +164,7 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
   }
   EXPECT_EQ(vertices, r.report["map"]["occupied_voxels"].get<size_t>());
   // Loop closing keeps every keyframe's map cloud for the map built at the end, compact: at most
-  // 20 kB for a 64x48 keyframe (200 MB for 10 000; a PointCloud takes about 60 kB).
+  // 20 kB for a 64x48 keyframe (200 MB for 10 000; a PointCloud takes about 54 kB).
   const auto stored = r.report["map"]["stored_keyframe_clouds"].get<size_t>();
   EXPECT_EQ(stored, r.report["keyframes"].get<size_t>());
   EXPECT_LE(r.report["map"]["stored_keyframe_clouds_mb"].get<double>() * 1e6, 20e3 * stored);
