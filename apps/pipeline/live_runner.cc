@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "apps/pipeline/initial_pose.h"
+#include "apps/pipeline/mapping_thread.h"
 #include "apps/pipeline/output_set.h"
 #include "apps/pipeline/slam_outputs.h"
 #include "apps/pipeline/slam_pipeline.h"
@@ -160,104 +161,6 @@ class InputQueues {
   size_t depth_cap_, color_cap_;
   size_t dropped_depth_ = 0, dropped_color_ = 0;
   bool closing_ = false;
-};
-
-// The mapping thread: inserts finalized keyframe clouds, writes snapshots. Its queue is bounded:
-// when full the pipeline waits (so it falls behind and drops depth frames at its input instead
-// of losing map content or growing memory).
-class MappingThread {
- public:
-  MappingThread(const map::VoxelMapConfig& config, size_t capacity, double snapshot_every_s,
-                std::string out_dir, std::string title, view::ViewHub* view)
-      : map_(config),
-        capacity_(capacity),
-        snapshot_every_s_(snapshot_every_s),
-        out_dir_(std::move(out_dir)),
-        title_(std::move(title)),
-        view_(view),
-        thread_([this] { Loop(); }) {}
-  ~MappingThread() { Join(); }
-
-  void Push(PointCloud cloud, const Eigen::Isometry3d& T_world_cam) {
-    std::unique_lock<std::mutex> lock(mu_);
-    space_.wait(lock, [&] { return queue_.size() < capacity_; });
-    queue_.push_back({std::move(cloud), T_world_cam});
-    max_depth_ = std::max(max_depth_, queue_.size());
-    ready_.notify_all();
-  }
-  void Join() {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      done_ = true;
-      ready_.notify_all();
-    }
-    if (thread_.joinable()) thread_.join();
-  }
-  const map::ColorVoxelMap& map() const { return map_; }
-  size_t QueueDepth() {
-    std::lock_guard<std::mutex> lock(mu_);
-    return queue_.size();
-  }
-  size_t max_depth() const { return max_depth_; }
-  size_t insertions() const { return insertions_; }
-  size_t snapshots() const { return snapshots_; }
-  const std::string& error() const { return error_; }
-
- private:
-  struct Item {
-    PointCloud cloud;
-    Eigen::Isometry3d T_world_cam;
-  };
-  void Loop() {
-    if (view_) {
-      map_.SetChangeTracking(true);
-      view_->PublishMapRebuilt({}, map_.config().resolution_m);
-    }
-    auto last_snapshot = std::chrono::steady_clock::now();
-    while (true) {
-      Item item;
-      {
-        std::unique_lock<std::mutex> lock(mu_);
-        ready_.wait(lock, [&] { return !queue_.empty() || done_; });
-        if (queue_.empty() && done_) return;
-        item = std::move(queue_.front());
-        queue_.pop_front();
-        space_.notify_all();
-      }
-      map_.Insert(item.cloud, item.T_world_cam);
-      if (view_) view_->PublishMapChanges(map_.TakeChanges());
-      ++insertions_;
-      positions_.push_back(item.T_world_cam.translation());
-      if (snapshot_every_s_ > 0 && std::chrono::steady_clock::now() - last_snapshot >
-                                       std::chrono::duration<double>(snapshot_every_s_)) {
-        last_snapshot = std::chrono::steady_clock::now();
-        try {
-          map::TrajectoryOverlay o;
-          o.name = "camera";
-          o.rgb = {230, 30, 30};
-          o.positions_m = positions_;
-          WriteMapSnapshot(out_dir_, map_, {o}, title_);
-          ++snapshots_;
-        } catch (const std::exception& e) {
-          error_ = e.what();
-        }
-      }
-    }
-  }
-
-  map::ColorVoxelMap map_;
-  size_t capacity_;
-  double snapshot_every_s_;
-  std::string out_dir_, title_;
-  view::ViewHub* view_;
-  std::mutex mu_;
-  std::condition_variable ready_, space_;
-  std::deque<Item> queue_;
-  bool done_ = false;
-  size_t max_depth_ = 0, insertions_ = 0, snapshots_ = 0;
-  std::vector<Eigen::Vector3d> positions_;
-  std::string error_;
-  std::thread thread_;
 };
 
 class PoseUdp {
@@ -447,12 +350,20 @@ class LiveSession {
     if (!config.build_map) return;
     // Snapshots replace map files during the run: the earlier set is no longer complete.
     if (options_.snapshot_every_s > 0) InvalidateOutputSet(options_.out_dir);
-    mapping_ = std::make_unique<MappingThread>(config.map, options_.map_queue_capacity,
-                                               options_.snapshot_every_s, options_.out_dir,
-                                               options_.run_name + " (live)", options_.view);
-    pipeline_.SetMapSink([this](int64_t, PointCloud cloud, const Eigen::Isometry3d& T) {
-      mapping_->Push(std::move(cloud), T);
+    MappingThreadOptions mo;
+    mo.map = config.map;
+    mo.capacity = options_.map_queue_capacity;
+    mo.snapshot_every_s = options_.snapshot_every_s;
+    mo.out_dir = options_.out_dir;
+    mo.title = options_.run_name + " (live)";
+    mo.view = options_.view;
+    mo.rays = pipeline_.MapCloudRays();
+    mapping_ = std::make_unique<MappingThread>(std::move(mo));
+    pipeline_.SetMapSink([this](int64_t id, PointCloud cloud, const Eigen::Isometry3d& T) {
+      mapping_->Push(id, std::move(cloud), T);
     });
+    pipeline_.SetMapPosesSink(
+        [this](std::map<int64_t, Eigen::Isometry3d> T) { mapping_->Rebuild(std::move(T)); });
   }
 
   // Acquisition thread of source i: every event is recorded (--record), then queued.
@@ -579,6 +490,7 @@ class LiveSession {
     stats["map_insertions"] = mapping_ ? mapping_->insertions() : 0;
     stats["map_queue_max"] = mapping_ ? mapping_->max_depth() : 0;
     stats["map_snapshots"] = mapping_ ? mapping_->snapshots() : 0;
+    stats["map_rebuilds"] = mapping_ ? mapping_->rebuilds() : 0;
     stats["wall_s"] = in.wall_s;
     stats["sensor_duration_s"] = in.duration_s;
     const double cpu_s = CpuSeconds();

@@ -112,7 +112,9 @@ void SlamPipeline::AddKeyframe(frontend::FrameResult result) {
     ScopedStage s(&times_, "estimator");
     estimator_->AddKeyframe(m);
   }
-  if (loop_) loop_->OnKeyframe(m, result.icp_cloud_cam, estimator_.get(), &times_);
+  if (loop_ && loop_->OnKeyframe(m, result.icp_cloud_cam, estimator_.get(), &times_)) {
+    SendCorrectedPoses();
+  }
   measurements_.push_back(m);
   keyframe_stamps_[m.keyframe_id] = m.stamp;
   unfinalized_clouds_[m.keyframe_id] = std::move(result.map_cloud_cam);
@@ -159,6 +161,7 @@ void SlamPipeline::Finish() {
   // from it.
   if (loop_ && loop_->Finish(&times_, config_.final_batch)) {
     for (const auto& [id, T] : loop_->Poses()) final_poses_[id] = T;
+    SendCorrectedPoses();
   }
   if (loop_) InsertDeferredClouds();
 }
@@ -168,12 +171,23 @@ void SlamPipeline::ReplaceKeyframePoses(const std::map<int64_t, Eigen::Isometry3
   if (config_.final_batch) InsertDeferredClouds();
 }
 
-void SlamPipeline::StoreCloud(int64_t keyframe_id, const PointCloud& cloud) {
+void SlamPipeline::SendCorrectedPoses() {
+  if (!map_poses_sink_) return;
+  std::map<int64_t, Eigen::Isometry3d> T_world_cam;
+  for (const auto& [id, T] : loop_->Poses()) T_world_cam[id] = T * T_base_cam_;
+  map_poses_sink_(std::move(T_world_cam));
+}
+
+std::shared_ptr<const frontend::CompactCloud::Rays> SlamPipeline::MapCloudRays() {
   if (!map_cloud_rays_) {
     map_cloud_rays_ = frontend::CloudRays(run_.tof, frontend_->map_cloud_config());
   }
+  return map_cloud_rays_;
+}
+
+void SlamPipeline::StoreCloud(int64_t keyframe_id, const PointCloud& cloud) {
   frontend::CompactCloud& stored = batch_clouds_[keyframe_id];
-  stored = frontend::CompactCloud(cloud, map_cloud_rays_);
+  stored = frontend::CompactCloud(cloud, MapCloudRays());
   batch_cloud_bytes_ += stored.MemoryBytes();
   peak_batch_cloud_bytes_ = std::max(peak_batch_cloud_bytes_, batch_cloud_bytes_);
   peak_batch_clouds_ = std::max(peak_batch_clouds_, batch_clouds_.size());

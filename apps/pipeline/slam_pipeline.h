@@ -76,6 +76,12 @@ class SlamPipeline {
   using MapSink = std::function<void(int64_t keyframe_id, PointCloud cloud_cam,
                                      const Eigen::Isometry3d& T_world_cam)>;
   void SetMapSink(MapSink sink);
+  // With a map sink: called with every stored keyframe's corrected T_world_cam after the loop
+  // closing moved the poses (and at the end), so that the sink's map is rebuilt.
+  using MapPosesSink = std::function<void(std::map<int64_t, Eigen::Isometry3d> T_world_cam)>;
+  void SetMapPosesSink(MapPosesSink sink) { map_poses_sink_ = std::move(sink); }
+  // The rays of the keyframes' map clouds (frontend::CompactCloud).
+  std::shared_ptr<const frontend::CompactCloud::Rays> MapCloudRays();
   const PipelineConfig& config() const { return config_; }
   // What the estimator was created with (T_base_cam, landmarks, initial pose, window/kf configs).
   const backend::EstimatorOptions& estimator_options() const { return estimator_options_; }
@@ -113,6 +119,8 @@ class SlamPipeline {
   std::unique_ptr<LoopClosing> loop_;
   std::unique_ptr<map::ColorVoxelMap> map_;
   MapSink map_sink_;
+  MapPosesSink map_poses_sink_;
+  void SendCorrectedPoses();  // to map_poses_sink_
 
   struct PendingDepth {
     DepthFrame frame;

@@ -154,6 +154,9 @@ TEST(SlamLive, ReplayAtSensorRateMatchesOfflineAndRecordingReplaysToTheSameTraje
   }
   EXPECT_EQ(stats["dropped_frames"].get<int>(), 0);
   EXPECT_GE(stats["latency_median_ms"].get<double>(), 0.0);
+  // The global graph's last solution moved the poses: the live map was rebuilt from the stored
+  // keyframe clouds (test/apps/mapping_thread_test.cc checks what a rebuild gives).
+  EXPECT_GE(stats["map_rebuilds"].get<int>(), 1);
   // CPU time of the process against wall time: positive, and at most both cores.
   EXPECT_GT(stats["cpu_s"].get<double>(), 0.0);
   EXPECT_LE(stats["cpu_s"].get<double>(), 2.0 * stats["wall_s"].get<double>() + 0.5);

@@ -7,6 +7,7 @@ processes, Debian's python3-websockets as the client):
    connections) get an error and the server keeps serving.
 Usage: view_server_test.py BIN_DIR (the build's bin/); run by ctest."""
 import asyncio
+import json
 import os
 import socket
 import subprocess
@@ -124,7 +125,12 @@ class ViewServerTest(unittest.TestCase):
     def test_stream_ends_with_the_final_map(self):
         self.assertEqual(self.live_exit, 0)
         self.assertTrue(self.live.ended)
-        self.assertEqual(self.live.snapshots, 1)
+        # The empty map at the start, then one whole map per rebuild after a loop correction
+        # (live_stats.json map_rebuilds; the last solve at the end makes at least one).
+        with open(self.out + '/live_stats.json') as f:
+            rebuilds = json.load(f)['map_rebuilds']
+        self.assertGreaterEqual(rebuilds, 1)
+        self.assertEqual(self.live.snapshots, 1 + rebuilds)
         self.assertGreater(self.live.deltas, 5)
         # Poses stream during the run (how many depends on how many frames a loaded machine keeps).
         self.assertGreater(self.live.counts.get('pose', 0), 5)
