@@ -227,6 +227,7 @@ json EncoderStreamReport(const std::vector<std::unique_ptr<Source>>& sources) {
 // the replay has one (at its first depth frame, as slam_offline does).
 PipelineConfig LiveConfig(const LiveOptions& options) {
   PipelineConfig config;
+  config.loop_closure.solve_in_background = true;  // live: the front end never waits for it
   if (!options.config_path.empty()) LoadPipelineConfig(options.config_path, &config);
   for (const std::string& kv : options.overrides) ApplyPipelineOverride(kv, &config);
   if (!options.mode.empty()) config.mode = backend::ParseEstimatorMode(options.mode);

@@ -1,7 +1,9 @@
 #include "apps/pipeline/loop_closing.h"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "backend/keyframe_graph_batch.h"
 #include "sensors/geometry.h"
@@ -33,10 +35,11 @@ LoopClosing::~LoopClosing() = default;
 
 bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
                              backend::Estimator* estimator, StageTimes* times) {
+  const bool corrected = solving() && CollectBackgroundSolve(estimator, times, false);
   const Eigen::Isometry3d T_world_cur = estimator->LatestPose();
-  graph_.AddKeyframe(m, T_world_cur);
+  OnGraph([this, m, T_world_cur] { graph_.AddKeyframe(m, waiting_correction_ * T_world_cur); });
   for (const backend::OdometryFault& f : estimator->TakeOdometryFaults()) {
-    if (graph_.MarkOdometryFault(f) > 0) ++odometry_faults_;
+    OnGraph([this, f] { odometry_faults_ += graph_.MarkOdometryFault(f) > 0; });
   }
   if (!order_.empty()) {
     if (m.icp.has_value())
@@ -61,17 +64,19 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
       a.travelled_m = c.travelled_m;
       a.v = detector_.Verify(c, icp_cloud);
       ++reasons_[a.v.reason];
-      if (a.v.accepted) {
+      attempts_.push_back(std::move(a));
+      const frontend::LoopVerification& v = attempts_.back().v;
+      if (v.accepted) {
         backend::LoopConstraint loop;
         loop.keyframe_a = c.keyframe_id;
         loop.keyframe_b = m.keyframe_id;
-        loop.T_a_b = a.v.T_cand_cur_base;
-        loop.information = information_to_base_(a.v.icp.information, a.v.T_cand_cur_base);
-        a.loop_index = graph_.AddLoop(loop);
+        loop.T_a_b = v.T_cand_cur_base;
+        loop.information = information_to_base_(v.icp.information, v.T_cand_cur_base);
+        const size_t i = attempts_.size() - 1;
+        OnGraph([this, loop, i] { attempts_[i].loop_index = graph_.AddLoop(loop); });
         ++accepted_;
         ++accepted_now;
       }
-      attempts_.push_back(std::move(a));
     }
     detector_.AddKeyframe(m.keyframe_id, path_m_, icp_cloud);
     search_ms_.push_back(whole.ElapsedMs());
@@ -82,9 +87,64 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
     InjectFalseLoop(m);
     ++accepted_now;
   }
-  if (accepted_now == 0) return false;
-  Optimize(estimator, m.keyframe_id, times);
-  return true;
+  if (accepted_now == 0) return corrected;
+  if (!config_.solve_in_background) {
+    Optimize(estimator, m.keyframe_id, times);
+    return true;
+  }
+  if (solving()) {
+    solve_again_ = true;  // once this one is in
+  } else {
+    StartBackgroundSolve(m.keyframe_id);
+  }
+  return corrected;
+}
+
+void LoopClosing::OnGraph(std::function<void()> op) {
+  if (solving()) {
+    waiting_ops_.push_back(std::move(op));
+  } else {
+    op();
+  }
+}
+
+void LoopClosing::StartBackgroundSolve(int64_t newest) {
+  solve_newest_ = newest;
+  solve_ = std::async(std::launch::async, [this] {
+    ScopedStage timer(nullptr, "");
+    backend::GlobalSolveSummary summary = graph_.Optimize();
+    return std::make_pair(summary, timer.ElapsedMs());
+  });
+}
+
+bool LoopClosing::CollectBackgroundSolve(backend::Estimator* estimator, StageTimes* times,
+                                         bool wait) {
+  if (!wait && solve_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+  const auto [summary, ms] = solve_.get();
+  if (times) times->Add("global_graph", ms);
+  last_solve_ = summary;
+  // The window moves rigidly with the newest keyframe the solve included, and so do the
+  // keyframes that came meanwhile (their estimates, and the graph's start for them).
+  bool corrected = false;
+  if (summary.solved) {
+    const std::map<int64_t, Eigen::Isometry3d> estimated = estimator->Poses();
+    auto it = estimated.find(solve_newest_);
+    if (it != estimated.end()) {
+      waiting_correction_ = Orthonormalized(graph_.Pose(solve_newest_) * it->second.inverse());
+      estimator->ApplyCorrection(waiting_correction_);
+      corrected = true;
+    }
+    for (auto& [id, T] : poses_) T = waiting_correction_ * T;
+    for (const auto& [id, T] : graph_.Poses()) poses_[id] = T;
+  }
+  for (const std::function<void()>& op : waiting_ops_) op();
+  waiting_ops_.clear();
+  waiting_correction_ = Eigen::Isometry3d::Identity();
+  if (solve_again_) {
+    solve_again_ = false;
+    StartBackgroundSolve(order_.back());
+  }
+  return corrected;
 }
 
 void LoopClosing::InjectFalseLoop(const KeyframeMeasurements& m) {
@@ -105,9 +165,10 @@ void LoopClosing::InjectFalseLoop(const KeyframeMeasurements& m) {
   sigma << 0.01, 0.01, 0.01, 0.5 * M_PI / 180, 0.5 * M_PI / 180, 0.5 * M_PI / 180;
   loop.information = sigma.cwiseAbs2().cwiseInverse().asDiagonal();
   a.v.T_cand_cur_base = loop.T_a_b;
-  a.loop_index = graph_.AddLoop(loop);
   ++reasons_["injected"];
   attempts_.push_back(std::move(a));
+  const size_t i = attempts_.size() - 1;
+  OnGraph([this, loop, i] { attempts_[i].loop_index = graph_.AddLoop(loop); });
 }
 
 void LoopClosing::Optimize(backend::Estimator* estimator, int64_t newest, StageTimes* times) {
@@ -120,7 +181,8 @@ void LoopClosing::Optimize(backend::Estimator* estimator, int64_t newest, StageT
   estimator->ApplyCorrection(Orthonormalized(T_new_old));
 }
 
-bool LoopClosing::Finish(StageTimes* times, bool refine) {
+bool LoopClosing::Finish(backend::Estimator* estimator, StageTimes* times, bool refine) {
+  while (solving()) CollectBackgroundSolve(estimator, times, true);
   if (graph_.num_keyframes() == 0) return false;
   ScopedStage s(times, "global_graph");
   last_solve_ = refine ? graph_.Optimize(RefineBudget()) : graph_.Optimize();

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -42,10 +43,13 @@ class LoopClosing {
   // landmarks, closures and relocalizations' odometry faults could correct them), with `refine`
   // (--final-batch) to convergence with the batch's budget; returns whether Poses() should replace
   // the estimator's trajectory.
-  bool Finish(StageTimes* times, bool refine = false);
+  // A background solve still running is waited for and applied to `estimator` first.
+  bool Finish(backend::Estimator* estimator, StageTimes* times, bool refine = false);
   const backend::GlobalSolveSummary& last_solve() const { return last_solve_; }
   backend::EstimatorStats GraphStats() const { return graph_.Stats(); }
-  std::map<int64_t, Eigen::Isometry3d> Poses() const { return graph_.Poses(); }
+  // The graph's poses (during a background solve: the last ones collected, and the estimator's
+  // for newer keyframes).
+  std::map<int64_t, Eigen::Isometry3d> Poses() const { return solving() ? poses_ : graph_.Poses(); }
   int accepted() const { return accepted_; }
   // The graph's odometry calibration offsets in prior sigmas (empty: not estimated).
   std::vector<double> OdometryCalibration() const { return graph_.Stats().odometry_calibration; }
@@ -68,6 +72,13 @@ class LoopClosing {
     bool injected = false;
   };
   void Optimize(backend::Estimator* estimator, int64_t newest, StageTimes* times);
+  // The graph's operations: run now, or after the background solve in progress.
+  void OnGraph(std::function<void()> op);
+  void StartBackgroundSolve(int64_t newest);
+  // A finished background solve applied (poses, the window's correction, the operations that
+  // waited); `wait`: also one still running. True when the poses were corrected.
+  bool CollectBackgroundSolve(backend::Estimator* estimator, StageTimes* times, bool wait);
+  bool solving() const { return solve_.valid(); }
   void InjectFalseLoop(const KeyframeMeasurements& m);
 
   LoopClosingConfig config_;
@@ -86,6 +97,13 @@ class LoopClosing {
   std::vector<double> search_ms_;
   backend::GlobalSolveSummary last_solve_;
   Eigen::Isometry3d T_base_cam_;
+  // Background solve: its result (and wall time), the newest keyframe it includes, the graph
+  // operations waiting for it, and whether closures arrived meanwhile.
+  std::future<std::pair<backend::GlobalSolveSummary, double>> solve_;
+  int64_t solve_newest_ = -1;
+  std::vector<std::function<void()>> waiting_ops_;
+  bool solve_again_ = false;
+  Eigen::Isometry3d waiting_correction_ = Eigen::Isometry3d::Identity();
 };
 
 }  // namespace tofslam::pipeline

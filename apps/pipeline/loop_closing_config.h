@@ -18,6 +18,10 @@ struct LoopClosingConfig {
   // relative pose, with a confident information of 1 cm / 0.5 deg); -1: off.
   int inject_false_loop_at_keyframe = -1;
   int inject_false_loop_gap = 60;
+  // The global graph solved on a thread of its own (slam_live's default): the keyframes, faults and
+  // closures that arrive meanwhile wait for it, and the window takes the correction at the first
+  // keyframe after the solve (so results depend on timing). Offline: solved in line.
+  bool solve_in_background = false;
   std::string Validate() const;  // "" when valid, else "field: problem"
 };
 

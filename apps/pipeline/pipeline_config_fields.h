@@ -16,6 +16,7 @@ void VisitFields(V& v, LoopClosingConfig& c) {
   frontend::VisitFields(v, c.detector);
   v.Field("inject_false_loop_at_keyframe", c.inject_false_loop_at_keyframe);
   v.Field("inject_false_loop_gap", c.inject_false_loop_gap);
+  v.Field("solve_in_background", c.solve_in_background);
   v.Section("graph", c.graph);
 }
 

@@ -159,7 +159,7 @@ void SlamPipeline::Finish() {
   // The trajectory after the global graph's last optimization (with --final-batch, solved to
   // convergence: it is the batch, closures and odometry faults included), and the map rebuilt
   // from it.
-  if (loop_ && loop_->Finish(&times_, config_.final_batch)) {
+  if (loop_ && loop_->Finish(estimator_.get(), &times_, config_.final_batch)) {
     for (const auto& [id, T] : loop_->Poses()) final_poses_[id] = T;
     SendCorrectedPoses();
   }

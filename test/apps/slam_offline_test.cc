@@ -263,6 +263,39 @@ TEST(SlamOffline, FinalBatchIsTheGlobalGraphWhenLoopsAreClosed) {
   EXPECT_NEAR(ate[true], ate[false], 0.02);
 }
 
+// The global graph solved on its own thread (slam_live's way): the keyframes and closures that
+// arrive during a solve wait for it and the window takes the correction late, so the result is
+// close to the inline solve's, not identical. A closure (the benchmark's false one, which the
+// switchable constraint neutralises) makes the run solve during the run and at the end.
+TEST(SlamOffline, BackgroundGraphSolveGivesTheInlineResult) {
+  std::map<bool, nlohmann::json> report;
+  for (bool background : {false, true}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = CorridorRun();
+    o.out_dir = TempDir(background ? "solve-background" : "solve-inline");
+    o.progress = false;
+    o.write_pngs = false;
+    o.build_map = false;
+    o.overrides = {
+        "loop_closure.inject_false_loop_at_keyframe=20", "loop_closure.inject_false_loop_gap=10",
+        std::string("loop_closure.solve_in_background=") + (background ? "true" : "false")};
+    report[background] = pipeline::RunOffline(o).report;
+    const nlohmann::json& r = report[background];
+    EXPECT_EQ(r["config"]["loop_closure"]["solve_in_background"].get<bool>(), background);
+    EXPECT_GE(r["loop_closure"]["global_solves"].get<int>(), 2) << background;
+    // The injected closure entered the graph (in the background: after the solve it waited for).
+    int injected_in_graph = 0;
+    for (const auto& c : r["loop_closure"]["closures"])
+      injected_in_graph += c["reason"] == "injected" && c.contains("switch");
+    EXPECT_EQ(injected_in_graph, 1) << background;
+    EXPECT_EQ(r["loop_closure"]["neutralised_by_switch"],
+              report[false]["loop_closure"]["neutralised_by_switch"]);
+  }
+  EXPECT_NEAR(report[true]["ate_rmse_m"].get<double>(), report[false]["ate_rmse_m"].get<double>(),
+              0.01);
+  EXPECT_LT(report[true]["ate_rmse_m"].get<double>(), 0.05);
+}
+
 // A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
 // on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
 TEST(SlamOffline, CorruptFrameGivesTheSameErrorWithTwoThreads) {
