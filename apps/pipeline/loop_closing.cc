@@ -118,8 +118,10 @@ void LoopClosing::StartBackgroundSolve(int64_t newest) {
 }
 
 bool LoopClosing::CollectBackgroundSolve(backend::Estimator* estimator, StageTimes* times,
-                                         bool wait) {
-  if (!wait && solve_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+                                         bool at_end) {
+  if (!at_end && solve_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+    return false;
+  }
   const auto [summary, ms] = solve_.get();
   if (times) times->Add("global_graph", ms);
   last_solve_ = summary;
@@ -131,8 +133,7 @@ bool LoopClosing::CollectBackgroundSolve(backend::Estimator* estimator, StageTim
     auto it = estimated.find(solve_newest_);
     if (it != estimated.end()) {
       waiting_correction_ = Orthonormalized(graph_.Pose(solve_newest_) * it->second.inverse());
-      estimator->ApplyCorrection(waiting_correction_);
-      corrected = true;
+      if (!at_end) corrected = estimator->ApplyCorrection(waiting_correction_);  // (finished)
     }
     for (auto& [id, T] : poses_) T = waiting_correction_ * T;
     for (const auto& [id, T] : graph_.Poses()) poses_[id] = T;

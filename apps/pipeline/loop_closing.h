@@ -76,8 +76,9 @@ class LoopClosing {
   void OnGraph(std::function<void()> op);
   void StartBackgroundSolve(int64_t newest);
   // A finished background solve applied (poses, the window's correction, the operations that
-  // waited); `wait`: also one still running. True when the poses were corrected.
-  bool CollectBackgroundSolve(backend::Estimator* estimator, StageTimes* times, bool wait);
+  // waited); `at_end`: also one still running, and the estimator (finished) is left as it is.
+  // True when the window was corrected.
+  bool CollectBackgroundSolve(backend::Estimator* estimator, StageTimes* times, bool at_end);
   bool solving() const { return solve_.valid(); }
   void InjectFalseLoop(const KeyframeMeasurements& m);
 
