@@ -41,8 +41,6 @@ CompactCloud::CompactCloud(const PointCloud& cloud, std::shared_ptr<const Rays> 
     raw_points_ = cloud.points;
     return;
   }
-  width_ = cloud.width;
-  height_ = cloud.height;
   valid_.assign((rays_->size() + 63) / 64, 0);
   steps_.reserve(cloud.size());
   std::vector<std::array<uint8_t, 3>> far_colors;

@@ -34,9 +34,8 @@ class CompactCloud {
   bool Organized(const PointCloud& cloud) const;
 
   std::shared_ptr<const Rays> rays_;  // shared by every keyframe of one camera
-  int width_ = 0, height_ = 0;
-  std::vector<uint64_t> valid_;  // one bit per grid pixel
-  std::vector<uint16_t> steps_;  // point = rays[pixel] * steps * 0.25 mm, in grid order
+  std::vector<uint64_t> valid_;       // one bit per grid pixel
+  std::vector<uint16_t> steps_;       // point = rays[pixel] * steps * 0.25 mm, in grid order
   std::vector<std::array<uint8_t, 3>> colors_;
   std::vector<Eigen::Vector3f> raw_points_;  // kept whole (after the others)
 };

@@ -359,6 +359,7 @@ class LiveSession {
     mo.title = options_.run_name + " (live)";
     mo.view = options_.view;
     mo.rays = pipeline_.MapCloudRays();
+    mo.keep_clouds = pipeline_.loop_closing() != nullptr;
     mapping_ = std::make_unique<MappingThread>(std::move(mo));
     pipeline_.SetMapSink([this](int64_t id, PointCloud cloud, const Eigen::Isometry3d& T) {
       mapping_->Push(id, std::move(cloud), T);

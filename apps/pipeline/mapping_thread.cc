@@ -91,11 +91,13 @@ void MappingThread::Insert(Item item) {
   if (options_.view) options_.view->PublishMapChanges(map_->TakeChanges());
   ++insertions_;
   positions_.push_back(item.T_world_cam.translation());
+  if (!options_.keep_clouds) return;
   stored_[item.keyframe_id] = {frontend::CompactCloud(item.cloud, options_.rays), item.T_world_cam};
   if (next_map_) rebuild_todo_.insert(rebuild_todo_.begin(), item.keyframe_id);
 }
 
 void MappingThread::StartRebuild(const std::map<int64_t, Eigen::Isometry3d>& poses) {
+  if (!options_.keep_clouds) return;  // nothing to rebuild from
   for (auto& [id, s] : stored_) {
     auto it = poses.find(id);
     if (it != poses.end()) s.T_world_cam = it->second;

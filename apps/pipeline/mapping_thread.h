@@ -33,6 +33,7 @@ struct MappingThreadOptions {
   std::string out_dir, title;
   view::ViewHub* view = nullptr;
   std::shared_ptr<const frontend::CompactCloud::Rays> rays;  // of the map clouds' grid
+  bool keep_clouds = true;  // for rebuilds (false: no loop closing, nothing to rebuild)
 };
 
 class MappingThread {
