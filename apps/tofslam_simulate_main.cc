@@ -1,5 +1,5 @@
-// tofslam_simulate --scenario NAME|FILE.yaml --seed N --out DIR [--duration S] [faults...]
-// Writes a run directory with ground truth (truth.yaml) from a simulated scenario.
+// tofslam_simulate --scenario NAME|FILE.yaml --seed N --out DIR [--duration S] [--laps N]
+// [faults...] Writes a run directory with ground truth (truth.yaml) from a simulated scenario.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
@@ -46,6 +46,9 @@ void AddOptions(CLI::App& app, Args* a) {
   app.add_option("--out", a->out_dir, "output run directory")->required();
   app.add_option("--duration", a->opt.duration_s, "stop after S seconds (default: whole scenario)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--laps", a->opt.laps,
+                 "drive the scenario's closed path this many times (revisits for loop closing)")
+      ->check(CLI::Range(1, 100));
   app.add_option("--threads", a->opt.threads, "colour rendering threads (default 2)")
       ->check(CLI::Range(1, 64));
   app.add_flag("--no-rgb", a->no_rgb, "do not render the colour camera");

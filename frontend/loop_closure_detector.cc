@@ -137,11 +137,12 @@ double LoopClosureDetector::Overlap(const std::vector<Eigen::Vector3f>& samples,
 
 std::vector<LoopCandidate> LoopClosureDetector::FindCandidates(
     int64_t id, double path_m, const Eigen::Isometry3d& T_world_base_cur, const PointCloud& cloud,
-    const std::map<int64_t, Eigen::Isometry3d>& T_world_base) const {
+    const std::map<int64_t, Eigen::Isometry3d>& T_world_base, int64_t first_candidate_id) const {
   std::vector<LoopCandidate> out;
   if (!config_.enabled || cloud.empty()) return out;
   const std::vector<float> z_cur = DepthLookup(cloud);
-  for (const auto& [cid, r] : records_) {
+  for (auto rit = records_.lower_bound(first_candidate_id); rit != records_.end(); ++rit) {
+    const auto& [cid, r] = *rit;
     if (cid > id - config_.min_keyframe_separation) break;  // records are in id order
     const double travelled = path_m - r.path_m;
     if (travelled < config_.min_travel_m) continue;

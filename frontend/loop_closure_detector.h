@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -95,10 +96,12 @@ class LoopClosureDetector {
   // Keeps the compact record of a keyframe (its organized ICP cloud, camera frame).
   void AddKeyframe(int64_t id, double path_m, const PointCloud& cloud);
   // Candidates for a new keyframe (not stored yet) at T_world_base_cur, `path_m` along the path,
-  // against the stored keyframes at their current estimates T_world_base (missing ones skipped).
+  // against the stored keyframes at their current estimates T_world_base (missing ones skipped)
+  // from `first_candidate_id` on (the older ones are out of geometric reach: see LoopClosing).
   std::vector<LoopCandidate> FindCandidates(
       int64_t id, double path_m, const Eigen::Isometry3d& T_world_base_cur, const PointCloud& cloud,
-      const std::map<int64_t, Eigen::Isometry3d>& T_world_base) const;
+      const std::map<int64_t, Eigen::Isometry3d>& T_world_base,
+      int64_t first_candidate_id = std::numeric_limits<int64_t>::min()) const;
   LoopVerification Verify(const LoopCandidate& candidate, const PointCloud& cloud) const;
 
   // The stored cloud of a keyframe rebuilt (empty when unknown).

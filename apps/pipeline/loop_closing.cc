@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -33,6 +34,21 @@ LoopClosing::LoopClosing(const LoopClosingConfig& config,
 
 LoopClosing::~LoopClosing() = default;
 
+namespace {
+
+// Landmark observations the estimator has accepted so far (each one anchors it absolutely).
+int64_t AbsoluteFixes(const backend::Estimator& estimator) {
+  const auto factors = estimator.Stats().factors;
+  int64_t n = 0;
+  for (const char* kind : {"landmark", "range_bearing"}) {
+    auto it = factors.find(kind);
+    if (it != factors.end()) n += it->second;
+  }
+  return n;
+}
+
+}  // namespace
+
 bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
                              backend::Estimator* estimator, StageTimes* times) {
   const bool corrected = solving() && CollectBackgroundSolve(estimator, times, false);
@@ -40,12 +56,22 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
   OnGraph([this, m, T_world_cur] { graph_.AddKeyframe(m, waiting_correction_ * T_world_cur); });
   for (const backend::OdometryFault& f : estimator->TakeOdometryFaults()) {
     OnGraph([this, f] { odometry_faults_ += graph_.MarkOdometryFault(f) > 0; });
+    search_from_keyframe_ = std::numeric_limits<int64_t>::min();  // re-anchored: all in reach
+  }
+  if (search_from_keyframe_ != std::numeric_limits<int64_t>::min() &&
+      AbsoluteFixes(*estimator) > fixes_at_break_) {
+    search_from_keyframe_ = std::numeric_limits<int64_t>::min();  // a landmark re-anchored it
   }
   if (!order_.empty()) {
-    if (m.icp.has_value())
+    if (m.icp.has_value()) {
       path_m_ += TranslationNorm(m.icp->T_a_b);
-    else if (m.odometry.has_value())
+    } else if (m.odometry.has_value()) {
       path_m_ += TranslationNorm(m.odometry->T_a_b);
+    } else {
+      search_from_keyframe_ = m.keyframe_id;  // a break: carried anywhere meanwhile
+      fixes_at_break_ = AbsoluteFixes(*estimator);
+      ++measurement_breaks_;
+    }
   }
   poses_[m.keyframe_id] = T_world_cur;
   stamps_[m.keyframe_id] = m.stamp;
@@ -53,8 +79,8 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
   int accepted_now = 0;
   {
     ScopedStage whole(nullptr, "");
-    const std::vector<frontend::LoopCandidate> candidates =
-        detector_.FindCandidates(m.keyframe_id, path_m_, T_world_cur, icp_cloud, poses_);
+    const std::vector<frontend::LoopCandidate> candidates = detector_.FindCandidates(
+        m.keyframe_id, path_m_, T_world_cur, icp_cloud, poses_, search_from_keyframe_);
     for (const frontend::LoopCandidate& c : candidates) {
       Attempt a;
       a.keyframe = m.keyframe_id;
@@ -263,20 +289,23 @@ json LoopClosing::Report(const std::vector<StampedPose>* gt,
     }
     list.push_back(std::move(j));
   }
-  json r = {{"enabled", config_.detector.enabled},
-            {"attempts", attempts_.size()},
-            {"accepted", accepted_},
-            {"reasons", reasons_},
-            {"neutralised_by_switch", neutralised},
-            {"global_solves", graph_.num_solves()},
-            {"odometry_faults", odometry_faults_},
-            {"last_solve_ms", last_solve_.solve_ms},
-            {"last_solve_landmark_outliers", last_solve_.landmark_outliers_removed},
-            {"stored_keyframes", detector_.size()},
-            {"stored_mb", detector_.MemoryBytes() / 1e6},
-            {"search_ms_median", StageTimes::Percentile(search_ms_, 0.5)},
-            {"search_ms_p95", StageTimes::Percentile(search_ms_, 0.95)},
-            {"closures", list}};
+  json r = {
+      {"enabled", config_.detector.enabled},
+      {"attempts", attempts_.size()},
+      {"accepted", accepted_},
+      {"reasons", reasons_},
+      {"neutralised_by_switch", neutralised},
+      {"global_solves", graph_.num_solves()},
+      {"odometry_faults", odometry_faults_},
+      {"measurement_breaks", measurement_breaks_},
+      {"search_from_keyframe", search_from_keyframe_ < 0 ? json() : json(search_from_keyframe_)},
+      {"last_solve_ms", last_solve_.solve_ms},
+      {"last_solve_landmark_outliers", last_solve_.landmark_outliers_removed},
+      {"stored_keyframes", detector_.size()},
+      {"stored_mb", detector_.MemoryBytes() / 1e6},
+      {"search_ms_median", StageTimes::Percentile(search_ms_, 0.5)},
+      {"search_ms_p95", StageTimes::Percentile(search_ms_, 0.95)},
+      {"closures", list}};
   if (have_gt) {
     r["false_accepted"] = false_accepted;
     r["checked_against_groundtruth"] = checked;

@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <future>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -95,6 +96,13 @@ class LoopClosing {
   int accepted_ = 0;
   int pending_loops_ = 0;    // added since the last solve
   int odometry_faults_ = 0;  // relocalizations' odometry faults marked in the graph
+  // A keyframe without any relative measurement to the one before (sensors off: the robot may
+  // have been carried anywhere) puts every older keyframe out of reach of the geometric search,
+  // whose prediction assumes a bounded drift, until a landmark fix or a relocalization
+  // re-anchors the estimate.
+  int64_t search_from_keyframe_ = std::numeric_limits<int64_t>::min();
+  int64_t fixes_at_break_ = 0;
+  int measurement_breaks_ = 0;
   std::vector<double> search_ms_;
   backend::GlobalSolveSummary last_solve_;
   Eigen::Isometry3d T_base_cam_;

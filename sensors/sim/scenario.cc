@@ -443,6 +443,7 @@ PathConfig ReadPath(YamlObject p, const std::string& file) {
     ++i;
   }
   p.Get("closed", &path.closed);
+  p.Get("laps", &path.laps);
   p.Get("corner_radius_m", &path.corner_radius_m);
   p.Get("speed_mps", &path.speed_mps);
   p.Get("accel_mps2", &path.accel_mps2);
@@ -452,7 +453,7 @@ PathConfig ReadPath(YamlObject p, const std::string& file) {
   p.Get("yaw_deg", &yaw_deg);
   path.yaw_rad = yaw_deg * kDeg;
   const std::string e = path.Validate();
-  if (!e.empty()) p.Fail("waypoints_m", e);
+  if (!e.empty()) p.Fail(e.rfind("laps", 0) == 0 ? "laps" : "waypoints_m", e);
   p.Finish();
   return path;
 }

@@ -215,7 +215,9 @@ SimResult Simulate(const Scenario& sc, const SimOptions& opt) {
   const double survey_m = opt.survey_noise_m >= 0 ? opt.survey_noise_m : sc.survey_noise_m;
   const double survey_deg = opt.survey_noise_deg >= 0 ? opt.survey_noise_deg : sc.survey_noise_deg;
   const Scene scene = PrepareScene(sc, faults, opt.seed, survey_m, survey_deg);
-  const Trajectory trajectory = Trajectory::Build(sc.path);
+  PathConfig path = sc.path;
+  if (opt.laps > 0) path.laps = opt.laps;
+  const Trajectory trajectory = Trajectory::Build(path);
   const KidnappedPath motion(trajectory, faults.kidnaps);  // the path itself without kidnaps
   double duration = sc.duration_s > 0 ? sc.duration_s : trajectory.duration_s();
   if (opt.duration_s > 0) duration = std::min(duration, opt.duration_s);

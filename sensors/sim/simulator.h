@@ -27,6 +27,7 @@ struct SimOptions {
   int seed = 1;
   std::string out_dir;
   double duration_s = 0.0;  // > 0: stop earlier than the scenario
+  int laps = 0;             // > 0: drive the scenario's closed path this many times
   int threads = 2;          // colour rendering threads
   bool write_rgb = true;
   bool sensor_noise = true;      // false: exact ToF, colour and wheel readings (tests)

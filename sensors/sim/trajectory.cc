@@ -12,6 +12,8 @@ namespace tofslam::sim {
 std::string PathConfig::Validate() const {
   if (waypoints_m.empty()) return "path needs at least one waypoint";
   if (closed && waypoints_m.size() < 3) return "a closed path needs at least 3 waypoints";
+  if (laps < 1 || laps > 100) return "laps must be in [1, 100]";
+  if (laps > 1 && !closed) return "laps > 1 needs a closed path";
   if (!(corner_radius_m >= 0)) return "corner_radius_m must be >= 0";
   if (!(speed_mps > 0)) return "speed_mps must be positive";
   if (!(accel_mps2 > 0)) return "accel_mps2 must be positive";
@@ -81,7 +83,8 @@ class SegmentChain {
   double heading_, radius_m_, s_ = 0.0;
 };
 
-// A closed path starts and ends in the middle of its first edge; an open one runs first to last.
+// A closed path starts and ends in the middle of its first edge (after `laps` laps); an open one
+// runs first to last.
 SegmentChain ChainPath(const PathConfig& config, const std::vector<Corner>& corners) {
   const auto& w = config.waypoints_m;
   const size_t n = w.size();
@@ -90,10 +93,13 @@ SegmentChain ChainPath(const PathConfig& config, const std::vector<Corner>& corn
   if (config.closed) {
     const Eigen::Vector2d mid = 0.5 * (w[0] + w[1]);
     chain.Line(mid, corners[1].in);
-    for (size_t k = 1; k <= n; ++k) {
-      const size_t i = k % n;
-      chain.Arc(corners[i]);
-      chain.Line(corners[i].out, (k == n) ? mid : corners[(i + 1) % n].in);
+    for (int lap = 0; lap < config.laps; ++lap) {
+      for (size_t k = 1; k <= n; ++k) {
+        const size_t i = k % n;
+        const bool end = k == n && lap + 1 == config.laps;
+        chain.Arc(corners[i]);
+        chain.Line(corners[i].out, end ? mid : corners[(i + 1) % n].in);
+      }
     }
   } else {
     Eigen::Vector2d p = w[0];

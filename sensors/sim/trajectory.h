@@ -1,7 +1,8 @@
 // The robot's true planar motion: a path through waypoints whose corners are rounded with
 // circular arcs (continuous heading), driven with a trapezoidal speed profile (accelerate, cruise,
 // brake to a stop at the end), with optional standstill before and after. A closed path starts and
-// ends in the middle of its first edge, so the loop closes exactly. The base frame (rear axle
+// ends in the middle of its first edge, so the loop closes exactly; it may be driven several laps
+// (revisits for loop closing). The base frame (rear axle
 // centre for Ackermann, wheel axle centre for differential drive) follows the path with its x axis
 // along the tangent; z = 0, no roll or pitch.
 #pragma once
@@ -16,6 +17,7 @@ namespace tofslam::sim {
 struct PathConfig {
   std::vector<Eigen::Vector2d> waypoints_m;  // one waypoint: the robot stands still there
   bool closed = false;
+  int laps = 1;  // times a closed path is driven (> 1 only when closed)
   double corner_radius_m = 1.0;
   double speed_mps = 0.8;
   double accel_mps2 = 0.4;

@@ -62,6 +62,9 @@ TEST(LoopClosureDetector, RevisitFromDriftedPredictionIsVerified) {
   // Too recent (inside the window) or too little travelled: not a candidate.
   EXPECT_TRUE(d.FindCandidates(5, 12.0, T_new_est, cur, poses).empty());
   EXPECT_TRUE(d.FindCandidates(40, 1.0, T_new_est, cur, poses).empty());
+  // Before the first keyframe in reach (a measurement break lies between): not a candidate.
+  EXPECT_TRUE(d.FindCandidates(40, 12.0, T_new_est, cur, poses, 1).empty());
+  EXPECT_EQ(d.FindCandidates(40, 12.0, T_new_est, cur, poses, 0).size(), 1u);
 }
 
 TEST(LoopClosureDetector, ElsewhereIsNoCandidateOrRejected) {

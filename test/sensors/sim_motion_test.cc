@@ -136,6 +136,28 @@ TEST(SimMotion, SlipBurstInflatesTicksOnlyInsideTheWindow) {
   EXPECT_NEAR(extra_left * cfg.truth.MetresPerTickLeft(), 0.8, 0.02);
 }
 
+// Two laps: twice the length, the second lap on top of the first (same point, heading one turn
+// further), ending where it started; laps on an open path are refused.
+TEST(SimMotion, SecondLapRetracesTheFirst) {
+  const Scenario sc = LoadScenario(ScenarioFile("corridor_loop"));
+  PathConfig two = sc.path;
+  two.laps = 2;
+  const Trajectory one_lap = Trajectory::Build(sc.path), two_laps = Trajectory::Build(two);
+  const double L = one_lap.length_m();
+  EXPECT_NEAR(two_laps.length_m(), 2.0 * L, 1e-6);
+  for (double s = 0.0; s < L; s += 0.37) {
+    const PathState a = two_laps.StateAtArcLength(s), b = two_laps.StateAtArcLength(s + L);
+    EXPECT_LT((a.position_m - b.position_m).norm(), 1e-9) << "s = " << s;
+    EXPECT_NEAR(b.heading_change_rad - a.heading_change_rad, 2.0 * M_PI, 1e-9) << "s = " << s;
+  }
+  const Eigen::Isometry3d end = two_laps.T_world_base(two_laps.duration_s());
+  EXPECT_LT((end.translation() - two_laps.T_world_base(0.0).translation()).norm(), 1e-6);
+  PathConfig open;
+  open.waypoints_m = {{0, 0}, {5, 0}};
+  open.laps = 2;
+  EXPECT_THROW(Trajectory::Build(open), std::invalid_argument);
+}
+
 TEST(SimMotion, ClosedPathRejectsTooLargeCornerRadius) {
   PathConfig p;
   p.waypoints_m = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};

@@ -197,6 +197,15 @@ TEST(SimRun, BadScenarioNamesFileLineAndKey) {
     EXPECT_NE(std::string(e.what()).find("tof.hfov_dg: unknown key"), std::string::npos)
         << e.what();
   }
+  std::ofstream(path) << "name: x\nworld: {}\npath:\n  waypoints_m: [[0, 0], [4, 0]]\n  laps: 2\n";
+  try {
+    LoadScenario(path);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("path.laps: laps > 1 needs a closed path"),
+              std::string::npos)
+        << e.what();
+  }
   // The faults block (its slip_bursts and depth_gaps readers are shared with truth.yaml): the
   // bundled scenario with its last line, `faults: {}`, replaced.
   std::ifstream bundled(std::string(TOFSLAM_DATASETS) + "/scenarios/corridor_loop.yaml");
