@@ -20,7 +20,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(TofslamWarnings)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(JPEG REQUIRED)  # colour JPEGs straight to RGB (sensors/io/jpeg_decoder.h)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -2,6 +2,7 @@
 // names their YAML keys, read by the strict loader, written into report.json and set by --set.
 #pragma once
 
+#include "frontend/appearance_index.h"
 #include "frontend/keyframe_frontend.h"
 #include "frontend/loop_closure_detector.h"
 #include "sensors/config_fields.h"
@@ -199,6 +200,23 @@ void VisitFields(V& v, LoopClosureConfig& c) {
   v.Field("min_hessian_eigenvalue", c.min_hessian_eigenvalue);
   v.Field("min_constrained_directions", c.min_constrained_directions);
   v.Field("max_prediction_bounds", c.max_prediction_bounds);
+}
+
+template <class V>
+void VisitFields(V& v, AppearanceConfig& c) {
+  v.Field("enabled", c.enabled);
+  v.Field("image_width_px", c.image_width_px);
+  v.Field("index_spacing_m", c.index_spacing_m);
+  v.Field("max_features", c.max_features);
+  v.Field("fast_threshold", c.fast_threshold);
+  v.Field("max_ratio", c.max_ratio);
+  v.Field("lift_radius_px", c.lift_radius_px);
+  v.Field("min_matches", c.min_matches);
+  v.Field("min_pnp_inliers", c.min_pnp_inliers);
+  v.Field("pnp_reprojection_px", c.pnp_reprojection_px);
+  v.Field("max_candidates", c.max_candidates);
+  v.Field("bound_m", c.bound_m);
+  v.Field("bound_rad", c.bound_rad);
 }
 
 template <class V>

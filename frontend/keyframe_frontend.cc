@@ -334,7 +334,8 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   if (odo.ok) {
     m.odometry = CheckedOdometry(odo, m, result);
   }
-  const ColorImage* rgb = run_.has_rgb ? NearestColor(t) : nullptr;
+  const std::shared_ptr<ColorImage> rgb_image = run_.has_rgb ? NearestColor(t) : nullptr;
+  const ColorImage* rgb = rgb_image.get();
   Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
   if (rgb && odometry_) {
     const OdometryIncrement r = odometry_->Integrate(t, rgb->stamp);
@@ -342,6 +343,8 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   }
   m.landmarks = ObserveTags(frame, cloud, rgb, T_camdepth_camrgb, tracking.T_kf_frame);
   if (map_clouds_) result->map_cloud_cam = MapCloud(frame, rgb, T_camdepth_camrgb);
+  result->keyframe_rgb = rgb_image;
+  result->T_camdepth_camrgb = T_camdepth_camrgb;
   // The tracker's motion covariance: ICP's when ICP gave the motion, else the odometry's, else
   // (constant-velocity guess) large enough to make the visibility test look everywhere.
   const Matrix6d motion_covariance =
@@ -422,7 +425,7 @@ PointCloud KeyframeFrontend::MapCloud(const DepthFrame& frame, const ColorImage*
 }
 
 // The colour image nearest in time within one colour period, decoded on first use.
-const ColorImage* KeyframeFrontend::NearestColor(double stamp) {
+std::shared_ptr<ColorImage> KeyframeFrontend::NearestColor(double stamp) {
   PendingColor* best = nullptr;
   double best_dt = 1e300;
   for (PendingColor& c : colors_) {
@@ -439,7 +442,7 @@ const ColorImage* KeyframeFrontend::NearestColor(double stamp) {
     best->image = std::make_shared<ColorImage>(best->load());
     best->load = nullptr;
   }
-  return best->image.get();
+  return best->image;
 }
 
 bool KeyframeFrontend::TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam,

@@ -151,6 +151,10 @@ struct FrameResult {
   std::optional<KeyframeMeasurements> keyframe;  // set when the frame became a keyframe
   PointCloud map_cloud_cam;  // a keyframe's coloured cloud for the map (when map clouds are on)
   PointCloud icp_cloud_cam;  // a keyframe's ICP cloud (organized, camera frame), for loop closing
+  // A keyframe's colour image (null: none near its stamp), and the ToF camera at the depth stamp
+  // from the one at the image stamp.
+  std::shared_ptr<const ColorImage> keyframe_rgb;
+  Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
   std::vector<std::string> rejections;  // what this frame had rejected, by reason
 };
 
@@ -223,7 +227,7 @@ class KeyframeFrontend {
                                                const Eigen::Isometry3d& T_kf_frame);
   PointCloud MapCloud(const DepthFrame& frame, const ColorImage* rgb,
                       const Eigen::Isometry3d& T_camdepth_camrgb);
-  const ColorImage* NearestColor(double stamp);
+  std::shared_ptr<ColorImage> NearestColor(double stamp);
   void PushColor(PendingColor c);
   // *blind: this is the periodic whole-image detection (not one for predicted tags).
   bool TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam, bool* blind);

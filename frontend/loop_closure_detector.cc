@@ -141,18 +141,24 @@ std::vector<LoopCandidate> LoopClosureDetector::FindCandidates(
   std::vector<LoopCandidate> out;
   if (!config_.enabled || cloud.empty()) return out;
   const std::vector<float> z_cur = DepthLookup(cloud);
+  std::vector<const Record*> reach;
+  std::vector<double> positions;
   for (auto rit = records_.lower_bound(first_candidate_id); rit != records_.end(); ++rit) {
-    const auto& [cid, r] = *rit;
-    if (cid > id - config_.min_keyframe_separation) break;  // records are in id order
-    const double travelled = path_m - r.path_m;
-    if (travelled < config_.min_travel_m) continue;
-    auto it = T_world_base.find(cid);
+    if (rit->first > id - config_.min_keyframe_separation) break;  // records are in id order
+    if (path_m - rit->second.path_m < config_.min_travel_m) continue;
+    reach.push_back(&rit->second);
+    positions.push_back(rit->second.path_m);
+  }
+  const std::vector<double> way = Distances(path_m, positions);
+  for (size_t k = 0; k < reach.size(); ++k) {
+    const Record& r = *reach[k];
+    auto it = T_world_base.find(r.id);
     if (it == T_world_base.end()) continue;
     LoopCandidate c;
-    c.keyframe_id = cid;
-    c.travelled_m = travelled;
-    c.bound_m = config_.drift_floor_m + config_.drift_m_per_m * travelled;
-    c.bound_rad = config_.drift_floor_rad + config_.drift_rad_per_m * travelled;
+    c.keyframe_id = r.id;
+    c.travelled_m = path_m - r.path_m;
+    c.bound_m = config_.drift_floor_m + config_.drift_m_per_m * way[k];
+    c.bound_rad = config_.drift_floor_rad + config_.drift_rad_per_m * way[k];
     if (c.bound_m > config_.max_search_radius_m) continue;  // lost for a geometric search
     c.T_cand_cur_base_pred = it->second.inverse() * T_world_base_cur;
     const Eigen::Isometry3d T_cur_cand_cam =
@@ -163,6 +169,39 @@ std::vector<LoopCandidate> LoopClosureDetector::FindCandidates(
   std::sort(out.begin(), out.end(),
             [](const LoopCandidate& a, const LoopCandidate& b) { return a.overlap > b.overlap; });
   if (static_cast<int>(out.size()) > config_.max_candidates) out.resize(config_.max_candidates);
+  return out;
+}
+
+void LoopClosureDetector::AddClosure(int64_t candidate_id, double path_m) {
+  auto it = records_.find(candidate_id);
+  if (it != records_.end()) closures_.emplace_back(it->second.path_m, path_m);
+}
+
+// min(|p - x|, min over closures (a, b) of |p - b| + |a - x|, |p - a| + |b - x|) for every x,
+// by two sweeps over the closure ends sorted by position (a lower envelope of V shapes).
+std::vector<double> LoopClosureDetector::Distances(double p, const std::vector<double>& to) const {
+  std::vector<std::pair<double, double>> ends;  // (position x_k, distance d_k from p to it)
+  for (const auto& [a, b] : closures_) {
+    ends.emplace_back(a, std::abs(p - b));
+    ends.emplace_back(b, std::abs(p - a));
+  }
+  std::sort(ends.begin(), ends.end());
+  std::vector<double> out(to.size());
+  for (size_t i = 0; i < to.size(); ++i) out[i] = std::abs(p - to[i]);
+  double best = std::numeric_limits<double>::infinity();  // min(d_k - x_k) over x_k <= x
+  size_t e = 0;
+  for (size_t i = 0; i < to.size(); ++i) {
+    for (; e < ends.size() && ends[e].first <= to[i]; ++e)
+      best = std::min(best, ends[e].second - ends[e].first);
+    out[i] = std::min(out[i], best + to[i]);
+  }
+  best = std::numeric_limits<double>::infinity();  // min(d_k + x_k) over x_k >= x
+  size_t f = ends.size();
+  for (size_t i = to.size(); i-- > 0;) {
+    for (; f > 0 && ends[f - 1].first >= to[i]; --f)
+      best = std::min(best, ends[f - 1].second + ends[f - 1].first);
+    out[i] = std::min(out[i], best - to[i]);
+  }
   return out;
 }
 

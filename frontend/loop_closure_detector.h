@@ -12,6 +12,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "frontend/depth_to_cloud.h"
@@ -95,6 +96,12 @@ class LoopClosureDetector {
 
   // Keeps the compact record of a keyframe (its organized ICP cloud, camera frame).
   void AddKeyframe(int64_t id, double path_m, const PointCloud& cloud);
+  // An accepted closure between stored keyframe `candidate_id` and the keyframe `path_m` along
+  // the path: from then on the drift bound between two keyframes grows with the shortest way
+  // between them along the path and through the closures, not with the path alone (after a
+  // closure re-anchored the estimate, a later revisit is predicted from it, not from the whole
+  // lap since).
+  void AddClosure(int64_t candidate_id, double path_m);
   // Candidates for a new keyframe (not stored yet) at T_world_base_cur, `path_m` along the path,
   // against the stored keyframes at their current estimates T_world_base (missing ones skipped)
   // from `first_candidate_id` on (the older ones are out of geometric reach: see LoopClosing).
@@ -126,7 +133,12 @@ class LoopClosureDetector {
   DepthToCloudConfig cloud_config_;
   std::vector<IcpRegistration> stages_;
   Eigen::Isometry3d T_base_cam_, T_cam_base_;
+  // The way from path position `path_m` to each position in `to` (ascending): along the path or
+  // through one closure.
+  std::vector<double> Distances(double path_m, const std::vector<double>& to) const;
+
   std::map<int64_t, Record> records_;
+  std::vector<std::pair<double, double>> closures_;  // path positions of both ends
 };
 
 }  // namespace tofslam::frontend

@@ -50,10 +50,53 @@ int64_t AbsoluteFixes(const backend::Estimator& estimator) {
 }  // namespace
 
 bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
-                             backend::Estimator* estimator, StageTimes* times) {
+                             const KeyframeColor& color, backend::Estimator* estimator,
+                             StageTimes* times) {
   const bool corrected = solving() && CollectBackgroundSolve(estimator, times, false);
   const Eigen::Isometry3d T_world_cur = estimator->LatestPose();
   OnGraph([this, m, T_world_cur] { graph_.AddKeyframe(m, waiting_correction_ * T_world_cur); });
+  TrackReach(m, estimator);
+  poses_[m.keyframe_id] = T_world_cur;
+  stamps_[m.keyframe_id] = m.stamp;
+  order_.push_back(m.keyframe_id);
+  int accepted_now = 0;
+  {
+    ScopedStage whole(nullptr, "");
+    const std::vector<frontend::LoopCandidate> candidates = detector_.FindCandidates(
+        m.keyframe_id, path_m_, T_world_cur, icp_cloud, poses_, search_from_keyframe_);
+    for (const frontend::LoopCandidate& c : candidates) accepted_now += TryClosure(m, c, icp_cloud);
+    detector_.AddKeyframe(m.keyframe_id, path_m_, icp_cloud);
+    search_ms_.push_back(whole.ElapsedMs());
+    if (times) times->Add("loop_search", search_ms_.back());
+  }
+  bool reanchored = false;
+  if (appearance_ && color.rgb) {
+    const int n = AppearanceSearch(m, icp_cloud, color, times);
+    accepted_now += n;
+    reanchored = n > 0;
+  }
+  const int index = static_cast<int>(order_.size()) - 1;
+  if (index == config_.inject_false_loop_at_keyframe) {
+    InjectFalseLoop(m);
+    ++accepted_now;
+  }
+  if (!SolveNow(accepted_now, reanchored, index)) return corrected;
+  if (!config_.solve_in_background) {
+    Optimize(estimator, m.keyframe_id, times);
+    return true;
+  }
+  if (solving()) {
+    solve_again_ = true;  // once this one is in
+  } else {
+    StartBackgroundSolve(m.keyframe_id);
+  }
+  return corrected;
+}
+
+// The path travelled, and which older keyframes the geometric search can reach: none before a
+// break in the relative measurements, all again once a relocalization's fault or a landmark fix
+// re-anchored the estimate (the odometry faults also go to the graph).
+void LoopClosing::TrackReach(const KeyframeMeasurements& m, backend::Estimator* estimator) {
   for (const backend::OdometryFault& f : estimator->TakeOdometryFaults()) {
     OnGraph([this, f] { odometry_faults_ += graph_.MarkOdometryFault(f) > 0; });
     search_from_keyframe_ = std::numeric_limits<int64_t>::min();  // re-anchored: all in reach
@@ -73,57 +116,78 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
       ++measurement_breaks_;
     }
   }
-  poses_[m.keyframe_id] = T_world_cur;
-  stamps_[m.keyframe_id] = m.stamp;
-  order_.push_back(m.keyframe_id);
-  int accepted_now = 0;
-  {
-    ScopedStage whole(nullptr, "");
-    const std::vector<frontend::LoopCandidate> candidates = detector_.FindCandidates(
-        m.keyframe_id, path_m_, T_world_cur, icp_cloud, poses_, search_from_keyframe_);
-    for (const frontend::LoopCandidate& c : candidates) {
-      Attempt a;
-      a.keyframe = m.keyframe_id;
-      a.candidate = c.keyframe_id;
-      a.stamp = m.stamp;
-      a.candidate_stamp = stamps_[c.keyframe_id];
-      a.travelled_m = c.travelled_m;
-      a.v = detector_.Verify(c, icp_cloud);
-      ++reasons_[a.v.reason];
-      attempts_.push_back(std::move(a));
-      const frontend::LoopVerification& v = attempts_.back().v;
-      if (v.accepted) {
-        backend::LoopConstraint loop;
-        loop.keyframe_a = c.keyframe_id;
-        loop.keyframe_b = m.keyframe_id;
-        loop.T_a_b = v.T_cand_cur_base;
-        loop.information = information_to_base_(v.icp.information, v.T_cand_cur_base);
-        const size_t i = attempts_.size() - 1;
-        OnGraph([this, loop, i] { attempts_[i].loop_index = graph_.AddLoop(loop); });
-        ++accepted_;
-        ++accepted_now;
-      }
+}
+
+// Closures in quick succession (a revisit gives one at nearly every keyframe) are solved
+// together, at most every min_keyframes_between_solves keyframes; a re-anchoring one at once.
+bool LoopClosing::SolveNow(int accepted_now, bool reanchored, int index) {
+  unsolved_closures_ += accepted_now;
+  if (unsolved_closures_ == 0) return false;
+  if (!reanchored && index - last_solve_index_ < config_.min_keyframes_between_solves) return false;
+  unsolved_closures_ = 0;
+  last_solve_index_ = index;
+  return true;
+}
+
+bool LoopClosing::TryClosure(const KeyframeMeasurements& m, const frontend::LoopCandidate& c,
+                             const PointCloud& icp_cloud, bool by_appearance) {
+  Attempt a;
+  a.keyframe = m.keyframe_id;
+  a.candidate = c.keyframe_id;
+  a.stamp = m.stamp;
+  a.candidate_stamp = stamps_[c.keyframe_id];
+  a.travelled_m = c.travelled_m;
+  a.by_appearance = by_appearance;
+  a.v = detector_.Verify(c, icp_cloud);
+  ++reasons_[a.v.reason];
+  attempts_.push_back(std::move(a));
+  const frontend::LoopVerification& v = attempts_.back().v;
+  if (!v.accepted) return false;
+  backend::LoopConstraint loop;
+  loop.keyframe_a = c.keyframe_id;
+  loop.keyframe_b = m.keyframe_id;
+  loop.T_a_b = v.T_cand_cur_base;
+  loop.information = information_to_base_(v.icp.information, v.T_cand_cur_base);
+  const size_t i = attempts_.size() - 1;
+  OnGraph([this, loop, i] { attempts_[i].loop_index = graph_.AddLoop(loop); });
+  detector_.AddClosure(c.keyframe_id, path_m_);
+  ++accepted_;
+  appearance_accepted_ += by_appearance;
+  return true;
+}
+
+// Every keyframe's colour image joins the appearance index; while the older keyframes are out of
+// the geometric search's reach (after a break), the index proposes them instead, each verified
+// like a geometric candidate from the PnP pose. An accepted one re-anchors the estimate.
+int LoopClosing::AppearanceSearch(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
+                                  const KeyframeColor& color, StageTimes* times) {
+  ScopedStage whole(times, "appearance");
+  int accepted = 0;
+  if (search_from_keyframe_ != std::numeric_limits<int64_t>::min()) {
+    const frontend::AppearanceConfig& ac = appearance_->config();
+    for (const frontend::AppearanceMatch& a :
+         appearance_->Query(*color.rgb, search_from_keyframe_, color.T_camdepth_camrgb)) {
+      frontend::LoopCandidate c;
+      c.keyframe_id = a.keyframe_id;
+      c.T_cand_cur_base_pred = T_base_cam_ * a.T_cand_cur_cam * T_base_cam_.inverse();
+      c.bound_m = ac.bound_m;
+      c.bound_rad = ac.bound_rad;
+      accepted += TryClosure(m, c, icp_cloud, true);
     }
-    detector_.AddKeyframe(m.keyframe_id, path_m_, icp_cloud);
-    search_ms_.push_back(whole.ElapsedMs());
-    if (times) times->Add("loop_search", search_ms_.back());
+    ++appearance_queries_;
   }
-  const int index = static_cast<int>(order_.size()) - 1;
-  if (index == config_.inject_false_loop_at_keyframe) {
-    InjectFalseLoop(m);
-    ++accepted_now;
+  if (accepted > 0) search_from_keyframe_ = std::numeric_limits<int64_t>::min();
+  if (path_m_ >= appearance_indexed_path_m_ + appearance_->config().index_spacing_m) {
+    appearance_->AddKeyframe(m.keyframe_id, *color.rgb, icp_cloud, color.T_camdepth_camrgb);
+    appearance_indexed_path_m_ = path_m_;
   }
-  if (accepted_now == 0) return corrected;
-  if (!config_.solve_in_background) {
-    Optimize(estimator, m.keyframe_id, times);
-    return true;
-  }
-  if (solving()) {
-    solve_again_ = true;  // once this one is in
-  } else {
-    StartBackgroundSolve(m.keyframe_id);
-  }
-  return corrected;
+  return accepted;
+}
+
+void LoopClosing::EnableAppearance(const ColorCameraParameters& rgb,
+                                   const Eigen::Isometry3d& T_cam_rgb) {
+  if (config_.appearance.enabled)
+    appearance_ = std::make_unique<frontend::AppearanceIndex>(config_.appearance, rgb, T_cam_rgb);
 }
 
 void LoopClosing::OnGraph(std::function<void()> op) {
@@ -246,9 +310,13 @@ json LoopClosing::Report(const std::vector<StampedPose>* gt,
   int64_t false_accepted = 0, checked = 0, neutralised = 0;
   double max_err_m = 0.0, max_err_deg = 0.0;
   for (const Attempt& a : attempts_) {
-    json j = {{"keyframe", a.keyframe},   {"candidate", a.candidate},
-              {"stamp", a.stamp},         {"candidate_stamp", a.candidate_stamp},
-              {"accepted", a.v.accepted}, {"reason", a.v.reason}};
+    json j = {{"keyframe", a.keyframe},
+              {"candidate", a.candidate},
+              {"stamp", a.stamp},
+              {"candidate_stamp", a.candidate_stamp},
+              {"accepted", a.v.accepted},
+              {"reason", a.v.reason},
+              {"by", a.injected ? "injected" : (a.by_appearance ? "appearance" : "geometry")}};
     if (!a.injected) {
       j["overlap"] = a.v.overlap;
       j["inlier_fraction"] = a.v.inlier_fraction;
@@ -298,6 +366,11 @@ json LoopClosing::Report(const std::vector<StampedPose>* gt,
       {"global_solves", graph_.num_solves()},
       {"odometry_faults", odometry_faults_},
       {"measurement_breaks", measurement_breaks_},
+      {"appearance",
+       {{"enabled", appearance_ != nullptr},
+        {"queries", appearance_queries_},
+        {"accepted", appearance_accepted_},
+        {"stored_mb", appearance_ ? appearance_->MemoryBytes() / 1e6 : 0.0}}},
       {"search_from_keyframe", search_from_keyframe_ < 0 ? json() : json(search_from_keyframe_)},
       {"last_solve_ms", last_solve_.solve_ms},
       {"last_solve_landmark_outliers", last_solve_.landmark_outliers_removed},

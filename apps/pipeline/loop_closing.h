@@ -17,6 +17,7 @@
 #include "apps/pipeline/loop_closing_config.h"
 #include "backend/estimator.h"
 #include "backend/global_keyframe_graph.h"
+#include "frontend/appearance_index.h"
 #include "frontend/loop_closure_detector.h"
 #include "sensors/io/tum_io.h"
 #include "sensors/stage_timer.h"
@@ -35,11 +36,20 @@ class LoopClosing {
               const frontend::IcpConfig& icp, InformationToBase information_to_base);
   ~LoopClosing();
 
+  // A keyframe's colour image for the appearance search (rgb null: none), with the ToF camera at
+  // the depth stamp from the one at the image stamp.
+  struct KeyframeColor {
+    const ColorImage* rgb = nullptr;
+    Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
+  };
+  // The appearance fallback (when config.appearance.enabled) for runs with a colour camera.
+  void EnableAppearance(const ColorCameraParameters& rgb, const Eigen::Isometry3d& T_cam_rgb);
+
   // After `estimator` took keyframe m (its ICP cloud in the camera frame): records it, searches
   // and verifies closures, and on acceptance solves the global graph and corrects the estimator.
   // Returns true when the poses were corrected.
   bool OnKeyframe(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
-                  backend::Estimator* estimator, StageTimes* times);
+                  const KeyframeColor& color, backend::Estimator* estimator, StageTimes* times);
   // Solves the graph a last time (the window's finalized keyframes were fixed before the later
   // landmarks, closures and relocalizations' odometry faults could correct them), with `refine`
   // (--final-batch) to convergence with the batch's budget; returns whether Poses() should replace
@@ -71,7 +81,15 @@ class LoopClosing {
     double travelled_m = 0.0;
     int loop_index = -1;  // in the graph, when accepted
     bool injected = false;
+    bool by_appearance = false;  // proposed by the appearance index, not the geometric search
   };
+  void TrackReach(const KeyframeMeasurements& m, backend::Estimator* estimator);
+  bool SolveNow(int accepted_now, bool reanchored, int index);
+  // Verifies candidate c of keyframe m and, when accepted, adds the closure to the graph.
+  bool TryClosure(const KeyframeMeasurements& m, const frontend::LoopCandidate& c,
+                  const PointCloud& icp_cloud, bool by_appearance = false);
+  int AppearanceSearch(const KeyframeMeasurements& m, const PointCloud& icp_cloud,
+                       const KeyframeColor& color, StageTimes* times);
   void Optimize(backend::Estimator* estimator, int64_t newest, StageTimes* times);
   // The graph's operations: run now, or after the background solve in progress.
   void OnGraph(std::function<void()> op);
@@ -85,6 +103,9 @@ class LoopClosing {
 
   LoopClosingConfig config_;
   frontend::LoopClosureDetector detector_;
+  std::unique_ptr<frontend::AppearanceIndex> appearance_;  // null: no appearance fallback
+  int appearance_queries_ = 0, appearance_accepted_ = 0;
+  double appearance_indexed_path_m_ = -1e300;  // path_m_ of the last keyframe indexed
   backend::GlobalKeyframeGraph graph_;
   InformationToBase information_to_base_;
   std::map<int64_t, Eigen::Isometry3d> poses_;  // current best T_world_base per keyframe
@@ -94,7 +115,9 @@ class LoopClosing {
   std::vector<Attempt> attempts_;
   std::map<std::string, int64_t> reasons_;
   int accepted_ = 0;
-  int pending_loops_ = 0;    // added since the last solve
+  int pending_loops_ = 0;      // added since the last solve
+  int unsolved_closures_ = 0;  // accepted since the last solve started
+  int last_solve_index_ = std::numeric_limits<int>::min() / 2;  // keyframe index of that solve
   int odometry_faults_ = 0;  // relocalizations' odometry faults marked in the graph
   // A keyframe without any relative measurement to the one before (sensors off: the robot may
   // have been carried anywhere) puts every older keyframe out of reach of the geometric search,

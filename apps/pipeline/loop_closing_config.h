@@ -5,6 +5,7 @@
 #include <string>
 
 #include "backend/global_graph_config.h"
+#include "frontend/appearance_index.h"
 #include "frontend/loop_closure_detector.h"
 
 namespace tofslam::pipeline {
@@ -13,6 +14,9 @@ struct LoopClosingConfig {
   frontend::LoopClosureConfig
       detector;  // detector.enabled switches loop closing (window mode only)
   backend::GlobalGraphConfig graph;
+  // The appearance fallback: while the geometric search cannot reach the older keyframes (after
+  // a break in the relative measurements), ORB features of the colour images propose them.
+  frontend::AppearanceConfig appearance;
   // Benchmark switch: at this keyframe index (>= 0) a wrong closure is added on purpose, claiming
   // the keyframe sits where the keyframe inject_false_loop_gap keyframes earlier was (identity
   // relative pose, with a confident information of 1 cm / 0.5 deg); -1: off.
@@ -22,6 +26,10 @@ struct LoopClosingConfig {
   // closures that arrive meanwhile wait for it, and the window takes the correction at the first
   // keyframe after the solve (so results depend on timing). Offline: solved in line.
   bool solve_in_background = false;
+  // Closures accepted within this many keyframes of the last solve wait for the next one (a
+  // revisit gives a closure at nearly every keyframe; each solve is the whole graph). 1: every
+  // keyframe with a closure solves.
+  int min_keyframes_between_solves = 10;
   std::string Validate() const;  // "" when valid, else "field: problem"
 };
 

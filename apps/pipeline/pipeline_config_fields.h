@@ -17,7 +17,9 @@ void VisitFields(V& v, LoopClosingConfig& c) {
   v.Field("inject_false_loop_at_keyframe", c.inject_false_loop_at_keyframe);
   v.Field("inject_false_loop_gap", c.inject_false_loop_gap);
   v.Field("solve_in_background", c.solve_in_background);
+  v.Field("min_keyframes_between_solves", c.min_keyframes_between_solves);
   v.Section("graph", c.graph);
+  v.Section("appearance", c.appearance);
 }
 
 template <class V>

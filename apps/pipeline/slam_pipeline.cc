@@ -32,6 +32,7 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
         config_.icp, [f](const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b) {
           return f->IcpInformationToBase(info_cam, T_a_b);
         });
+    if (run_.has_rgb) loop_->EnableAppearance(run_.rgb, run_.T_cam_rgb);
   }
 }
 
@@ -112,7 +113,8 @@ void SlamPipeline::AddKeyframe(frontend::FrameResult result) {
     ScopedStage s(&times_, "estimator");
     estimator_->AddKeyframe(m);
   }
-  if (loop_ && loop_->OnKeyframe(m, result.icp_cloud_cam, estimator_.get(), &times_)) {
+  const LoopClosing::KeyframeColor color{result.keyframe_rgb.get(), result.T_camdepth_camrgb};
+  if (loop_ && loop_->OnKeyframe(m, result.icp_cloud_cam, color, estimator_.get(), &times_)) {
     SendCorrectedPoses();
   }
   measurements_.push_back(m);

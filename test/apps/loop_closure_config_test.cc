@@ -26,13 +26,16 @@ TEST(LoopClosureConfig, DefaultsOnAndEveryKeyRead) {
                                "  min_overlap: 0.6\n"
                                "  stage_max_correspondence_m: [0.5, 0.1]\n"
                                "  inject_false_loop_at_keyframe: 30\n"
-                               "  graph: {switch_prior_sigma: 2.0}\n"),
+                               "  graph: {switch_prior_sigma: 2.0}\n"
+                               "  appearance: {enabled: false, max_features: 500}\n"),
                      &c);
   EXPECT_FALSE(c.loop_closure.detector.enabled);
   EXPECT_DOUBLE_EQ(c.loop_closure.detector.min_overlap, 0.6);
   EXPECT_EQ(c.loop_closure.detector.stage_max_correspondence_m, (std::vector<double>{0.5, 0.1}));
   EXPECT_EQ(c.loop_closure.inject_false_loop_at_keyframe, 30);
   EXPECT_DOUBLE_EQ(c.loop_closure.graph.switch_prior_sigma, 2.0);
+  EXPECT_FALSE(c.loop_closure.appearance.enabled);
+  EXPECT_EQ(c.loop_closure.appearance.max_features, 500);
 }
 
 void ExpectError(const std::string& yaml, const std::string& where, const std::string& field) {
@@ -57,6 +60,8 @@ TEST(LoopClosureConfig, BadValuesNameFileLineAndField) {
   ExpectError("loop_closure:\n  inject_false_loop_at_keyframe: -5\n", "2",
               "loop_closure.inject_false_loop_at_keyframe");
   ExpectError("loop_closure:\n  no_such_key: 1\n", "2", "no_such_key");
+  ExpectError("loop_closure:\n  appearance:\n    max_ratio: 2\n", "3",
+              "loop_closure.appearance.max_ratio");
   ExpectError("loop_closure:\n  enabled: maybe\n", "2", "enabled");
 }
 

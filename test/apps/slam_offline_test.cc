@@ -296,6 +296,41 @@ TEST(SlamOffline, BackgroundGraphSolveGivesTheInlineResult) {
   EXPECT_LT(report[true]["ate_rmse_m"].get<double>(), 0.05);
 }
 
+// A kidnap without tags (the room driven twice, tags off; in the second lap the robot is carried
+// 1 m with its sensors off): the geometric search must not reach across the break, and the
+// appearance index re-anchors the estimate at a first-lap keyframe. Without it, the second lap
+// stays 1 m off.
+TEST(SlamOffline, AppearanceReanchorsAfterAKidnapWithoutTags) {
+  const std::string run = TempDir("room-kidnap") + "/run";
+  sim::SimOptions so;
+  so.seed = 1;
+  so.out_dir = run;
+  so.laps = 2;
+  so.extra_faults.kidnaps.push_back({24.0, 2.0, 1.0});
+  sim::Simulate(sim::LoadScenario(sim::ResolveScenarioPath("room")), so);
+  std::map<bool, nlohmann::json> report;
+  for (bool appearance : {true, false}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = run;
+    o.out_dir = TempDir(appearance ? "kidnap-appearance" : "kidnap-geometry");
+    o.progress = false;
+    o.write_pngs = false;
+    o.build_map = false;
+    o.overrides = {"use_landmarks=false", std::string("loop_closure.appearance.enabled=") +
+                                              (appearance ? "true" : "false")};
+    report[appearance] = pipeline::RunOffline(o).report;
+    const nlohmann::json& lc = report[appearance]["loop_closure"];
+    EXPECT_EQ(lc["measurement_breaks"].get<int>(), 1) << appearance;
+    EXPECT_EQ(lc["false_accepted"].get<int>(), 0) << appearance;
+  }
+  const nlohmann::json& with = report[true]["loop_closure"];
+  EXPECT_GE(with["appearance"]["accepted"].get<int>(), 1);
+  EXPECT_TRUE(with["search_from_keyframe"].is_null());  // re-anchored: every keyframe in reach
+  EXPECT_LT(report[true]["ate_rmse_m"].get<double>(), 0.03);
+  EXPECT_EQ(report[false]["loop_closure"]["appearance"]["accepted"].get<int>(), 0);
+  EXPECT_GT(report[false]["ate_rmse_m"].get<double>(), 0.1);
+}
+
 // A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
 // on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
 TEST(SlamOffline, CorruptFrameGivesTheSameErrorWithTwoThreads) {
