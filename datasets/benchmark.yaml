@@ -31,7 +31,7 @@ runs:
   - {name: corridor_s1_notags_no_loops, run: datasets/runs/corridor_s1, config: datasets/configs/tags_off_no_loops.yaml, modes: [window]}
   - {name: corridor_s1_notags_false_loop, run: datasets/runs/corridor_s1, config: datasets/configs/tags_off_false_loop.yaml, modes: [window]}
   # Revisits (issue 20): the corridor driven twice with tags off, and the same with a kidnap in the
-  # second lap (at 150 s, carried 2 m in 4 s): without tags or an appearance search nothing can
-  # re-anchor it, and the geometric search must not take closures across the break (0 false).
+  # second lap (at 150 s, carried 2 m in 4 s): the geometric search must not take closures across
+  # the break (0 false); the appearance index re-anchors it at a first-lap keyframe.
   - {name: corridor_2laps_notags, scenario: corridor_loop, seed: 1, args: ["--laps", "2"], config: datasets/configs/tags_off.yaml, modes: [icp, window]}
   - {name: corridor_2laps_kidnap_notags, scenario: corridor_loop, seed: 1, args: ["--laps", "2", "--kidnap", "150,4,2"], config: datasets/configs/tags_off.yaml, modes: [icp, window]}

@@ -47,6 +47,10 @@ struct ShrunkImage {
 ShrunkImage Shrink(const ColorImage& rgb, const CameraIntrinsics& k, int width_px) {
   ShrunkImage s;
   const ImageRgb8& im = rgb.image;
+  if (im.width <= 0 || im.height <= 0 ||
+      im.data.size() < static_cast<size_t>(im.width) * im.height * 3) {
+    return s;  // no image: no features
+  }
   const cv::Mat view(im.height, im.width, CV_8UC3, const_cast<uint8_t*>(im.data.data()));
   cv::Mat grey;
   cv::cvtColor(view, grey, cv::COLOR_RGB2GRAY);
@@ -82,7 +86,7 @@ ProjectedCloud Project(const PointCloud& cloud_cam, const Eigen::Isometry3d& T_r
   std::vector<cv::Point3f> in_rgb;
   for (size_t i = 0; i < cloud_cam.size(); ++i) {
     const Eigen::Vector3d p = T_rgb_cam * cloud_cam.points[i].cast<double>();
-    if (p.z() <= 0.05) continue;
+    if (!(p.z() > 0.05) || !p.allFinite()) continue;  // behind the camera, or not a point
     in_rgb.emplace_back(p.x(), p.y(), p.z());
     pc.index.push_back(static_cast<int>(i));
   }
@@ -163,8 +167,12 @@ void AppearanceIndex::AddKeyframe(int64_t id, const ColorImage& rgb, const Point
   const ShrunkImage s = Shrink(rgb, impl_->intrinsics, config_.image_width_px);
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  impl_->Detect(s.grey, &kps, &desc);
   Impl::Record r;
+  if (s.grey.empty()) {
+    impl_->records[id] = std::move(r);
+    return;
+  }
+  impl_->Detect(s.grey, &kps, &desc);
   const ProjectedCloud pc = Project(cloud_cam, (T_camdepth_camrgb * impl_->T_cam_rgb).inverse(), s);
   for (size_t k = 0; k < kps.size() && !pc.uv.empty(); ++k) {
     const int i = NearestProjected(pc, kps[k].pt, config_.lift_radius_px);
@@ -182,7 +190,7 @@ std::vector<AppearanceMatch> AppearanceIndex::Query(
   const ShrunkImage s = Shrink(rgb, impl_->intrinsics, config_.image_width_px);
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  impl_->Detect(s.grey, &kps, &desc);
+  if (!s.grey.empty()) impl_->Detect(s.grey, &kps, &desc);
   if (kps.size() < 2) return out;
   cv::BFMatcher matcher(cv::NORM_HAMMING);
   for (auto it = impl_->records.begin(); it != impl_->records.end() && it->first < before_id;

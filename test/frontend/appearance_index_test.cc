@@ -88,6 +88,10 @@ TEST(AppearanceIndex, PlaceNotInTheIndexFindsNothing) {
   const std::vector<AppearanceMatch> m =
       index.Query(c.ImageAt(Se2ToSe3(1.0, 5.0, -M_PI / 2), 9), 100);
   EXPECT_TRUE(m.empty()) << m.size() << " matches, the first with " << m[0].inliers << " inliers";
+  // An empty image has no features: nothing found, nothing stored but an empty record.
+  EXPECT_TRUE(index.Query(ColorImage{}, 100).empty());
+  index.AddKeyframe(1, ColorImage{}, c.CloudAt(T_stored, 1));
+  EXPECT_EQ(index.size(), 2u);
 }
 
 TEST(AppearanceConfig, ValidateNamesTheField) {
