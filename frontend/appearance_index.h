@@ -7,7 +7,6 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>

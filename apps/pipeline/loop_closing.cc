@@ -99,11 +99,10 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
 void LoopClosing::TrackReach(const KeyframeMeasurements& m, backend::Estimator* estimator) {
   for (const backend::OdometryFault& f : estimator->TakeOdometryFaults()) {
     OnGraph([this, f] { odometry_faults_ += graph_.MarkOdometryFault(f) > 0; });
-    search_from_keyframe_ = std::numeric_limits<int64_t>::min();  // re-anchored: all in reach
+    search_from_keyframe_ = kAllInReach;  // re-anchored: all in reach
   }
-  if (search_from_keyframe_ != std::numeric_limits<int64_t>::min() &&
-      AbsoluteFixes(*estimator) > fixes_at_break_) {
-    search_from_keyframe_ = std::numeric_limits<int64_t>::min();  // a landmark re-anchored it
+  if (lost() && AbsoluteFixes(*estimator) > fixes_at_break_) {
+    search_from_keyframe_ = kAllInReach;  // a landmark re-anchored it
   }
   if (!order_.empty()) {
     if (m.icp.has_value()) {
@@ -163,7 +162,7 @@ int LoopClosing::AppearanceSearch(const KeyframeMeasurements& m, const PointClou
                                   const KeyframeColor& color, StageTimes* times) {
   ScopedStage whole(times, "appearance");
   int accepted = 0;
-  if (search_from_keyframe_ != std::numeric_limits<int64_t>::min()) {
+  if (lost()) {
     const frontend::AppearanceConfig& ac = appearance_->config();
     for (const frontend::AppearanceMatch& a :
          appearance_->Query(*color.rgb, search_from_keyframe_, color.T_camdepth_camrgb)) {
@@ -176,7 +175,7 @@ int LoopClosing::AppearanceSearch(const KeyframeMeasurements& m, const PointClou
     }
     ++appearance_queries_;
   }
-  if (accepted > 0) search_from_keyframe_ = std::numeric_limits<int64_t>::min();
+  if (accepted > 0) search_from_keyframe_ = kAllInReach;
   if (path_m_ >= appearance_indexed_path_m_ + appearance_->config().index_spacing_m) {
     appearance_->AddKeyframe(m.keyframe_id, *color.rgb, icp_cloud, color.T_camdepth_camrgb);
     appearance_indexed_path_m_ = path_m_;
@@ -357,28 +356,27 @@ json LoopClosing::Report(const std::vector<StampedPose>* gt,
     }
     list.push_back(std::move(j));
   }
-  json r = {
-      {"enabled", config_.detector.enabled},
-      {"attempts", attempts_.size()},
-      {"accepted", accepted_},
-      {"reasons", reasons_},
-      {"neutralised_by_switch", neutralised},
-      {"global_solves", graph_.num_solves()},
-      {"odometry_faults", odometry_faults_},
-      {"measurement_breaks", measurement_breaks_},
-      {"appearance",
-       {{"enabled", appearance_ != nullptr},
-        {"queries", appearance_queries_},
-        {"accepted", appearance_accepted_},
-        {"stored_mb", appearance_ ? appearance_->MemoryBytes() / 1e6 : 0.0}}},
-      {"search_from_keyframe", search_from_keyframe_ < 0 ? json() : json(search_from_keyframe_)},
-      {"last_solve_ms", last_solve_.solve_ms},
-      {"last_solve_landmark_outliers", last_solve_.landmark_outliers_removed},
-      {"stored_keyframes", detector_.size()},
-      {"stored_mb", detector_.MemoryBytes() / 1e6},
-      {"search_ms_median", StageTimes::Percentile(search_ms_, 0.5)},
-      {"search_ms_p95", StageTimes::Percentile(search_ms_, 0.95)},
-      {"closures", list}};
+  json r = {{"enabled", config_.detector.enabled},
+            {"attempts", attempts_.size()},
+            {"accepted", accepted_},
+            {"reasons", reasons_},
+            {"neutralised_by_switch", neutralised},
+            {"global_solves", graph_.num_solves()},
+            {"odometry_faults", odometry_faults_},
+            {"measurement_breaks", measurement_breaks_},
+            {"appearance",
+             {{"enabled", appearance_ != nullptr},
+              {"queries", appearance_queries_},
+              {"accepted", appearance_accepted_},
+              {"stored_mb", appearance_ ? appearance_->MemoryBytes() / 1e6 : 0.0}}},
+            {"search_from_keyframe", lost() ? json(search_from_keyframe_) : json()},
+            {"last_solve_ms", last_solve_.solve_ms},
+            {"last_solve_landmark_outliers", last_solve_.landmark_outliers_removed},
+            {"stored_keyframes", detector_.size()},
+            {"stored_mb", detector_.MemoryBytes() / 1e6},
+            {"search_ms_median", StageTimes::Percentile(search_ms_, 0.5)},
+            {"search_ms_p95", StageTimes::Percentile(search_ms_, 0.95)},
+            {"closures", list}};
   if (have_gt) {
     r["false_accepted"] = false_accepted;
     r["checked_against_groundtruth"] = checked;

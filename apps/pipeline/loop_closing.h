@@ -99,6 +99,9 @@ class LoopClosing {
   // True when the window was corrected.
   bool CollectBackgroundSolve(backend::Estimator* estimator, StageTimes* times, bool at_end);
   bool solving() const { return solve_.valid(); }
+  bool lost() const {
+    return search_from_keyframe_ != kAllInReach;
+  }  // older keyframes out of reach
   void InjectFalseLoop(const KeyframeMeasurements& m);
 
   LoopClosingConfig config_;
@@ -115,7 +118,6 @@ class LoopClosing {
   std::vector<Attempt> attempts_;
   std::map<std::string, int64_t> reasons_;
   int accepted_ = 0;
-  int pending_loops_ = 0;      // added since the last solve
   int unsolved_closures_ = 0;  // accepted since the last solve started
   int last_solve_index_ = std::numeric_limits<int>::min() / 2;  // keyframe index of that solve
   int odometry_faults_ = 0;  // relocalizations' odometry faults marked in the graph
@@ -123,7 +125,8 @@ class LoopClosing {
   // have been carried anywhere) puts every older keyframe out of reach of the geometric search,
   // whose prediction assumes a bounded drift, until a landmark fix or a relocalization
   // re-anchors the estimate.
-  int64_t search_from_keyframe_ = std::numeric_limits<int64_t>::min();
+  static constexpr int64_t kAllInReach = std::numeric_limits<int64_t>::min();
+  int64_t search_from_keyframe_ = kAllInReach;
   int64_t fixes_at_break_ = 0;
   int measurement_breaks_ = 0;
   std::vector<double> search_ms_;
