@@ -248,6 +248,7 @@ void VisitFields(V& v, KeyframeFrontendConfig& c) {
   v.Field("icp_min_sigma_rad", c.icp_min_sigma_rad);
   v.Field("icp_max_deviation_m", c.icp_max_deviation_m);
   v.Field("icp_max_deviation_deg", c.icp_max_deviation_deg);
+  v.Field("icp_guess_calibrated", c.icp_guess_calibrated);
   v.Section("tags", c.tags);
   v.Enum("tag_detection", c.tag_detection, kTagDetectionNames);
   v.Field("tag_blind_interval_s", c.tag_blind_interval_s);

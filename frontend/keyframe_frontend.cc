@@ -219,8 +219,14 @@ PreparedFrame KeyframeFrontend::PrepareFrame(const DepthFrame& frame, StageTimes
   return p;
 }
 
+std::vector<double> KeyframeFrontend::OdometryCalibration() const {
+  if (calibration_.increments() == 0) return {};
+  const Eigen::Vector3d& c = calibration_.offsets();
+  return {c[0], c[1], c[2]};
+}
+
 Eigen::Isometry3d KeyframeFrontend::MotionGuess(const OdometryIncrement& odo, double t) const {
-  if (odo.ok) return odo.T_a_b;
+  if (odo.ok) return config_.icp_guess_calibrated ? calibration_.Calibrated(odo) : odo.T_a_b;
   if (velocity_dt_ > 0) {
     const double k = (t - prev_frame_stamp_) / velocity_dt_;
     return T_kflast_prev_frame_ * ExpSE3(k * LogSE3(velocity_step_));
@@ -269,6 +275,9 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PreparedFrame& fra
     m.T_a_b = T_base;
     m.information = IcpInformationToBase(icp.information, T_base);
     out.icp = m;
+    const Matrix6d Ad_base_cam = AdjointSE3(T_base_cam_);
+    for (const Vector6d& d : icp.degenerate_directions)
+      out.icp_degenerate.push_back(Ad_base_cam * d);
   }
   return out;
 }
@@ -333,6 +342,11 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   }
   if (odo.ok) {
     m.odometry = CheckedOdometry(odo, m, result);
+    if (m.icp) {  // a flagged increment (slip) keeps no Jacobian and is no calibration evidence
+      OdometryIncrement checked = odo;
+      checked.calibration_jacobian = m.odometry->calibration_jacobian;
+      calibration_.Add(checked, m.icp->T_a_b, m.icp->information, tracking.icp_degenerate);
+    }
   }
   const std::shared_ptr<ColorImage> rgb_image = run_.has_rgb ? NearestColor(t) : nullptr;
   const ColorImage* rgb = rgb_image.get();

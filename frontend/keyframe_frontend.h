@@ -21,6 +21,7 @@
 #include "frontend/frontend_pose_tracker.h"
 #include "frontend/icp_registration.h"
 #include "frontend/landmark_observer.h"
+#include "frontend/odometry_calibration_tracker.h"
 #include "frontend/odometry_consistency.h"
 #include "frontend/pose_odometry.h"
 #include "frontend/tag_search_region.h"
@@ -97,6 +98,11 @@ struct KeyframeFrontendConfig {
   // Largest disagreement accepted between ICP and the odometry guess (beyond: ICP rejected).
   double icp_max_deviation_m = 0.25;
   double icp_max_deviation_deg = 10.0;
+  // ICP starts from the wheel motion with the calibration offsets the frontend estimates from
+  // ICP's observed directions (frontend/odometry_calibration_tracker.h), not the nominal one:
+  // along its blind directions ICP keeps the guess, and its information there would hold the
+  // estimators' wheel scale at nominal.
+  bool icp_guess_calibrated = true;
   // Wheel-slip / odometry-outlier detection against ICP (frontend/odometry_consistency.h): the
   // odometry of a keyframe that disagrees with ICP where ICP observes well loses its information
   // there ("odometry_inconsistent_with_icp"); an encoder dropout voids it ("odometry_encoder_gap"),
@@ -183,6 +189,8 @@ class KeyframeFrontend {
   // Coloured map clouds for keyframes (off: FrameResult::map_cloud_cam stays empty).
   void set_map_clouds(bool on) { map_clouds_ = on; }
   const FrontendCounters& counters() const { return counters_; }
+  // The wheel offsets ICP's guess applies (in prior sigmas); empty before any evidence.
+  std::vector<double> OdometryCalibration() const;
   const StageTimes& times() const { return times_; }
   const LandmarkObserverStats* landmark_stats() const;  // null without landmarks
   int icp_decimation() const { return config_.icp_cloud.decimation; }
@@ -209,6 +217,7 @@ class KeyframeFrontend {
   struct Tracking {
     Eigen::Isometry3d T_kf_frame = Eigen::Isometry3d::Identity();
     std::optional<RelativePoseMeasurement> icp;
+    std::vector<Vector6d> icp_degenerate;  // ICP's unobserved directions, in the base frame
   };
 
   Tracking TrackFrame(const PreparedFrame& frame, const OdometryIncrement& odo, double t,
@@ -245,6 +254,7 @@ class KeyframeFrontend {
   std::unique_ptr<IcpRegistration> icp_;
   std::unique_ptr<LandmarkObserver> observer_;
   std::unique_ptr<FrontendPoseTracker> tracker_;  // for the tag-visibility test only
+  OdometryCalibrationTracker calibration_;        // the wheel offsets ICP's guess applies
   CameraIntrinsics icp_grid_intrinsics_;
   bool map_clouds_ = false;
 

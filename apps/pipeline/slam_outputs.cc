@@ -37,6 +37,7 @@ namespace {
 // The estimated wheel calibration offsets (window and global graph), in physical units: the
 // estimate is in prior sigmas (sensors/measurements.h). null when nothing estimated them.
 json OdometryCalibrationReport(const std::vector<double>& window, const std::vector<double>& graph,
+                               const std::vector<double>& frontend,
                                const frontend::WheelOdometryConfig& w) {
   auto physical = [&](const std::vector<double>& c) -> json {
     if (c.size() != 3) return nullptr;
@@ -45,8 +46,10 @@ json OdometryCalibrationReport(const std::vector<double>& window, const std::vec
             {"right_left_radius_ratio", 1.0 + c[2] * w.differential_scale_sigma},
             {"in_prior_sigmas", c}};
   };
-  if (window.empty() && graph.empty()) return nullptr;
-  return {{"window", physical(window)}, {"global_graph", physical(graph)}};
+  if (window.empty() && graph.empty() && frontend.empty()) return nullptr;
+  return {{"window", physical(window)},
+          {"global_graph", physical(graph)},
+          {"frontend_icp_guess", physical(frontend)}};
 }
 
 }  // namespace
@@ -148,7 +151,7 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
       es.odometry_calibration,
       pipeline.loop_closing() ? pipeline.loop_closing()->OdometryCalibration()
                               : std::vector<double>{},
-      config.wheel_odometry);
+      pipeline.FrontendOdometryCalibration(), config.wheel_odometry);
   report["batch"] = in.batch;
   report["measurements_digest"] = MeasurementsDigest(pipeline.measurements());
   report["loop_closure"] = pipeline.loop_closing() ? pipeline.loop_closing()->Report(

@@ -64,6 +64,9 @@ class SlamPipeline {
   // Stage timings of the frontend and of the pipeline's own stages (estimator, map insertion).
   StageTimes times() const;
   const frontend::FrontendCounters& counters() const { return frontend_->counters(); }
+  std::vector<double> FrontendOdometryCalibration() const {
+    return frontend_->OdometryCalibration();
+  }
   int64_t map_insertions() const { return map_insertions_; }
   // The keyframe map clouds kept for the map built at the end: the most at once, and their bytes.
   size_t peak_stored_clouds() const { return peak_batch_clouds_; }
