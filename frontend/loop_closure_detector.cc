@@ -157,9 +157,9 @@ std::vector<LoopCandidate> LoopClosureDetector::FindCandidates(
     LoopCandidate c;
     c.keyframe_id = r.id;
     c.travelled_m = path_m - r.path_m;
-    c.bound_m = config_.drift_floor_m + config_.drift_m_per_m * way[k];
+    c.bound_m = std::min(config_.max_search_radius_m,
+                         config_.drift_floor_m + config_.drift_m_per_m * way[k]);
     c.bound_rad = config_.drift_floor_rad + config_.drift_rad_per_m * way[k];
-    if (c.bound_m > config_.max_search_radius_m) continue;  // lost for a geometric search
     c.T_cand_cur_base_pred = it->second.inverse() * T_world_base_cur;
     const Eigen::Isometry3d T_cur_cand_cam =
         T_cam_base_ * c.T_cand_cur_base_pred.inverse() * T_base_cam_;

@@ -34,7 +34,9 @@ struct LoopClosureConfig {
   double drift_m_per_m = 0.03;
   double drift_floor_rad = 0.02;
   double drift_rad_per_m = 0.004;
-  // A drift bound beyond this means the pose is lost for a geometric search (no candidates).
+  // The geometric search looks at most this far: a larger drift bound (a long loop, the bound
+  // being conservative) is searched at this radius and the verification decides. A break in the
+  // measurements (the robot carried) is what puts the older keyframes out of reach.
   double max_search_radius_m = 2.5;
   // Search gate: fraction of the candidate's sample points that fall into the current view at
   // the predicted pose (in the image, within range, and within the drift bound of the current

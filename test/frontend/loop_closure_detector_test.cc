@@ -59,6 +59,11 @@ TEST(LoopClosureDetector, RevisitFromDriftedPredictionIsVerified) {
   const Eigen::Isometry3d err = (T_old.inverse() * T_new).inverse() * v.T_cand_cur_base;
   EXPECT_LT(TranslationNorm(err), 0.03);
   EXPECT_LT(RotationAngle(err), 1.0 * M_PI / 180.0);
+  // After a long way (a 200 m loop: drift bound 6.1 m) the search still looks, at its radius.
+  const std::vector<LoopCandidate> far = d.FindCandidates(40, 200.0, T_new_est, cur, poses);
+  ASSERT_EQ(far.size(), 1u);
+  EXPECT_DOUBLE_EQ(far[0].bound_m, LoopClosureConfig{}.max_search_radius_m);
+  EXPECT_TRUE(d.Verify(far[0], cur).accepted);
   // Too recent (inside the window) or too little travelled: not a candidate.
   EXPECT_TRUE(d.FindCandidates(5, 12.0, T_new_est, cur, poses).empty());
   EXPECT_TRUE(d.FindCandidates(40, 1.0, T_new_est, cur, poses).empty());
