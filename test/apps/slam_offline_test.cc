@@ -331,6 +331,44 @@ TEST(SlamOffline, AppearanceReanchorsAfterAKidnapWithoutTags) {
   EXPECT_GT(report[false]["ate_rmse_m"].get<double>(), 0.1);
 }
 
+// Tags off along a corridor, ICP keeps its guess in the along-wall direction. From the nominal
+// wheels that echo held the graph's wheel scale near 1; from the wheels with the offsets the
+// frontend learns from ICP's observed directions (the first corner of the corridor, 40 s), the
+// scale comes out near the simulator's truth and the trajectory follows.
+TEST(SlamOffline, CalibratedIcpGuessRecoversTheWheelScaleWithoutTags) {
+  const std::string& run = testing::SimulatedCorridor(3, 40.0);
+  const sim::Scenario sc = sim::LoadScenario(sim::ResolveScenarioPath("corridor_loop"));
+  const WheelParameters& truth = sc.wheels.truth;
+  const WheelParameters& nominal = sc.wheels_nominal;
+  const double true_scale = (truth.left_wheel_radius_m + truth.right_wheel_radius_m) /
+                            (nominal.left_wheel_radius_m + nominal.right_wheel_radius_m);
+  ASSERT_GT(true_scale, 1.01);  // the scenario's wheels are 1.6 % larger than nominal
+  std::map<bool, nlohmann::json> report;
+  for (bool calibrated : {true, false}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = run;
+    o.out_dir = TempDir(calibrated ? "guess-calibrated" : "guess-nominal");
+    o.progress = false;
+    o.write_pngs = false;
+    o.build_map = false;
+    o.overrides = {"use_landmarks=false",
+                   std::string("icp_guess_calibrated=") + (calibrated ? "true" : "false")};
+    report[calibrated] = pipeline::RunOffline(o).report;
+  }
+  auto scale = [&](bool calibrated, const char* estimate) {
+    return report[calibrated]["odometry_calibration"][estimate]["wheel_radius_scale"].get<double>();
+  };
+  // The frontend's estimate does not depend on its own guess much, and is near the truth.
+  EXPECT_NEAR(scale(true, "frontend_icp_guess"), true_scale, 0.01);
+  EXPECT_NEAR(scale(false, "frontend_icp_guess"), true_scale, 0.01);
+  // The window's: held near nominal by the echo, near the truth without it.
+  EXPECT_NEAR(scale(true, "window"), true_scale, 0.005);
+  EXPECT_LT(scale(false, "window"), true_scale - 0.008);
+  EXPECT_LT(report[true]["ate_rmse_m"].get<double>(),
+            0.8 * report[false]["ate_rmse_m"].get<double>());
+  EXPECT_EQ(report[true]["loop_closure"]["false_accepted"].get<int>(), 0);
+}
+
 // A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
 // on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
 TEST(SlamOffline, CorruptFrameGivesTheSameErrorWithTwoThreads) {
