@@ -5,7 +5,8 @@
 // runs twice: with the depth refinement (as the pipeline does) and image-only (refinement off),
 // so the table shows what the depth plane buys.
 //   build/bin/tofslam_simulate --scenario room --seed 1 --out /tmp/room1
-//   build/bin/tag_accuracy_bench /tmp/room1 [FRAME_STEP]
+//   build/bin/tag_accuracy_bench /tmp/room1 [FRAME_STEP [DECIMATE]]
+// The detector is the pipeline's (DefaultTagConfig); DECIMATE overrides its quad_decimate.
 // Colour images are paired with the ToF frame of the same stamp (the simulator's 10 Hz colour
 // stamps coincide with every second 20 Hz ToF stamp); other ToF frames get amplitude only.
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "frontend/keyframe_frontend.h"  // DefaultTagConfig
 #include "frontend/landmark_observer.h"
 #include "sensors/geometry.h"
 #include "sensors/io/run_reader.h"
@@ -59,10 +61,11 @@ std::string DistanceBin(double d) {
   return ">4m";
 }
 
-void Measure(const RunReader& run, const sim::SimTruth& truth, bool refine, int step) {
+void Measure(const RunReader& run, const sim::SimTruth& truth, bool refine, int step,
+             const frontend::TagDetectorConfig& tags) {
   frontend::LandmarkObserverConfig oc;
   if (!refine) oc.refine.min_points = 1 << 30;  // never enough points: image pose only
-  frontend::LandmarkObserver obs(run.config(), *run.landmarks(), frontend::TagDetectorConfig{}, oc);
+  frontend::LandmarkObserver obs(run.config(), *run.landmarks(), tags, oc);
   std::map<int, Eigen::Isometry3d> T_world_tag;
   for (const auto& t : truth.tags) T_world_tag[t.id] = t.T_world_tag;
   std::map<std::string, Errors> by_key;  // "source distance"
@@ -120,26 +123,29 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(
         stderr,
-        "usage: tag_accuracy_bench RUN [FRAME_STEP]  (RUN: a simulated run with truth.yaml)\n");
+        "usage: tag_accuracy_bench RUN [FRAME_STEP [DECIMATE]]  (RUN: a simulated run with "
+        "truth.yaml)\n");
     return 2;
   }
   try {
     const RunReader run = RunReader::Open(argv[1]);
     const sim::SimTruth truth = sim::LoadSimTruth(std::string(argv[1]) + "/truth.yaml");
     const int step = argc > 2 ? std::max(1, std::atoi(argv[2])) : 1;
+    frontend::TagDetectorConfig tags = frontend::DefaultTagConfig();
+    if (argc > 3) tags.decimate = std::atof(argv[3]);
     if (!run.landmarks() || run.groundtruth().empty()) {
       std::fprintf(stderr,
                    "tag_accuracy_bench: the run needs landmarks.yaml and groundtruth.txt\n");
       return 1;
     }
-    std::printf("run %s: %zu depth frames, %zu colour images, step %d\n", argv[1],
-                run.depth().size(), run.rgb().size(), step);
+    std::printf("run %s: %zu depth frames, %zu colour images, step %d, quad_decimate %.2f\n",
+                argv[1], run.depth().size(), run.rgb().size(), step, tags.decimate);
     std::printf(
         "T_cam_rgb run.yaml vs truth: %.4f deg, %.2f mm\n",
         RotationAngle(truth.T_cam_rgb.inverse() * run.config().T_cam_rgb) * 180.0 / M_PI,
         1e3 * (truth.T_cam_rgb.translation() - run.config().T_cam_rgb.translation()).norm());
-    Measure(run, truth, true, step);
-    Measure(run, truth, false, step);
+    Measure(run, truth, true, step, tags);
+    Measure(run, truth, false, step, tags);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tag_accuracy_bench: %s\n", e.what());
     return 1;
