@@ -73,12 +73,26 @@ std::shared_ptr<const RayTable> GetRayTable(const CameraIntrinsics& K, int decim
   return cached;
 }
 
+// No plane where the window is not one: its scatter along the fitted normal, over its total
+// scatter (the surface variation of Pauly et al. 2002, lambda_0 / trace for the eigenvector
+// normal), above the bound marks a crease, a corner or clutter.
+void DropCurvedWindows(const PlaneFitBatch& b, float max_surface_variation,
+                       PlaneFitResult* planes) {
+  for (size_t i = 0; i < b.size(); ++i) {
+    const float x = planes->nx[i], y = planes->ny[i], z = planes->nz[i];
+    const float along_normal = x * x * b.c00[i] + y * y * b.c11[i] + z * z * b.c22[i] +
+                               2.0f * (x * y * b.c01[i] + x * z * b.c02[i] + y * z * b.c12[i]);
+    const float total = b.c00[i] + b.c11[i] + b.c22[i];
+    if (!(along_normal <= max_surface_variation * total)) planes->valid[i] = 0;
+  }
+}
+
 // Plane-fit normals on the grid: each kept pixel's window moments (from the summed-area tables;
 // neighbour by neighbour where the window holds a depth jump beyond the pixel's threshold), then
 // all planes in one batch.
 void FitGridPlanes(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint8_t>& keep,
                    const std::vector<float>& z, const std::vector<float>& jump, int W, int H, int r,
-                   bool line_of_sight, PlaneFitResult* planes) {
+                   bool line_of_sight, float max_surface_variation, PlaneFitResult* planes) {
   PlaneFitBatch batch;
   BoxMoments(grid, keep, W, H, r, &batch);
   std::vector<float> zmin, zmax;
@@ -94,6 +108,7 @@ void FitGridPlanes(const std::vector<Eigen::Vector3f>& grid, const std::vector<u
     }
   }
   FitPlanes(batch, line_of_sight, planes);
+  if (max_surface_variation > 0.0f) DropCurvedWindows(batch, max_surface_variation, planes);
 }
 
 // The output grid between the steps (one entry per output pixel).
@@ -310,6 +325,8 @@ std::string DepthToCloudConfig::Validate() const {
     e << "max_range_m must exceed min_range_m; ";
   if (normal_step_px < 1 || normal_step_px > 5) e << "normal_step_px must be in [1, 5]; ";
   if (normal_window_px < 0 || normal_window_px > 5) e << "normal_window_px must be in [0, 5]; ";
+  if (!(max_surface_variation >= 0 && max_surface_variation <= 1.0 / 3.0))
+    e << "max_surface_variation must be in [0, 1/3]; ";
   if (!(noise_sigma_at_ref_m >= 0) || !std::isfinite(noise_sigma_at_ref_m))
     e << "noise_sigma_at_ref_m must be >= 0; ";
   if (!(noise_ref_amplitude > 0) || !std::isfinite(noise_ref_amplitude))
@@ -362,7 +379,8 @@ PointCloud DepthToCloud(const DepthFrame& frame, const TofParameters& tof,
   PlaneFitResult planes;  // 4.
   if (plane_fit) {
     FitGridPlanes(g.points, g.keep, g.z, g.jump, g.width, g.height, config.normal_window_px,
-                  config.line_of_sight_normals, &planes);
+                  config.line_of_sight_normals, static_cast<float>(config.max_surface_variation),
+                  &planes);
   }
   PointCloud cloud = AssembleCloud(g, config, plane_fit ? &planes : nullptr);
   if (cloud.points.empty() && error) *error = "no valid depth pixel";

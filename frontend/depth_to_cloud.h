@@ -39,6 +39,13 @@ struct DepthToCloudConfig {
   // docs/experiments.md, "Points on their local planes". Assumes independent range noise per
   // pixel: icp_odometry turns it off for the 7-Scenes Kinect frames (IcpOdometryConfig).
   bool project_to_local_plane = true;
+  // With the plane-fit normals: no normal (so no ICP point) where the window is not a plane, i.e.
+  // its scatter along the fitted normal exceeds this fraction of its total scatter (the surface
+  // variation, at most 1/3; 0: off). At a crease the window blends two faces: the normal leans
+  // between them and normal-space sampling favours exactly those rare normals. Off by default:
+  // 0.05 helps the simulator's tags-on runs but drops thin or noisy surfaces and the corners
+  // that a bare corridor's registration needs (docs/experiments.md, "Creases out of ICP").
+  double max_surface_variation = 0.0;
   // Range noise per point (PointCloud::range_sigma_m, which ICP weighs its pairs by) from the
   // amplitude image, when the frame has one: fewer returned photons, more phase noise,
   //   sigma = noise_sigma_at_ref_m * (noise_ref_amplitude / A)^noise_amplitude_exponent,

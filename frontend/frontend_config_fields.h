@@ -51,6 +51,7 @@ void VisitFields(V& v, DepthToCloudConfig& c) {
   v.Field("normal_step_px", c.normal_step_px);
   v.Field("line_of_sight_normals", c.line_of_sight_normals);
   v.Field("project_to_local_plane", c.project_to_local_plane);
+  v.Field("max_surface_variation", c.max_surface_variation);
   v.Field("noise_sigma_at_ref_m", c.noise_sigma_at_ref_m);
   v.Field("noise_ref_amplitude", c.noise_ref_amplitude);
   v.Field("noise_amplitude_exponent", c.noise_amplitude_exponent);

@@ -186,6 +186,40 @@ TEST(DepthToCloud, LineOfSightNormalsAreUnbiasedUnderRangeNoise) {
   EXPECT_LT(bias_los, 0.35 * bias_lsq);
 }
 
+// The crease test (max_surface_variation): looking into a room corner, the pixels whose fit
+// window straddles both walls lose their points; the walls away from the crease keep all of theirs.
+TEST(DepthToCloud, CreasePixelsAreDroppedByTheSurfaceVariationTest) {
+  const TofParameters tof = Tof64x48();
+  const DepthFrame front = RenderPlane(tof, Eigen::Vector3d(0, 0, 1), 2.0);  // z = 2 m
+  DepthFrame f = RenderPlane(tof, Eigen::Vector3d(1, 0, 0), 0.5);            // x = 0.5 m
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 3.0);  // mm
+  for (size_t i = 0; i < f.depth.data.size(); ++i) {
+    uint16_t& d = f.depth.data[i];
+    if (d == 0 || front.depth.data[i] < d) d = front.depth.data[i];  // the nearer wall is seen
+    d = static_cast<uint16_t>(std::lround(d + noise(rng)));
+  }
+  const double crease_u = tof.intrinsics.cx_px + tof.intrinsics.fx_px * 0.5 / 2.0;  // 51.5
+  DepthToCloudConfig off, on;
+  on.max_surface_variation = 0.05;
+  auto columns = [&](const DepthToCloudConfig& c, double min_du, double max_du) {
+    int n = 0;
+    for (int i : DepthToCloud(f, tof, c).pixel_index) {
+      const double du = std::abs(i % tof.intrinsics.width_px - crease_u);
+      n += du >= min_du && du <= max_du;
+    }
+    return n;
+  };
+  const int H = tof.intrinsics.height_px;
+  const int beside_crease = columns(off, 0.0, 1.0);  // the two columns beside it
+  EXPECT_GT(beside_crease, H);
+  EXPECT_LT(columns(on, 0.0, 1.0), beside_crease / 10);
+  EXPECT_EQ(columns(on, 4.0, 100.0), columns(off, 4.0, 100.0));
+  EXPECT_GT(columns(on, 4.0, 100.0), 40 * H);
+  on.max_surface_variation = 0.5;
+  EXPECT_FALSE(on.Validate().empty());
+}
+
 // Points moved onto their local planes: on a noisy slanted plane the scatter across the surface
 // drops by the window's averaging and each point stays on its own pixel ray; at a noise-free
 // 90-degree corner (the worst case: the fit window straddles both faces) the move stays small.
