@@ -1,6 +1,7 @@
 #include "apps/pipeline/slam_pipeline.h"
 
 #include <algorithm>
+#include <opencv2/core/utility.hpp>
 #include <stdexcept>
 
 namespace tofslam::pipeline {
@@ -10,6 +11,10 @@ SlamPipeline::SlamPipeline(const RunConfig& run, const std::optional<LandmarkMap
     : run_(run), config_(config) {
   const std::string err = config_.Validate();
   if (!err.empty()) throw std::invalid_argument("pipeline config: " + err);
+  // The pipeline spreads its stages over its own threads (--threads). OpenCV's TBB pool would add
+  // a worker that spins (sched_yield, 29 000 calls in the main job) after each parallel colour
+  // conversion, on the core the other stage needs: OpenCV runs serially inside the pipeline.
+  cv::setNumThreads(0);
   T_base_cam_ = run_.T_base_cam;
   const LandmarkMap lm = landmarks.value_or(LandmarkMap{});
   estimator_options_ = config_.estimator;
