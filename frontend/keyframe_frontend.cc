@@ -69,7 +69,8 @@ std::string KeyframePolicy::Validate() const {
 std::string KeyframeFrontendConfig::Validate() const {
   std::string e = keyframes.Validate();
   if (!e.empty()) return e;
-  if (icp_max_width_px < 16 || map_max_width_px < 16) return "*_max_width_px must be >= 16";
+  if (icp_max_width_px < 16 || icp_target_max_width_px < 16 || map_max_width_px < 16)
+    return "*_max_width_px must be >= 16";
   if (!(icp_information_scale > 0)) return "icp_information_scale must be positive";
   if (!(icp_min_inlier_fraction >= 0 && icp_min_inlier_fraction <= 1)) {
     return "icp_min_inlier_fraction must be in [0, 1]";
@@ -123,6 +124,9 @@ KeyframeFrontend::KeyframeFrontend(const RunConfig& run, const LandmarkMap& land
                                                    config_.landmark_observer);
   }
   icp_grid_intrinsics_ = DecimatedIntrinsics(run_.tof.intrinsics, config_.icp_cloud.decimation);
+  icp_target_decimation_ =
+      DecimationFor(run_.tof.intrinsics.width_px, config_.icp_target_max_width_px);
+  icp_target_intrinsics_ = DecimatedIntrinsics(run_.tof.intrinsics, icp_target_decimation_);
   tracker_ = std::make_unique<FrontendPoseTracker>(T_world_base_initial, T_base_cam_);
 }
 
@@ -373,13 +377,24 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   {
     ScopedStage s(&times_, "icp_target");
     last_keyframe_ = LastKeyframe{m.keyframe_id, t, nullptr};
-    last_keyframe_->target =
-        std::make_shared<IcpTarget>(icp_->PrepareTarget(cloud, icp_grid_intrinsics_));
+    last_keyframe_->target = std::make_shared<IcpTarget>(IcpTargetOf(frame, cloud));
   }
   result->icp_cloud_cam = std::move(cloud);
   result->keyframe_id = m.keyframe_id;
   result->T_kf_frame = Eigen::Isometry3d::Identity();
   result->keyframe = std::move(m);
+}
+
+// The keyframe's ICP target: its frame's ICP cloud, or a finer one of the same depth image when
+// icp_target_max_width_px allows more than icp_max_width_px.
+IcpTarget KeyframeFrontend::IcpTargetOf(const DepthFrame& frame,
+                                        const PointCloud& icp_cloud) const {
+  if (icp_target_decimation_ == config_.icp_cloud.decimation) {
+    return icp_->PrepareTarget(icp_cloud, icp_grid_intrinsics_);
+  }
+  DepthToCloudConfig target_cloud = config_.icp_cloud;
+  target_cloud.decimation = icp_target_decimation_;
+  return icp_->PrepareTarget(DepthToCloud(frame, run_.tof, target_cloud), icp_target_intrinsics_);
 }
 
 Matrix6d KeyframeFrontend::IcpInformationToBase(const Matrix6d& info_cam,

@@ -80,6 +80,11 @@ struct KeyframeFrontendConfig {
   PoseOdometryConfig pose_odometry;
   // ICP input: decimate large depth images to at most this width (64x48 PMD frames stay as is).
   int icp_max_width_px = 160;
+  // The keyframe's ICP target at up to this width (its own cloud, once per keyframe): each
+  // decimated frame is then associated with the keyframe's finer grid. 7-Scenes 0-699, window:
+  // 0.0473 m with the target at 160 px, 0.0393 m at 640 (docs/experiments.md, "ICP target at
+  // full resolution"). 64x48 frames stay as they are.
+  int icp_target_max_width_px = 640;
   DepthToCloudConfig icp_cloud;
   IcpConfig icp;
   // ICP results whose inlier fraction is below this are dropped (counted as rejections).
@@ -197,6 +202,7 @@ class KeyframeFrontend {
   // ICP information (camera tangent) of a relative pose T_a_b of the base -> the base-frame
   // information of the keyframe ICP factor (scaling and inflation as for TrackFrame's ICP).
   Matrix6d IcpInformationToBase(const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b) const;
+  IcpTarget IcpTargetOf(const DepthFrame& frame, const PointCloud& icp_cloud) const;
   // The ICP cloud configuration actually used (decimation resolved).
   const DepthToCloudConfig& icp_cloud_config() const { return config_.icp_cloud; }
   // How the keyframes' map clouds are made (no normals, at most map_max_width_px wide).
@@ -256,6 +262,8 @@ class KeyframeFrontend {
   std::unique_ptr<FrontendPoseTracker> tracker_;  // for the tag-visibility test only
   OdometryCalibrationTracker calibration_;        // the wheel offsets ICP's guess applies
   CameraIntrinsics icp_grid_intrinsics_;
+  int icp_target_decimation_ = 1;  // from icp_target_max_width_px
+  CameraIntrinsics icp_target_intrinsics_;
   bool map_clouds_ = false;
 
   std::deque<PendingColor> colors_;

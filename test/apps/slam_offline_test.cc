@@ -19,6 +19,7 @@
 #include "apps/pipeline/offline_runner.h"
 #include "map/occupancy_grid_io.h"
 #include "sensors/input_error.h"
+#include "sensors/io/import_7scenes.h"
 #include "sensors/io/tum_io.h"
 #include "sensors/sim/simulator.h"
 #include "test/apps/simulated_corridor.h"
@@ -371,6 +372,53 @@ TEST(SlamOffline, CalibratedIcpGuessRecoversTheWheelScaleWithoutTags) {
 
 // A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
 // on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
+// Keeps the first n frames of a run's image list (depth.txt, rgb.txt), comments kept.
+void KeepFirstFrames(const std::string& list, size_t n) {
+  std::ifstream in(list);
+  std::string text, line;
+  size_t frames = 0;
+  while (std::getline(in, line)) {
+    const bool frame = !line.empty() && line[0] != '#';
+    if (frame && frames++ >= n) continue;
+    text += line + "\n";
+  }
+  in.close();
+  std::ofstream(list) << text;
+}
+
+// The keyframe's ICP target at the Kinect's full 640x480 (icp_target_max_width_px, default)
+// against one at the 160 px of the frames' ICP clouds: ICP odometry over the first 350 frames of
+// 7-Scenes (measured: 0.038 against 0.049 m; 700 frames 0.040 against 0.058 m). Release only:
+// under the sanitizers the two runs would take minutes.
+TEST(SlamOffline, FullResolutionIcpTargetImprovesSevenScenesOdometry) {
+#ifdef TOFSLAM_SANITIZED
+  GTEST_SKIP() << "two 350-frame 640x480 runs are too slow under the sanitizers";
+#endif
+  const std::string src = std::string(TOFSLAM_SHARED_DATA) + "/7scenes_redkitchen_seq01";
+  if (!fs::exists(src + "/frame-000000.depth.png")) GTEST_SKIP() << "no 7-Scenes frames in " << src;
+  const std::string run = TempDir("7scenes") + "/run";
+  Import7Scenes(src, run);
+  KeepFirstFrames(run + "/depth.txt", 350);
+  KeepFirstFrames(run + "/rgb.txt", 350);
+  auto ate = [&](const std::string& target_width) {
+    pipeline::OfflineOptions o;
+    o.run_dir = run;
+    o.out_dir = TempDir("7scenes-out");
+    o.mode = "icp";
+    o.progress = false;
+    o.build_map = false;
+    o.threads = 2;
+    o.overrides = {"icp_target_max_width_px=" + target_width};
+    const pipeline::OfflineResult r = pipeline::RunOffline(o);
+    EXPECT_EQ(r.trajectory.size(), 350u);
+    return r.report["ate_rmse_m"].get<double>();
+  };
+  const double full = ate("640"), coarse = ate("160");
+  std::printf("7-Scenes 350 frames, icp: target 640 px ATE %.4f m, 160 px %.4f m\n", full, coarse);
+  EXPECT_LT(full, 0.85 * coarse);
+  EXPECT_LT(full, 0.045);
+}
+
 TEST(SlamOffline, CorruptFrameGivesTheSameErrorWithTwoThreads) {
   const std::string run = testing::WriteTinyRun("corrupt-threads");
   std::set<std::string> names;
