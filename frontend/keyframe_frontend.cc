@@ -69,8 +69,9 @@ std::string KeyframePolicy::Validate() const {
 std::string KeyframeFrontendConfig::Validate() const {
   std::string e = keyframes.Validate();
   if (!e.empty()) return e;
-  if (icp_max_width_px < 16 || icp_target_max_width_px < 16 || map_max_width_px < 16)
-    return "*_max_width_px must be >= 16";
+  if (icp_max_width_px < 16) return "icp_max_width_px must be >= 16";
+  if (icp_target_max_width_px < 16) return "icp_target_max_width_px must be >= 16";
+  if (map_max_width_px < 16) return "map_max_width_px must be >= 16";
   if (!(icp_information_scale > 0)) return "icp_information_scale must be positive";
   if (!(icp_min_inlier_fraction >= 0 && icp_min_inlier_fraction <= 1)) {
     return "icp_min_inlier_fraction must be in [0, 1]";
