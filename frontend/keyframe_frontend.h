@@ -81,9 +81,8 @@ struct KeyframeFrontendConfig {
   // ICP input: decimate large depth images to at most this width (64x48 PMD frames stay as is).
   int icp_max_width_px = 160;
   // The keyframe's ICP target at up to this width (its own cloud, once per keyframe): each
-  // decimated frame is then associated with the keyframe's finer grid. 7-Scenes 0-699, window:
-  // 0.0473 m with the target at 160 px, 0.0393 m at 640 (docs/experiments.md, "ICP target at
-  // full resolution"). 64x48 frames stay as they are.
+  // decimated frame is then associated with the keyframe's finer grid (figures in
+  // docs/experiments.md, "ICP target at full resolution"). 64x48 frames stay as they are.
   int icp_target_max_width_px = 640;
   DepthToCloudConfig icp_cloud;
   IcpConfig icp;

@@ -370,8 +370,6 @@ TEST(SlamOffline, CalibratedIcpGuessRecoversTheWheelScaleWithoutTags) {
   EXPECT_EQ(report[true]["loop_closure"]["false_accepted"].get<int>(), 0);
 }
 
-// A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
-// on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
 // Keeps the first n frames of a run's image list (depth.txt, rgb.txt), comments kept.
 void KeepFirstFrames(const std::string& list, size_t n) {
   std::ifstream in(list);
@@ -419,6 +417,8 @@ TEST(SlamOffline, FullResolutionIcpTargetImprovesSevenScenesOdometry) {
   EXPECT_LT(full, 0.045);
 }
 
+// A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
+// on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
 TEST(SlamOffline, CorruptFrameGivesTheSameErrorWithTwoThreads) {
   const std::string run = testing::WriteTinyRun("corrupt-threads");
   std::set<std::string> names;
