@@ -242,6 +242,7 @@ void VisitFields(V& v, KeyframeFrontendConfig& c) {
   v.Section("odometry_consistency", c.odometry_consistency);
   v.Field("icp_max_width_px", c.icp_max_width_px);
   v.Field("icp_target_max_width_px", c.icp_target_max_width_px);
+  v.Field("icp_refine_keyframes", c.icp_refine_keyframes);
   v.Section("icp_cloud", c.icp_cloud);
   v.Section("icp", c.icp);
   v.Field("icp_min_inlier_fraction", c.icp_min_inlier_fraction);

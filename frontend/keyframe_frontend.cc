@@ -336,12 +336,16 @@ void KeyframeFrontend::UpdateMotionModel(const Eigen::Isometry3d& T_kf_frame, do
 // A new keyframe: odometry and ICP measurements, tags, the coloured map cloud, the tracker's
 // update, and the keyframe's cloud prepared as the next ICP target.
 void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
-                                    const OdometryIncrement& odo, const Tracking& tracking,
+                                    const OdometryIncrement& odo, Tracking tracking,
                                     FrameResult* result) {
   const double t = frame.stamp;
   KeyframeMeasurements m;
   m.keyframe_id = next_keyframe_id_++;
   m.stamp = t;
+  std::optional<PointCloud> fine_cloud = FineIcpCloud(frame);
+  if (fine_cloud && tracking.icp && config_.icp_refine_keyframes) {
+    RefineKeyframeIcp(*fine_cloud, &tracking);
+  }
   if (tracking.icp) {
     m.icp = *tracking.icp;
   }
@@ -378,7 +382,9 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   {
     ScopedStage s(&times_, "icp_target");
     last_keyframe_ = LastKeyframe{m.keyframe_id, t, nullptr};
-    last_keyframe_->target = std::make_shared<IcpTarget>(IcpTargetOf(frame, cloud));
+    last_keyframe_->target = std::make_shared<IcpTarget>(
+        fine_cloud ? icp_->PrepareTarget(*fine_cloud, icp_target_intrinsics_)
+                   : icp_->PrepareTarget(cloud, icp_grid_intrinsics_));
   }
   result->icp_cloud_cam = std::move(cloud);
   result->keyframe_id = m.keyframe_id;
@@ -386,16 +392,41 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   result->keyframe = std::move(m);
 }
 
-// The keyframe's ICP target: its frame's ICP cloud, or a finer one of the same depth image when
-// icp_target_max_width_px allows more than icp_max_width_px.
-IcpTarget KeyframeFrontend::IcpTargetOf(const DepthFrame& frame,
-                                        const PointCloud& icp_cloud) const {
-  if (icp_target_decimation_ == config_.icp_cloud.decimation) {
-    return icp_->PrepareTarget(icp_cloud, icp_grid_intrinsics_);
-  }
+std::optional<PointCloud> KeyframeFrontend::FineIcpCloud(const DepthFrame& frame) {
+  if (icp_target_decimation_ == config_.icp_cloud.decimation) return std::nullopt;
+  ScopedStage s(&times_, "icp_target_cloud");
   DepthToCloudConfig target_cloud = config_.icp_cloud;
   target_cloud.decimation = icp_target_decimation_;
-  return icp_->PrepareTarget(DepthToCloud(frame, run_.tof, target_cloud), icp_target_intrinsics_);
+  return DepthToCloud(frame, run_.tof, target_cloud);
+}
+
+// The tracked keyframe's ICP again, from its fine cloud against the previous keyframe's fine
+// target, starting at the tracked pose; kept when it converged with enough inliers and stayed
+// within the tracking gates of that pose (else the tracked measurement stands).
+void KeyframeFrontend::RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking* tracking) {
+  if (!last_keyframe_ || !last_keyframe_->target || fine_cloud.empty()) return;
+  ScopedStage s(&times_, "icp_refine");
+  const IcpResult icp =
+      icp_->Align(fine_cloud, icp_->SelectSource(fine_cloud), *last_keyframe_->target,
+                  T_cam_base_ * tracking->T_kf_frame * T_base_cam_);
+  const Eigen::Isometry3d T_base = T_base_cam_ * icp.T_target_source * T_cam_base_;
+  const Eigen::Isometry3d dev = tracking->T_kf_frame.inverse() * T_base;
+  const double inlier_fraction =
+      icp.num_selected > 0 ? static_cast<double>(icp.num_inliers) / icp.num_selected : 0.0;
+  if (!icp.converged || inlier_fraction < config_.icp_min_inlier_fraction ||
+      TranslationNorm(dev) > config_.icp_max_deviation_m ||
+      RotationAngle(dev) > config_.icp_max_deviation_deg * kDegToRad) {
+    ++counters_.icp_refine_rejected;
+    return;
+  }
+  ++counters_.icp_refined;
+  tracking->T_kf_frame = T_base;
+  tracking->icp->T_a_b = T_base;
+  tracking->icp->information = IcpInformationToBase(icp.information, T_base);
+  tracking->icp_degenerate.clear();
+  const Matrix6d Ad_base_cam = AdjointSE3(T_base_cam_);
+  for (const Vector6d& d : icp.degenerate_directions)
+    tracking->icp_degenerate.push_back(Ad_base_cam * d);
 }
 
 Matrix6d KeyframeFrontend::IcpInformationToBase(const Matrix6d& info_cam,

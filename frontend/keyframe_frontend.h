@@ -84,6 +84,11 @@ struct KeyframeFrontendConfig {
   // decimated frame is then associated with the keyframe's finer grid (figures in
   // docs/experiments.md, "ICP target at full resolution"). 64x48 frames stay as they are.
   int icp_target_max_width_px = 640;
+  // A keyframe's ICP measurement is refined at that width too: its own finer cloud against the
+  // previous keyframe's target, from the tracked pose. The frames stay coarse (they only find the
+  // keyframes and guess); the keyframe chain, which the estimators integrate, gets the fine
+  // grid's accuracy for one more cloud's selection and ICP per keyframe.
+  bool icp_refine_keyframes = true;
   DepthToCloudConfig icp_cloud;
   IcpConfig icp;
   // ICP results whose inlier fraction is below this are dropped (counted as rejections).
@@ -141,6 +146,8 @@ struct FrontendCounters {
   int64_t keyframes = 0;
   int64_t icp_runs = 0;
   int64_t icp_converged = 0;
+  int64_t icp_refined = 0;          // keyframe measurements refined at the target's width ...
+  int64_t icp_refine_rejected = 0;  // ... and those whose refinement failed its gates
   std::map<std::string, int64_t> rejections;  // reason -> count
   int64_t colored_points = 0;
 };
@@ -201,7 +208,6 @@ class KeyframeFrontend {
   // ICP information (camera tangent) of a relative pose T_a_b of the base -> the base-frame
   // information of the keyframe ICP factor (scaling and inflation as for TrackFrame's ICP).
   Matrix6d IcpInformationToBase(const Matrix6d& info_cam, const Eigen::Isometry3d& T_a_b) const;
-  IcpTarget IcpTargetOf(const DepthFrame& frame, const PointCloud& icp_cloud) const;
   // The ICP cloud configuration actually used (decimation resolved).
   const DepthToCloudConfig& icp_cloud_config() const { return config_.icp_cloud; }
   // How the keyframes' map clouds are made (no normals, at most map_max_width_px wide).
@@ -234,7 +240,10 @@ class KeyframeFrontend {
                                           const KeyframeMeasurements& m, FrameResult* result);
   void UpdateMotionModel(const Eigen::Isometry3d& T_kf_frame, double t);
   void MakeKeyframe(const DepthFrame& frame, PointCloud cloud, const OdometryIncrement& odo,
-                    const Tracking& tracking, FrameResult* result);
+                    Tracking tracking, FrameResult* result);
+  // The keyframe's ICP cloud at icp_target_max_width_px; none when that is the frames' width.
+  std::optional<PointCloud> FineIcpCloud(const DepthFrame& frame);
+  void RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking* tracking);
   std::vector<LandmarkObservation> ObserveTags(const DepthFrame& frame, const PointCloud& cloud,
                                                const ColorImage* rgb,
                                                const Eigen::Isometry3d& T_camdepth_camrgb,

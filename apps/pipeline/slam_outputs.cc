@@ -146,7 +146,9 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
   report["solve_ms_median"] = StageTimes::Percentile(es.solve_ms, 0.5);
   report["solve_ms_p95"] = StageTimes::Percentile(es.solve_ms, 0.95);
   report["icp"] = {{"runs", pipeline.counters().icp_runs},
-                   {"accepted", pipeline.counters().icp_converged}};
+                   {"accepted", pipeline.counters().icp_converged},
+                   {"keyframes_refined", pipeline.counters().icp_refined},
+                   {"keyframe_refinements_rejected", pipeline.counters().icp_refine_rejected}};
   report["odometry_calibration"] = OdometryCalibrationReport(
       es.odometry_calibration,
       pipeline.loop_closing() ? pipeline.loop_closing()->OdometryCalibration()

@@ -106,9 +106,10 @@ TEST(RobustnessConfig, BadValuesNameFileLineAndField) {
       {"window:\n  relocalization:\n    max_lost_keyframes: -1\n",
        ":3: window.relocalization.max_lost_keyframes"},
       {"kf:\n  relocalization:\n    enabled: maybe\n", ":3: kf.relocalization.enabled"},
-      // Frontend keys of 2026-12-23 (ICP target resolution, crease test).
+      // Frontend keys of 2026-12-23 (ICP target resolution and refinement, crease test).
       {"use_landmarks: true\nicp_target_max_width_px: 8\n", ":2: icp_target_max_width_px"},
       {"icp_cloud:\n  max_surface_variation: 0.5\n", ":2: icp_cloud.max_surface_variation"},
+      {"use_icp: true\nicp_refine_keyframes: maybe\n", ":2: icp_refine_keyframes"},
   };
   int i = 0;
   for (const Case& k : cases) {

@@ -386,7 +386,8 @@ void KeepFirstFrames(const std::string& list, size_t n) {
 
 // The keyframe's ICP target at the Kinect's full 640x480 (icp_target_max_width_px, default)
 // against one at the 160 px of the frames' ICP clouds: ICP odometry over the first 350 frames of
-// 7-Scenes (measured: 0.038 against 0.049 m; 700 frames 0.040 against 0.058 m). Release only:
+// 7-Scenes, the keyframes refined at the target's width as well (measured: 0.036 against
+// 0.049 m; 700 frames 0.037 against 0.058 m). Release only:
 // under the sanitizers the two runs would take minutes.
 TEST(SlamOffline, FullResolutionIcpTargetImprovesSevenScenesOdometry) {
 #ifdef TOFSLAM_SANITIZED
@@ -415,6 +416,43 @@ TEST(SlamOffline, FullResolutionIcpTargetImprovesSevenScenesOdometry) {
   std::printf("7-Scenes 350 frames, icp: target 640 px ATE %.4f m, 160 px %.4f m\n", full, coarse);
   EXPECT_LT(full, 0.85 * coarse);
   EXPECT_LT(full, 0.045);
+}
+
+// The keyframes' ICP measurement refined at the target's width (icp_refine_keyframes, default):
+// the room without tags through a 160x120 depth camera, frames decimated to 80 px and the
+// keyframe targets at 160 px. The keyframe chain gets the fine grid's accuracy.
+TEST(SlamOffline, KeyframeIcpRefinedAtTheTargetWidthImprovesOdometry) {
+  const std::string run = TempDir("room-160") + "/run";
+  sim::Scenario sc = sim::LoadScenario(sim::ResolveScenarioPath("room"));
+  sc.tof.intrinsics = sim::IntrinsicsFromFov(160, 120, 58.0 * M_PI / 180.0);
+  sc.has_rgb = false;
+  sim::SimOptions so;
+  so.seed = 2;
+  so.out_dir = run;
+  so.duration_s = 12.0;
+  sim::Simulate(sc, so);
+  std::map<bool, nlohmann::json> report;
+  for (bool refine : {true, false}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = run;
+    o.out_dir = TempDir(refine ? "refined" : "tracked");
+    o.mode = "icp";
+    o.progress = false;
+    o.write_pngs = false;
+    o.build_map = false;
+    o.overrides = {"use_landmarks=false", "icp_max_width_px=80", "icp_target_max_width_px=160",
+                   std::string("icp_refine_keyframes=") + (refine ? "true" : "false")};
+    report[refine] = pipeline::RunOffline(o).report;
+  }
+  const nlohmann::json& icp = report[true]["icp"];
+  const int keyframes = report[true]["keyframes"].get<int>();
+  std::printf("room 160x120, icp: refined ATE %.4f m (%d of %d keyframes), tracked %.4f m\n",
+              report[true]["ate_rmse_m"].get<double>(), icp["keyframes_refined"].get<int>(),
+              keyframes, report[false]["ate_rmse_m"].get<double>());
+  EXPECT_GE(icp["keyframes_refined"].get<int>(), keyframes * 9 / 10);
+  EXPECT_EQ(report[false]["icp"]["keyframes_refined"].get<int>(), 0);
+  EXPECT_LT(report[true]["ate_rmse_m"].get<double>(),
+            0.8 * report[false]["ate_rmse_m"].get<double>());
 }
 
 // A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
