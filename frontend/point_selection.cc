@@ -187,6 +187,29 @@ std::vector<int> LargestKeys(const std::vector<int>& points, const std::vector<f
 
 }  // namespace
 
+namespace {
+
+// log(u) of the first n uniform draws of std::mt19937(seed): the same for every cloud sampled with
+// that seed, so they are drawn (and their logarithms taken) once per thread, not per frame.
+const std::vector<float>& LogUniformDraws(uint32_t seed, size_t n) {
+  struct Draws {
+    uint32_t seed = 0;
+    std::vector<float> log_u;
+  };
+  thread_local Draws d;
+  if (d.seed != seed || d.log_u.size() < n) {
+    const size_t size = std::max(n, d.seed == seed ? 2 * d.log_u.size() : size_t{0});
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> U(std::numeric_limits<float>::min(), 1.0f);
+    d.seed = seed;
+    d.log_u.resize(size);
+    for (float& v : d.log_u) v = std::log(U(rng));
+  }
+  return d.log_u;
+}
+
+}  // namespace
+
 std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud,
                                          const PointSelectionConfig& config) {
   if (!config.Validate().empty() || cloud.empty()) return {};
@@ -196,10 +219,9 @@ std::vector<int> SmoothNormalSpaceSample(const PointCloud& cloud,
                                         ? InverseNormalDensity(cloud, finite, config.bins_per_axis)
                                         : std::vector<float>(finite.size(), 1.0f);
   // Weighted sampling without replacement (Efraimidis & Spirakis): the largest log(u) / w.
-  std::mt19937 rng(config.seed);
-  std::uniform_real_distribution<float> U(std::numeric_limits<float>::min(), 1.0f);
+  const std::vector<float>& log_u = LogUniformDraws(config.seed, finite.size());
   std::vector<float> key(finite.size());
-  for (size_t k = 0; k < finite.size(); ++k) key[k] = std::log(U(rng)) / weight[k];
+  for (size_t k = 0; k < finite.size(); ++k) key[k] = log_u[k] / weight[k];
   return LargestKeys(finite, key, config.budget);
 }
 
