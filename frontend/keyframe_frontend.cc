@@ -249,6 +249,7 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PreparedFrame& fra
   if (!last_keyframe_) return out;
   const Eigen::Isometry3d guess_base = MotionGuess(odo, t);
   out.T_kf_frame = guess_base;
+  out.guess = guess_base;
   if (!config_.use_icp || cloud.empty() || !last_keyframe_->target ||
       last_keyframe_->target->empty()) {
     return out;
@@ -401,14 +402,17 @@ std::optional<PointCloud> KeyframeFrontend::FineIcpCloud(const DepthFrame& frame
 }
 
 // The tracked keyframe's ICP again, from its fine cloud against the previous keyframe's fine
-// target, starting at the tracked pose; kept when it converged with enough inliers and stayed
-// within the tracking gates of that pose (else the tracked measurement stands).
+// target; kept when it converged with enough inliers and stayed within the tracking gates of the
+// tracked pose (else the tracked measurement stands). It starts from the motion guess, as the
+// tracking did, not from the tracked pose: in the directions ICP cannot observe it then keeps
+// the guess (which the calibration tracker and the estimators know to be an echo), not the
+// coarse ICP's value there (on a 320x240 ToF corridor that pulled the wheel scale to nominal).
 void KeyframeFrontend::RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking* tracking) {
   if (!last_keyframe_ || !last_keyframe_->target || fine_cloud.empty()) return;
   ScopedStage s(&times_, "icp_refine");
   const IcpResult icp =
       icp_->Align(fine_cloud, icp_->SelectSource(fine_cloud), *last_keyframe_->target,
-                  T_cam_base_ * tracking->T_kf_frame * T_base_cam_);
+                  T_cam_base_ * tracking->guess * T_base_cam_);
   const Eigen::Isometry3d T_base = T_base_cam_ * icp.T_target_source * T_cam_base_;
   const Eigen::Isometry3d dev = tracking->T_kf_frame.inverse() * T_base;
   const double inlier_fraction =

@@ -85,9 +85,9 @@ struct KeyframeFrontendConfig {
   // docs/experiments.md, "ICP target at full resolution"). 64x48 frames stay as they are.
   int icp_target_max_width_px = 640;
   // A keyframe's ICP measurement is refined at that width too: its own finer cloud against the
-  // previous keyframe's target, from the tracked pose. The frames stay coarse (they only find the
-  // keyframes and guess); the keyframe chain, which the estimators integrate, gets the fine
-  // grid's accuracy for one more cloud's selection and ICP per keyframe.
+  // previous keyframe's target, from the same motion guess. The frames stay coarse (they only
+  // find the keyframes); the keyframe chain, which the estimators integrate, gets the fine
+  // grid's accuracy for one more point selection and ICP per keyframe.
   bool icp_refine_keyframes = true;
   DepthToCloudConfig icp_cloud;
   IcpConfig icp;
@@ -227,6 +227,7 @@ class KeyframeFrontend {
   // ICP of a frame against the last keyframe, gated; the motion either way.
   struct Tracking {
     Eigen::Isometry3d T_kf_frame = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();  // ICP's initial guess (base)
     std::optional<RelativePoseMeasurement> icp;
     std::vector<Vector6d> icp_degenerate;  // ICP's unobserved directions, in the base frame
   };
