@@ -30,11 +30,12 @@ std::vector<unsigned char> ReadBytes(const std::string& path) {
     ~Fd() {
       if (fd >= 0) ::close(fd);
     }
-  } f{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
+  } f{::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)};  // a FIFO must not block the open
   if (f.fd < 0) throw InputError(path, 0, "image file is missing or unreadable");
   struct stat st {};
   if (::fstat(f.fd, &st) != 0) throw InputError(path, 0, "image file is unreadable");
   if (S_ISDIR(st.st_mode)) throw InputError(path, 0, "is a directory, expected an image file");
+  if (!S_ISREG(st.st_mode)) throw InputError(path, 0, "is not a regular file (a pipe or device?)");
   const std::uintmax_t size = st.st_size > 0 ? static_cast<std::uintmax_t>(st.st_size) : 0;
   if (size > kMaxImageFileBytes) {
     throw InputError(path, 0,

@@ -3,6 +3,7 @@
 #include "sensors/io/image_io.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -111,6 +112,24 @@ TEST(ImageIo, TruncatedJpegIsAnError) {
   jpeg.resize(jpeg.size() / 2);
   const std::string path = WriteBytes("truncated.jpg", jpeg);
   EXPECT_THROW(ReadColorImage(path), InputError);
+}
+
+// A FIFO named as an image (a misconfigured run, a half-set-up camera pipe) fails at once with
+// its path instead of waiting for a writer that never comes.
+TEST(ImageIo, FifoIsAnErrorNotAHang) {
+  const fs::path dir = fs::temp_directory_path() / "tofslam_image_io_test";
+  fs::create_directories(dir);
+  const std::string path = (dir / "fifo.png").string();
+  fs::remove(path);
+  ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+  try {
+    ReadColorImage(path);
+    ADD_FAILURE() << "a FIFO was read as an image";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fifo.png"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+  fs::remove(path);
 }
 
 TEST(ImageIo, PngColourStillReads) {
