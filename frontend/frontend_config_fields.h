@@ -243,6 +243,8 @@ void VisitFields(V& v, KeyframeFrontendConfig& c) {
   v.Field("icp_max_width_px", c.icp_max_width_px);
   v.Field("icp_target_max_width_px", c.icp_target_max_width_px);
   v.Field("icp_refine_keyframes", c.icp_refine_keyframes);
+  v.Field("icp_refine_max_deviation_m", c.icp_refine_max_deviation_m);
+  v.Field("icp_refine_max_deviation_deg", c.icp_refine_max_deviation_deg);
   v.Section("icp_cloud", c.icp_cloud);
   v.Section("icp", c.icp);
   v.Field("icp_min_inlier_fraction", c.icp_min_inlier_fraction);

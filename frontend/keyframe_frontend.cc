@@ -71,6 +71,10 @@ std::string KeyframeFrontendConfig::Validate() const {
   if (!e.empty()) return e;
   if (icp_max_width_px < 16) return "icp_max_width_px must be >= 16";
   if (icp_target_max_width_px < 16) return "icp_target_max_width_px must be >= 16";
+  if (!(icp_refine_max_deviation_m > 0)) return "icp_refine_max_deviation_m must be positive";
+  if (!(icp_refine_max_deviation_deg > 0 && icp_refine_max_deviation_deg <= 180)) {
+    return "icp_refine_max_deviation_deg must be in (0, 180]";
+  }
   if (map_max_width_px < 16) return "map_max_width_px must be >= 16";
   if (!(icp_information_scale > 0)) return "icp_information_scale must be positive";
   if (!(icp_min_inlier_fraction >= 0 && icp_min_inlier_fraction <= 1)) {
@@ -402,9 +406,9 @@ std::optional<PointCloud> KeyframeFrontend::FineIcpCloud(const DepthFrame& frame
 }
 
 // The tracked keyframe's ICP again, from its fine cloud against the previous keyframe's fine
-// target; kept when it converged with enough inliers and stayed within the tracking gates of the
-// tracked pose (else the tracked measurement stands). It starts from the motion guess, as the
-// tracking did, not from the tracked pose: in the directions ICP cannot observe it then keeps
+// target; kept when it converged with enough inliers and stayed within icp_refine_max_deviation_*
+// of the tracked pose (else the tracked measurement stands). It starts from the motion guess, as
+// the tracking did, not from the tracked pose: in the directions ICP cannot observe it then keeps
 // the guess (which the calibration tracker and the estimators know to be an echo), not the
 // coarse ICP's value there (on a 320x240 ToF corridor that pulled the wheel scale to nominal).
 void KeyframeFrontend::RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking* tracking) {
@@ -418,8 +422,8 @@ void KeyframeFrontend::RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking*
   const double inlier_fraction =
       icp.num_selected > 0 ? static_cast<double>(icp.num_inliers) / icp.num_selected : 0.0;
   if (!icp.converged || inlier_fraction < config_.icp_min_inlier_fraction ||
-      TranslationNorm(dev) > config_.icp_max_deviation_m ||
-      RotationAngle(dev) > config_.icp_max_deviation_deg * kDegToRad) {
+      TranslationNorm(dev) > config_.icp_refine_max_deviation_m ||
+      RotationAngle(dev) > config_.icp_refine_max_deviation_deg * kDegToRad) {
     ++counters_.icp_refine_rejected;
     return;
   }

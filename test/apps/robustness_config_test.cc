@@ -110,6 +110,8 @@ TEST(RobustnessConfig, BadValuesNameFileLineAndField) {
       {"use_landmarks: true\nicp_target_max_width_px: 8\n", ":2: icp_target_max_width_px"},
       {"icp_cloud:\n  max_surface_variation: 0.5\n", ":2: icp_cloud.max_surface_variation"},
       {"use_icp: true\nicp_refine_keyframes: maybe\n", ":2: icp_refine_keyframes"},
+      {"icp_refine_max_deviation_m: 0\n", ":1: icp_refine_max_deviation_m"},
+      {"use_icp: true\nicp_refine_max_deviation_deg: 200\n", ":2: icp_refine_max_deviation_deg"},
   };
   int i = 0;
   for (const Case& k : cases) {

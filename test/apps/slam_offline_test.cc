@@ -420,7 +420,8 @@ TEST(SlamOffline, FullResolutionIcpTargetImprovesSevenScenesOdometry) {
 
 // The keyframes' ICP measurement refined at the target's width (icp_refine_keyframes, default):
 // the room without tags through a 160x120 depth camera, frames decimated to 80 px and the
-// keyframe targets at 160 px. The keyframe chain gets the fine grid's accuracy.
+// keyframe targets at 160 px. The keyframe chain gets the fine grid's accuracy; a refinement
+// its deviation gate rejects leaves the tracked measurement, exactly as with the refinement off.
 TEST(SlamOffline, KeyframeIcpRefinedAtTheTargetWidthImprovesOdometry) {
   const std::string run = TempDir("room-160") + "/run";
   sim::Scenario sc = sim::LoadScenario(sim::ResolveScenarioPath("room"));
@@ -431,19 +432,23 @@ TEST(SlamOffline, KeyframeIcpRefinedAtTheTargetWidthImprovesOdometry) {
   so.out_dir = run;
   so.duration_s = 12.0;
   sim::Simulate(sc, so);
-  std::map<bool, nlohmann::json> report;
-  for (bool refine : {true, false}) {
+  auto run_with = [&](const std::string& name, std::vector<std::string> overrides) {
     pipeline::OfflineOptions o;
     o.run_dir = run;
-    o.out_dir = TempDir(refine ? "refined" : "tracked");
+    o.out_dir = TempDir(name);
     o.mode = "icp";
     o.progress = false;
     o.write_pngs = false;
     o.build_map = false;
-    o.overrides = {"use_landmarks=false", "icp_max_width_px=80", "icp_target_max_width_px=160",
-                   std::string("icp_refine_keyframes=") + (refine ? "true" : "false")};
-    report[refine] = pipeline::RunOffline(o).report;
-  }
+    o.overrides = {"use_landmarks=false", "icp_max_width_px=80", "icp_target_max_width_px=160"};
+    o.overrides.insert(o.overrides.end(), overrides.begin(), overrides.end());
+    return pipeline::RunOffline(o).report;
+  };
+  std::map<bool, nlohmann::json> report;
+  report[true] = run_with("refined", {"icp_refine_keyframes=true"});
+  report[false] = run_with("tracked", {"icp_refine_keyframes=false"});
+  // A refinement beyond its deviation gate leaves the tracked measurement: all of them here.
+  const nlohmann::json gated = run_with("gated", {"icp_refine_max_deviation_m=0.000001"});
   const nlohmann::json& icp = report[true]["icp"];
   const int keyframes = report[true]["keyframes"].get<int>();
   std::printf("room 160x120, icp: refined ATE %.4f m (%d of %d keyframes), tracked %.4f m\n",
@@ -453,6 +458,9 @@ TEST(SlamOffline, KeyframeIcpRefinedAtTheTargetWidthImprovesOdometry) {
   EXPECT_EQ(report[false]["icp"]["keyframes_refined"].get<int>(), 0);
   EXPECT_LT(report[true]["ate_rmse_m"].get<double>(),
             0.8 * report[false]["ate_rmse_m"].get<double>());
+  EXPECT_EQ(gated["icp"]["keyframes_refined"].get<int>(), 0);
+  EXPECT_GE(gated["icp"]["keyframe_refinements_rejected"].get<int>(), keyframes * 9 / 10);
+  EXPECT_EQ(gated["ate_rmse_m"].get<double>(), report[false]["ate_rmse_m"].get<double>());
 }
 
 // A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
