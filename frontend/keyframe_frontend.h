@@ -90,8 +90,8 @@ struct KeyframeFrontendConfig {
   // grid's accuracy for one more point selection and ICP per keyframe.
   bool icp_refine_keyframes = true;
   // The refined pose must stay this close to the tracked one (which passed the tracking gates):
-  // the two differ by the coarse grid's error, 3 cm / 0.9 deg at most on the runs of
-  // docs/experiments.md; farther, the fine ICP found another minimum and the tracked pose stands.
+  // the two differ by the coarse grid's error (docs/experiments.md); farther, the fine ICP found
+  // another minimum and the tracked pose stands.
   double icp_refine_max_deviation_m = 0.10;
   double icp_refine_max_deviation_deg = 3.0;
   DepthToCloudConfig icp_cloud;

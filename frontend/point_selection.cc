@@ -185,10 +185,6 @@ std::vector<int> LargestKeys(const std::vector<int>& points, const std::vector<f
   return out;
 }
 
-}  // namespace
-
-namespace {
-
 // log(u) of the first n uniform draws of std::mt19937(seed): the same for every cloud sampled with
 // that seed, so they are drawn (and their logarithms taken) once per thread, not per frame.
 const std::vector<float>& LogUniformDraws(uint32_t seed, size_t n) {
