@@ -86,6 +86,11 @@ struct IcpResult {
   std::vector<Vector6d> degenerate_directions;
   Vector6d hessian_eigenvalues = Vector6d::Zero();  // of the normalized Hessian, ascending
   std::string association;                          // "kdtree" or "projective"
+
+  // Inliers over the selected source points (0 when none was selected).
+  double inlier_fraction() const {
+    return num_selected > 0 ? static_cast<double>(num_inliers) / num_selected : 0.0;
+  }
 };
 
 class IcpRegistration {

@@ -264,8 +264,7 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PreparedFrame& fra
                                     T_cam_base_ * guess_base * T_base_cam_);
   const Eigen::Isometry3d T_base = T_base_cam_ * icp.T_target_source * T_cam_base_;
   const Eigen::Isometry3d dev = guess_base.inverse() * T_base;
-  const double inlier_fraction =
-      icp.num_selected > 0 ? static_cast<double>(icp.num_inliers) / icp.num_selected : 0.0;
+  const double inlier_fraction = icp.inlier_fraction();
   const OdometryConsistencyConfig& oc = config_.odometry_consistency;
   if (!odo.ok && oc.enabled && oc.max_guess_extrapolation_s > 0 &&
       t - prev_frame_stamp_ > oc.max_guess_extrapolation_s) {
@@ -280,16 +279,24 @@ KeyframeFrontend::Tracking KeyframeFrontend::TrackFrame(const PreparedFrame& fra
     Reject("icp_disagrees_with_odometry", result);
   } else {
     ++counters_.icp_converged;
-    out.T_kf_frame = T_base;
-    RelativePoseMeasurement m;
-    m.T_a_b = T_base;
-    m.information = IcpInformationToBase(icp.information, T_base);
-    out.icp = m;
-    const Matrix6d Ad_base_cam = AdjointSE3(T_base_cam_);
-    for (const Vector6d& d : icp.degenerate_directions)
-      out.icp_degenerate.push_back(Ad_base_cam * d);
+    SetIcpMotion(icp, T_base, &out);
   }
   return out;
+}
+
+// The accepted ICP (T_base: its result in the base frame) as the tracking's motion and
+// measurement, with its unobserved directions in the base frame.
+void KeyframeFrontend::SetIcpMotion(const IcpResult& icp, const Eigen::Isometry3d& T_base,
+                                    Tracking* out) const {
+  out->T_kf_frame = T_base;
+  RelativePoseMeasurement m;
+  m.T_a_b = T_base;
+  m.information = IcpInformationToBase(icp.information, T_base);
+  out->icp = m;
+  out->icp_degenerate.clear();
+  const Matrix6d Ad_base_cam = AdjointSE3(T_base_cam_);
+  for (const Vector6d& d : icp.degenerate_directions)
+    out->icp_degenerate.push_back(Ad_base_cam * d);
 }
 
 // Slip / odometry-outlier detection (frontend/odometry_consistency.h): where ICP observes well
@@ -419,8 +426,7 @@ void KeyframeFrontend::RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking*
                   T_cam_base_ * tracking->guess * T_base_cam_);
   const Eigen::Isometry3d T_base = T_base_cam_ * icp.T_target_source * T_cam_base_;
   const Eigen::Isometry3d dev = tracking->T_kf_frame.inverse() * T_base;
-  const double inlier_fraction =
-      icp.num_selected > 0 ? static_cast<double>(icp.num_inliers) / icp.num_selected : 0.0;
+  const double inlier_fraction = icp.inlier_fraction();
   if (!icp.converged || inlier_fraction < config_.icp_min_inlier_fraction ||
       TranslationNorm(dev) > config_.icp_refine_max_deviation_m ||
       RotationAngle(dev) > config_.icp_refine_max_deviation_deg * kDegToRad) {
@@ -428,13 +434,7 @@ void KeyframeFrontend::RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking*
     return;
   }
   ++counters_.icp_refined;
-  tracking->T_kf_frame = T_base;
-  tracking->icp->T_a_b = T_base;
-  tracking->icp->information = IcpInformationToBase(icp.information, T_base);
-  tracking->icp_degenerate.clear();
-  const Matrix6d Ad_base_cam = AdjointSE3(T_base_cam_);
-  for (const Vector6d& d : icp.degenerate_directions)
-    tracking->icp_degenerate.push_back(Ad_base_cam * d);
+  SetIcpMotion(icp, T_base, tracking);
 }
 
 Matrix6d KeyframeFrontend::IcpInformationToBase(const Matrix6d& info_cam,

@@ -250,6 +250,7 @@ class KeyframeFrontend {
   // The keyframe's ICP cloud at icp_target_max_width_px; none when that is the frames' width.
   std::optional<PointCloud> FineIcpCloud(const DepthFrame& frame);
   void RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking* tracking);
+  void SetIcpMotion(const IcpResult& icp, const Eigen::Isometry3d& T_base, Tracking* out) const;
   std::vector<LandmarkObservation> ObserveTags(const DepthFrame& frame, const PointCloud& cloud,
                                                const ColorImage* rgb,
                                                const Eigen::Isometry3d& T_camdepth_camrgb,

@@ -244,8 +244,7 @@ LoopVerification LoopClosureDetector::Verify(const LoopCandidate& c,
     }
     ++v.starts;
     if (!r.converged) continue;
-    const double inl =
-        r.num_selected > 0 ? static_cast<double>(r.num_inliers) / r.num_selected : 0.0;
+    const double inl = r.inlier_fraction();
     if (!have || inl > v.inlier_fraction + 1e-9 ||
         (std::abs(inl - v.inlier_fraction) <= 1e-9 && r.rmse_m < v.rmse_m)) {
       have = true;
