@@ -85,6 +85,7 @@ void VisitFields(V& v, IcpConfig& c) {
   v.Enum("association", c.association, kIcpAssociationNames);
   v.Field("projective_window_px", c.projective_window_px);
   v.Enum("kernel", c.kernel, kRobustKernelNames);
+  v.Field("kernel_cutoff_widths", c.kernel_cutoff_widths);
   v.Field("kernel_scale_m", c.kernel_scale_m);
   v.Field("min_sigma_m", c.min_sigma_m);
   v.Field("max_correspondence_m", c.max_correspondence_m);

@@ -22,8 +22,11 @@ struct Correspondence {
   double scale = 1.0;     // sigma_median / sigma_pair with the noise weights, else 1
 };
 
-double Weight(RobustKernel kernel, double r, double c) {
+// The robust weight of residual r for kernel width c; none beyond `cutoff_widths` widths (0: no
+// cutoff).
+double Weight(RobustKernel kernel, double r, double c, double cutoff_widths) {
   const double a = std::abs(r);
+  if (cutoff_widths > 0 && a > cutoff_widths * c) return 0.0;
   switch (kernel) {
     case RobustKernel::kNone:
       return 1.0;
@@ -127,7 +130,7 @@ void Accumulate(const IcpProblem& pb, const Eigen::Isometry3d& T,
   const bool keep_rows = pb.guess_covariance && cfg.weak_direction_min_component > 0;
   rows->clear();
   for (const auto& k : corr) {
-    const double w = Weight(cfg.kernel, k.residual, c);
+    const double w = Weight(cfg.kernel, k.residual, c, cfg.kernel_cutoff_widths);
     if (w <= 0) continue;
     const Eigen::Vector3d a = Rt * tgt.normals[k.target].cast<double>();
     const Eigen::Vector3d p = src.points[k.source].cast<double>();
@@ -223,46 +226,50 @@ void JudgeIterationLimit(const ConvergenceTest& convergence, IcpResult* res) {
                 std::to_string(convergence.last_step_t * 1000) + " mm";
 }
 
+// One Gauss-Newton iteration from *T: associate, weigh, step. Empty, or why the alignment fails.
+std::string Iterate(const IcpProblem& pb, const Eigen::Isometry3d& guess, bool noise_weights,
+                    IterationBuffers* b, NormalEquations* ne, Eigen::Isometry3d* T, Vector6d* delta,
+                    IcpResult* res) {
+  const IcpConfig& cfg = *pb.config;
+  const float floor2 = static_cast<float>(cfg.min_residual_sigma_m * cfg.min_residual_sigma_m);
+  Associate(pb, *T, &b->corr);
+  if (noise_weights && !b->corr.empty())
+    ApplyNoiseWeights(*pb.source, pb.target->cloud(), floor2, &b->corr, &b->var, &b->var_sorted);
+  if (static_cast<int>(b->corr.size()) < cfg.min_correspondences) {
+    res->num_inliers = static_cast<int>(b->corr.size());
+    return "too few correspondences: " + std::to_string(b->corr.size()) + " < " +
+           std::to_string(cfg.min_correspondences);
+  }
+  *ne = NormalEquations{};
+  Accumulate(pb, *T, b->corr, KernelWidth(cfg, b->corr, &b->abs_r), noise_weights, &b->rows, ne);
+  res->num_inliers = ne->inliers;
+  if (ne->inliers < cfg.min_correspondences)
+    return "too few inliers after the robust kernel: " + std::to_string(ne->inliers);
+  res->rmse_m = std::sqrt(ne->sum_r2_in / ne->inliers);
+  *delta = Step(pb, guess, *T, *ne, noise_weights, b->rows);
+  if (!delta->allFinite()) return "non-finite Gauss-Newton step";
+  *T = *T * ExpSE3(*delta);
+  return {};
+}
+
 }  // namespace
 
 IcpResult AlignPointToPlane(const IcpProblem& pb, const Eigen::Isometry3d& guess) {
   const IcpConfig& cfg = *pb.config;
-  const PointCloud& src = *pb.source;
-  const PointCloud& tgt = pb.target->cloud();
-  const bool noise_weights =
-      cfg.weight_by_range_noise && src.has_range_sigma() && tgt.has_range_sigma();
-  const float floor2 = static_cast<float>(cfg.min_residual_sigma_m * cfg.min_residual_sigma_m);
+  const bool noise_weights = cfg.weight_by_range_noise && pb.source->has_range_sigma() &&
+                             pb.target->cloud().has_range_sigma();
   IcpResult res;
   res.T_target_source = guess;
   Eigen::Isometry3d T = guess;
   IterationBuffers b(pb.selected.size());
-  std::vector<Correspondence>& corr = b.corr;
   NormalEquations ne;
   ConvergenceTest convergence;
   for (int it = 0; it < cfg.max_iterations; ++it) {
     res.iterations = it + 1;
-    Associate(pb, T, &corr);
-    if (noise_weights && !corr.empty())
-      ApplyNoiseWeights(src, tgt, floor2, &corr, &b.var, &b.var_sorted);
-    if (static_cast<int>(corr.size()) < cfg.min_correspondences) {
-      res.num_inliers = static_cast<int>(corr.size());
-      return Failed(res, T,
-                    "too few correspondences: " + std::to_string(corr.size()) + " < " +
-                        std::to_string(cfg.min_correspondences));
-    }
-    ne = NormalEquations{};
-    Accumulate(pb, T, corr, KernelWidth(cfg, corr, &b.abs_r), noise_weights, &b.rows, &ne);
-    res.num_inliers = ne.inliers;
-    if (ne.inliers < cfg.min_correspondences) {
-      return Failed(res, T,
-                    "too few inliers after the robust kernel: " + std::to_string(ne.inliers));
-    }
-    const double rmse = std::sqrt(ne.sum_r2_in / ne.inliers);
-    res.rmse_m = rmse;
-    const Vector6d delta = Step(pb, guess, T, ne, noise_weights, b.rows);
-    if (!delta.allFinite()) return Failed(res, T, "non-finite Gauss-Newton step");
-    T = T * ExpSE3(delta);
-    if (const char* why = convergence.Update(cfg, delta, rmse)) {
+    Vector6d delta;
+    const std::string error = Iterate(pb, guess, noise_weights, &b, &ne, &T, &delta, &res);
+    if (!error.empty()) return Failed(res, T, error);
+    if (const char* why = convergence.Update(cfg, delta, res.rmse_m)) {
       res.converged = true;
       res.reason = why;
       break;

@@ -30,6 +30,7 @@ std::string IcpConfig::Validate() const {
   if (!(degenerate_eigenvalue_threshold >= 0))
     e << "degenerate_eigenvalue_threshold must be >= 0; ";
   if (!(solve_eigenvalue_threshold >= 0)) e << "solve_eigenvalue_threshold must be >= 0; ";
+  if (!(kernel_cutoff_widths >= 0)) e << "kernel_cutoff_widths must be >= 0; ";
   if (!(weak_direction_noise_factor > 0)) e << "weak_direction_noise_factor must be > 0; ";
   if (!(weak_direction_min_component >= 0)) e << "weak_direction_min_component must be >= 0; ";
   if (weak_direction_min_points < 0) e << "weak_direction_min_points must be >= 0; ";

@@ -59,6 +59,14 @@ inline TagDetectorConfig DefaultTagConfig() {
   return c;
 }
 
+// Frame-to-keyframe ICP starts from the odometry guess, millimetres off: a pair beyond three
+// kernel widths (about four robust sigmas) is a gross outlier there, not the edge of a far basin.
+inline IcpConfig TrackingIcpConfig() {
+  IcpConfig c;
+  c.kernel_cutoff_widths = 3.0;
+  return c;
+}
+
 struct KeyframeFrontendConfig {
   KeyframePolicy keyframes;
   bool use_odometry = true;   // wheel encoders, when the run has them
@@ -95,7 +103,7 @@ struct KeyframeFrontendConfig {
   double icp_refine_max_deviation_m = 0.10;
   double icp_refine_max_deviation_deg = 3.0;
   DepthToCloudConfig icp_cloud;
-  IcpConfig icp;
+  IcpConfig icp = TrackingIcpConfig();
   // ICP results whose inlier fraction is below this are dropped (counted as rejections).
   double icp_min_inlier_fraction = 0.3;
   // ICP information is the Hessian over the residual variance, which assumes independent

@@ -92,7 +92,8 @@ LoopClosureDetector::LoopClosureDetector(const LoopClosureConfig& config, const 
     c.association = IcpAssociation::kKdTree;
     c.max_correspondence_m = d;
     c.max_iterations = config_.stage_max_iterations;
-    c.min_inlier_fraction = 0.0;  // judged here, at the end
+    c.min_inlier_fraction = 0.0;   // judged here, at the end
+    c.kernel_cutoff_widths = 0.0;  // the tracking's cutoff would narrow the basin
     stages_.emplace_back(c);
   }
 }

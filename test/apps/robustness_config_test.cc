@@ -112,6 +112,7 @@ TEST(RobustnessConfig, BadValuesNameFileLineAndField) {
       {"use_icp: true\nicp_refine_keyframes: maybe\n", ":2: icp_refine_keyframes"},
       {"icp_refine_max_deviation_m: 0\n", ":1: icp_refine_max_deviation_m"},
       {"use_icp: true\nicp_refine_max_deviation_deg: 200\n", ":2: icp_refine_max_deviation_deg"},
+      {"icp:\n  kernel_cutoff_widths: -1\n", ":2: icp.kernel_cutoff_widths"},
   };
   int i = 0;
   for (const Case& k : cases) {

@@ -370,6 +370,32 @@ TEST(SlamOffline, CalibratedIcpGuessRecoversTheWheelScaleWithoutTags) {
   EXPECT_EQ(report[true]["loop_closure"]["false_accepted"].get<int>(), 0);
 }
 
+// ICP odometry without tags over 40 s of the corridor, with and without the tracking ICP's
+// gross-outlier cutoff (IcpConfig::kernel_cutoff_widths): at the door recesses, pairs across the
+// depth step tilted the keyframes' yaw by 0.4-0.7 deg (measured: rotation RPE 0.152 without,
+// 0.117 deg/m with it).
+TEST(SlamOffline, TrackingIcpCutoffKeepsDoorRecessesFromTiltingYaw) {
+  const std::string& run = testing::SimulatedCorridor(3, 40.0);
+  std::map<bool, nlohmann::json> report;
+  for (bool cutoff : {true, false}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = run;
+    o.out_dir = TempDir(cutoff ? "cutoff" : "no-cutoff");
+    o.mode = "icp";
+    o.progress = false;
+    o.write_pngs = false;
+    o.build_map = false;
+    o.overrides = {"use_landmarks=false",
+                   std::string("icp.kernel_cutoff_widths=") + (cutoff ? "3" : "0")};
+    report[cutoff] = pipeline::RunOffline(o).report;
+  }
+  const double with = report[true]["rpe_rot_deg_per_m"].get<double>();
+  const double without = report[false]["rpe_rot_deg_per_m"].get<double>();
+  std::printf("rotation RPE %.3f deg/m with the cutoff, %.3f without\n", with, without);
+  EXPECT_LT(with, 0.85 * without);
+  EXPECT_LT(report[true]["rpe_trans_m_per_m"].get<double>(), 0.01);
+}
+
 // Keeps the first n frames of a run's image list (depth.txt, rgb.txt), comments kept.
 void KeepFirstFrames(const std::string& list, size_t n) {
   std::ifstream in(list);
