@@ -30,9 +30,8 @@ struct IcpConfig {
   RobustKernel kernel = RobustKernel::kHuber;
   double kernel_scale_m = 0.0;  // > 0: fixed kernel width; 0: adaptive from the residuals' MAD
   // Point-to-plane: pairs whose residual is beyond this many kernel widths get no weight (0: no
-  // cutoff). Huber's weight c/|r| never reaches zero: with the along-wall translation held at a
-  // wheel guess a few mm off, a strip of pixels at a door recess pairs across the depth step, and
-  // those few-cm residuals tilted the wall's yaw by 0.4-0.9 deg (docs/experiments.md, "ICP
+  // cutoff). Huber's weight c/|r| never reaches zero, so pairs across a depth step (a door recess
+  // seen from a guess a few mm off along the wall) tilt the solution (docs/experiments.md, "ICP
   // gross-outlier cutoff"). It narrows the basin (a corridor's end face is an outlier until the
   // along-corridor offset is solved): 0 here, set where the guess is close (TrackingIcpConfig).
   double kernel_cutoff_widths = 0.0;
