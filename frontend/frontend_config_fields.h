@@ -248,6 +248,7 @@ void VisitFields(V& v, KeyframeFrontendConfig& c) {
   v.Field("icp_refine_max_deviation_deg", c.icp_refine_max_deviation_deg);
   v.Section("icp_cloud", c.icp_cloud);
   v.Section("icp", c.icp);
+  v.Field("icp_window_from_footprint", c.icp_window_from_footprint);
   v.Field("icp_min_inlier_fraction", c.icp_min_inlier_fraction);
   v.Field("icp_information_scale", c.icp_information_scale);
   v.Field("icp_min_sigma_m", c.icp_min_sigma_m);

@@ -57,6 +57,13 @@ int DecimationFor(int width, int max_width) {
   return d;
 }
 
+// The target pixels whose centres lie inside one source pixel (source_decimation /
+// target_decimation target pixels across): the projective search radius around the projection.
+int FootprintWindowPx(int source_decimation, int target_decimation) {
+  const int ratio = std::max(1, source_decimation / std::max(1, target_decimation));
+  return (ratio - 1) / 2;
+}
+
 }  // namespace
 
 std::string KeyframePolicy::Validate() const {
@@ -123,7 +130,6 @@ KeyframeFrontend::KeyframeFrontend(const RunConfig& run, const LandmarkMap& land
     config_.icp_cloud.decimation =
         DecimationFor(run_.tof.intrinsics.width_px, config_.icp_max_width_px);
   }
-  icp_ = std::make_unique<IcpRegistration>(config_.icp);
   if (config_.use_landmarks) {
     observer_ = std::make_unique<LandmarkObserver>(run_, landmarks_, config_.tags,
                                                    config_.landmark_observer);
@@ -132,6 +138,14 @@ KeyframeFrontend::KeyframeFrontend(const RunConfig& run, const LandmarkMap& land
   icp_target_decimation_ =
       DecimationFor(run_.tof.intrinsics.width_px, config_.icp_target_max_width_px);
   icp_target_intrinsics_ = DecimatedIntrinsics(run_.tof.intrinsics, icp_target_decimation_);
+  IcpConfig tracking = config_.icp, refine = config_.icp;
+  if (config_.icp_window_from_footprint) {
+    tracking.projective_window_px =
+        FootprintWindowPx(config_.icp_cloud.decimation, icp_target_decimation_);
+    refine.projective_window_px = 0;  // the fine cloud is on the target's grid
+  }
+  icp_ = std::make_unique<IcpRegistration>(tracking);
+  icp_refine_ = std::make_unique<IcpRegistration>(refine);
   tracker_ = std::make_unique<FrontendPoseTracker>(T_world_base_initial, T_base_cam_);
 }
 
@@ -422,8 +436,8 @@ void KeyframeFrontend::RefineKeyframeIcp(const PointCloud& fine_cloud, Tracking*
   if (!last_keyframe_ || !last_keyframe_->target || fine_cloud.empty()) return;
   ScopedStage s(&times_, "icp_refine");
   const IcpResult icp =
-      icp_->Align(fine_cloud, icp_->SelectSource(fine_cloud), *last_keyframe_->target,
-                  T_cam_base_ * tracking->guess * T_base_cam_);
+      icp_refine_->Align(fine_cloud, icp_refine_->SelectSource(fine_cloud), *last_keyframe_->target,
+                         T_cam_base_ * tracking->guess * T_base_cam_);
   const Eigen::Isometry3d T_base = T_base_cam_ * icp.T_target_source * T_cam_base_;
   const Eigen::Isometry3d dev = tracking->T_kf_frame.inverse() * T_base;
   const double inlier_fraction = icp.inlier_fraction();

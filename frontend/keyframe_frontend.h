@@ -104,6 +104,13 @@ struct KeyframeFrontendConfig {
   double icp_refine_max_deviation_deg = 3.0;
   DepthToCloudConfig icp_cloud;
   IcpConfig icp = TrackingIcpConfig();
+  // The projective search covers the target pixels inside the source pixel's footprint: none
+  // but the projected pixel when both grids have one resolution (64x48 ToF frames, the keyframe
+  // refinement), +-1 when the target is 4x finer (640x480 keyframes for 160x120 frames). A wider
+  // search picks the closest of several noisy candidates, and at the image border pairs points
+  // outside the keyframe's view with its edge pixels: a yaw bias of the same sign on every step
+  // (docs/experiments.md, "Projective search window"). false: icp.projective_window_px as set.
+  bool icp_window_from_footprint = true;
   // ICP results whose inlier fraction is below this are dropped (counted as rejections).
   double icp_min_inlier_fraction = 0.3;
   // ICP information is the Hessian over the residual variance, which assumes independent
@@ -280,7 +287,8 @@ class KeyframeFrontend {
   OdometryModel* odometry_ = nullptr;                // the one the keyframes use (or none)
   std::unique_ptr<EncoderGapMonitor> encoder_gaps_;  // odometry across a dropout is void
   bool encoder_gap_counted_ = false;                 // one count per dropout, not per frame
-  std::unique_ptr<IcpRegistration> icp_;
+  std::unique_ptr<IcpRegistration> icp_;             // frames against the keyframe
+  std::unique_ptr<IcpRegistration> icp_refine_;      // a keyframe's fine cloud against the last one
   std::unique_ptr<LandmarkObserver> observer_;
   std::unique_ptr<FrontendPoseTracker> tracker_;  // for the tag-visibility test only
   OdometryCalibrationTracker calibration_;        // the wheel offsets ICP's guess applies

@@ -113,6 +113,7 @@ TEST(RobustnessConfig, BadValuesNameFileLineAndField) {
       {"icp_refine_max_deviation_m: 0\n", ":1: icp_refine_max_deviation_m"},
       {"use_icp: true\nicp_refine_max_deviation_deg: 200\n", ":2: icp_refine_max_deviation_deg"},
       {"icp:\n  kernel_cutoff_widths: -1\n", ":2: icp.kernel_cutoff_widths"},
+      {"use_icp: true\nicp_window_from_footprint: sometimes\n", ":2: icp_window_from_footprint"},
   };
   int i = 0;
   for (const Case& k : cases) {
