@@ -116,6 +116,7 @@ struct DepthGrid {
   int width = 0, height = 0;
   std::vector<float> z;                 // z (or range) in metres, 0 = invalid
   std::vector<float> sigma;             // range noise from the amplitude; empty without a model
+  bool has_amplitude = false;           // the frame came with an amplitude image (ToF)
   std::vector<uint8_t> keep;            // valid and not a flying pixel
   std::vector<float> jump;              // the pixel's depth-jump threshold, m
   std::vector<Eigen::Vector3f> points;  // back-projected kept pixels (zero elsewhere)
@@ -161,6 +162,7 @@ DepthGrid ValidDepths(const DepthFrame& frame, const TofParameters& tof,
   g.height = table.height;
   const size_t n = static_cast<size_t>(g.width) * g.height;
   g.z.assign(n, 0.0f);
+  g.has_amplitude = use_amplitude;
   const bool noise_model = use_amplitude && config.noise_sigma_at_ref_m > 0;
   g.sigma.assign(noise_model ? n : 0, 0.0f);
   auto sigma_of = [&](double amplitude) {
@@ -213,7 +215,8 @@ DepthGrid ValidDepths(const DepthFrame& frame, const TofParameters& tof,
 
 // 2. Flying pixels: a pixel with a depth jump to any valid neighbour lies on (or between) depth
 // discontinuities, where ToF and structured-light sensors mix foreground and background. It is
-// flying when its window's largest or smallest valid depth is beyond its threshold.
+// flying when its window's largest or smallest valid depth is beyond its threshold, or (ToF, with
+// flying_pixel_next_to_no_return) when its window holds a pixel without a measurable return.
 void RejectFlyingPixels(const DepthToCloudConfig& config, DepthGrid* g) {
   const size_t n = g->z.size();
   std::vector<uint8_t> valid(n);
@@ -228,6 +231,15 @@ void RejectFlyingPixels(const DepthToCloudConfig& config, DepthGrid* g) {
   WindowDepthRange(g->z, valid, g->width, g->height, config.flying_pixel_window_px, &zmin, &zmax);
   for (size_t i = 0; i < n; ++i) {
     g->keep[i] = valid[i] && zmax[i] - g->z[i] <= g->jump[i] && g->z[i] - zmin[i] <= g->jump[i];
+  }
+  if (config.flying_pixel_next_to_no_return && g->has_amplitude) {
+    // The window's largest "no return" flag (1 where the pixel has no depth).
+    std::vector<float> no_return(n), lowest, highest;
+    for (size_t i = 0; i < n; ++i) no_return[i] = valid[i] ? 0.0f : 1.0f;
+    const std::vector<uint8_t> every(n, 1);
+    WindowDepthRange(no_return, every, g->width, g->height, config.flying_pixel_window_px, &lowest,
+                     &highest);
+    for (size_t i = 0; i < n; ++i) g->keep[i] = g->keep[i] && highest[i] < 0.5f;
   }
   g->points.assign(n, Eigen::Vector3f::Zero());
 }

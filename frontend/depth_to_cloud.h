@@ -17,7 +17,14 @@ struct DepthToCloudConfig {
   int flying_pixel_window_px = 1;  // neighbourhood radius (output grid) for the jump test; 0: off
   double flying_pixel_max_jump_m = 0.10;  // a neighbour further than this in depth marks a jump ...
   double flying_pixel_jump_per_m = 0.02;  // ... plus this much per metre of depth
-  double amplitude_threshold = -1;        // < 0: use TofParameters::amplitude_threshold
+  // With an amplitude image (a ToF camera): a pixel with a neighbour that has no measurable return
+  // is flying too. At a silhouette against a far background, its phase mixes the background's
+  // weak return in (up to 13 mm behind a box's edge in the simulator), which the jump test
+  // cannot see, and its plane fits spread that error over the pixels around it: a yaw error at
+  // every wall end and box edge (docs/experiments.md, "Mixed pixels at silhouettes"). Without an
+  // amplitude image (structured light: holes are shadows) there is nothing to say it.
+  bool flying_pixel_next_to_no_return = true;
+  double amplitude_threshold = -1;            // < 0: use TofParameters::amplitude_threshold
   double min_range_m = -1, max_range_m = -1;  // < 0: use TofParameters
   bool compute_normals = true;
   // Normals: plane fit (PCA) over the (2r+1)^2 same-surface neighbours when normal_window_px = r

@@ -44,6 +44,7 @@ void VisitFields(V& v, DepthToCloudConfig& c) {
   v.Field("flying_pixel_window_px", c.flying_pixel_window_px);
   v.Field("flying_pixel_max_jump_m", c.flying_pixel_max_jump_m);
   v.Field("flying_pixel_jump_per_m", c.flying_pixel_jump_per_m);
+  v.Field("flying_pixel_next_to_no_return", c.flying_pixel_next_to_no_return);
   v.Field("amplitude_threshold", c.amplitude_threshold);
   v.Field("min_range_m", c.min_range_m);
   v.Field("max_range_m", c.max_range_m);

@@ -114,6 +114,8 @@ TEST(RobustnessConfig, BadValuesNameFileLineAndField) {
       {"use_icp: true\nicp_refine_max_deviation_deg: 200\n", ":2: icp_refine_max_deviation_deg"},
       {"icp:\n  kernel_cutoff_widths: -1\n", ":2: icp.kernel_cutoff_widths"},
       {"use_icp: true\nicp_window_from_footprint: sometimes\n", ":2: icp_window_from_footprint"},
+      {"icp_cloud:\n  flying_pixel_next_to_no_return: 2\n",
+       ":2: icp_cloud.flying_pixel_next_to_no_return"},
   };
   int i = 0;
   for (const Case& k : cases) {

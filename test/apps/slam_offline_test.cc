@@ -372,35 +372,36 @@ TEST(SlamOffline, CalibratedIcpGuessRecoversTheWheelScaleWithoutTags) {
 }
 
 // ICP odometry without tags over 40 s of the corridor: the default tracking ICP against the same
-// without its gross-outlier cutoff (IcpConfig::kernel_cutoff_widths; at the door recesses, pairs
-// across the depth step tilt the keyframes' yaw) and without the footprint-sized projective search
-// (KeyframeFrontendConfig::icp_window_from_footprint; a 3x3 search biases every step's yaw).
-// Measured rotation RPE: 0.105 deg/m default, 0.118 without the cutoff, 0.117 with the 3x3 search.
-TEST(SlamOffline, TrackingIcpCutoffAndFootprintWindowKeepYaw) {
+// without its three defences at depth edges, which all tilt the keyframes' yaw when missing: the
+// gross-outlier cutoff (IcpConfig::kernel_cutoff_widths; pairs across a door recess's depth
+// step), the footprint-sized projective search (KeyframeFrontendConfig::icp_window_from_footprint;
+// a 3x3 search pairs points beyond the keyframe's image with its border) and the mixed pixels at
+// silhouettes (DepthToCloudConfig::flying_pixel_next_to_no_return). Measured rotation RPE 0.106
+// deg/m default, 0.152 without the three (each alone costs less: they overlap at the edges).
+TEST(SlamOffline, TrackingIcpEdgeDefencesKeepYaw) {
   const std::string& run = testing::SimulatedCorridor(3, 40.0);
-  std::map<std::string, nlohmann::json> report;
-  for (const std::string variant :
-       {"default", "icp.kernel_cutoff_widths=0", "icp_window_from_footprint=false"}) {
+  std::map<bool, nlohmann::json> report;
+  for (bool defences : {true, false}) {
     pipeline::OfflineOptions o;
     o.run_dir = run;
-    o.out_dir = TempDir(variant == "default" ? "default" : variant.substr(0, 8));
+    o.out_dir = TempDir(defences ? "defences" : "no-defences");
     o.mode = "icp";
     o.progress = false;
     o.write_pngs = false;
     o.build_map = false;
     o.overrides = {"use_landmarks=false"};
-    if (variant != "default") o.overrides.push_back(variant);
-    report[variant] = pipeline::RunOffline(o).report;
+    if (!defences) {
+      o.overrides.insert(o.overrides.end(),
+                         {"icp.kernel_cutoff_widths=0", "icp_window_from_footprint=false",
+                          "icp_cloud.flying_pixel_next_to_no_return=false"});
+    }
+    report[defences] = pipeline::RunOffline(o).report;
   }
-  const auto rot = [&](const std::string& v) {
-    return report[v]["rpe_rot_deg_per_m"].get<double>();
-  };
-  std::printf("rotation RPE %.3f deg/m default, %.3f without the cutoff, %.3f with a 3x3 search\n",
-              rot("default"), rot("icp.kernel_cutoff_widths=0"),
-              rot("icp_window_from_footprint=false"));
-  EXPECT_LT(rot("default"), 0.93 * rot("icp.kernel_cutoff_widths=0"));
-  EXPECT_LT(rot("default"), 0.93 * rot("icp_window_from_footprint=false"));
-  EXPECT_LT(report["default"]["rpe_trans_m_per_m"].get<double>(), 0.01);
+  const double with = report[true]["rpe_rot_deg_per_m"].get<double>();
+  const double without = report[false]["rpe_rot_deg_per_m"].get<double>();
+  std::printf("rotation RPE %.3f deg/m with the edge defences, %.3f without\n", with, without);
+  EXPECT_LT(with, 0.8 * without);
+  EXPECT_LT(report[true]["rpe_trans_m_per_m"].get<double>(), 0.01);
 }
 
 // Keeps the first n frames of a run's image list (depth.txt, rgb.txt), comments kept.

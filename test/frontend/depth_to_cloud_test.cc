@@ -111,6 +111,38 @@ TEST(DepthToCloud, FlyingPixelsBetweenTwoSurfacesAreRemoved) {
   EXPECT_EQ(DepthToCloud(f, tof, off).size(), 64u * 48u);
 }
 
+// A ToF silhouette: a wall at 1.75 m on the left, no return on the right (a far background), and
+// on the edge column the mixed pixel a PMD camera gives there, 13 mm behind the wall (its phase
+// mixes the background's weak return in; measured in the simulator at a box's edge). The jump
+// test cannot see it (its only valid neighbours are on the wall); the plane fits around it would
+// carry its error over to the pixels next to it. With the amplitude image it is dropped, and
+// every point stays on the wall.
+TEST(DepthToCloud, MixedPixelsNextToNoReturnAreDroppedWithAnAmplitudeImage) {
+  const TofParameters tof = Tof64x48();
+  DepthFrame f;
+  f.depth = ImageU16(64, 48, 0);
+  f.amplitude = ImageU16(64, 48, 3);  // the background: a return too weak to measure
+  for (int v = 0; v < 48; ++v) {
+    for (int u = 0; u < 40; ++u) f.depth.at(u, v) = 1750, f.amplitude.at(u, v) = 400;
+    f.depth.at(40, v) = 1763, f.amplitude.at(40, v) = 200;
+  }
+  const auto worst_off_wall_mm = [](const PointCloud& c) {
+    double worst = 0;
+    for (const Eigen::Vector3f& p : c.points) worst = std::max(worst, std::abs(p.z() - 1.75) * 1e3);
+    return worst;
+  };
+  const PointCloud with = DepthToCloud(f, tof, DepthToCloudConfig());
+  ASSERT_GT(with.size(), 30u * 48u);
+  EXPECT_LT(worst_off_wall_mm(with), 0.5);
+  for (int idx : with.pixel_index) EXPECT_LT(idx % 64, 40);
+  DepthToCloudConfig off;
+  off.flying_pixel_next_to_no_return = false;
+  const PointCloud without = DepthToCloud(f, tof, off);
+  EXPECT_GT(worst_off_wall_mm(without), 3.0);
+  f.amplitude = ImageU16();  // no amplitude image (structured light): holes say nothing
+  EXPECT_EQ(DepthToCloud(f, tof, DepthToCloudConfig()).size(), without.size());
+}
+
 TEST(DepthToCloud, RangeAmplitudeAndInvalidPixels) {
   const TofParameters tof = Tof64x48();
   DepthFrame f;
