@@ -19,9 +19,9 @@ struct DepthToCloudConfig {
   double flying_pixel_jump_per_m = 0.02;  // ... plus this much per metre of depth
   // With an amplitude image (a ToF camera): a pixel with a neighbour that has no measurable return
   // is flying too. At a silhouette against a far background, its phase mixes the background's
-  // weak return in (up to 13 mm behind a box's edge in the simulator), which the jump test
-  // cannot see, and its plane fits spread that error over the pixels around it: a yaw error at
-  // every wall end and box edge (docs/experiments.md, "Mixed pixels at silhouettes"). Without an
+  // weak return in, which the jump test cannot see, and its plane fits spread that error over the
+  // pixels around it: a yaw error at every wall end and box edge (docs/experiments.md, "Mixed
+  // pixels at silhouettes"). Without an
   // amplitude image (structured light: holes are shadows) there is nothing to say it.
   bool flying_pixel_next_to_no_return = true;
   double amplitude_threshold = -1;            // < 0: use TofParameters::amplitude_threshold
