@@ -13,6 +13,7 @@
 #include "apps/pipeline/pipeline_config.h"
 #include "frontend/depth_to_cloud.h"
 #include "frontend/icp_registration.h"
+#include "frontend/keyframe_frontend.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/simulator.h"
 #include "sensors/sim/tof_renderer.h"
@@ -36,13 +37,13 @@ struct Stats {
   double yaw = 0, yaw2 = 0, normal = 0;  // deg, deg^2, m
 };
 
-// The tracking ICP of the pipeline config with the --set overrides (the frontend's footprint
-// window is resolved here as the frontend does it for 64x48 frames: the projected pixel only).
+// The tracking ICP of the pipeline config with the --set overrides, its footprint window resolved
+// as the frontend does for 64x48 frames against 64x48 keyframes.
 frontend::KeyframeFrontendConfig FrontendConfig(const std::vector<std::string>& sets) {
   pipeline::PipelineConfig c;
   for (const std::string& s : sets) pipeline::ApplyPipelineOverride(s, &c);
   frontend::KeyframeFrontendConfig f = c;
-  if (f.icp_window_from_footprint) f.icp.projective_window_px = 0;
+  if (f.icp_window_from_footprint) f.icp.projective_window_px = frontend::FootprintWindowPx(1, 1);
   return f;
 }
 

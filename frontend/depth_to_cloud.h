@@ -21,8 +21,8 @@ struct DepthToCloudConfig {
   // is flying too. At a silhouette against a far background, its phase mixes the background's
   // weak return in, which the jump test cannot see, and its plane fits spread that error over the
   // pixels around it: a yaw error at every wall end and box edge (docs/experiments.md, "Mixed
-  // pixels at silhouettes"). Without an
-  // amplitude image (structured light: holes are shadows) there is nothing to say it.
+  // pixels at silhouettes"). Without an amplitude image (structured light: holes are shadows)
+  // there is nothing to say it.
   bool flying_pixel_next_to_no_return = true;
   double amplitude_threshold = -1;            // < 0: use TofParameters::amplitude_threshold
   double min_range_m = -1, max_range_m = -1;  // < 0: use TofParameters

@@ -57,14 +57,12 @@ int DecimationFor(int width, int max_width) {
   return d;
 }
 
-// The target pixels whose centres lie inside one source pixel (source_decimation /
-// target_decimation target pixels across): the projective search radius around the projection.
+}  // namespace
+
 int FootprintWindowPx(int source_decimation, int target_decimation) {
   const int ratio = std::max(1, source_decimation / std::max(1, target_decimation));
   return (ratio - 1) / 2;
 }
-
-}  // namespace
 
 std::string KeyframePolicy::Validate() const {
   if (!(min_translation_m > 0)) return "keyframes.min_translation_m must be positive";

@@ -59,6 +59,10 @@ inline TagDetectorConfig DefaultTagConfig() {
   return c;
 }
 
+// The projective search radius that covers the target pixels whose centres lie inside one source
+// pixel (source_decimation / target_decimation target pixels across; icp_window_from_footprint).
+int FootprintWindowPx(int source_decimation, int target_decimation);
+
 // Frame-to-keyframe ICP starts from the odometry guess, millimetres off: a pair beyond three
 // kernel widths (about four robust sigmas) is a gross outlier there, not the edge of a far basin.
 inline IcpConfig TrackingIcpConfig() {
