@@ -84,6 +84,7 @@ void ReplayRun(const OfflineOptions& options, const RunReader& run, SlamPipeline
         run,
         [pipeline](const DepthFrame& f, StageTimes* t) { return pipeline->PrepareFrame(f, t); },
         options.threads);
+    pipeline->RunKeyframesOnThread();
   }
   const double t0 = run.StartStamp();
   Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);
@@ -188,6 +189,7 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   oo.write_map_files = options.write_map_files;
   oo.write_pngs = options.write_pngs;
   oo.stop = options.stop;
+  oo.threads = options.threads;
   result.report = WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(),
                                    run.groundtruth(), result.report, oo);
   if (!options.rosbag_out.empty()) WriteRosbagExport(options.rosbag_out, RosbagExportOf(pipeline));

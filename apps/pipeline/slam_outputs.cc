@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 
 #include "apps/eval/trajectory_metrics.h"
 #include "apps/pipeline/config_json.h"
@@ -241,13 +242,15 @@ json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
   OutputSet set(out_dir, options.stop);
   const std::string mode = backend::EstimatorModeName(pipeline.config().mode);
   json full_report = report;
-  // Writing is timed too (stages write_*), each group once.
-  auto timed = [&full_report](const char* stage, const auto& write) {
-    ScopedStage s(nullptr, "");
-    write();
-    const double ms = s.ElapsedMs();
+  // Writing is timed too (stages write_*), each group once, by the thread that writes it.
+  auto record = [&full_report](const char* stage, double ms) {
     full_report["stages"][stage] = {
         {"median_ms", ms}, {"p95_ms", ms}, {"count", 1}, {"total_ms", ms}};
+  };
+  auto timed = [&record](const char* stage, const auto& write) {
+    ScopedStage s(nullptr, "");
+    write();
+    record(stage, s.ElapsedMs());
   };
   const std::vector<StampedPose> trajectory = pipeline.FrameTrajectory();
   timed("write_trajectories", [&] {
@@ -258,18 +261,26 @@ json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
   if (map) {
     const std::vector<map::TrajectoryOverlay> overlays = Overlays(gt, trajectory, mode);
     const std::string title = pipeline.run_config().name + " - " + mode;
-    if (options.write_map_files) {
-      timed("write_map_files", [&] {
-        map->WriteBt(set.Path("map.bt"));
-        map->WriteOt(set.Path("map.ot"));
-        map->WritePly(set.Path("map.ply"));
-      });
-    }
+    ScopedStage files(nullptr, "");
+    // WriteOt refreshes the tree's inner-node colours; after it every writer only reads the
+    // map, so with threads >= 2 the pictures render on a second thread beside the files.
+    if (options.write_map_files) map->WriteOt(set.Path("map.ot"));
+    std::future<double> pngs;
     if (options.write_pngs) {
-      timed("write_map_pngs", [&] {
-        map::RenderTopDownPng(*map, overlays, title, set.Path("map_top.png"));
-        map::RenderSidePng(*map, overlays, title, set.Path("map_side.png"));
-      });
+      auto render = [map, &overlays, &title, top = set.Path("map_top.png"),
+                     side = set.Path("map_side.png")] {
+        ScopedStage s(nullptr, "");
+        map::RenderTopDownPng(*map, overlays, title, top);
+        map::RenderSidePng(*map, overlays, title, side);
+        return s.ElapsedMs();
+      };
+      pngs = std::async(options.threads >= 2 ? std::launch::async : std::launch::deferred,
+                        std::move(render));
+    }
+    if (options.write_map_files) {
+      map->WriteBt(set.Path("map.bt"));
+      map->WritePly(set.Path("map.ply"));
+      record("write_map_files", files.ElapsedMs());
     }
     if (pipeline.config().grid.enabled && options.write_map_files) {
       timed("write_grid", [&] {
@@ -277,6 +288,7 @@ json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
             WriteGrid(*map, pipeline.config().grid, overlays, title, options.write_pngs, &set);
       });
     }
+    if (pngs.valid()) record("write_map_pngs", pngs.get());
   }
   for (const auto& [name, content] : options.extra_json) {
     WriteFileAtomic(set.Path(name), content.dump(2) + "\n");

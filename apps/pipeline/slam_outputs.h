@@ -37,6 +37,7 @@ struct OutputOptions {
   // More JSON files of the set (slam_live's live_stats.json), written with the others.
   std::map<std::string, nlohmann::json> extra_json;
   const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM: throws Interrupted
+  int threads = 1;  // 2 or more: the map pictures render beside the map files and the grid
 };
 
 // Writes every output into out_dir as one all-or-nothing set (apps/pipeline/output_set.h):

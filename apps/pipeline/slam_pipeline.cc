@@ -105,7 +105,10 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame,
                                 std::optional<frontend::PreparedFrame> prepared) {
   frontend::FrameResult r = frontend_->AddDepth(frame, std::move(prepared));
   frames_.push_back({r.stamp, r.keyframe_id, r.T_kf_frame});
-  if (r.keyframe) {
+  if (r.keyframe && keyframe_thread_) {
+    auto kf = std::make_shared<frontend::FrameResult>(std::move(r));
+    keyframe_thread_->Post([this, kf] { AddKeyframe(std::move(*kf)); });
+  } else if (r.keyframe) {
     AddKeyframe(std::move(r));
   } else if (on_pose) {
     on_pose(r.stamp, estimator_->LatestPose() * r.T_kf_frame * GtFrameOffset());
@@ -153,8 +156,16 @@ void SlamPipeline::InsertFinalized() {
   }
 }
 
+void SlamPipeline::RunKeyframesOnThread() {
+  if (on_pose || map_sink_ || map_poses_sink_) {
+    throw std::logic_error("SlamPipeline: keyframes on a thread with a pose or map sink");
+  }
+  if (!keyframe_thread_) keyframe_thread_ = std::make_unique<SerialWorker>();
+}
+
 void SlamPipeline::Finish() {
   ProcessReadyFrames(true);
+  if (keyframe_thread_) keyframe_thread_->Drain();
   {
     ScopedStage s(&times_, "estimator");
     estimator_->Finish();

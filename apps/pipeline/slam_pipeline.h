@@ -17,6 +17,7 @@
 
 #include "apps/pipeline/loop_closing.h"
 #include "apps/pipeline/pipeline_config.h"
+#include "apps/pipeline/serial_worker.h"
 #include "backend/estimator.h"
 #include "frontend/compact_cloud.h"
 #include "frontend/keyframe_frontend.h"
@@ -45,6 +46,11 @@ class SlamPipeline {
   void OnColor(ColorImage image);
   // A colour image that is decoded only if a keyframe uses it (offline runs: most are not).
   void OnColorLazy(double stamp, std::function<ColorImage()> load);
+  // Keyframes go to the estimator, loop closing and map bookkeeping on a thread of their own,
+  // in order, while the frontend goes on (slam_offline --threads 2): the frontend never reads
+  // them, so the results are those of one thread. Call before the first event; not with
+  // on_pose or a map sink (they read the estimator from the caller's thread).
+  void RunKeyframesOnThread();
   // Processes what is pending, finalizes every keyframe and inserts the rest into the map.
   void Finish();
   // --final-batch without loop closing: replaces keyframe poses by a batch solution (after
@@ -144,6 +150,8 @@ class SlamPipeline {
 
   StageTimes times_;  // the pipeline's own stages
   int64_t map_insertions_ = 0;
+  // RunKeyframesOnThread(); last, so that it stops before the state its jobs use goes.
+  std::unique_ptr<SerialWorker> keyframe_thread_;
 };
 
 }  // namespace tofslam::pipeline

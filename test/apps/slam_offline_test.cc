@@ -218,18 +218,34 @@ std::string FileText(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// Two threads: depth decoding and clouds on prefetch workers, the keyframes' estimator, loop
+// closing and map bookkeeping on a thread of their own, the pictures beside the map files. An
+// injected closure makes the global graph solve during the run, on that thread.
 TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
-  std::map<int, std::string> trajectory, digest;
+  std::map<int, std::string> trajectory, keyframes, digest, closures, map_ot, picture;
+  std::map<int, std::vector<double>> switches;
   for (int threads : {1, 2}) {
     pipeline::OfflineOptions o;
     o.run_dir = CorridorRun();
     o.out_dir = TempDir("threads" + std::to_string(threads));
     o.progress = false;
-    o.write_pngs = false;
     o.threads = threads;
+    o.overrides = {"loop_closure.inject_false_loop_at_keyframe=20",
+                   "loop_closure.inject_false_loop_gap=10"};
     const pipeline::OfflineResult r = pipeline::RunOffline(o);
+    EXPECT_GE(r.report["loop_closure"]["global_solves"].get<int>(), 2);
     trajectory[threads] = FileText(o.out_dir + "/trajectory.tum");
+    keyframes[threads] = FileText(o.out_dir + "/keyframes.tum");
+    map_ot[threads] = FileText(o.out_dir + "/map.ot");
+    picture[threads] = FileText(o.out_dir + "/map_top.png");
     digest[threads] = r.report["measurements_digest"].get<std::string>();
+    // The closures' decisions; their figures agree to rounding (the graph's sums run in an order
+    // that follows where its blocks were allocated), as do the poses written above.
+    for (const auto& c : r.report["loop_closure"]["closures"]) {
+      closures[threads] += c["reason"].get<std::string>() + " " + c["keyframe"].dump() + "-" +
+                           c["candidate"].dump() + " " + c["accepted"].dump() + "; ";
+      if (c.contains("switch")) switches[threads].push_back(c["switch"].get<double>());
+    }
     // Both threads' stages are timed: the worker's decoding and clouds, the pipeline's wait.
     EXPECT_GT(r.report["stages"]["cloud"]["count"].get<int>(), 100);
     EXPECT_GT(r.report["stages"]["load_depth"]["count"].get<int>(), 100);
@@ -237,7 +253,17 @@ TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
   }
   EXPECT_GT(trajectory[1].size(), 1000u);
   EXPECT_EQ(trajectory[1], trajectory[2]);
+  EXPECT_EQ(keyframes[1], keyframes[2]);
   EXPECT_EQ(digest[1], digest[2]);
+  EXPECT_FALSE(closures[1].empty());
+  EXPECT_EQ(closures[1], closures[2]);
+  ASSERT_EQ(switches[1].size(), switches[2].size());
+  for (size_t i = 0; i < switches[1].size(); ++i)
+    EXPECT_NEAR(switches[1][i], switches[2][i], 1e-12);
+  EXPECT_GT(map_ot[1].size(), 1000u);
+  EXPECT_EQ(map_ot[1], map_ot[2]);
+  EXPECT_GT(picture[1].size(), 1000u);
+  EXPECT_EQ(picture[1], picture[2]);
 }
 
 // --final-batch in window mode is the global keyframe graph solved to convergence (closures and
