@@ -59,6 +59,15 @@ int DecimationFor(int width, int max_width) {
 
 }  // namespace
 
+struct KeyframeCompletion {
+  DepthFrame frame;
+  std::shared_ptr<KeyframeFrontend::PendingColor> color;  // nearest in time (null: none)
+  // The ToF camera at the depth stamp from the one at the colour stamp.
+  Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_kf_frame = Eigen::Isometry3d::Identity();  // tracking's, base frames
+  Matrix6d motion_covariance = Matrix6d::Identity();             // for the tag tracker
+};
+
 int FootprintWindowPx(int source_decimation, int target_decimation) {
   const int ratio = std::max(1, source_decimation / std::max(1, target_decimation));
   return (ratio - 1) / 2;
@@ -172,24 +181,32 @@ bool KeyframeFrontend::OdometryReady(double stamp) const {
 }
 
 void KeyframeFrontend::AddColor(ColorImage image) {
-  PendingColor c;
-  c.stamp = image.stamp;
-  c.image = std::make_shared<ColorImage>(std::move(image));
+  auto c = std::make_shared<PendingColor>();
+  c->stamp = image.stamp;
+  c->image = std::make_shared<ColorImage>(std::move(image));
   PushColor(std::move(c));
 }
 
 void KeyframeFrontend::AddColorLazy(double stamp, std::function<ColorImage()> load) {
-  PendingColor c;
-  c.stamp = stamp;
-  c.load = std::move(load);
+  auto c = std::make_shared<PendingColor>();
+  c->stamp = stamp;
+  c->load = std::move(load);
   PushColor(std::move(c));
 }
 
-void KeyframeFrontend::PushColor(PendingColor c) {
+void KeyframeFrontend::PushColor(std::shared_ptr<PendingColor> c) {
   colors_.push_back(std::move(c));
-  while (colors_.size() > 2 && colors_.back().stamp - colors_.front().stamp > kColorBufferS) {
+  while (colors_.size() > 2 && colors_.back()->stamp - colors_.front()->stamp > kColorBufferS) {
     colors_.pop_front();
   }
+}
+
+StageTimes KeyframeFrontend::times() const {
+  StageTimes all = times_;
+  for (const auto& [stage, samples] : completion_times_.samples()) {
+    for (double ms : samples) all.Add(stage, ms);
+  }
+  return all;
 }
 
 // One depth frame, as its steps: cloud, odometry since the last keyframe, ICP against that
@@ -381,26 +398,22 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
       calibration_.Add(checked, m.icp->T_a_b, m.icp->information, tracking.icp_degenerate);
     }
   }
-  const std::shared_ptr<ColorImage> rgb_image = run_.has_rgb ? NearestColor(t) : nullptr;
-  const ColorImage* rgb = rgb_image.get();
-  Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
-  if (rgb && odometry_) {
-    const OdometryIncrement r = odometry_->Integrate(t, rgb->stamp);
-    if (r.ok) T_camdepth_camrgb = T_cam_base_ * r.T_a_b * T_base_cam_;
+  auto completion = std::make_shared<KeyframeCompletion>();
+  completion->frame = frame;
+  completion->color = run_.has_rgb ? NearestColor(t) : nullptr;
+  if (completion->color && odometry_) {
+    const OdometryIncrement r = odometry_->Integrate(t, completion->color->stamp);
+    if (r.ok) completion->T_camdepth_camrgb = T_cam_base_ * r.T_a_b * T_base_cam_;
   }
-  m.landmarks = ObserveTags(frame, cloud, rgb, T_camdepth_camrgb, tracking.T_kf_frame);
-  if (map_clouds_) result->map_cloud_cam = MapCloud(frame, rgb, T_camdepth_camrgb);
-  result->keyframe_rgb = rgb_image;
-  result->T_camdepth_camrgb = T_camdepth_camrgb;
+  completion->T_kf_frame = tracking.T_kf_frame;
   // The tracker's motion covariance: ICP's when ICP gave the motion, else the odometry's, else
   // (constant-velocity guess) large enough to make the visibility test look everywhere.
-  const Matrix6d motion_covariance =
+  completion->motion_covariance =
       m.icp.has_value()
           ? RegularizedInverse(m.icp->information)
           : (m.odometry.has_value()
                  ? odo.covariance
                  : DiagonalCovariance(kConstantVelocitySigmaM, kConstantVelocitySigmaRad));
-  tracker_->AddKeyframe(tracking.T_kf_frame, motion_covariance, m.landmarks, landmarks_);
   ++counters_.keyframes;
   if (odometry_) odometry_->DropBefore(t - kEncoderHistoryS);
   {
@@ -414,6 +427,23 @@ void KeyframeFrontend::MakeKeyframe(const DepthFrame& frame, PointCloud cloud,
   result->keyframe_id = m.keyframe_id;
   result->T_kf_frame = Eigen::Isometry3d::Identity();
   result->keyframe = std::move(m);
+  result->completion = std::move(completion);
+  if (!deferred_completion_) CompleteKeyframe(result);
+}
+
+// Colour, tags with the calibration error added, the coloured map cloud, the tracker's update.
+void KeyframeFrontend::CompleteKeyframe(FrameResult* result) {
+  if (!result->completion || !result->keyframe) return;
+  const KeyframeCompletion& c = *result->completion;
+  const std::shared_ptr<const ColorImage> rgb = c.color ? DecodeColor(c.color.get()) : nullptr;
+  KeyframeMeasurements& m = *result->keyframe;
+  m.landmarks =
+      ObserveTags(c.frame, result->icp_cloud_cam, rgb.get(), c.T_camdepth_camrgb, c.T_kf_frame);
+  if (map_clouds_) result->map_cloud_cam = MapCloud(c.frame, rgb.get(), c.T_camdepth_camrgb);
+  result->keyframe_rgb = rgb;
+  result->T_camdepth_camrgb = c.T_camdepth_camrgb;
+  tracker_->AddKeyframe(c.T_kf_frame, c.motion_covariance, m.landmarks, landmarks_);
+  result->completion.reset();
 }
 
 std::optional<PointCloud> KeyframeFrontend::FineIcpCloud(const DepthFrame& frame) {
@@ -465,7 +495,7 @@ std::vector<LandmarkObservation> KeyframeFrontend::ObserveTags(
   const Eigen::Isometry3d T_world_cam_pred = tracker_->Predict(T_kf_frame) * T_base_cam_;
   bool blind = false;
   if (!observer_ || !TagDetectionWorthwhile(frame.stamp, T_world_cam_pred, &blind)) return {};
-  ScopedStage s(&times_, "landmarks");
+  ScopedStage s(&completion_times_, "landmarks");
   // Blind detections (and kAlways) search the whole colour image, as does one for which no tag is
   // predicted in the colour camera's view (it was worthwhile for the ToF camera's).
   PixelRegion region;
@@ -495,7 +525,7 @@ DepthToCloudConfig KeyframeFrontend::map_cloud_config() const {
 
 PointCloud KeyframeFrontend::MapCloud(const DepthFrame& frame, const ColorImage* rgb,
                                       const Eigen::Isometry3d& T_camdepth_camrgb) {
-  ScopedStage s(&times_, "map_cloud");
+  ScopedStage s(&completion_times_, "map_cloud");
   PointCloud cloud = DepthToCloud(frame, run_.tof, map_cloud_config());
   if (config_.colorize && rgb) {
     const ColorizeStats cs =
@@ -505,25 +535,31 @@ PointCloud KeyframeFrontend::MapCloud(const DepthFrame& frame, const ColorImage*
   return cloud;
 }
 
-// The colour image nearest in time within one colour period, decoded on first use.
-std::shared_ptr<ColorImage> KeyframeFrontend::NearestColor(double stamp) {
-  PendingColor* best = nullptr;
+// The colour image nearest in time within one colour period (not decoded yet).
+std::shared_ptr<KeyframeFrontend::PendingColor> KeyframeFrontend::NearestColor(
+    double stamp) const {
+  std::shared_ptr<PendingColor> best;
   double best_dt = 1e300;
-  for (PendingColor& c : colors_) {
-    const double dt = std::abs(c.stamp - stamp);
+  for (const std::shared_ptr<PendingColor>& c : colors_) {
+    const double dt = std::abs(c->stamp - stamp);
     if (dt < best_dt) {
       best_dt = dt;
-      best = &c;
+      best = c;
     }
   }
   const double max_dt = run_.has_rgb ? 1.0 / run_.rgb.rate_hz : kDefaultColorPeriodS;
   if (!best || best_dt > max_dt) return nullptr;
-  if (!best->image) {
-    ScopedStage s(&times_, "load_rgb");
-    best->image = std::make_shared<ColorImage>(best->load());
-    best->load = nullptr;
+  return best;
+}
+
+// Decoded on first use; only keyframe completions decode, one after another.
+std::shared_ptr<const ColorImage> KeyframeFrontend::DecodeColor(PendingColor* color) {
+  if (!color->image) {
+    ScopedStage s(&completion_times_, "load_rgb");
+    color->image = std::make_shared<ColorImage>(color->load());
+    color->load = nullptr;
   }
-  return best->image;
+  return color->image;
 }
 
 bool KeyframeFrontend::TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam,

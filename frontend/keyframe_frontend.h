@@ -185,6 +185,10 @@ struct PreparedFrame {
   std::vector<int> icp_selected;  // IcpRegistration::SelectSource(icp_cloud)
 };
 
+// A keyframe's work that needs its colour image or the tag tracker: colour decoding, tags, the
+// coloured map cloud, the tracker's update (KeyframeFrontend::CompleteKeyframe).
+struct KeyframeCompletion;
+
 struct FrameResult {
   double stamp = 0.0;
   int64_t keyframe_id = 0;  // the keyframe the frame is expressed in (its own id for a keyframe)
@@ -197,6 +201,9 @@ struct FrameResult {
   std::shared_ptr<const ColorImage> keyframe_rgb;
   Eigen::Isometry3d T_camdepth_camrgb = Eigen::Isometry3d::Identity();
   std::vector<std::string> rejections;  // what this frame had rejected, by reason
+  // Set while a keyframe's completion is pending (deferred completion only): its landmarks,
+  // map cloud and colour image are filled in by CompleteKeyframe.
+  std::shared_ptr<KeyframeCompletion> completion;
 };
 
 class KeyframeFrontend {
@@ -223,10 +230,18 @@ class KeyframeFrontend {
 
   // Coloured map clouds for keyframes (off: FrameResult::map_cloud_cam stays empty).
   void set_map_clouds(bool on) { map_clouds_ = on; }
+  // Deferred: AddDepth leaves a keyframe's completion (colour decoding, tags, map cloud, the tag
+  // tracker's update) to CompleteKeyframe, which may run on another thread, one keyframe after
+  // another in order, while AddDepth goes on: tracking never reads what completion writes.
+  // Off (default): AddDepth completes the keyframe itself.
+  void set_deferred_completion(bool on) { deferred_completion_ = on; }
+  // The pending completion of a keyframe's result (nothing when there is none).
+  void CompleteKeyframe(FrameResult* result);
   const FrontendCounters& counters() const { return counters_; }
   // The wheel offsets ICP's guess applies (in prior sigmas); empty before any evidence.
   std::vector<double> OdometryCalibration() const;
-  const StageTimes& times() const { return times_; }
+  // Tracking's stages and the keyframe completions' (after the last CompleteKeyframe).
+  StageTimes times() const;
   const LandmarkObserverStats* landmark_stats() const;  // null without landmarks
   int icp_decimation() const { return config_.icp_cloud.decimation; }
   // ICP information (camera tangent) of a relative pose T_a_b of the base -> the base-frame
@@ -243,10 +258,12 @@ class KeyframeFrontend {
     double stamp = 0.0;
     std::shared_ptr<IcpTarget> target;  // prepared once, target of the next ICPs
   };
+  friend struct KeyframeCompletion;
+  // A colour image, decoded on first use (by the keyframe completion that needs it).
   struct PendingColor {
     double stamp = 0.0;
     std::function<ColorImage()> load;  // empty once loaded
-    std::shared_ptr<ColorImage> image;
+    std::shared_ptr<const ColorImage> image;
   };
   // ICP of a frame against the last keyframe, gated; the motion either way.
   struct Tracking {
@@ -276,8 +293,9 @@ class KeyframeFrontend {
                                                const Eigen::Isometry3d& T_kf_frame);
   PointCloud MapCloud(const DepthFrame& frame, const ColorImage* rgb,
                       const Eigen::Isometry3d& T_camdepth_camrgb);
-  std::shared_ptr<ColorImage> NearestColor(double stamp);
-  void PushColor(PendingColor c);
+  std::shared_ptr<PendingColor> NearestColor(double stamp) const;
+  std::shared_ptr<const ColorImage> DecodeColor(PendingColor* color);
+  void PushColor(std::shared_ptr<PendingColor> c);
   // *blind: this is the periodic whole-image detection (not one for predicted tags).
   bool TagDetectionWorthwhile(double stamp, const Eigen::Isometry3d& T_world_cam, bool* blind);
   void Reject(const std::string& reason, FrameResult* result);
@@ -301,7 +319,9 @@ class KeyframeFrontend {
   CameraIntrinsics icp_target_intrinsics_;
   bool map_clouds_ = false;
 
-  std::deque<PendingColor> colors_;
+  bool deferred_completion_ = false;
+
+  std::deque<std::shared_ptr<PendingColor>> colors_;
   double last_blind_tag_detection_ = -1e300;
   double last_encoder_stamp_ = -1e300;
   std::optional<LastKeyframe> last_keyframe_;
@@ -313,7 +333,8 @@ class KeyframeFrontend {
   Eigen::Isometry3d velocity_step_ = Eigen::Isometry3d::Identity();
   double velocity_dt_ = 0.0;
 
-  StageTimes times_;
+  StageTimes times_;             // tracking's stages
+  StageTimes completion_times_;  // the keyframe completions' (load_rgb, landmarks, map_cloud)
   FrontendCounters counters_;
 };
 

@@ -84,7 +84,7 @@ void ReplayRun(const OfflineOptions& options, const RunReader& run, SlamPipeline
         run,
         [pipeline](const DepthFrame& f, StageTimes* t) { return pipeline->PrepareFrame(f, t); },
         options.threads);
-    pipeline->RunKeyframesOnThread();
+    pipeline->RunKeyframesOnThreads();
   }
   const double t0 = run.StartStamp();
   Progress progress(options.progress, options.progress_label, run.EndStamp() - t0);

@@ -105,9 +105,12 @@ void SlamPipeline::ProcessDepth(const DepthFrame& frame,
                                 std::optional<frontend::PreparedFrame> prepared) {
   frontend::FrameResult r = frontend_->AddDepth(frame, std::move(prepared));
   frames_.push_back({r.stamp, r.keyframe_id, r.T_kf_frame});
-  if (r.keyframe && keyframe_thread_) {
+  if (r.keyframe && completion_thread_) {
     auto kf = std::make_shared<frontend::FrameResult>(std::move(r));
-    keyframe_thread_->Post([this, kf] { AddKeyframe(std::move(*kf)); });
+    completion_thread_->Post([this, kf] {
+      frontend_->CompleteKeyframe(kf.get());
+      keyframe_thread_->Post([this, kf] { AddKeyframe(std::move(*kf)); });
+    });
   } else if (r.keyframe) {
     AddKeyframe(std::move(r));
   } else if (on_pose) {
@@ -156,16 +159,22 @@ void SlamPipeline::InsertFinalized() {
   }
 }
 
-void SlamPipeline::RunKeyframesOnThread() {
+void SlamPipeline::RunKeyframesOnThreads() {
   if (on_pose || map_sink_ || map_poses_sink_) {
-    throw std::logic_error("SlamPipeline: keyframes on a thread with a pose or map sink");
+    throw std::logic_error("SlamPipeline: keyframes on threads with a pose or map sink");
   }
-  if (!keyframe_thread_) keyframe_thread_ = std::make_unique<SerialWorker>();
+  if (completion_thread_) return;
+  keyframe_thread_ = std::make_unique<SerialWorker>();
+  completion_thread_ = std::make_unique<SerialWorker>();
+  frontend_->set_deferred_completion(true);
 }
 
 void SlamPipeline::Finish() {
   ProcessReadyFrames(true);
-  if (keyframe_thread_) keyframe_thread_->Drain();
+  if (completion_thread_) {
+    completion_thread_->Drain();
+    keyframe_thread_->Drain();
+  }
   {
     ScopedStage s(&times_, "estimator");
     estimator_->Finish();

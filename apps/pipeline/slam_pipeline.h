@@ -46,11 +46,12 @@ class SlamPipeline {
   void OnColor(ColorImage image);
   // A colour image that is decoded only if a keyframe uses it (offline runs: most are not).
   void OnColorLazy(double stamp, std::function<ColorImage()> load);
-  // Keyframes go to the estimator, loop closing and map bookkeeping on a thread of their own,
-  // in order, while the frontend goes on (slam_offline --threads 2): the frontend never reads
-  // them, so the results are those of one thread. Call before the first event; not with
-  // on_pose or a map sink (they read the estimator from the caller's thread).
-  void RunKeyframesOnThread();
+  // slam_offline --threads 2: keyframes are completed (colour, tags, map cloud) on one thread
+  // and then go to the estimator, loop closing and map bookkeeping on another, each in keyframe
+  // order, while the frontend goes on tracking. Tracking reads neither, so the results are those
+  // of one thread. Call before the first event; not with on_pose or a map sink (they read the
+  // estimator from the caller's thread).
+  void RunKeyframesOnThreads();
   // Processes what is pending, finalizes every keyframe and inserts the rest into the map.
   void Finish();
   // --final-batch without loop closing: replaces keyframe poses by a batch solution (after
@@ -150,8 +151,10 @@ class SlamPipeline {
 
   StageTimes times_;  // the pipeline's own stages
   int64_t map_insertions_ = 0;
-  // RunKeyframesOnThread(); last, so that it stops before the state its jobs use goes.
+  // RunKeyframesOnThreads(); last, so that they stop before the state their jobs use goes (the
+  // completion thread first: its jobs post to the keyframe thread).
   std::unique_ptr<SerialWorker> keyframe_thread_;
+  std::unique_ptr<SerialWorker> completion_thread_;
 };
 
 }  // namespace tofslam::pipeline
