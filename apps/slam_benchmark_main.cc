@@ -5,9 +5,11 @@
 #include <iostream>
 
 #include "apps/eval/benchmark.h"
+#include "apps/pipeline/allocator_policy.h"
 #include "sensors/interrupt_cleanup.h"
 
 int main(int argc, char** argv) {
+  tofslam::pipeline::KeepFreedMemoryForReuse();
   tofslam::InstallInterruptCleanup();  // no orphan temporary files on SIGINT / SIGTERM
   CLI::App app{"Compare estimator modes on runs: ATE/RPE, timing, memory; tables and plots"};
   tofslam::pipeline::BenchmarkOptions o;

@@ -17,6 +17,7 @@
 #include <iostream>
 #include <thread>
 
+#include "apps/pipeline/allocator_policy.h"
 #include "apps/pipeline/bag_replay.h"
 #include "apps/pipeline/live_runner.h"
 #include "apps/pipeline/sim_live.h"
@@ -135,6 +136,7 @@ void StartView(Args* a, std::unique_ptr<tofslam::view::ViewHub>* hub,
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::pipeline::KeepFreedMemoryForReuse();
   CLI::App app{"tofslam in real time: replay, simulator or devices"};
   Args a;
   AddOptions(app, &a);

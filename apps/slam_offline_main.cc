@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "apps/pipeline/allocator_policy.h"
 #include "apps/pipeline/offline_runner.h"
 #include "apps/pipeline/output_set.h"
 
@@ -59,6 +60,7 @@ void PrintSummary(const tofslam::pipeline::OfflineOptions& o,
 }  // namespace
 
 int main(int argc, char** argv) {
+  tofslam::pipeline::KeepFreedMemoryForReuse();
   CLI::App app{
       "tofslam on a logged run: trajectory.tum, keyframes.tum, map.{bt,ot,ply}, "
       "map_top.png, map_side.png, report.json"};

@@ -536,8 +536,7 @@ PointCloud KeyframeFrontend::MapCloud(const DepthFrame& frame, const ColorImage*
 }
 
 // The colour image nearest in time within one colour period (not decoded yet).
-std::shared_ptr<KeyframeFrontend::PendingColor> KeyframeFrontend::NearestColor(
-    double stamp) const {
+std::shared_ptr<KeyframeFrontend::PendingColor> KeyframeFrontend::NearestColor(double stamp) const {
   std::shared_ptr<PendingColor> best;
   double best_dt = 1e300;
   for (const std::shared_ptr<PendingColor>& c : colors_) {

@@ -44,7 +44,7 @@ DepthPrefetcher::Slot DepthPrefetcher::Load(size_t index, StageTimes* times) con
 // Each worker claims the next frame within `capacity` of the consumer, loads it without the lock
 // and files it under its index.
 void DepthPrefetcher::Work() {
-  LowerCurrentThreadPriority(kHelperNice);
+  ConfigureHelperThread("tofslam-decode");
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
     changed_.wait(lock, [&] {

@@ -8,8 +8,10 @@
 
 namespace tofslam::pipeline {
 
-SerialWorker::SerialWorker(size_t capacity)
-    : capacity_(std::max<size_t>(capacity, 1)), thread_([this] { Run(); }) {}
+SerialWorker::SerialWorker(std::string name, size_t capacity)
+    : name_(std::move(name)),
+      capacity_(std::max<size_t>(capacity, 1)),
+      thread_([this] { Run(); }) {}
 
 SerialWorker::~SerialWorker() {
   {
@@ -41,7 +43,7 @@ void SerialWorker::Drain() {
 }
 
 void SerialWorker::Run() {
-  LowerCurrentThreadPriority(kHelperNice);
+  ConfigureHelperThread(name_);
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
     changed_.wait(lock, [&] { return stop_ || !jobs_.empty(); });

@@ -12,14 +12,16 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <string>
 #include <thread>
 
 namespace tofslam::pipeline {
 
 class SerialWorker {
  public:
-  // At most `capacity` jobs wait; Post() blocks beyond that (bounds what queued jobs hold).
-  explicit SerialWorker(size_t capacity = 8);
+  // At most `capacity` jobs wait; Post() blocks beyond that (bounds what queued jobs hold). The
+  // thread is a helper (apps/pipeline/thread_priority.h) called `name`.
+  explicit SerialWorker(std::string name, size_t capacity = 8);
   ~SerialWorker();  // drops the jobs not started, waits for the running one, joins
   SerialWorker(const SerialWorker&) = delete;
   SerialWorker& operator=(const SerialWorker&) = delete;
@@ -32,6 +34,7 @@ class SerialWorker {
   void Run();
   void RethrowLocked();
 
+  std::string name_;
   size_t capacity_;
   std::mutex mutex_;
   std::condition_variable changed_;

@@ -164,8 +164,8 @@ void SlamPipeline::RunKeyframesOnThreads() {
     throw std::logic_error("SlamPipeline: keyframes on threads with a pose or map sink");
   }
   if (completion_thread_) return;
-  keyframe_thread_ = std::make_unique<SerialWorker>();
-  completion_thread_ = std::make_unique<SerialWorker>();
+  keyframe_thread_ = std::make_unique<SerialWorker>("tofslam-backend");
+  completion_thread_ = std::make_unique<SerialWorker>("tofslam-keyframe");
   frontend_->set_deferred_completion(true);
 }
 

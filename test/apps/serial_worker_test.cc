@@ -16,7 +16,7 @@ namespace {
 TEST(SerialWorker, RunsJobsInOrderOnItsOwnThread) {
   std::vector<int> order;
   std::vector<std::thread::id> ids;
-  SerialWorker worker(2);  // a small queue: Post blocks and resumes
+  SerialWorker worker("test", 2);  // a small queue: Post blocks and resumes
   for (int i = 0; i < 200; ++i) {
     worker.Post([&order, &ids, i] {
       order.push_back(i);
@@ -33,7 +33,7 @@ TEST(SerialWorker, RunsJobsInOrderOnItsOwnThread) {
 }
 
 TEST(SerialWorker, AJobsErrorReachesTheCallerAndStopsTheRest) {
-  SerialWorker worker;
+  SerialWorker worker("test");
   std::atomic<int> ran{0};
   worker.Post([&] { ++ran; });
   worker.Post([] { throw std::runtime_error("corrupt keyframe 7"); });
@@ -54,7 +54,7 @@ TEST(SerialWorker, AJobsErrorReachesTheCallerAndStopsTheRest) {
 TEST(SerialWorker, DestructionDropsQueuedJobsAndReturns) {
   std::atomic<int> ran{0};
   {
-    SerialWorker worker(100);
+    SerialWorker worker("test", 100);
     worker.Post([&] {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       ++ran;
