@@ -45,10 +45,12 @@ void AddOptions(CLI::App& app, tofslam::pipeline::OfflineOptions* o, double* fx)
 void PrintSummary(const tofslam::pipeline::OfflineOptions& o,
                   const tofslam::pipeline::OfflineResult& r) {
   const auto& rep = r.report;
-  std::printf("frames %lld  keyframes %lld  real-time factor %.1fx  peak memory %.0f MB\n",
-              static_cast<long long>(rep["frames"].get<int64_t>()),
-              static_cast<long long>(rep["keyframes"].get<int64_t>()),
-              rep["realtime_factor"].get<double>(), rep["peak_rss_mb"].get<double>());
+  std::printf(
+      "frames %lld  keyframes %lld  real-time factor %.1fx (%.1fx with writing the outputs)  "
+      "peak memory %.0f MB\n",
+      static_cast<long long>(rep["frames"].get<int64_t>()),
+      static_cast<long long>(rep["keyframes"].get<int64_t>()), rep["realtime_factor"].get<double>(),
+      rep.value("realtime_factor_with_outputs", 0.0), rep["peak_rss_mb"].get<double>());
   if (!rep["ate_rmse_m"].is_null()) {
     std::printf("ate_rmse_m %.4f\n", rep["ate_rmse_m"].get<double>());
   }

@@ -190,6 +190,8 @@ OfflineResult RunOffline(const OfflineOptions& options) {
   oo.write_pngs = options.write_pngs;
   oo.stop = options.stop;
   oo.threads = options.threads;
+  oo.duration_s = in.duration_s;
+  oo.started = wall_start;
   result.report = WriteSlamOutputs(options.out_dir, pipeline, pipeline.voxel_map(),
                                    run.groundtruth(), result.report, oo);
   if (!options.rosbag_out.empty()) WriteRosbagExport(options.rosbag_out, RosbagExportOf(pipeline));

@@ -293,6 +293,12 @@ json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
   for (const auto& [name, content] : options.extra_json) {
     WriteFileAtomic(set.Path(name), content.dump(2) + "\n");
   }
+  if (options.duration_s > 0) {
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - options.started).count();
+    full_report["wall_s_with_outputs"] = wall;
+    full_report["realtime_factor_with_outputs"] = wall > 0 ? options.duration_s / wall : 0.0;
+  }
   return set.Commit(full_report);
 }
 

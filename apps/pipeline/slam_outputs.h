@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -38,6 +39,10 @@ struct OutputOptions {
   std::map<std::string, nlohmann::json> extra_json;
   const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM: throws Interrupted
   int threads = 1;  // 2 or more: the map pictures render beside the map files and the grid
+  // With duration_s > 0: report.json also gets wall_s_with_outputs (from `started` until every
+  // file but report.json is written) and realtime_factor_with_outputs (duration_s over it).
+  double duration_s = 0.0;
+  std::chrono::steady_clock::time_point started{};
 };
 
 // Writes every output into out_dir as one all-or-nothing set (apps/pipeline/output_set.h):

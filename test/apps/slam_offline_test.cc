@@ -93,6 +93,11 @@ TEST(SlamOffline, ShortCorridorRunGivesTrajectoryMapAndReport) {
                           "stages", "factors", "rejections", "map", "measurements_digest"}) {
     EXPECT_TRUE(r.report.contains(key)) << key;
   }
+  // The real-time factor with the outputs' writing counted too, in report.json as well.
+  EXPECT_GT(r.report["wall_s_with_outputs"].get<double>(), r.report["wall_s"].get<double>());
+  EXPECT_LT(r.report["realtime_factor_with_outputs"].get<double>(),
+            r.report["realtime_factor"].get<double>());
+  EXPECT_GT(r.report["realtime_factor_with_outputs"].get<double>(), 0.0);
   std::ifstream rep(out + "/report.json");
   EXPECT_FALSE(nlohmann::json::parse(rep, nullptr, false).is_discarded());
 
