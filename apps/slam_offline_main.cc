@@ -35,8 +35,9 @@ void AddOptions(CLI::App& app, tofslam::pipeline::OfflineOptions* o, double* fx)
   app.add_flag("!--no-map", o->build_map,
                "do not build the voxel map (trajectory and report only)");
   app.add_option("--threads", o->threads,
-                 "2: decode depth frames and compute their ICP clouds on two worker threads beside "
-                 "the pipeline (same results as 1)")
+                 "2: depth decoding and ICP clouds on two worker threads, keyframe completion "
+                 "(colour, tags, map cloud) and the backend (estimator, loop closing) on one "
+                 "thread each, beside the tracking thread (same results as 1)")
       ->check(CLI::Range(1, 2))
       ->capture_default_str();
   app.add_option("--fx", *fx, "focal length (px) for TUM folders without run.yaml");

@@ -229,6 +229,7 @@ void VisitFields(V& v, TagSearchRegionConfig& c) {
   v.Field("size_margin", c.size_margin);
   v.Field("sigma_factor", c.sigma_factor);
   v.Field("max_area_fraction", c.max_area_fraction);
+  v.Field("skip_colour_without_tags", c.skip_colour_without_tags);
 }
 
 // The frontend's keys sit at the top level of the pipeline config (--config FILE).

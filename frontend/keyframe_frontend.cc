@@ -496,16 +496,18 @@ std::vector<LandmarkObservation> KeyframeFrontend::ObserveTags(
   bool blind = false;
   if (!observer_ || !TagDetectionWorthwhile(frame.stamp, T_world_cam_pred, &blind)) return {};
   ScopedStage s(&completion_times_, "landmarks");
-  // Blind detections (and kAlways) search the whole colour image, as does one for which no tag is
-  // predicted in the colour camera's view (it was worthwhile for the ToF camera's).
+  // Blind detections (and kAlways) search the whole colour image, the others the predicted
+  // region (empty: none, or with skip_colour_without_tags off the whole image).
   PixelRegion region;
+  const PixelRegion* search = nullptr;
   if (!blind && rgb) {
     region = TagSearchRegion(run_.rgb.intrinsics, (T_world_cam_pred * run_.T_cam_rgb).inverse(),
                              landmarks_, config_.tag_max_range_m, tracker_->position_sigma_m(),
                              tracker_->heading_sigma_rad(), config_.tag_search);
+    if (!region.empty() || config_.tag_search.skip_colour_without_tags) search = &region;
   }
   std::vector<LandmarkObservation> obs =
-      observer_->Observe(frame, &cloud, rgb, T_camdepth_camrgb, region.empty() ? nullptr : &region);
+      observer_->Observe(frame, &cloud, rgb, T_camdepth_camrgb, search);
   for (LandmarkObservation& o : obs) {
     o.information = InflateTagInformation(o.information, o.T_cam_tag.translation().norm(),
                                           config_.landmark_extrinsic_sigma_m,

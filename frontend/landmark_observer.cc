@@ -43,6 +43,7 @@ std::map<std::string, size_t> ToJsonCounts(const LandmarkObserverStats& s) {
   m["amplitude_images"] = s.amplitude_images;
   m["rgb_images"] = s.rgb_images;
   m["rgb_without_depth_partner"] = s.rgb_without_depth_partner;
+  m["rgb_without_predicted_tag"] = s.rgb_without_predicted_tag;
   m["detections"] = s.detections;
   m["accepted"] = s.accepted;
   m["accepted_rgb"] = s.accepted_rgb;
@@ -201,8 +202,11 @@ std::vector<LandmarkObservation> LandmarkObserver::Observe(
 
   // Colour image: needs a depth partner close in time (the detection is brought into the ToF
   // frame and refined with the depth points).
-  if (config_.use_rgb && rgb != nullptr && run_.has_rgb && !rgb->image.empty() &&
-      rgb->image.data.size() == static_cast<size_t>(rgb->image.width) * rgb->image.height * 3) {
+  if (config_.use_rgb && rgb != nullptr && rgb_region != nullptr && rgb_region->empty()) {
+    ++stats_.rgb_without_predicted_tag;
+  } else if (config_.use_rgb && rgb != nullptr && run_.has_rgb && !rgb->image.empty() &&
+             rgb->image.data.size() ==
+                 static_cast<size_t>(rgb->image.width) * rgb->image.height * 3) {
     ++stats_.rgb_images;
     cv::Mat m(rgb->image.height, rgb->image.width, CV_8UC3,
               const_cast<uint8_t*>(rgb->image.data.data()));

@@ -43,7 +43,8 @@ struct LandmarkObserverStats {
   size_t amplitude_images = 0;
   size_t rgb_images = 0;
   size_t rgb_without_depth_partner = 0;
-  size_t detections = 0;  // raw detections of the library, both sources
+  size_t rgb_without_predicted_tag = 0;  // colour images not searched: no tag predicted in view
+  size_t detections = 0;                 // raw detections of the library, both sources
   size_t accepted = 0;
   size_t accepted_rgb = 0;
   size_t accepted_amplitude = 0;
@@ -72,7 +73,7 @@ class LandmarkObserver {
   // ToF frame (nullable: computed from depth); rgb: the colour image nearest in time (nullable);
   // T_camdepth_camrgbstamp: the ToF camera at the colour stamp in the ToF camera at the depth
   // stamp (identity when unknown); rgb_region: where to search the colour image (nullable: all
-  // of it; tag_search_region.h).
+  // of it; empty: not at all, counted as rgb_without_predicted_tag; tag_search_region.h).
   std::vector<LandmarkObservation> Observe(const DepthFrame& depth, const PointCloud* cloud_cam,
                                            const ColorImage* rgb,
                                            const Eigen::Isometry3d& T_camdepth_camrgbstamp,

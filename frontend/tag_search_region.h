@@ -25,6 +25,10 @@ struct TagSearchRegionConfig {
   double size_margin = 0.5;        // ... plus this fraction of the outline's larger side ...
   double sigma_factor = 3.0;       // ... plus this many sigma of the pose uncertainty, in pixels
   double max_area_fraction = 0.5;  // larger regions: the whole image (no gain, more risk)
+  // A predicted (not blind) detection for which no tag is predicted in the colour camera's view
+  // (it was worthwhile for the ToF camera's) searches the amplitude image only; false: the whole
+  // colour image as well.
+  bool skip_colour_without_tags = true;
   std::string Validate() const;
 };
 

@@ -31,8 +31,9 @@ struct OfflineOptions {
   bool write_map_files = true;
   bool write_pngs = true;
   std::string rosbag_out;  // also write the estimate and the map as a ROS bag (rviz) here
-  // 2: depth decoding and ICP clouds on a worker thread ahead of the pipeline (DepthPrefetcher),
-  // with results identical to 1.
+  // 2: depth decoding and ICP clouds on worker threads ahead of the pipeline (DepthPrefetcher),
+  // keyframe completion and the backend on threads of their own (SlamPipeline::
+  // RunKeyframesOnThreads), the map pictures beside the map files; results identical to 1.
   int threads = 1;
   // Polled once per event and between output files; when set (SIGINT / SIGTERM) RunOffline
   // throws Interrupted (apps/pipeline/output_set.h) and leaves the output folder as it was.

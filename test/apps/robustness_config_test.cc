@@ -116,6 +116,8 @@ TEST(RobustnessConfig, BadValuesNameFileLineAndField) {
       {"use_icp: true\nicp_window_from_footprint: sometimes\n", ":2: icp_window_from_footprint"},
       {"icp_cloud:\n  flying_pixel_next_to_no_return: 2\n",
        ":2: icp_cloud.flying_pixel_next_to_no_return"},
+      {"tag_search:\n  skip_colour_without_tags: maybe\n",
+       ":2: tag_search.skip_colour_without_tags"},
   };
   int i = 0;
   for (const Case& k : cases) {

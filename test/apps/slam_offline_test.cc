@@ -271,6 +271,30 @@ TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
   EXPECT_EQ(picture[1], picture[2]);
 }
 
+// A keyframe whose tag detection was worthwhile for the ToF camera's view only: the colour
+// image is not searched (tag_search.skip_colour_without_tags, default), and nothing is lost --
+// the same measurements as with the whole colour image searched.
+TEST(SlamOffline, ColourImageWithoutPredictedTagsIsNotSearched) {
+  std::map<bool, nlohmann::json> report;
+  for (bool skip : {true, false}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = CorridorRun();
+    o.out_dir = TempDir(skip ? "colour-skip" : "colour-whole");
+    o.progress = false;
+    o.build_map = false;
+    o.overrides = {std::string("tag_search.skip_colour_without_tags=") + (skip ? "true" : "false")};
+    report[skip] = pipeline::RunOffline(o).report;
+  }
+  const nlohmann::json &on = report[true]["landmarks"], &off = report[false]["landmarks"];
+  EXPECT_GE(on["rgb_without_predicted_tag"].get<int>(), 1);
+  EXPECT_EQ(off["rgb_without_predicted_tag"].get<int>(), 0);
+  EXPECT_EQ(on["rgb_images"].get<int>() + on["rgb_without_predicted_tag"].get<int>(),
+            off["rgb_images"].get<int>());
+  EXPECT_GE(on["accepted"].get<int>(), 1);
+  EXPECT_EQ(on["accepted"], off["accepted"]);
+  EXPECT_EQ(report[true]["measurements_digest"], report[false]["measurements_digest"]);
+}
+
 // --final-batch in window mode is the global keyframe graph solved to convergence (closures and
 // odometry faults included); without loop closing it is the separate keyframe batch.
 TEST(SlamOffline, FinalBatchIsTheGlobalGraphWhenLoopsAreClosed) {
