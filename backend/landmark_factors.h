@@ -34,7 +34,7 @@ void TagError(const T* tb, const T* qb, const T* tt, const T* qt, const Eigen::V
   e.template head<3>() = q_meas_inv * (p_ct - p_ct_meas.template cast<T>());
   e.template tail<3>() = T(2.0) * (q_meas_inv * q_ct).vec();
   Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residual);
-  r = sqrt_info.template cast<T>() * e;
+  r = sqrt_info * e;
 }
 }  // namespace internal
 

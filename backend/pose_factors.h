@@ -37,7 +37,7 @@ struct RelativePoseFactor {
     e.template head<3>() = q_meas_inv * (p_ab_pred - p_ab.template cast<T>());
     e.template tail<3>() = T(2.0) * dq.vec();
     Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residual);
-    r = sqrt_info.template cast<T>() * e;
+    r = sqrt_info * e;  // double times jet: no derivative work for the constant matrix
     return true;
   }
 
@@ -60,7 +60,9 @@ struct RelativePoseFactor {
 struct CalibratedOdometryFactor {
   CalibratedOdometryFactor(const Eigen::Isometry3d& T_a_b, const Matrix6d& sqrt_information,
                            const Eigen::Matrix<double, 6, 3>& calibration_jacobian)
-      : relative(T_a_b, sqrt_information), G(calibration_jacobian) {}
+      : relative(T_a_b, sqrt_information),
+        G(calibration_jacobian),
+        sqrt_info_G(sqrt_information * calibration_jacobian) {}
 
   template <typename T>
   bool operator()(const T* ta, const T* qa, const T* tb, const T* qb, const T* c,
@@ -69,7 +71,7 @@ struct CalibratedOdometryFactor {
     relative(ta, qa, tb, qb, e.data());  // sqrt_info * e_pose
     Eigen::Map<const Eigen::Matrix<T, 3, 1>> offsets(c);
     Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residual);
-    r = e - (relative.sqrt_info * G).template cast<T>() * offsets;
+    r = e - sqrt_info_G * offsets;
     return true;
   }
 
@@ -81,6 +83,7 @@ struct CalibratedOdometryFactor {
 
   const RelativePoseFactor relative;
   const Eigen::Matrix<double, 6, 3> G;
+  const Eigen::Matrix<double, 6, 3> sqrt_info_G;  // whitened G, once
 };
 
 // The calibration offsets' prior c ~ N(0, I) (they are in units of their prior sigmas).
@@ -112,7 +115,7 @@ struct PosePriorFactor {
     e.template head<3>() = q_inv * (p_est - p.template cast<T>());
     e.template tail<3>() = T(2.0) * (q_inv * q_est).vec();
     Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residual);
-    r = sqrt_info.template cast<T>() * e;
+    r = sqrt_info * e;
     return true;
   }
 
