@@ -554,27 +554,38 @@ TEST(SlamOffline, KeyframeIcpRefinedAtTheTargetWidthImprovesOdometry) {
 
 // A corrupt depth frame stops the run at that frame with the same error, whether it was decoded
 // on the pipeline's thread or by one of the prefetch workers (which run ahead of it).
+// A corrupt depth frame (decoded on a prefetch worker) and a corrupt colour image (decoded by
+// the keyframe completion thread): the same error as with one thread, and no output.
 TEST(SlamOffline, CorruptFrameGivesTheSameErrorWithTwoThreads) {
-  const std::string run = testing::WriteTinyRun("corrupt-threads");
-  std::set<std::string> names;
-  for (const auto& e : fs::directory_iterator(run + "/depth")) names.insert(e.path().string());
-  testing::WriteAll(*std::next(names.begin(), 4), "not a png");
-  std::map<int, std::string> error;
-  for (int threads : {1, 2}) {
-    pipeline::OfflineOptions o;
-    o.run_dir = run;
-    o.out_dir = TempDir("corrupt" + std::to_string(threads));
-    o.progress = false;
-    o.threads = threads;
-    try {
-      pipeline::RunOffline(o);
-      ADD_FAILURE() << "no error with " << threads << " threads";
-    } catch (const InputError& e) {
-      error[threads] = e.what();
+  for (const std::string stream : {"depth", "rgb"}) {
+    SCOPED_TRACE(stream);
+    const std::string run = testing::WriteTinyRun("corrupt-threads-" + stream);
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(run + "/" + stream))
+      names.insert(e.path().string());
+    // The fifth depth frame; every colour image (the first keyframe decodes the nearest one).
+    if (stream == "depth") testing::WriteAll(*std::next(names.begin(), 4), "not a png");
+    if (stream == "rgb")
+      for (const std::string& name : names) testing::WriteAll(name, "not a png");
+    std::map<int, std::string> error;
+    for (int threads : {1, 2}) {
+      pipeline::OfflineOptions o;
+      o.run_dir = run;
+      o.out_dir = TempDir("corrupt-" + stream + std::to_string(threads));
+      o.progress = false;
+      o.threads = threads;
+      try {
+        pipeline::RunOffline(o);
+        ADD_FAILURE() << "no error with " << threads << " threads";
+      } catch (const InputError& e) {
+        error[threads] = e.what();
+      }
+      EXPECT_FALSE(fs::exists(o.out_dir + "/report.json")) << threads;
     }
+    EXPECT_NE(error[1].find(stream == "depth" ? "depth.txt:6:" : "rgb.txt:"), std::string::npos)
+        << error[1];
+    EXPECT_EQ(error[1], error[2]);
   }
-  EXPECT_NE(error[1].find("depth.txt:6:"), std::string::npos) << error[1];
-  EXPECT_EQ(error[1], error[2]);
 }
 
 TEST(SlamOffline, MissingCalibrationKeyAndUnwritableOutputAreClearErrors) {
