@@ -234,6 +234,45 @@ json WriteGrid(const map::ColorVoxelMap& map, const map::OccupancyGridConfig& co
           {"free_cells", grid.Count(map::OccupancyGrid::kFree)}};
 }
 
+// report["stages"][stage] for a group of files written once.
+void RecordStage(json* report, const char* stage, double ms) {
+  (*report)["stages"][stage] = {{"median_ms", ms}, {"p95_ms", ms}, {"count", 1}, {"total_ms", ms}};
+}
+
+// The map's files, pictures and grid. WriteOt refreshes the tree's inner-node colours; after it
+// every writer only reads the map, so with threads >= 2 the pictures render on a second thread
+// beside the files.
+void WriteMapOutputs(const map::ColorVoxelMap& map, const SlamPipeline& pipeline,
+                     const std::vector<map::TrajectoryOverlay>& overlays, const std::string& title,
+                     const OutputOptions& options, OutputSet* set, json* report) {
+  ScopedStage files(nullptr, "");
+  if (options.write_map_files) map.WriteOt(set->Path("map.ot"));
+  std::future<double> pngs;
+  if (options.write_pngs) {
+    auto render = [&map, &overlays, &title, top = set->Path("map_top.png"),
+                   side = set->Path("map_side.png")] {
+      ScopedStage s(nullptr, "");
+      map::RenderTopDownPng(map, overlays, title, top);
+      map::RenderSidePng(map, overlays, title, side);
+      return s.ElapsedMs();
+    };
+    pngs = std::async(options.threads >= 2 ? std::launch::async : std::launch::deferred,
+                      std::move(render));
+  }
+  if (options.write_map_files) {
+    map.WriteBt(set->Path("map.bt"));
+    map.WritePly(set->Path("map.ply"));
+    RecordStage(report, "write_map_files", files.ElapsedMs());
+    if (pipeline.config().grid.enabled) {
+      ScopedStage s(nullptr, "");
+      (*report)["grid"] =
+          WriteGrid(map, pipeline.config().grid, overlays, title, options.write_pngs, set);
+      RecordStage(report, "write_grid", s.ElapsedMs());
+    }
+  }
+  if (pngs.valid()) RecordStage(report, "write_map_pngs", pngs.get());
+}
+
 }  // namespace
 
 json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
@@ -243,52 +282,17 @@ json WriteSlamOutputs(const std::string& out_dir, const SlamPipeline& pipeline,
   const std::string mode = backend::EstimatorModeName(pipeline.config().mode);
   json full_report = report;
   // Writing is timed too (stages write_*), each group once, by the thread that writes it.
-  auto record = [&full_report](const char* stage, double ms) {
-    full_report["stages"][stage] = {
-        {"median_ms", ms}, {"p95_ms", ms}, {"count", 1}, {"total_ms", ms}};
-  };
-  auto timed = [&record](const char* stage, const auto& write) {
-    ScopedStage s(nullptr, "");
-    write();
-    record(stage, s.ElapsedMs());
-  };
   const std::vector<StampedPose> trajectory = pipeline.FrameTrajectory();
-  timed("write_trajectories", [&] {
+  {
+    ScopedStage s(nullptr, "");
     WriteTumFile(set.Path("trajectory.tum"), trajectory, "tofslam " + mode + " trajectory");
     WriteTumFile(set.Path("keyframes.tum"), pipeline.KeyframeTrajectory(),
                  "tofslam " + mode + " keyframes");
-  });
+    RecordStage(&full_report, "write_trajectories", s.ElapsedMs());
+  }
   if (map) {
-    const std::vector<map::TrajectoryOverlay> overlays = Overlays(gt, trajectory, mode);
-    const std::string title = pipeline.run_config().name + " - " + mode;
-    ScopedStage files(nullptr, "");
-    // WriteOt refreshes the tree's inner-node colours; after it every writer only reads the
-    // map, so with threads >= 2 the pictures render on a second thread beside the files.
-    if (options.write_map_files) map->WriteOt(set.Path("map.ot"));
-    std::future<double> pngs;
-    if (options.write_pngs) {
-      auto render = [map, &overlays, &title, top = set.Path("map_top.png"),
-                     side = set.Path("map_side.png")] {
-        ScopedStage s(nullptr, "");
-        map::RenderTopDownPng(*map, overlays, title, top);
-        map::RenderSidePng(*map, overlays, title, side);
-        return s.ElapsedMs();
-      };
-      pngs = std::async(options.threads >= 2 ? std::launch::async : std::launch::deferred,
-                        std::move(render));
-    }
-    if (options.write_map_files) {
-      map->WriteBt(set.Path("map.bt"));
-      map->WritePly(set.Path("map.ply"));
-      record("write_map_files", files.ElapsedMs());
-    }
-    if (pipeline.config().grid.enabled && options.write_map_files) {
-      timed("write_grid", [&] {
-        full_report["grid"] =
-            WriteGrid(*map, pipeline.config().grid, overlays, title, options.write_pngs, &set);
-      });
-    }
-    if (pngs.valid()) record("write_map_pngs", pngs.get());
+    WriteMapOutputs(*map, pipeline, Overlays(gt, trajectory, mode),
+                    pipeline.run_config().name + " - " + mode, options, &set, &full_report);
   }
   for (const auto& [name, content] : options.extra_json) {
     WriteFileAtomic(set.Path(name), content.dump(2) + "\n");
