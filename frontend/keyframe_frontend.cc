@@ -203,9 +203,7 @@ void KeyframeFrontend::PushColor(std::shared_ptr<PendingColor> c) {
 
 StageTimes KeyframeFrontend::times() const {
   StageTimes all = times_;
-  for (const auto& [stage, samples] : completion_times_.samples()) {
-    for (double ms : samples) all.Add(stage, ms);
-  }
+  all.AddAll(completion_times_);
   return all;
 }
 

@@ -12,6 +12,12 @@ namespace tofslam {
 class StageTimes {
  public:
   void Add(const std::string& stage, double ms) { samples_[stage].push_back(ms); }
+  // Every sample of `other` added to this one's (stage times of several threads in one report).
+  void AddAll(const StageTimes& other) {
+    for (const auto& [stage, v] : other.samples_) {
+      samples_[stage].insert(samples_[stage].end(), v.begin(), v.end());
+    }
+  }
   const std::map<std::string, std::vector<double>>& samples() const { return samples_; }
   static double Percentile(std::vector<double> v, double p) {
     if (v.empty()) return 0.0;

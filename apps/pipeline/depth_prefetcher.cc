@@ -56,8 +56,7 @@ void DepthPrefetcher::Work() {
     StageTimes local;
     Slot slot = Load(index, &local);
     lock.lock();
-    for (const auto& [name, v] : local.samples())
-      for (double ms : v) times_.Add(name, ms);
+    times_.AddAll(local);
     if (slot.error) end_ = std::min(end_, index + 1);  // the consumer stops at this frame
     ready_.emplace(index, std::move(slot));
     changed_.notify_all();

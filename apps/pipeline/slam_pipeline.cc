@@ -51,9 +51,7 @@ SlamPipeline::~SlamPipeline() = default;
 
 StageTimes SlamPipeline::times() const {
   StageTimes all = frontend_->times();
-  for (const auto& [stage, samples] : times_.samples()) {
-    for (double ms : samples) all.Add(stage, ms);
-  }
+  all.AddAll(times_);
   return all;
 }
 
