@@ -1,7 +1,7 @@
 // How the process's allocator hands memory back to the kernel. glibc's defaults map every block
 // above ~128 KB (a colour image, a keyframe's cloud) afresh and trim the heap eagerly, so each
 // frame pays page faults for memory it freed a moment ago; the pipeline's apps keep such memory
-// for reuse instead (main job +5 % real-time factor, docs/experiments.md).
+// for reuse instead (figures: docs/experiments.md, "The main job on two threads").
 #pragma once
 
 namespace tofslam::pipeline {

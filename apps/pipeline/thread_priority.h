@@ -8,8 +8,7 @@
 
 namespace tofslam::pipeline {
 
-// The helpers' nice increment: main job --threads 2 48 -> 55x real time, 7-Scenes 6.3 -> 6.8x
-// against none (docs/experiments.md).
+// The helpers' nice increment (its figures: docs/experiments.md, "The main job on two threads").
 constexpr int kHelperNice = 10;
 
 // Names the calling thread (at most 15 characters are kept) and raises its nice value by
