@@ -10,6 +10,7 @@
 #include "apps/pipeline/config_json.h"
 #include "apps/pipeline/pipeline_config_fields.h"
 #include "sensors/input_error.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::pipeline {
 namespace {
@@ -17,9 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("tofslam_config_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  static const fs::path dir = testing::MakeTempDir("config");
   const fs::path p = dir / name;
   std::ofstream(p) << text;
   return p.string();

@@ -8,6 +8,7 @@
 
 #include "apps/pipeline/pipeline_config.h"
 #include "sensors/input_error.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::pipeline {
 namespace {
@@ -15,8 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string WriteConfig(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "tofslam_robustness_config_test";
-  fs::create_directories(dir);
+  static const fs::path dir = testing::MakeTempDir("robustness-config");
   const std::string path = (dir / name).string();
   std::ofstream(path) << text;
   return path;

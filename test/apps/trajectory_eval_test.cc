@@ -11,6 +11,7 @@
 
 #include "apps/eval/trajectory_metrics.h"
 #include "sensors/io/tum_io.h"
+#include "test/temp_dir.h"
 
 namespace tofslam {
 namespace {
@@ -49,9 +50,7 @@ class TrajectoryEvalApp : public ::testing::Test {
       GTEST_SKIP() << "trajectory_eval is not built in " << TOFSLAM_BIN_DIR;
     }
     // One folder per test process: ctest runs the tests of this fixture in parallel.
-    std::string t = (fs::temp_directory_path() / "tofslam-trajectory-eval-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(t.data()), nullptr);
-    dir_ = t;
+    dir_ = testing::MakeTempDir("trajectory-eval");
     std::vector<StampedPose> gt, est;
     for (int k = 0; k < 400; ++k) {
       StampedPose p;

@@ -11,6 +11,7 @@
 
 #include "backend/pose_graph_optimizer.h"
 #include "sensors/input_error.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::backend {
 namespace {
@@ -34,7 +35,7 @@ TEST(PoseGraph, OptimizesTinyGridAndRoundTrips) {
   EXPECT_NEAR(chordal.F, from_file.F, 1e-6 * chordal.F);
   EXPECT_GE(chi2.F, chordal.F * (1 - 1e-9));
   EXPECT_LE(chi2.chi2, chordal.chi2 * (1 + 1e-4));  // chi2 is minimized with 2 vec(q) ≈ log map
-  const std::string out = ::testing::TempDir() + "/tiny_out.g2o";
+  const std::string out = testing::MakeTempDir("pose-graph") + "/tiny_out.g2o";
   WriteG2o(out, g, chordal.poses);
   const PoseGraph back = ReadG2o(out);
   ASSERT_EQ(back.vertices.size(), g.vertices.size());
@@ -42,7 +43,7 @@ TEST(PoseGraph, OptimizesTinyGridAndRoundTrips) {
 }
 
 TEST(PoseGraph, Se2ChainWithoutVerticesAndErrors) {
-  const std::string path = ::testing::TempDir() + "/chain.g2o";
+  const std::string path = testing::MakeTempDir("pose-graph") + "/chain.g2o";
   {
     std::ofstream f(path);
     f << "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 1 2 1 0 1.5707963 1 0 0 1 0 1\nEDGE_SE2 0 2 2 0 "
@@ -68,7 +69,7 @@ TEST(PoseGraph, Se2ChainWithoutVerticesAndErrors) {
 // Issue 18 items 3, 5, 12: information matrices, self-loops, quaternions and connectivity are
 // checked when the file is read, with the line named.
 void ExpectG2oError(const std::string& text, int line, const std::string& what) {
-  const std::string path = ::testing::TempDir() + "/bad.g2o";
+  const std::string path = testing::MakeTempDir("pose-graph") + "/bad.g2o";
   {
     std::ofstream f(path);
     f << text;
@@ -111,7 +112,7 @@ TEST(PoseGraph, IntelWithAZeroedInformationIsRejected) {
   const std::string in = kDir + "/intel.g2o";
   std::ifstream src(in);
   if (!src) GTEST_SKIP() << "no " << in;
-  const std::string path = ::testing::TempDir() + "/intel_zeroed.g2o";
+  const std::string path = testing::MakeTempDir("pose-graph") + "/intel_zeroed.g2o";
   std::ofstream out(path);
   std::string line;
   int n = 0, zeroed_line = 0;

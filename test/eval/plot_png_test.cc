@@ -9,18 +9,14 @@
 
 #include "apps/eval/trajectory_metrics.h"
 #include "apps/eval/trajectory_plots.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::plot {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("tofslam_plot_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string TempDir(const std::string& name) { return testing::MakeTempDir("plot-" + name); }
 
 bool Near(const cv::Vec3b& bgr, const std::array<uint8_t, 3>& rgb, int tol) {
   return std::abs(bgr[2] - rgb[0]) <= tol && std::abs(bgr[1] - rgb[1]) <= tol &&

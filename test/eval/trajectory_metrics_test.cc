@@ -18,6 +18,7 @@
 #include "sensors/geometry.h"
 #include "sensors/input_error.h"
 #include "sensors/io/tum_io.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::eval {
 namespace {
@@ -272,9 +273,7 @@ TEST(TrajectoryMetrics, TooFewPairsGivesNaNNotACrash) {
 }
 
 TEST(TrajectoryMetrics, EvaluationReaderKeepsTheLastOfEqualStampsLikeTum) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("tofslam_eval_reader_test-" + std::to_string(::getpid()) + ".tum"))
-                               .string();
+  const std::string path = testing::MakeTempDir("eval-reader") + "/equal_stamps.tum";
   {
     std::ofstream f(path);
     f << "# comment\n2.0 2 0 0 0 0 0 1\n1.0 1 0 0 0 0 0 1\n2.0 3 0 0 0 0 0 1\n3.0 4 0 0 0 0 0 1\n";

@@ -18,6 +18,7 @@
 #include "sensors/io/run_reader.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/simulator.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::frontend {
 namespace {
@@ -231,9 +232,7 @@ TEST(RgbTofCalibration, SimulatedChessboardRunRecoversTrueExtrinsic) {
   const std::string path = sim::ResolveScenarioPath("chessboard");
   ASSERT_FALSE(path.empty());
   sim::Scenario sc = sim::LoadScenario(path);
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("rgb_tof_calib_test_" + std::to_string(::getpid())))
-                              .string();
+  const std::string dir = testing::MakeTempDir("rgb-tof-calib") + "/run";
   sim::SimOptions opt;
   opt.seed = 1;
   opt.out_dir = dir;

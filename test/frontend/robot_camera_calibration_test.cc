@@ -13,6 +13,7 @@
 #include "sensors/io/run_reader.h"
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/simulator.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::frontend {
 namespace {
@@ -20,9 +21,7 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 std::string TempRunDir(const std::string& tag) {
-  return (std::filesystem::temp_directory_path() /
-          ("robot_cam_calib_test_" + tag + "_" + std::to_string(::getpid())))
-      .string();
+  return testing::MakeTempDir("robot-cam-calib-" + tag) + "/run";
 }
 
 sim::Scenario CalibrationFloor() {

@@ -10,6 +10,7 @@
 
 #include "map/color_voxel_map.h"
 #include "map/map_render.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::map {
 namespace {
@@ -42,8 +43,8 @@ Eigen::Isometry3d LookingAlongY(const Eigen::Vector3d& position, bool backwards 
 }
 
 std::string TempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("tofslam_present_" + std::to_string(::getpid()) + name))
-      .string();
+  static const std::string dir = testing::MakeTempDir("present");
+  return dir + "/" + name;
 }
 
 TEST(MapPresentation, ReadOtGivesBackTheVoxelsAndColours) {

@@ -16,6 +16,7 @@
 #include "map/map_render.h"
 #include "sensors/atomic_file.h"
 #include "sensors/io/image_io.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::map {
 namespace {
@@ -289,9 +290,7 @@ TEST_F(VoxelMapExport, SidePngShowsTheWall) {
 }
 
 TEST(VoxelMapExportEmpty, EmptyMapExportsAndRenders) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("tofslam_map_empty_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = testing::MakeTempDir("map-empty");
   ColorVoxelMap map{VoxelMapConfig{}};
   map.WriteBt((dir / "e.bt").string());
   map.WriteOt((dir / "e.ot").string());

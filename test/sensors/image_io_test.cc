@@ -13,6 +13,7 @@
 #include <random>
 
 #include "sensors/input_error.h"
+#include "test/temp_dir.h"
 
 namespace tofslam {
 namespace {
@@ -34,8 +35,7 @@ cv::Mat Pattern(int w, int h) {
 }
 
 std::string WriteBytes(const std::string& name, const std::vector<uchar>& bytes) {
-  const fs::path dir = fs::temp_directory_path() / "tofslam_image_io_test";
-  fs::create_directories(dir);
+  static const fs::path dir = testing::MakeTempDir("image-io");
   const std::string path = (dir / name).string();
   std::ofstream(path, std::ios::binary)
       .write(reinterpret_cast<const char*>(bytes.data()),
@@ -117,8 +117,7 @@ TEST(ImageIo, TruncatedJpegIsAnError) {
 // A FIFO named as an image (a misconfigured run, a half-set-up camera pipe) fails at once with
 // its path instead of waiting for a writer that never comes.
 TEST(ImageIo, FifoIsAnErrorNotAHang) {
-  const fs::path dir = fs::temp_directory_path() / "tofslam_image_io_test";
-  fs::create_directories(dir);
+  const fs::path dir = testing::MakeTempDir("image-io-fifo");
   const std::string path = (dir / "fifo.png").string();
   fs::remove(path);
   ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);

@@ -14,6 +14,7 @@
 #include "sensors/sim/scenario.h"
 #include "sensors/sim/sim_truth.h"
 #include "sensors/sim/simulator.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::sim {
 namespace {
@@ -21,10 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TempDir(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("tofslam_sim_test_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(p);
-  return p.string();
+  return testing::MakeTempDir("sim-" + name) + "/run";  // the simulator makes the run folder
 }
 
 std::string Slurp(const fs::path& p) {

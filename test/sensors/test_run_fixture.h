@@ -9,16 +9,9 @@
 #include <string>
 
 #include "sensors/io/run_writer.h"
+#include "test/temp_dir.h"
 
 namespace tofslam::testing {
-
-inline std::string MakeTempDir(const std::string& tag) {
-  std::string templ =
-      (std::filesystem::temp_directory_path() / ("tofslam-" + tag + "-XXXXXX")).string();
-  char* d = ::mkdtemp(templ.data());
-  if (d == nullptr) throw std::runtime_error("mkdtemp failed");
-  return d;
-}
 
 inline RunConfig SmallConfig() {
   RunConfig c;

@@ -63,24 +63,29 @@ def main():
     if not chromium:
         print('SKIP: chromium is not installed (scripts/setup.sh --test-deps installs it)')
         return 0
+    scratch = []  # temporary folders, removed at the end
     run = os.environ.get('TOFSLAM_VIEW_RUN')
     if not run:
-        run = tempfile.mkdtemp(prefix='view-run-') + '/corridor'
+        scratch.append(tempfile.mkdtemp(prefix='view-run-'))
+        run = scratch[-1] + '/corridor'
         subprocess.run([bin_dir + '/tofslam_simulate', '--scenario', 'corridor_loop', '--seed', '4',
                         '--duration', '6', '--out', run], check=True, capture_output=True)
     out = tempfile.mkdtemp(prefix='view-browser-')
+    scratch.append(out)
     port, cdp_port = free_port(), free_port()
     rate = os.environ.get('TOFSLAM_VIEW_RATE', '1')
     live = subprocess.Popen([bin_dir + '/slam_live', '--source', 'replay:' + run, '--rate', rate, '--out', out,
                              '--serve', '127.0.0.1:%d' % port, '--serve-linger', '60', '--no-status'],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     profile = tempfile.mkdtemp(prefix='view-chromium-')
+    scratch.append(profile)
     browser = None
     try:
         wait_listening(port, live)
         browser = subprocess.Popen([chromium] + CHROMIUM_FLAGS + ['--user-data-dir=' + profile,
                                    '--remote-debugging-port=%d' % cdp_port, 'http://127.0.0.1:%d/' % port],
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                   env=dict(os.environ, TMPDIR=profile))  # its scratch files too
         return asyncio.run(check(port, cdp_port, shot_path))
     finally:
         if browser:
@@ -88,7 +93,8 @@ def main():
             browser.wait(timeout=20)
         live.terminate()
         live.wait(timeout=30)
-        shutil.rmtree(profile, ignore_errors=True)
+        for d in scratch:
+            shutil.rmtree(d, ignore_errors=True)
 
 
 async def page_target(cdp_port):

@@ -12,6 +12,7 @@ import os
 import socket
 import subprocess
 import sys
+import shutil
 import tempfile
 import time
 import unittest
@@ -55,10 +56,19 @@ def http_get(port, path, headers=None, timeout=5):
         return e.code, e.read()
 
 
+SCRATCH = []  # temporary folders, removed by tearDownModule
+
+
+def tearDownModule():
+    for d in SCRATCH:
+        shutil.rmtree(d, ignore_errors=True)
+
+
 def make_run():
     global RUN
     if RUN is None:
-        out = tempfile.mkdtemp(prefix='view-run-') + '/corridor'
+        SCRATCH.append(tempfile.mkdtemp(prefix='view-run-'))
+        out = SCRATCH[-1] + '/corridor'
         subprocess.run([BIN + '/tofslam_simulate', '--scenario', 'corridor_loop', '--seed', '4',
                         '--duration', '6', '--out', out], check=True, capture_output=True)
         RUN = out
@@ -85,6 +95,7 @@ class ViewServerTest(unittest.TestCase):
     def setUpClass(cls):
         run = make_run()
         cls.out = tempfile.mkdtemp(prefix='view-live-')
+        SCRATCH.append(cls.out)
         port = free_port()
         # Replay at 2x with the view on; the server lingers so late readers get the final state.
         proc = subprocess.Popen([BIN + '/slam_live', '--source', 'replay:' + run, '--rate', '2',
