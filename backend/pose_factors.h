@@ -41,7 +41,11 @@ struct RelativePoseFactor {
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_a_b, const Matrix6d& information) {
+  // With analytic Jacobians (backend/relative_pose_cost.h).
+  static ceres::CostFunction* Create(const Eigen::Isometry3d& T_a_b, const Matrix6d& information);
+  // With automatic differentiation: the reference the analytic Jacobians are tested against.
+  static ceres::CostFunction* CreateAutoDiff(const Eigen::Isometry3d& T_a_b,
+                                             const Matrix6d& information) {
     return new ceres::AutoDiffCostFunction<RelativePoseFactor, 6, 3, 4, 3, 4>(
         new RelativePoseFactor(T_a_b, SqrtInformation(information)));
   }
@@ -75,8 +79,12 @@ struct CalibratedOdometryFactor {
     return true;
   }
 
+  // With analytic Jacobians (backend/relative_pose_cost.h).
   static ceres::CostFunction* Create(const Eigen::Isometry3d& T_a_b, const Matrix6d& information,
-                                     const Eigen::Matrix<double, 6, 3>& calibration_jacobian) {
+                                     const Eigen::Matrix<double, 6, 3>& calibration_jacobian);
+  static ceres::CostFunction* CreateAutoDiff(
+      const Eigen::Isometry3d& T_a_b, const Matrix6d& information,
+      const Eigen::Matrix<double, 6, 3>& calibration_jacobian) {
     return new ceres::AutoDiffCostFunction<CalibratedOdometryFactor, 6, 3, 4, 3, 4, 3>(
         new CalibratedOdometryFactor(T_a_b, SqrtInformation(information), calibration_jacobian));
   }

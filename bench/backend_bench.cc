@@ -1,6 +1,7 @@
 // Backend speed: the sliding window's update time per keyframe (10-keyframe window, ~30 factors:
 // odometry + ICP + planar prior per keyframe, plus tag observations and the marginalization
-// prior), and whether it stays flat over a run ten times longer. Counters:
+// prior), and whether it stays flat over a run ten times longer; and the relative-pose factors'
+// analytic Jacobians against automatic differentiation. Counters:
 //   median_ms      median AddKeyframe time over the measured keyframes
 //   factors        residual blocks in the window at the end (approx.)
 //   flat_ratio     (mean ms per keyframe over the last 10 % of a 10x longer run) /
@@ -8,12 +9,15 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <ctime>
+#include <memory>
 #include <numeric>
 #include <random>
 
 #include "backend/estimator.h"
+#include "backend/pose_factors.h"
 #include "sensors/geometry.h"
 
 namespace {
@@ -145,6 +149,51 @@ void BM_KalmanUpdate(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_KalmanUpdate)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// One Evaluate with Jacobians of the odometry / ICP factor (Arg 0) and of the calibrated odometry
+// factor (Arg 1), analytic against automatic differentiation, timed side by side in one run.
+// Counters: analytic_ns, autodiff_ns, speedup (autodiff / analytic).
+void BM_RelativePoseJacobians(benchmark::State& state) {
+  const bool calibrated = state.range(0) == 1;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 0.3);
+  Vector6d xi_a, xi_b, xi_m;
+  for (int i = 0; i < 6; ++i) xi_a[i] = g(rng), xi_b[i] = g(rng), xi_m[i] = g(rng);
+  const Eigen::Isometry3d Ta = ExpSE3(xi_a), Tb = ExpSE3(xi_b), T_meas = ExpSE3(xi_m);
+  const Matrix6d info = 100.0 * Matrix6d::Identity();
+  const Eigen::Matrix<double, 6, 3> G = 0.02 * Eigen::Matrix<double, 6, 3>::Ones();
+  std::unique_ptr<ceres::CostFunction> analytic(
+      calibrated ? backend::CalibratedOdometryFactor::Create(T_meas, info, G)
+                 : backend::RelativePoseFactor::Create(T_meas, info));
+  std::unique_ptr<ceres::CostFunction> automatic(
+      calibrated ? backend::CalibratedOdometryFactor::CreateAutoDiff(T_meas, info, G)
+                 : backend::RelativePoseFactor::CreateAutoDiff(T_meas, info));
+  Eigen::Quaterniond qa(Ta.linear()), qb(Tb.linear());
+  Eigen::Vector3d ta = Ta.translation(), tb = Tb.translation(), c(0.1, -0.2, 0.3);
+  const double* params[5] = {ta.data(), qa.coeffs().data(), tb.data(), qb.coeffs().data(),
+                             c.data()};
+  double r[6], j0[18], j1[24], j2[18], j3[24], j4[18];
+  double* jac[5] = {j0, j1, j2, j3, j4};
+  auto time_ns = [&](const ceres::CostFunction& f) {
+    constexpr int kEvaluations = 200000;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < kEvaluations; ++i) {
+      f.Evaluate(params, r, jac);
+      benchmark::DoNotOptimize(r);
+      benchmark::ClobberMemory();
+    }
+    return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+           kEvaluations;
+  };
+  for (auto _ : state) {
+    (void)_;
+    const double ad = time_ns(*automatic), an = time_ns(*analytic);
+    state.counters["autodiff_ns"] = ad;
+    state.counters["analytic_ns"] = an;
+    state.counters["speedup"] = ad / an;
+  }
+}
+BENCHMARK(BM_RelativePoseJacobians)->Arg(0)->Arg(1)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

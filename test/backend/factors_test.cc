@@ -122,6 +122,60 @@ TEST(Factors, CalibratedOdometryZeroAtTruthMatchesNumeric) {
   ExpectJacobiansMatchNumeric(*prior, c_only);
 }
 
+// Evaluates f's residuals and ambient Jacobians (row-major, one matrix per block).
+std::pair<Eigen::VectorXd, std::vector<RowMajor>> ResidualAndJacobians(const ceres::CostFunction& f,
+                                                                       std::vector<Block>& blocks) {
+  std::vector<double*> p, jp;
+  for (auto& b : blocks) p.push_back(b.v.data());
+  std::vector<RowMajor> J(blocks.size());
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    J[i].resize(f.num_residuals(), blocks[i].v.size());
+    jp.push_back(J[i].data());
+  }
+  Eigen::VectorXd r(f.num_residuals());
+  EXPECT_TRUE(f.Evaluate(p.data(), r.data(), jp.data()));
+  return {r, J};
+}
+
+// The analytic Jacobians are those of automatic differentiation, to rounding, at random poses,
+// and also at quaternions off the unit sphere (the polynomial's exact derivative in every ambient
+// coordinate, not only along the manifold). The residuals are the functors' to rounding (the
+// whitening product of doubles is vectorized, that of jets is not).
+TEST(Factors, AnalyticJacobiansEqualAutomaticDifferentiation) {
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> scale(0.8, 1.2);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Isometry3d Ta = RandomPose(rng), Tb = RandomPose(rng);
+    const Eigen::Isometry3d T_meas = RandomPose(rng, 0.3);
+    Matrix6d info = Matrix6d::Identity() * 9.0;
+    info(2, 4) = info(4, 2) = 1.5;
+    Eigen::Matrix<double, 6, 3> G = 0.05 * Eigen::Matrix<double, 6, 3>::Random();
+    std::vector<Block> blocks = {T(Ta), Q(Ta), T(Tb), Q(Tb), {{0.3, -0.7, 1.1}}};
+    if (trial % 2 == 1) {
+      for (double& x : blocks[1].v) x *= scale(rng);
+      for (double& x : blocks[3].v) x *= scale(rng);
+    }
+    const std::unique_ptr<ceres::CostFunction> analytic[2] = {
+        std::unique_ptr<ceres::CostFunction>(RelativePoseFactor::Create(T_meas, info)),
+        std::unique_ptr<ceres::CostFunction>(CalibratedOdometryFactor::Create(T_meas, info, G))};
+    const std::unique_ptr<ceres::CostFunction> automatic[2] = {
+        std::unique_ptr<ceres::CostFunction>(RelativePoseFactor::CreateAutoDiff(T_meas, info)),
+        std::unique_ptr<ceres::CostFunction>(
+            CalibratedOdometryFactor::CreateAutoDiff(T_meas, info, G))};
+    for (int k = 0; k < 2; ++k) {
+      std::vector<Block> used(blocks.begin(), blocks.begin() + (k == 0 ? 4 : 5));
+      const auto [r_an, J_an] = ResidualAndJacobians(*analytic[k], used);
+      const auto [r_ad, J_ad] = ResidualAndJacobians(*automatic[k], used);
+      EXPECT_LT((r_an - r_ad).norm(), 1e-13 * std::max(1.0, r_ad.norm()))
+          << "trial " << trial << " factor " << k;
+      for (size_t i = 0; i < used.size(); ++i) {
+        EXPECT_LT((J_an[i] - J_ad[i]).norm(), 1e-12 * std::max(1.0, J_ad[i].norm()))
+            << "trial " << trial << " factor " << k << " block " << i;
+      }
+    }
+  }
+}
+
 TEST(Factors, PosePriorAndPlanar) {
   std::mt19937 rng(4);
   const Eigen::Isometry3d X = RandomPose(rng);
