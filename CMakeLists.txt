@@ -20,8 +20,12 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(TofslamWarnings)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
-find_package(JPEG REQUIRED)  # colour JPEGs straight to RGB (sensors/io/jpeg_decoder.h)
+# No imgcodecs in the programs: its 140 shared libraries cost each process ~0.1 s to start.
+# Images go through libpng and libjpeg directly (sensors/io/png_codec.h, jpeg_*.h); only the
+# tests link imgcodecs (test/CMakeLists.txt), to write their fixtures independently.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d features2d)
+find_package(JPEG REQUIRED)
+find_package(PNG REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(cmake g++ make pkg-config libeigen3-dev libceres-dev libsuitesparse-dev libopencv-dev
   libapriltag-dev liboctomap-dev libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libopenni2-dev libjpeg62-turbo-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libopenni2-dev libjpeg62-turbo-dev libpng-dev
   libcivetweb-dev libjs-three python3-websockets  # the browser view (apps/view) and its tests
   librosbag-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
   libvisualization-msgs-dev)  # ROS bags (sensors/io/rosbag)

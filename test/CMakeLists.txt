@@ -24,7 +24,7 @@ foreach(folder sensors frontend backend map eval apps view)
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE ${TOFSLAM_TEST_LIBS_${folder}} GTest::gtest_main)
     if(NOT folder STREQUAL "backend")
-      target_link_libraries(${target} PRIVATE ${OpenCV_LIBS} octomap octomath)
+      target_link_libraries(${target} PRIVATE ${OpenCV_LIBS} opencv_imgcodecs octomap octomath)
     endif()
     target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR})
     target_compile_definitions(${target} PRIVATE

@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <limits>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "sensors/atomic_file.h"
+#include "sensors/io/png_codec.h"
 
 namespace tofslam::plot {
 namespace {
@@ -192,9 +192,10 @@ void DrawLegend(cv::Mat& img, const cv::Rect& area, const std::vector<LegendEntr
   }
 }
 
-void WritePng(const std::string& path, const cv::Mat& img) {
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", img, buf)) throw std::runtime_error(path + ": cannot encode PNG");
+void WritePng(const std::string& path, const cv::Mat& bgr) {
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  const std::vector<unsigned char> buf = EncodePng(rgb.data, rgb.cols, rgb.rows, 3, 8);
   WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
 }
 

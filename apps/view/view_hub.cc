@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "apps/view/view_protocol.h"
+#include "sensors/io/jpeg_encoder.h"
 
 namespace tofslam::view {
 
@@ -146,12 +146,13 @@ bool ViewHub::PublishImage(double stamp_s, const ImageRgb8& image) {
   const int factor =
       std::max(1, (image.width + config_.image_max_width_px - 1) / config_.image_max_width_px);
   const cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.data.data()));
-  cv::Mat small, bgr;
+  cv::Mat small;
   cv::resize(rgb, small, cv::Size(image.width / factor, image.height / factor), 0, 0,
              cv::INTER_AREA);
-  cv::cvtColor(small, bgr, cv::COLOR_RGB2BGR);
   std::vector<uint8_t> jpeg;
-  if (!cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, config_.jpeg_quality})) {
+  try {
+    jpeg = EncodeJpeg(small.data, small.cols, small.rows, JpegPixels::kRgb, config_.jpeg_quality);
+  } catch (const std::exception&) {
     return false;
   }
   const ViewMessage m{true, std::make_shared<const std::string>(

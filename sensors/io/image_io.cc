@@ -4,23 +4,27 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <filesystem>
 #include <vector>
 
 #include "sensors/atomic_file.h"
 #include "sensors/input_error.h"
 #include "sensors/io/jpeg_decoder.h"
+#include "sensors/io/jpeg_encoder.h"
+#include "sensors/io/png_codec.h"
 
 namespace tofslam {
 
 namespace {
 
 constexpr std::uintmax_t kMaxImageFileBytes = 512u << 20;
+constexpr int kJpegQuality = 95;  // what cv::imwrite wrote
 
 // One open, fstat and read of the announced size (a file that grew is read to its end); the
 // std::filesystem + ifstream version took two stats and a stream: 10-30 us a file against 7.
@@ -132,17 +136,15 @@ void CheckImageFile(const std::string& path, const std::vector<unsigned char>& b
   }
 }
 
-// Decodes with OpenCV after the checks of CheckImageFile.
-cv::Mat Decode(const std::string& path, const std::vector<unsigned char>& bytes, int flags,
-               int expected_w, int expected_h) {
+// Decodes a PNG after the checks of CheckImageFile.
+DecodedPng DecodePngFile(const std::string& path, const std::vector<unsigned char>& bytes,
+                         PngDecode mode, int expected_w, int expected_h) {
   CheckImageFile(path, bytes, expected_w, expected_h);
-  cv::Mat img;
-  try {
-    img = cv::imdecode(bytes, flags);
-  } catch (const cv::Exception& e) {
-    throw InputError(path, 0, std::string("corrupt image: ") + e.what());
+  DecodedPng img;
+  std::string error;
+  if (!DecodePng(bytes.data(), bytes.size(), mode, &img, &error)) {
+    throw InputError(path, 0, "corrupt image: " + error);
   }
-  if (img.empty()) throw InputError(path, 0, "corrupt image (the decoder rejected it)");
   return img;
 }
 
@@ -171,15 +173,26 @@ void CheckSize(const std::string& path, int cols, int rows, int w, int h) {
   }
 }
 
-ImageU16 ToU16(const cv::Mat& img) {
-  ImageU16 out(img.cols, img.rows);
-  cv::Mat wrap(img.rows, img.cols, CV_16UC1, out.data.data());
-  if (img.depth() == CV_16U) {
-    img.copyTo(wrap);
+// A grey PNG's samples as 16-bit values (8-bit values kept as they are).
+ImageU16 ToU16(const DecodedPng& img) {
+  ImageU16 out(img.width, img.height);
+  if (img.bit_depth == 16) {
+    out.data = img.pixels16;
   } else {
-    img.convertTo(wrap, CV_16U);
+    std::copy(img.pixels8.begin(), img.pixels8.end(), out.data.begin());
   }
   return out;
+}
+
+void WriteBytesAtomic(const std::string& path, const std::vector<unsigned char>& bytes) {
+  WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
+}
+
+bool HasJpegExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".jpg" || ext == ".jpeg";
 }
 
 }  // namespace
@@ -211,25 +224,34 @@ ImageHeader ParseImageHeader(const unsigned char* data, size_t size) {
 }
 
 ImageU16 ReadDepthPng(const std::string& path, int expected_width, int expected_height) {
-  const cv::Mat img = Decode(path, ReadBytes(path), cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH,
-                             expected_width, expected_height);
-  if (img.channels() != 1 || img.depth() != CV_16U) {
+  const std::vector<unsigned char> bytes = ReadBytes(path);
+  if (IsJpeg(bytes)) throw InputError(path, 0, "depth image must be a 16-bit PNG, found a JPEG");
+  const DecodedPng img =
+      DecodePngFile(path, bytes, PngDecode::kAsStored, expected_width, expected_height);
+  if (img.channels != 1 || img.bit_depth != 16) {
     throw InputError(path, 0,
                      "depth image must be 16-bit single-channel, found " +
-                         std::to_string(img.elemSize1() * 8) + "-bit with " +
-                         std::to_string(img.channels()) + " channel(s)");
+                         std::to_string(img.bit_depth) + "-bit with " +
+                         std::to_string(img.channels) + " channel(s)");
   }
-  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
+  CheckSize(path, img.width, img.height, expected_width, expected_height);
   return ToU16(img);
 }
 
 ImageU16 ReadGrayImage(const std::string& path, int expected_width, int expected_height) {
-  const cv::Mat img = Decode(path, ReadBytes(path), cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH,
-                             expected_width, expected_height);
-  if (img.channels() != 1 || (img.depth() != CV_16U && img.depth() != CV_8U)) {
+  const std::vector<unsigned char> bytes = ReadBytes(path);
+  if (IsJpeg(bytes)) {
+    CheckImageFile(path, bytes, expected_width, expected_height);
+    ImageU16 out = DecodeJpegGray(path, bytes.data(), bytes.size());
+    CheckSize(path, out.width, out.height, expected_width, expected_height);
+    return out;
+  }
+  const DecodedPng img =
+      DecodePngFile(path, bytes, PngDecode::kAsStored, expected_width, expected_height);
+  if (img.channels != 1) {
     throw InputError(path, 0, "amplitude image must be 8- or 16-bit single-channel");
   }
-  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
+  CheckSize(path, img.width, img.height, expected_width, expected_height);
   return ToU16(img);
 }
 
@@ -241,31 +263,32 @@ ImageRgb8 ReadColorImage(const std::string& path, int expected_width, int expect
     CheckSize(path, out.width, out.height, expected_width, expected_height);
     return out;
   }
-  const cv::Mat img = Decode(path, bytes, cv::IMREAD_COLOR, expected_width, expected_height);
-  CheckSize(path, img.cols, img.rows, expected_width, expected_height);
-  ImageRgb8 out(img.cols, img.rows);
-  cv::Mat wrap(img.rows, img.cols, CV_8UC3, out.data.data());
-  cv::cvtColor(img, wrap, cv::COLOR_BGR2RGB);
+  DecodedPng img = DecodePngFile(path, bytes, PngDecode::kRgb8, expected_width, expected_height);
+  CheckSize(path, img.width, img.height, expected_width, expected_height);
+  ImageRgb8 out;
+  out.width = img.width;
+  out.height = img.height;
+  out.data = std::move(img.pixels8);
   return out;
 }
 
 void WritePng16(const std::string& path, const ImageU16& image) {
-  const cv::Mat wrap(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.data.data()));
-  WriteAtomicWith(path, [&](const std::string& tmp) { return cv::imwrite(tmp, wrap); });
+  WriteBytesAtomic(path, EncodePng(image.data.data(), image.width, image.height, 1, 16));
 }
 
 void WriteGray8Png(const std::string& path, const ImageU16& image) {
-  const cv::Mat wrap(image.height, image.width, CV_16UC1, const_cast<uint16_t*>(image.data.data()));
-  cv::Mat gray;
-  wrap.convertTo(gray, CV_8U);  // saturates at 255
-  WriteAtomicWith(path, [&](const std::string& tmp) { return cv::imwrite(tmp, gray); });
+  std::vector<uint8_t> gray(image.data.size());
+  for (size_t i = 0; i < gray.size(); ++i) {
+    gray[i] = static_cast<uint8_t>(std::min<uint16_t>(image.data[i], 255));  // saturates at 255
+  }
+  WriteBytesAtomic(path, EncodePng(gray.data(), image.width, image.height, 1, 8));
 }
 
 void WriteColorImage(const std::string& path, const ImageRgb8& image) {
-  const cv::Mat wrap(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.data.data()));
-  cv::Mat bgr;
-  cv::cvtColor(wrap, bgr, cv::COLOR_RGB2BGR);
-  WriteAtomicWith(path, [&](const std::string& tmp) { return cv::imwrite(tmp, bgr); });
+  WriteBytesAtomic(path, HasJpegExtension(path)
+                             ? EncodeJpeg(image.data.data(), image.width, image.height,
+                                          JpegPixels::kRgb, kJpegQuality)
+                             : EncodePng(image.data.data(), image.width, image.height, 3, 8));
 }
 
 }  // namespace tofslam

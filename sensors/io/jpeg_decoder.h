@@ -14,5 +14,7 @@ namespace tofslam {
 // `path` with libjpeg's message on corrupt data, including the data errors libjpeg only warns
 // about (a corrupt scan would otherwise give garbage rows).
 ImageRgb8 DecodeJpegRgb(const std::string& path, const unsigned char* data, size_t size);
+// Decodes a grey JPEG (8-bit values kept as they are); a colour JPEG is an InputError.
+ImageU16 DecodeJpegGray(const std::string& path, const unsigned char* data, size_t size);
 
 }  // namespace tofslam

@@ -7,9 +7,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d features2d)
 find_package(yaml-cpp REQUIRED)
 find_package(JPEG REQUIRED)
+find_package(PNG REQUIRED)
 
 set(SAN -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 set(SAN_LIB -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
@@ -21,6 +22,7 @@ set(READER_SOURCES
   sensors/atomic_file.cc sensors/interrupt_cleanup.cc sensors/calibration.cc
   sensors/live/encoder_line_protocol.cc sensors/io/encoder_fields.cc
   sensors/encoder_ticks.cc sensors/geometry.cc sensors/io/image_io.cc sensors/io/jpeg_decoder.cc
+  sensors/io/jpeg_encoder.cc sensors/io/png_codec.cc
   sensors/landmark_map.cc
   sensors/io/run_config_io.cc sensors/io/run_reader.cc sensors/text_table.cc sensors/io/tum_io.cc
   sensors/yaml_fields.cc sensors/io/odometry_increments.cc backend/pose_graph.cc
@@ -29,7 +31,7 @@ list(TRANSFORM READER_SOURCES PREPEND ${ROOT}/)
 add_library(fuzz_readers STATIC ${READER_SOURCES})
 target_include_directories(fuzz_readers PUBLIC ${ROOT})
 target_compile_options(fuzz_readers PRIVATE ${SAN_LIB})
-target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS} JPEG::JPEG)
+target_link_libraries(fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS} JPEG::JPEG PNG::PNG)
 
 set(TARGETS run_yaml index_files landmarks encoder_lines g2o tum mrclam png_header)
 

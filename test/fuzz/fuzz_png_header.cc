@@ -1,6 +1,6 @@
 // PNG / JPEG headers (ParseImageHeader) and, for headers of at most 64x64, the full validated
-// reader (ReadDepthPng / ReadColorImage through OpenCV): no crash, no allocation beyond the
-// header's size, InputError for everything invalid.
+// readers (ReadDepthPng / ReadGrayImage / ReadColorImage through libpng and libjpeg): no crash,
+// no allocation beyond the header's size, InputError for everything invalid.
 #include "sensors/input_error.h"
 #include "sensors/io/image_io.h"
 #include "test/fuzz/fuzz_common.h"
@@ -14,6 +14,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const tofslam::ImageU16 d = tofslam::ReadDepthPng(path);
     if (d.width != h.width || d.height != h.height)
       tofslam::fuzz::Finding("size differs from header");
+  } catch (const tofslam::InputError&) {
+  }
+  try {
+    tofslam::ReadGrayImage(path, h.width, h.height);
   } catch (const tofslam::InputError&) {
   }
   try {

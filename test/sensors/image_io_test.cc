@@ -142,5 +142,32 @@ TEST(ImageIo, PngColourStillReads) {
   EXPECT_EQ(img.px(5, 3)[2], p[0]);
 }
 
+// Amplitude images as grey JPEGs or grey PNGs read as OpenCV's IMREAD_UNCHANGED gave them; a
+// colour image or a 8-bit depth image is an error naming the file.
+TEST(ImageIo, GreyImagesReadAsOpenCvsUnchanged) {
+  cv::Mat g;
+  cv::cvtColor(Pattern(40, 30), g, cv::COLOR_BGR2GRAY);
+  std::vector<uchar> jpeg, png, colour;
+  cv::imencode(".jpg", g, jpeg);
+  cv::imencode(".png", g, png);
+  cv::imencode(".jpg", Pattern(40, 30), colour);
+  for (const auto& [name, bytes] : {std::pair{"grey.jpg", jpeg}, std::pair{"grey.png", png}}) {
+    const ImageU16 ours = ReadGrayImage(WriteBytes(name, bytes), 40, 30);
+    const cv::Mat expected = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(expected.type(), CV_8UC1);
+    for (int y = 0; y < 30; ++y)
+      for (int x = 0; x < 40; ++x) ASSERT_EQ(ours.at(x, y), expected.at<uchar>(y, x)) << name;
+  }
+  const std::string colour_path = WriteBytes("colour_amplitude.jpg", colour);
+  EXPECT_THROW(ReadGrayImage(colour_path), InputError);
+  try {
+    ReadDepthPng(WriteBytes("depth8.png", png));
+    ADD_FAILURE() << "an 8-bit depth PNG was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("depth8.png"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("16-bit"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace tofslam
