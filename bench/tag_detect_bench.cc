@@ -62,7 +62,9 @@ const Frames& TagFrames() {
 
 void BM_DetectColour640x480(benchmark::State& state) {
   const Frames& f = TagFrames();
-  const frontend::AprilTagDetector detector(frontend::DefaultTagConfig());
+  frontend::TagDetectorConfig config = frontend::DefaultTagConfig();
+  config.decimate = static_cast<double>(state.range(0));
+  const frontend::AprilTagDetector detector(config);
   size_t k = 0, found = 0;
   for (auto _ : state) {
     const ImageRgb8& img = f.colour[k++ % f.colour.size()];
@@ -74,7 +76,10 @@ void BM_DetectColour640x480(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(f.colour.size());
   state.counters["detections"] = static_cast<double>(found) / static_cast<double>(k);
 }
-BENCHMARK(BM_DetectColour640x480)->Unit(benchmark::kMillisecond);
+// Arg: quad_decimate (2: the pipeline's). 3 is 2.3x faster on the whole image, but in
+// tag_accuracy_bench on the room run it accepts 4 % fewer tags, with a worse rotation at 2-3 m
+// (docs/experiments.md, "Start-up, Jacobians and blind tag searches").
+BENCHMARK(BM_DetectColour640x480)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
 // Only where the known tags are predicted (frontend/tag_search_region.h), as the pipeline's
 // detections between its blind ones do.
