@@ -62,7 +62,11 @@ bool Decode(Source* src, PngDecode mode, DecodedPng* out, Status* status) {
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, status, OnError, OnWarning);
   if (png == nullptr) return false;
   png_infop info = png_create_info_struct(png);
-  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+  if (info == nullptr) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {  // the whole condition: the only portable use of setjmp
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
@@ -98,7 +102,11 @@ bool Encode(const unsigned char* pixels, int width, int height, int channels, in
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, status, OnError, OnWarning);
   if (png == nullptr) return false;
   png_infop info = png_create_info_struct(png);
-  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+  if (info == nullptr) {
+    png_destroy_write_struct(&png, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     return false;
   }
