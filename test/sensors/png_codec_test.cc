@@ -3,6 +3,7 @@
 #include "sensors/io/png_codec.h"
 
 #include <gtest/gtest.h>
+#include <png.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -73,6 +74,51 @@ TEST(PngCodec, EncodesTheBytesOpenCvWrote) {
   EXPECT_EQ(EncodePng(grey8.data, grey8.cols, grey8.rows, 1, 8), CvPng(grey8));
   EXPECT_EQ(EncodePng(grey16.data, grey16.cols, grey16.rows, 1, 16), CvPng(grey16));
   EXPECT_EQ(EncodePng(rgb.data, rgb.cols, rgb.rows, 3, 8), CvPng(bgr));
+}
+
+// An Adam7-interlaced PNG (written here with libpng itself; OpenCV cannot write one).
+std::vector<uchar> InterlacedPng(const cv::Mat& m) {
+  std::vector<uchar> out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_set_write_fn(
+      png, &out,
+      [](png_structp p, png_bytep d, png_size_t n) {
+        auto* v = static_cast<std::vector<uchar>*>(png_get_io_ptr(p));
+        v->insert(v->end(), d, d + n);
+      },
+      nullptr);
+  const int depth = m.depth() == CV_16U ? 16 : 8;
+  png_set_IHDR(png, info, m.cols, m.rows, depth,
+               m.channels() == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_ADAM7,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  if (depth == 16) png_set_swap(png);
+  std::vector<png_bytep> rows(m.rows);
+  for (int y = 0; y < m.rows; ++y) rows[y] = const_cast<png_bytep>(m.ptr<uchar>(y));
+  png_write_image(png, rows.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+TEST(PngCodec, InterlacedImagesDecodeAsOpenCvReadsThem) {
+  for (const int type : {CV_8UC1, CV_16UC1, CV_8UC3}) {
+    const std::vector<uchar> bytes = InterlacedPng(RandomImage(type, 8));
+    const cv::Mat expected = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);  // BGR for colour
+    const DecodedPng d = Decode(bytes, type == CV_8UC3 ? PngDecode::kRgb8 : PngDecode::kAsStored);
+    ASSERT_EQ(d.width, expected.cols);
+    ASSERT_EQ(d.height, expected.rows);
+    if (type == CV_16UC1) {
+      EXPECT_EQ(0, std::memcmp(d.pixels16.data(), expected.data, expected.total() * 2));
+    } else if (type == CV_8UC1) {
+      EXPECT_EQ(0, std::memcmp(d.pixels8.data(), expected.data, expected.total()));
+    } else {
+      cv::Mat rgb;
+      cv::cvtColor(expected, rgb, cv::COLOR_BGR2RGB);
+      EXPECT_EQ(0, std::memcmp(d.pixels8.data(), rgb.data, rgb.total() * 3));
+    }
+  }
 }
 
 TEST(PngCodec, RoundTripsSixteenBitValues) {
