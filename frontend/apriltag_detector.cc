@@ -188,11 +188,13 @@ std::vector<uint8_t> AmplitudeToGray8(const ImageU16& amplitude, double low_perc
                                       double high_percentile) {
   std::vector<uint8_t> out(amplitude.data.size(), 0);
   if (amplitude.data.empty()) return out;
-  std::vector<uint16_t> sorted = amplitude.data;
-  std::sort(sorted.begin(), sorted.end());
+  // The two order statistics by selection, not a full sort: the same values.
+  std::vector<uint16_t> values = amplitude.data;
   auto at = [&](double pct) {
-    const size_t i = static_cast<size_t>(std::lround(pct / 100.0 * (sorted.size() - 1)));
-    return static_cast<double>(sorted[std::min(i, sorted.size() - 1)]);
+    const size_t i = std::min(static_cast<size_t>(std::lround(pct / 100.0 * (values.size() - 1))),
+                              values.size() - 1);
+    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(i), values.end());
+    return static_cast<double>(values[i]);
   };
   const double lo = at(low_percentile);
   const double hi = std::max(at(high_percentile), lo + 1.0);
