@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <utility>
 #include <vector>
 
 #include "sensors/atomic_file.h"
@@ -174,10 +175,10 @@ void CheckSize(const std::string& path, int cols, int rows, int w, int h) {
 }
 
 // A grey PNG's samples as 16-bit values (8-bit values kept as they are).
-ImageU16 ToU16(const DecodedPng& img) {
+ImageU16 ToU16(DecodedPng img) {
   ImageU16 out(img.width, img.height);
   if (img.bit_depth == 16) {
-    out.data = img.pixels16;
+    out.data = std::move(img.pixels16);
   } else {
     std::copy(img.pixels8.begin(), img.pixels8.end(), out.data.begin());
   }
@@ -226,7 +227,7 @@ ImageHeader ParseImageHeader(const unsigned char* data, size_t size) {
 ImageU16 ReadDepthPng(const std::string& path, int expected_width, int expected_height) {
   const std::vector<unsigned char> bytes = ReadBytes(path);
   if (IsJpeg(bytes)) throw InputError(path, 0, "depth image must be a 16-bit PNG, found a JPEG");
-  const DecodedPng img =
+  DecodedPng img =
       DecodePngFile(path, bytes, PngDecode::kAsStored, expected_width, expected_height);
   if (img.channels != 1 || img.bit_depth != 16) {
     throw InputError(path, 0,
@@ -235,7 +236,7 @@ ImageU16 ReadDepthPng(const std::string& path, int expected_width, int expected_
                          std::to_string(img.channels) + " channel(s)");
   }
   CheckSize(path, img.width, img.height, expected_width, expected_height);
-  return ToU16(img);
+  return ToU16(std::move(img));
 }
 
 ImageU16 ReadGrayImage(const std::string& path, int expected_width, int expected_height) {
@@ -246,13 +247,13 @@ ImageU16 ReadGrayImage(const std::string& path, int expected_width, int expected
     CheckSize(path, out.width, out.height, expected_width, expected_height);
     return out;
   }
-  const DecodedPng img =
+  DecodedPng img =
       DecodePngFile(path, bytes, PngDecode::kAsStored, expected_width, expected_height);
   if (img.channels != 1) {
     throw InputError(path, 0, "amplitude image must be 8- or 16-bit single-channel");
   }
   CheckSize(path, img.width, img.height, expected_width, expected_height);
-  return ToU16(img);
+  return ToU16(std::move(img));
 }
 
 ImageRgb8 ReadColorImage(const std::string& path, int expected_width, int expected_height) {
