@@ -76,6 +76,7 @@ std::string ViewServer::url() const { return {}; }
 #include <pthread.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -147,6 +148,9 @@ struct ViewServer::Impl {
   std::map<std::string, StaticFile> files;  // URI -> content: the only paths served
   mg_context* ctx = nullptr;
   std::atomic<int> ws_clients{0};
+  // Set once the WebSocket handler is registered: civetweb listens from mg_start on, and an
+  // upgrade that came before the handler would get a 404 without a status line.
+  std::atomic<bool> ws_ready{false};
   int port = 0;
 
   bool Authorized(mg_connection* conn) const;
@@ -188,7 +192,13 @@ int ViewServer::Impl::HandleRequest(mg_connection* conn) {
     return 401;
   }
   const std::string uri = ri->local_uri_raw ? ri->local_uri_raw : "";
-  if (uri == "/ws") return 0;
+  if (uri == "/ws") {
+    // A client as quick as the server's start waits (a worker thread) for the handler.
+    for (int i = 0; i < 5000 && !ws_ready.load(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return 0;
+  }
   if (std::strcmp(ri->request_method, "GET") != 0 && std::strcmp(ri->request_method, "HEAD") != 0) {
     mg_send_http_error(conn, 405, "%s", "read-only server: GET only");
     return 405;
@@ -328,6 +338,7 @@ ViewServer::ViewServer(ViewHub* hub, const ViewServerOptions& options)
     throw std::runtime_error("view server: cannot listen on " + ports);
   }
   mg_set_websocket_handler(impl_->ctx, "/ws", OnWsConnect, OnWsReady, OnWsData, OnWsClose, nullptr);
+  impl_->ws_ready.store(true);
   mg_server_port bound[4];
   const int n = mg_get_server_ports(impl_->ctx, 4, bound);
   impl_->port = n > 0 ? bound[0].port : options.port;
