@@ -6,27 +6,14 @@
 #include <cstdio>
 #include <vector>
 
-// jpeglib.h needs size_t and FILE declared before it (the block above).
-#include <jpeglib.h>
-
 #include "sensors/input_error.h"
+#include "sensors/io/jpeg_error.h"
 
 namespace tofslam {
 namespace {
 
-// libjpeg reports errors through a callback that must not return: jump back to the decoder with
-// the message kept.
-struct ErrorManager {
-  jpeg_error_mgr pub;
-  std::jmp_buf jump;
-  char message[JMSG_LENGTH_MAX] = {0};
-};
-
-[[noreturn]] void OnError(j_common_ptr info) {
-  auto* err = reinterpret_cast<ErrorManager*>(info->err);
-  err->pub.format_message(info, err->message);
-  std::longjmp(err->jump, 1);
-}
+using jpeg::ErrorManager;
+using jpeg::OnError;
 
 // Warnings (level -1) are corrupt data libjpeg decodes around: an error here.
 void OnMessage(j_common_ptr info, int level) {

@@ -7,23 +7,13 @@
 #include <stdexcept>
 #include <string>
 
-// jpeglib.h needs size_t and FILE declared before it (the block above).
-#include <jpeglib.h>
+#include "sensors/io/jpeg_error.h"
 
 namespace tofslam {
 namespace {
 
-struct ErrorManager {
-  jpeg_error_mgr pub;
-  std::jmp_buf jump;
-  char message[JMSG_LENGTH_MAX] = {0};
-};
-
-[[noreturn]] void OnError(j_common_ptr info) {
-  auto* err = reinterpret_cast<ErrorManager*>(info->err);
-  err->pub.format_message(info, err->message);
-  std::longjmp(err->jump, 1);
-}
+using jpeg::ErrorManager;
+using jpeg::OnError;
 
 // The encoding proper, with no C++ object that needs destroying between setjmp and longjmp. The
 // compressed bytes land in a buffer libjpeg mallocs (jpeg_mem_dest); the caller frees it.
