@@ -223,7 +223,7 @@ TEST(SlamOffline, ImageCorruptHalfwayGivesErrorAndNoOutput) {
 // global graph solve during the run, on the backend thread. The measurements and the closures'
 // decisions are identical; the solvers' sums are not bit-reproducible across threads (their
 // order follows where blocks were allocated; seen before the keyframe threads too), so poses
-// and switch weights are compared to 1e-6.
+// and switch weights are compared to 1e-5 (an ASan build gave poses 1.3e-6 m apart).
 TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
   std::map<int, std::string> digest, closures;
   std::map<int, std::vector<StampedPose>> trajectory, keyframes;
@@ -257,16 +257,16 @@ TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
   EXPECT_FALSE(closures[1].empty());
   EXPECT_EQ(closures[1], closures[2]);
   ASSERT_EQ(switches[1].size(), switches[2].size());
-  for (size_t i = 0; i < switches[1].size(); ++i) EXPECT_NEAR(switches[1][i], switches[2][i], 1e-6);
+  for (size_t i = 0; i < switches[1].size(); ++i) EXPECT_NEAR(switches[1][i], switches[2][i], 1e-5);
   EXPECT_GT(trajectory[1].size(), 100u);
   for (auto* poses : {&trajectory, &keyframes}) {
     const std::vector<StampedPose>&a = (*poses)[1], &b = (*poses)[2];
     ASSERT_EQ(a.size(), b.size());
     for (size_t i = 0; i < a.size(); ++i) {
       EXPECT_EQ(a[i].stamp, b[i].stamp);
-      EXPECT_LT((a[i].pose.translation() - b[i].pose.translation()).norm(), 1e-6) << i;
+      EXPECT_LT((a[i].pose.translation() - b[i].pose.translation()).norm(), 1e-5) << i;
       EXPECT_LT(Eigen::AngleAxisd(a[i].pose.linear().transpose() * b[i].pose.linear()).angle(),
-                1e-6)
+                1e-5)
           << i;
     }
   }

@@ -350,10 +350,14 @@ class RosbagImportTest(unittest.TestCase):
     def test_slam_live_replays_a_bag(self):
         bag = write_bag(RUN, os.path.join(TMP, 'live.bag'), 'lz4')
         out = os.path.join(TMP, 'live-out')
+        # A temporary directory of its own: other tests' replays (ctest runs two at a time) leave
+        # theirs in the system's while they run.
+        tmpdir = os.path.join(TMP, 'live-tmp')
+        os.makedirs(tmpdir)
         r = subprocess.run([BIN + '/slam_live', '--source', 'rosbag:' + bag, '--rate', '1', '--out', out,
                             '--no-status', '--calibration', os.path.join(RUN, 'run.yaml'),
                             '--landmarks', os.path.join(RUN, 'landmarks.yaml')],
-                           capture_output=True, text=True, timeout=600)
+                           capture_output=True, text=True, timeout=600, env=dict(os.environ, TMPDIR=tmpdir))
         self.assertEqual(r.returncode, 0, r.stderr)
         # Live runs may drop frames on a loaded machine: the poses are of a subset of the frames.
         stamps = [r[0] for r in read_index(out, 'trajectory.tum')]
@@ -362,7 +366,7 @@ class RosbagImportTest(unittest.TestCase):
         with open(os.path.join(out, 'report.json')) as f:
             report = json.load(f)
         self.assertLess(report['ate_rmse_m'], 0.1)
-        self.assertEqual([p for p in os.listdir(tempfile.gettempdir()) if p.startswith('tofslam-bag-')], [])
+        self.assertEqual(os.listdir(tmpdir), [])  # the replay's staging folder is gone
 
     def test_odometry_ground_truth_and_chosen_topics(self):
         bag = write_bag(RUN, os.path.join(TMP, 'odom-gt.bag'), gt_type='odometry')
