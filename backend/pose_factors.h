@@ -64,9 +64,7 @@ struct RelativePoseFactor {
 struct CalibratedOdometryFactor {
   CalibratedOdometryFactor(const Eigen::Isometry3d& T_a_b, const Matrix6d& sqrt_information,
                            const Eigen::Matrix<double, 6, 3>& calibration_jacobian)
-      : relative(T_a_b, sqrt_information),
-        G(calibration_jacobian),
-        sqrt_info_G(sqrt_information * calibration_jacobian) {}
+      : relative(T_a_b, sqrt_information), sqrt_info_G(sqrt_information * calibration_jacobian) {}
 
   template <typename T>
   bool operator()(const T* ta, const T* qa, const T* tb, const T* qb, const T* c,
@@ -90,7 +88,6 @@ struct CalibratedOdometryFactor {
   }
 
   const RelativePoseFactor relative;
-  const Eigen::Matrix<double, 6, 3> G;
   const Eigen::Matrix<double, 6, 3> sqrt_info_G;  // whitened G, once
 };
 

@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "sensors/atomic_file.h"
-#include "test/sensors/test_run_fixture.h"  // MakeTempDir
+#include "test/temp_dir.h"
 
 namespace tofslam::pipeline {
 namespace {

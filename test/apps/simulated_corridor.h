@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "sensors/sim/simulator.h"
-#include "test/sensors/test_run_fixture.h"  // MakeTempDir
+#include "test/temp_dir.h"
 
 namespace tofslam::testing {
 

@@ -11,7 +11,7 @@
 
 #include "map/occupancy_grid_io.h"
 #include "sensors/input_error.h"
-#include "test/sensors/test_run_fixture.h"  // MakeTempDir
+#include "test/temp_dir.h"
 
 namespace tofslam::map {
 namespace {
