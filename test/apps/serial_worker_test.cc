@@ -37,8 +37,10 @@ TEST(SerialWorker, AJobsErrorReachesTheCallerAndStopsTheRest) {
   std::atomic<int> ran{0};
   worker.Post([&] { ++ran; });
   worker.Post([] { throw std::runtime_error("corrupt keyframe 7"); });
-  worker.Post([&] { ran += 100; });
   try {
+    // The error reaches the caller at its next Post() or Drain(), whichever comes first after
+    // the failing job ran: either may throw.
+    worker.Post([&] { ran += 100; });
     worker.Drain();
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
