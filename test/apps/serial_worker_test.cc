@@ -55,13 +55,16 @@ TEST(SerialWorker, AJobsErrorReachesTheCallerAndStopsTheRest) {
 
 TEST(SerialWorker, DestructionDropsQueuedJobsAndReturns) {
   std::atomic<int> ran{0};
+  std::atomic<bool> posted{false};
   {
     SerialWorker worker("test", 100);
     worker.Post([&] {
+      while (!posted.load()) std::this_thread::yield();  // however slowly the posts go
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       ++ran;
     });
     for (int i = 0; i < 50; ++i) worker.Post([&] { ++ran; });
+    posted = true;
   }  // while the first job sleeps: the 50 behind it never run
   EXPECT_LE(ran.load(), 1);
 }
