@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "frontend/descriptor_hash.h"
+
 namespace tofslam::frontend {
 
 std::string AppearanceConfig::Validate() const {
@@ -30,6 +32,10 @@ std::string AppearanceConfig::Validate() const {
     e << "pnp_reprojection_px: must be in (0, 50]";
   else if (max_candidates < 1 || max_candidates > 100)
     e << "max_candidates: must be in [1, 100]";
+  else if (shortlist_size < 0 || shortlist_size > 10000)
+    e << "shortlist_size: must be in [0, 10000]";
+  else if (shortlist_max_distance_bits < 0 || shortlist_max_distance_bits > 256)
+    e << "shortlist_max_distance_bits: must be in [0, 256]";
   else if (!(bound_m > 0 && std::isfinite(bound_m)))
     e << "bound_m: must be > 0";
   else if (!(bound_rad > 0 && bound_rad <= M_PI))
@@ -145,11 +151,40 @@ struct AppearanceIndex::Impl {
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d T_cam_rgb;
   std::map<int64_t, Record> records;
+  DescriptorHash hash;  // every record's descriptors, for the shortlist
+
+  // The records before `before_id` worth matching with `desc`: all of them, or the
+  // shortlist_size with the most votes (ties: the older), in id order.
+  std::vector<const std::pair<const int64_t, Record>*> Shortlist(const cv::Mat& desc,
+                                                                 int64_t before_id,
+                                                                 const AppearanceConfig& c) const;
 
   void Detect(const cv::Mat& grey, std::vector<cv::KeyPoint>* kps, cv::Mat* desc) const {
     orb->detectAndCompute(grey, cv::noArray(), *kps, *desc);
   }
 };
+
+std::vector<const std::pair<const int64_t, AppearanceIndex::Impl::Record>*>
+AppearanceIndex::Impl::Shortlist(const cv::Mat& desc, int64_t before_id,
+                                 const AppearanceConfig& c) const {
+  std::vector<const std::pair<const int64_t, Record>*> out;
+  const auto end = records.lower_bound(before_id);
+  const size_t eligible = static_cast<size_t>(std::distance(records.begin(), end));
+  if (c.shortlist_size == 0 || eligible <= static_cast<size_t>(c.shortlist_size)) {
+    for (auto it = records.begin(); it != end; ++it) out.push_back(&*it);
+    return out;
+  }
+  std::vector<std::pair<int, int64_t>> ranked;  // (-votes, id)
+  for (const auto& [id, n] : hash.Votes(desc, before_id, c.shortlist_max_distance_bits))
+    ranked.emplace_back(-n, id);
+  std::sort(ranked.begin(), ranked.end());
+  if (ranked.size() > static_cast<size_t>(c.shortlist_size)) ranked.resize(c.shortlist_size);
+  std::vector<int64_t> ids;
+  for (const auto& [v, id] : ranked) ids.push_back(id);
+  std::sort(ids.begin(), ids.end());
+  for (int64_t id : ids) out.push_back(&*records.find(id));
+  return out;
+}
 
 AppearanceIndex::AppearanceIndex(const AppearanceConfig& config, const ColorCameraParameters& rgb,
                                  const Eigen::Isometry3d& T_cam_rgb)
@@ -182,6 +217,7 @@ void AppearanceIndex::AddKeyframe(int64_t id, const ColorImage& rgb, const Point
     r.points_cam.emplace_back(p.x(), p.y(), p.z());
     r.descriptors.push_back(desc.row(static_cast<int>(k)));
   }
+  impl_->hash.Add(id, r.descriptors);
   impl_->records[id] = std::move(r);
 }
 
@@ -194,8 +230,7 @@ std::vector<AppearanceMatch> AppearanceIndex::Query(
   if (!s.grey.empty()) impl_->Detect(s.grey, &kps, &desc);
   if (kps.size() < 2) return out;
   cv::BFMatcher matcher(cv::NORM_HAMMING);
-  for (auto it = impl_->records.begin(); it != impl_->records.end() && it->first < before_id;
-       ++it) {
+  for (const auto* it : impl_->Shortlist(desc, before_id, config_)) {
     const Impl::Record& r = it->second;
     if (r.descriptors.rows < config_.min_matches) continue;
     std::vector<std::vector<cv::DMatch>> knn;
@@ -235,7 +270,7 @@ std::vector<AppearanceMatch> AppearanceIndex::Query(
 size_t AppearanceIndex::size() const { return impl_->records.size(); }
 
 size_t AppearanceIndex::MemoryBytes() const {
-  size_t bytes = 0;
+  size_t bytes = impl_->hash.MemoryBytes();
   for (const auto& [id, r] : impl_->records) {
     bytes += sizeof(Impl::Record) + r.descriptors.total() * r.descriptors.elemSize() +
              r.points_cam.capacity() * sizeof(cv::Point3f);

@@ -1,8 +1,9 @@
 // Appearance place recognition for when the pose is lost (issue 20, item 1): ORB features of each
 // keyframe's colour image, lifted to 3D through its own depth cloud; a query image is matched
-// against them (Hamming, Lowe's ratio test) and the best keyframes' relative poses are solved by
-// PnP with RANSAC, so the geometric verification (LoopClosureDetector::Verify) can start from
-// them. Poses here are of the ToF camera unless named _rgb; T_a_b maps b into a.
+// against a shortlist of them (hashed near neighbours, then Hamming with Lowe's ratio test) and
+// the best keyframes' relative poses are solved by PnP with RANSAC, so the geometric verification
+// (LoopClosureDetector::Verify) can start from them. Poses here are of the ToF camera unless named
+// _rgb; T_a_b maps b into a.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -34,6 +35,11 @@ struct AppearanceConfig {
   int min_pnp_inliers = 20;          // RANSAC inliers, to propose the keyframe
   double pnp_reprojection_px = 3.0;  // RANSAC inlier threshold (shrunk image)
   int max_candidates = 2;            // proposed per query, most PnP inliers first
+  // With more keyframes than this, only this many are matched and tried by PnP: those with the
+  // most query features that have a near neighbour among theirs (frontend/descriptor_hash.h);
+  // the rest are not compared one by one. 0: every keyframe (brute force).
+  int shortlist_size = 10;
+  int shortlist_max_distance_bits = 64;  // a near neighbour: at most this Hamming distance
   // The proposal's uncertainty for the verification's prediction-consistency check.
   double bound_m = 0.3;
   double bound_rad = 0.15;

@@ -218,6 +218,8 @@ void VisitFields(V& v, AppearanceConfig& c) {
   v.Field("min_pnp_inliers", c.min_pnp_inliers);
   v.Field("pnp_reprojection_px", c.pnp_reprojection_px);
   v.Field("max_candidates", c.max_candidates);
+  v.Field("shortlist_size", c.shortlist_size);
+  v.Field("shortlist_max_distance_bits", c.shortlist_max_distance_bits);
   v.Field("bound_m", c.bound_m);
   v.Field("bound_rad", c.bound_rad);
 }

@@ -1,7 +1,8 @@
 // Appearance place recognition on the simulated corridor (colour and ToF renderers at chosen
 // poses): a keyframe seen again from 0.2 m and 4 deg away (a brick wall) is found among others, and
 // PnP gives its relative pose close enough for the verification (ICP), which accepts it; a place
-// that is not in the index finds nothing; bad configuration values name their field.
+// that is not in the index finds nothing; a shortlist finds what the brute-force search finds;
+// bad configuration values name their field.
 #include "frontend/appearance_index.h"
 
 #include <gtest/gtest.h>
@@ -77,6 +78,39 @@ TEST(AppearanceIndex, RevisitIsFoundWithItsRelativePose) {
     ADD_FAILURE() << "keyframe " << a.keyframe_id << " is not before 0";
 }
 
+// With more keyframes than its shortlist, the index matches only the shortlist: the revisit is
+// still found, with the pose the brute-force search gives.
+TEST(AppearanceIndex, ShortlistFindsWhatBruteForceFinds) {
+  const Corridor c;
+  AppearanceConfig brute_config, short_config;
+  brute_config.shortlist_size = 0;
+  short_config.shortlist_size = 2;
+  AppearanceIndex brute(brute_config, c.sc.rgb, c.sc.T_cam_rgb);
+  AppearanceIndex shortlisted(short_config, c.sc.rgb, c.sc.T_cam_rgb);
+  // Every 2 m around the loop (south, east, north, west corridors), the revisited place third.
+  std::vector<Eigen::Isometry3d> stored = {Se2ToSe3(4.0, 19.0, M_PI), Se2ToSe3(6.0, 19.0, M_PI),
+                                           Se2ToSe3(8.0, 19.0, M_PI)};
+  for (double x = 3.0; x <= 23.0; x += 2.0) stored.push_back(Se2ToSe3(x, 1.0, 0.0));
+  for (double y = 3.0; y <= 17.0; y += 2.0) stored.push_back(Se2ToSe3(24.0, y, M_PI / 2));
+  for (double y = 17.0; y >= 3.0; y -= 2.0) stored.push_back(Se2ToSe3(1.0, y, -M_PI / 2));
+  for (size_t i = 0; i < stored.size(); ++i) {
+    const ColorImage im = c.ImageAt(stored[i], i);
+    const PointCloud cloud = c.CloudAt(stored[i], i);
+    brute.AddKeyframe(static_cast<int64_t>(i), im, cloud);
+    shortlisted.AddKeyframe(static_cast<int64_t>(i), im, cloud);
+  }
+  ASSERT_GT(shortlisted.size(), 10u * static_cast<size_t>(short_config.shortlist_size));
+  const ColorImage query = c.ImageAt(Se2ToSe3(7.8, 18.95, M_PI + 4.0 * (M_PI / 180.0)), 100);
+  const std::vector<AppearanceMatch> b = brute.Query(query, 100);
+  const std::vector<AppearanceMatch> s = shortlisted.Query(query, 100);
+  ASSERT_FALSE(b.empty());
+  EXPECT_EQ(b[0].keyframe_id, 2);
+  ASSERT_FALSE(s.empty());
+  EXPECT_EQ(s[0].keyframe_id, b[0].keyframe_id);
+  EXPECT_EQ(s[0].inliers, b[0].inliers);
+  EXPECT_LT(TranslationNorm(s[0].T_cand_cur_cam.inverse() * b[0].T_cand_cur_cam), 1e-9);
+}
+
 TEST(AppearanceIndex, PlaceNotInTheIndexFindsNothing) {
   const Corridor c;
   AppearanceIndex index(AppearanceConfig{}, c.sc.rgb, c.sc.T_cam_rgb);
@@ -102,6 +136,12 @@ TEST(AppearanceConfig, ValidateNamesTheField) {
   c = AppearanceConfig{};
   c.min_matches = 5;
   EXPECT_NE(c.Validate().find("min_matches"), std::string::npos);
+  c = AppearanceConfig{};
+  c.shortlist_size = -1;
+  EXPECT_NE(c.Validate().find("shortlist_size"), std::string::npos);
+  c = AppearanceConfig{};
+  c.shortlist_max_distance_bits = 300;
+  EXPECT_NE(c.Validate().find("shortlist_max_distance_bits"), std::string::npos);
   c = AppearanceConfig{};
   c.bound_m = 0;
   EXPECT_NE(c.Validate().find("bound_m"), std::string::npos);
