@@ -21,14 +21,16 @@ TEST(LoopClosureConfig, DefaultsOnAndEveryKeyRead) {
   PipelineConfig c;
   EXPECT_TRUE(c.loop_closure.detector.enabled);
   EXPECT_EQ(c.Validate(), "");
-  LoadPipelineConfig(WriteYaml("loop_closure:\n"
-                               "  enabled: false\n"
-                               "  min_overlap: 0.6\n"
-                               "  stage_max_correspondence_m: [0.5, 0.1]\n"
-                               "  inject_false_loop_at_keyframe: 30\n"
-                               "  graph: {switch_prior_sigma: 2.0}\n"
-                               "  appearance: {enabled: false, max_features: 500}\n"),
-                     &c);
+  LoadPipelineConfig(
+      WriteYaml("loop_closure:\n"
+                "  enabled: false\n"
+                "  min_overlap: 0.6\n"
+                "  stage_max_correspondence_m: [0.5, 0.1]\n"
+                "  inject_false_loop_at_keyframe: 30\n"
+                "  graph: {switch_prior_sigma: 2.0}\n"
+                "  appearance: {enabled: false, max_features: 500, shortlist_size: 0,\n"
+                "               shortlist_max_distance_bits: 40}\n"),
+      &c);
   EXPECT_FALSE(c.loop_closure.detector.enabled);
   EXPECT_DOUBLE_EQ(c.loop_closure.detector.min_overlap, 0.6);
   EXPECT_EQ(c.loop_closure.detector.stage_max_correspondence_m, (std::vector<double>{0.5, 0.1}));
@@ -36,6 +38,8 @@ TEST(LoopClosureConfig, DefaultsOnAndEveryKeyRead) {
   EXPECT_DOUBLE_EQ(c.loop_closure.graph.switch_prior_sigma, 2.0);
   EXPECT_FALSE(c.loop_closure.appearance.enabled);
   EXPECT_EQ(c.loop_closure.appearance.max_features, 500);
+  EXPECT_EQ(c.loop_closure.appearance.shortlist_size, 0);
+  EXPECT_EQ(c.loop_closure.appearance.shortlist_max_distance_bits, 40);
 }
 
 void ExpectError(const std::string& yaml, const std::string& where, const std::string& field) {
@@ -62,6 +66,8 @@ TEST(LoopClosureConfig, BadValuesNameFileLineAndField) {
   ExpectError("loop_closure:\n  no_such_key: 1\n", "2", "no_such_key");
   ExpectError("loop_closure:\n  appearance:\n    max_ratio: 2\n", "3",
               "loop_closure.appearance.max_ratio");
+  ExpectError("loop_closure:\n  appearance:\n    enabled: true\n    shortlist_size: -2\n", "4",
+              "loop_closure.appearance.shortlist_size");
   ExpectError("loop_closure:\n  enabled: maybe\n", "2", "enabled");
 }
 
