@@ -73,6 +73,8 @@ def main():
     out = tempfile.mkdtemp(prefix='view-browser-')
     scratch.append(out)
     port, cdp_port = free_port(), free_port()
+    while cdp_port == port:  # two free ports, not one twice
+        cdp_port = free_port()
     rate = os.environ.get('TOFSLAM_VIEW_RATE', '1')
     live = subprocess.Popen([bin_dir + '/slam_live', '--source', 'replay:' + run, '--rate', rate, '--out', out,
                              '--serve', '127.0.0.1:%d' % port, '--serve-linger', '60', '--no-status'],
