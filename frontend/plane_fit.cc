@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "frontend/vector_clones.h"
+
 namespace tofslam::frontend {
 namespace {
 
@@ -142,6 +144,7 @@ void PlaneFitBatch::Set(size_t i, const WindowMoments &m, const Eigen::Vector3f 
   count[i] = static_cast<float>(m.n);
 }
 
+TOFSLAM_VECTOR_CLONES
 void FitPlanes(const PlaneFitBatch &batch, bool line_of_sight, PlaneFitResult *result) {
   const size_t n = batch.size();
   for (auto *v : {&result->nx, &result->ny, &result->nz, &result->offset_m}) v->resize(n);

@@ -6,8 +6,10 @@
 #include <cmath>
 #include <limits>
 
+#include "frontend/vector_clones.h"
 namespace tofslam::frontend {
 
+TOFSLAM_VECTOR_CLONES
 void BoxMoments(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint8_t>& keep, int W,
                 int H, int r, PlaneFitBatch* batch) {
   constexpr int kChannels = 10;  // 1, x, y, z, xx, xy, xz, yy, yz, zz
@@ -77,6 +79,7 @@ void BoxMoments(const std::vector<Eigen::Vector3f>& grid, const std::vector<uint
   }
 }
 
+TOFSLAM_VECTOR_CLONES
 void WindowDepthRange(const std::vector<float>& z, const std::vector<uint8_t>& keep, int W, int H,
                       int r, std::vector<float>* zmin, std::vector<float>* zmax) {
   const size_t n = static_cast<size_t>(W) * H;
