@@ -82,6 +82,9 @@ std::string TagDetectorConfig::Validate() const {
   if (!(decimate >= 1.0)) return "decimate must be >= 1";
   if (!(sigma_px >= 0.0)) return "sigma_px must be >= 0";
   if (threads < 1) return "threads must be >= 1";
+  if (min_white_black_diff < 0 || min_white_black_diff > 255) {
+    return "min_white_black_diff must be in 0..255 grey levels";
+  }
   if (max_hamming < 0 || max_hamming > 2) return "max_hamming must be 0, 1 or 2";
   if (amplitude_upsample < 1 || amplitude_upsample > 16) return "amplitude_upsample in 1..16";
   if (!(amplitude_low_percentile >= 0 && amplitude_low_percentile < amplitude_high_percentile &&
@@ -117,6 +120,7 @@ AprilTagDetector::AprilTagDetector(const TagDetectorConfig& config)
   impl_->td->quad_sigma = static_cast<float>(config.sigma_px);
   impl_->td->refine_edges = config.refine_edges;
   impl_->td->decode_sharpening = config.decode_sharpening;
+  impl_->td->qtp.min_white_black_diff = config.min_white_black_diff;
   impl_->td->nthreads = config.threads;
 }
 

@@ -31,6 +31,10 @@ struct TagDetectorConfig {
   double sigma_px = 0.0;  // quad_sigma, Gaussian blur before quad detection
   bool refine_edges = true;
   double decode_sharpening = 0.25;
+  // quad_thresh's min_white_black_diff, grey levels: image tiles (with their neighbours) of less
+  // contrast hold no tag edge and are not segmented. The library's default 5 lets sensor noise on
+  // plain walls through, whose many small segments cost most of the search.
+  int min_white_black_diff = 5;
   int threads = 1;
   int max_hamming = 1;                    // bits the library may correct (0..2)
   double min_decision_margin = 20;        // applied by LandmarkObserver ("low_margin")

@@ -119,6 +119,7 @@ void VisitFields(V& v, TagDetectorConfig& c) {
   v.Field("sigma_px", c.sigma_px);
   v.Field("refine_edges", c.refine_edges);
   v.Field("decode_sharpening", c.decode_sharpening);
+  v.Field("min_white_black_diff", c.min_white_black_diff);
   v.Field("threads", c.threads);
   v.Field("max_hamming", c.max_hamming);
   v.Field("min_decision_margin", c.min_decision_margin);

@@ -52,10 +52,13 @@ enum class TagDetectionPolicy { kPredicted, kAlways };
 enum class OdometrySource { kAuto, kTicks, kPoses };
 
 // Tag detection in the pipeline: quad detection on a 2x decimated image (edges are refined at
-// full resolution), about 4x faster than full resolution on 640x480 at equal corner accuracy.
+// full resolution), about 4x faster than full resolution on 640x480 at equal corner accuracy; no
+// segmentation where the contrast is under 15 grey levels (a printed tag has far more; figures in
+// docs/experiments.md).
 inline TagDetectorConfig DefaultTagConfig() {
   TagDetectorConfig c;
   c.decimate = 2.0;
+  c.min_white_black_diff = 15;
   return c;
 }
 

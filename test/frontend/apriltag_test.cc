@@ -3,6 +3,7 @@
 // detection at 64x48 with upsampling, and bad inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -150,6 +151,36 @@ TEST(AprilTagDetector, FrameConventionAndPoseAtTwoMetres) {
     EXPECT_LT(dt, 0.01);
     EXPECT_LT(dr, 1.0);
   }
+}
+
+// The pipeline's detector skips tiles of under 15 grey levels of contrast: a dim tag, 30 levels
+// from black to white with sensor noise, is still found at its pose, and a detector asking for
+// more contrast than the image has finds nothing (the field reaches the library).
+TEST(AprilTagDetector, DimTagAboveTheContrastFloorIsFound) {
+  std::mt19937 rng(3);
+  const CameraIntrinsics k = testing::RgbIntrinsics();
+  const Eigen::Isometry3d T_world_tag = TagPose(-0.2, 0.1, 1.8, -20, 10);
+  std::vector<double> v, d;
+  RenderScene(OneTagScene(0.16, T_world_tag), k, Eigen::Isometry3d::Identity(), 3, &v, &d);
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  const double black = *lo, white = *hi;
+  ASSERT_GT(white - black, 100.0);
+  for (double& g : v) g = 100.0 + 30.0 * (g - black) / (white - black);
+  const ImageRgb8 img = testing::ToRgb(k, v, &rng);
+  ASSERT_EQ(DefaultTagConfig().min_white_black_diff, 15);
+  const auto dets = AprilTagDetector(DefaultTagConfig()).Detect(img);
+  ASSERT_EQ(dets.size(), 1u);
+  EXPECT_EQ(dets[0].id, 7);
+  for (int i = 0; i < 4; ++i) {
+    Eigen::Vector2d px;
+    ASSERT_TRUE(ProjectPoint(k, T_world_tag * TagCornerInTag(i, 0.16), &px));
+    EXPECT_LT((px - dets[0].corners_px[i]).norm(), 0.7) << "corner " << i;
+  }
+  TagDetectorConfig strict = DefaultTagConfig();
+  strict.min_white_black_diff = 60;
+  EXPECT_TRUE(AprilTagDetector(strict).Detect(img).empty());
+  strict.min_white_black_diff = 256;
+  EXPECT_NE(strict.Validate().find("min_white_black_diff"), std::string::npos);
 }
 
 TEST(AprilTagDetector, AmplitudeImageNeedsUpsampling) {
