@@ -180,11 +180,12 @@ TEST(SlamLive, ReplayAtSensorRateMatchesOfflineAndRecordingReplaysToTheSameTraje
               0.002);
 }
 
-// Overloaded for real: replayed at 20x with a 1 cm map, whose insertions (about 100 times the
-// voxels of the default 5 cm) keep the mapping queue full, so the pipeline waits on it.
+// Overloaded for real: replayed at 1000x with a 1 cm map, whose insertions (about 100 times the
+// voxels of the default 5 cm) keep the mapping queue full, so the pipeline waits on it. (At 20x
+// the pipeline kept up once tag detection got faster; at 1000x here 48 of 161 frames drop.)
 TEST(SlamLive, OverloadDropsDepthFramesKeepsMemoryBoundedAndEndsWithValidOutputs) {
   const std::string out = TempDir("overload");
-  const pid_t pid = StartLive({"--source", "replay:" + CorridorRun(), "--rate", "20", "--out",
+  const pid_t pid = StartLive({"--source", "replay:" + CorridorRun(), "--rate", "1000", "--out",
                                out + "/live", "--set", "map.resolution_m=0.01", "--no-status"},
                               out + "/log.txt");
   ASSERT_EQ(WaitLive(pid, 240.0), 0) << ReadAll(out + "/log.txt");
