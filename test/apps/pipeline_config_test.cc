@@ -123,6 +123,18 @@ TEST(PipelineConfig, BadSectionValueNamesFileAndLine) {
               std::string::npos)
         << e.what();
   }
+  // The tag detector's contrast floor: read, and out of 0..255 grey levels refused at its line.
+  PipelineConfig floor;
+  LoadPipelineConfig(WriteTemp("floor.yaml", "tags:\n  min_white_black_diff: 30\n"), &floor);
+  EXPECT_EQ(floor.tags.min_white_black_diff, 30);
+  try {
+    LoadPipelineConfig(
+        WriteTemp("floor_bad.yaml", "mode: window\ntags:\n  min_white_black_diff: 300\n"), &floor);
+    FAIL() << "accepted a contrast floor of 300 grey levels";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3) << e.what();
+    EXPECT_NE(std::string(e.what()).find("min_white_black_diff"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
