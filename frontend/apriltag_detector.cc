@@ -13,6 +13,7 @@
 
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
@@ -75,6 +76,33 @@ Eigen::Matrix3d HomographyFromCorners(const std::array<Eigen::Vector2d, 4>& px) 
   return H / H(2, 2);
 }
 
+// libapriltag's own contrast floor (quad_thresh_params.min_white_black_diff).
+constexpr int kLibraryContrastFloor = 5;
+
+// The contrast floor for this image: the configured one, or a tenth of the image's grey range (1st
+// to 99th percentile of every 4th pixel of every 4th row) when that is less, but not under the
+// library's: an underexposed image keeps the tags that a fixed floor would lose.
+int ContrastFloor(const image_u8_t& im, int configured) {
+  if (configured <= kLibraryContrastFloor) return configured;
+  std::array<int, 256> histogram{};
+  int n = 0;
+  for (int y = 0; y < im.height; y += 4) {
+    const uint8_t* row = im.buf + static_cast<size_t>(y) * im.stride;
+    for (int x = 0; x < im.width; x += 4, ++n) ++histogram[row[x]];
+  }
+  auto percentile = [&](double fraction) {
+    const int rank = static_cast<int>(fraction * (n - 1));
+    int seen = 0;
+    for (int g = 0; g < 256; ++g) {
+      seen += histogram[g];
+      if (seen > rank) return g;
+    }
+    return 255;
+  };
+  const int range = percentile(0.99) - percentile(0.01);
+  return std::min(configured, std::max(kLibraryContrastFloor, range / 10));
+}
+
 }  // namespace
 
 std::string TagDetectorConfig::Validate() const {
@@ -120,7 +148,6 @@ AprilTagDetector::AprilTagDetector(const TagDetectorConfig& config)
   impl_->td->quad_sigma = static_cast<float>(config.sigma_px);
   impl_->td->refine_edges = config.refine_edges;
   impl_->td->decode_sharpening = config.decode_sharpening;
-  impl_->td->qtp.min_white_black_diff = config.min_white_black_diff;
   impl_->td->nthreads = config.threads;
 }
 
@@ -152,6 +179,7 @@ std::vector<TagDetection> AprilTagDetector::DetectGrayRegion(int width, int heig
   // buffer, through a non-const pointer.
   image_u8_t im{x1 - x0, y1 - y0, width,
                 const_cast<uint8_t*>(data) + static_cast<size_t>(y0) * width + x0};
+  impl_->td->qtp.min_white_black_diff = ContrastFloor(im, config_.min_white_black_diff);
   zarray_t* dets = apriltag_detector_detect(impl_->td, &im);
   for (int i = 0; i < zarray_size(dets); ++i) {
     apriltag_detection_t* det = nullptr;

@@ -153,11 +153,12 @@ TEST(AprilTagDetector, FrameConventionAndPoseAtTwoMetres) {
   }
 }
 
-// The pipeline's detector skips tiles of under 15 grey levels of contrast: a dim tag, 30 levels
-// from black to white with sensor noise, is still found at its pose, and a detector asking for
-// more contrast than the image has finds nothing (the field reaches the library).
-TEST(AprilTagDetector, DimTagAboveTheContrastFloorIsFound) {
-  std::mt19937 rng(3);
+// The pipeline's detector skips tiles of under 15 grey levels of contrast in a well-exposed image
+// (black and white bands at its sides): a dim tag, 20 levels from black to white with a little
+// sensor noise, is still found at its pose, and a floor above its contrast loses it (the field
+// reaches the library). In an underexposed image (the whole image within 20 levels) the floor drops
+// to the library's 5 and the tag is found again.
+TEST(AprilTagDetector, ContrastFloorKeepsDimTags) {
   const CameraIntrinsics k = testing::RgbIntrinsics();
   const Eigen::Isometry3d T_world_tag = TagPose(-0.2, 0.1, 1.8, -20, 10);
   std::vector<double> v, d;
@@ -165,20 +166,33 @@ TEST(AprilTagDetector, DimTagAboveTheContrastFloorIsFound) {
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
   const double black = *lo, white = *hi;
   ASSERT_GT(white - black, 100.0);
-  for (double& g : v) g = 100.0 + 30.0 * (g - black) / (white - black);
-  const ImageRgb8 img = testing::ToRgb(k, v, &rng);
+  auto dimmed = [&](double base, bool bands) {
+    std::vector<double> out(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      const int u = static_cast<int>(i % k.width_px);
+      out[i] = base + 20.0 * (v[i] - black) / (white - black);
+      if (bands && u < 40) out[i] = 0.0;
+      if (bands && u >= k.width_px - 40) out[i] = 255.0;
+    }
+    std::mt19937 rng(3);
+    return testing::ToRgb(k, out, &rng, 0.5);
+  };
+  auto expect_tag_at_pose = [&](const std::vector<TagDetection>& dets) {
+    ASSERT_EQ(dets.size(), 1u);
+    EXPECT_EQ(dets[0].id, 7);
+    for (int i = 0; i < 4; ++i) {
+      Eigen::Vector2d px;
+      ASSERT_TRUE(ProjectPoint(k, T_world_tag * TagCornerInTag(i, 0.16), &px));
+      EXPECT_LT((px - dets[0].corners_px[i]).norm(), 0.7) << "corner " << i;
+    }
+  };
   ASSERT_EQ(DefaultTagConfig().min_white_black_diff, 15);
-  const auto dets = AprilTagDetector(DefaultTagConfig()).Detect(img);
-  ASSERT_EQ(dets.size(), 1u);
-  EXPECT_EQ(dets[0].id, 7);
-  for (int i = 0; i < 4; ++i) {
-    Eigen::Vector2d px;
-    ASSERT_TRUE(ProjectPoint(k, T_world_tag * TagCornerInTag(i, 0.16), &px));
-    EXPECT_LT((px - dets[0].corners_px[i]).norm(), 0.7) << "corner " << i;
-  }
+  const ImageRgb8 exposed = dimmed(100.0, true);
+  expect_tag_at_pose(AprilTagDetector(DefaultTagConfig()).Detect(exposed));
   TagDetectorConfig strict = DefaultTagConfig();
-  strict.min_white_black_diff = 60;
-  EXPECT_TRUE(AprilTagDetector(strict).Detect(img).empty());
+  strict.min_white_black_diff = 60;  // a tenth of the 255 levels' range: 25, over the tag's 20
+  EXPECT_TRUE(AprilTagDetector(strict).Detect(exposed).empty());
+  expect_tag_at_pose(AprilTagDetector(strict).Detect(dimmed(5.0, false)));
   strict.min_white_black_diff = 256;
   EXPECT_NE(strict.Validate().find("min_white_black_diff"), std::string::npos);
 }
