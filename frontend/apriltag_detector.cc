@@ -79,9 +79,10 @@ Eigen::Matrix3d HomographyFromCorners(const std::array<Eigen::Vector2d, 4>& px) 
 // libapriltag's own contrast floor (quad_thresh_params.min_white_black_diff).
 constexpr int kLibraryContrastFloor = 5;
 
-// The contrast floor for this image: the configured one, or a tenth of the image's grey range (1st
-// to 99th percentile of every 4th pixel of every 4th row) when that is less, but not under the
-// library's: an underexposed image keeps the tags that a fixed floor would lose.
+// The contrast floor for this image: the configured one, or an eighth of the image's bright end
+// (its 99th-percentile grey level, from every 4th pixel of every 4th row) when that is less, but
+// not under the library's. A tag's white is no brighter than the image's bright end and its black
+// is near 0, so an underexposed image keeps the tags that a fixed floor would lose.
 int ContrastFloor(const image_u8_t& im, int configured) {
   if (configured <= kLibraryContrastFloor) return configured;
   std::array<int, 256> histogram{};
@@ -90,17 +91,16 @@ int ContrastFloor(const image_u8_t& im, int configured) {
     const uint8_t* row = im.buf + static_cast<size_t>(y) * im.stride;
     for (int x = 0; x < im.width; x += 4, ++n) ++histogram[row[x]];
   }
-  auto percentile = [&](double fraction) {
-    const int rank = static_cast<int>(fraction * (n - 1));
-    int seen = 0;
-    for (int g = 0; g < 256; ++g) {
-      seen += histogram[g];
-      if (seen > rank) return g;
+  const int rank = static_cast<int>(0.99 * (n - 1));
+  int bright = 255;
+  for (int g = 0, seen = 0; g < 256; ++g) {
+    seen += histogram[g];
+    if (seen > rank) {
+      bright = g;
+      break;
     }
-    return 255;
-  };
-  const int range = percentile(0.99) - percentile(0.01);
-  return std::min(configured, std::max(kLibraryContrastFloor, range / 10));
+  }
+  return std::min(configured, std::max(kLibraryContrastFloor, bright / 8));
 }
 
 }  // namespace

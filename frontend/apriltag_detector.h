@@ -34,7 +34,7 @@ struct TagDetectorConfig {
   // quad_thresh's min_white_black_diff, grey levels: image tiles (with their neighbours) of less
   // contrast hold no tag edge and are not segmented. The library's default 5 lets sensor noise on
   // plain walls through, whose many small segments cost most of the search. In a dim image the
-  // floor drops to a tenth of its grey range (1st to 99th percentile), never below the library's 5.
+  // floor drops to an eighth of its 99th-percentile grey level, never below the library's 5.
   int min_white_black_diff = 5;
   int threads = 1;
   int max_hamming = 1;                    // bits the library may correct (0..2)

@@ -190,7 +190,7 @@ TEST(AprilTagDetector, ContrastFloorKeepsDimTags) {
   const ImageRgb8 exposed = dimmed(100.0, true);
   expect_tag_at_pose(AprilTagDetector(DefaultTagConfig()).Detect(exposed));
   TagDetectorConfig strict = DefaultTagConfig();
-  strict.min_white_black_diff = 60;  // a tenth of the 255 levels' range: 25, over the tag's 20
+  strict.min_white_black_diff = 60;  // an eighth of the bright end 255: 31, over the tag's 20
   EXPECT_TRUE(AprilTagDetector(strict).Detect(exposed).empty());
   expect_tag_at_pose(AprilTagDetector(strict).Detect(dimmed(5.0, false)));
   strict.min_white_black_diff = 256;
