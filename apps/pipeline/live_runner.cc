@@ -493,6 +493,8 @@ class LiveSession {
     stats["map_queue_max"] = mapping_ ? mapping_->max_depth() : 0;
     stats["map_snapshots"] = mapping_ ? mapping_->snapshots() : 0;
     stats["map_rebuilds"] = mapping_ ? mapping_->rebuilds() : 0;
+    // Snapshots the view sent because a client fell behind (all clients together; --serve).
+    stats["view_resnapshots"] = options_.view ? options_.view->Resnapshots() : 0;
     stats["wall_s"] = in.wall_s;
     stats["sensor_duration_s"] = in.duration_s;
     const double cpu_s = CpuSeconds();

@@ -137,11 +137,15 @@ class ViewServerTest(unittest.TestCase):
         self.assertEqual(self.live_exit, 0)
         self.assertTrue(self.live.ended)
         # The empty map at the start, then one whole map per rebuild after a loop correction
-        # (live_stats.json map_rebuilds; the last solve at the end makes at least one).
+        # (live_stats.json map_rebuilds; the last solve at the end makes at least one), and one
+        # more each time this client fell behind on a loaded machine (view_resnapshots counts
+        # those of both clients).
         with open(self.out + '/live_stats.json') as f:
-            rebuilds = json.load(f)['map_rebuilds']
+            stats = json.load(f)
+        rebuilds = stats['map_rebuilds']
         self.assertGreaterEqual(rebuilds, 1)
-        self.assertEqual(self.live.snapshots, 1 + rebuilds)
+        self.assertGreaterEqual(self.live.snapshots, 1 + rebuilds)
+        self.assertLessEqual(self.live.snapshots, 1 + rebuilds + stats['view_resnapshots'])
         self.assertGreater(self.live.deltas, 5)
         # Poses stream during the run (how many depends on how many frames a loaded machine keeps).
         self.assertGreater(self.live.counts.get('pose', 0), 5)
