@@ -113,7 +113,33 @@ void LoopClosureDetector::AddKeyframe(int64_t id, double path_m, const PointClou
   const size_t n = cloud.size();
   const size_t k = std::min<size_t>(n, config_.sample_points);
   for (size_t j = 0; j < k; ++j) r.samples.push_back(cloud.points[(j * n) / k]);
+  if (!r.samples.empty()) {
+    Eigen::Vector3f lo = r.samples.front(), hi = lo;
+    for (const Eigen::Vector3f& p : r.samples) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    r.centre = 0.5f * (lo + hi);
+    for (const Eigen::Vector3f& p : r.samples)
+      r.radius_m = std::max(r.radius_m, (p - r.centre).norm());
+  }
   records_[id] = std::move(r);
+}
+
+// Overlap counts a sample when floor(fx x / z + cx + 0.5) is in [0, width) (likewise v) and
+// min_range < z < max_range: the sphere must reach into each of those half-spaces. The planes
+// u = -0.5 and u = width - 0.5 through the camera centre; 1 mm of margin for float rounding.
+bool LoopClosureDetector::MayOverlap(const Record& r, const Eigen::Isometry3d& T_cur_other) const {
+  if (r.samples.empty()) return false;
+  const CameraIntrinsics& k = grid_tof_.intrinsics;
+  const Eigen::Vector3d c = T_cur_other * r.centre.cast<double>();
+  const double reach = r.radius_m + 1e-3;
+  if (c.z() + reach <= grid_tof_.min_range_m || c.z() - reach >= grid_tof_.max_range_m)
+    return false;
+  const auto inside = [&](double f, double a, double x) {  // half-space f x + a z >= 0
+    return (f * x + a * c.z()) / std::hypot(f, a) >= -reach;
+  };
+  return inside(k.fx_px, k.cx_px + 0.5, c.x()) &&
+         inside(-k.fx_px, k.width_px - 0.5 - k.cx_px, c.x()) &&
+         inside(k.fy_px, k.cy_px + 0.5, c.y()) &&
+         inside(-k.fy_px, k.height_px - 0.5 - k.cy_px, c.y());
 }
 
 double LoopClosureDetector::Overlap(const std::vector<Eigen::Vector3f>& samples,
@@ -164,7 +190,8 @@ std::vector<LoopCandidate> LoopClosureDetector::FindCandidates(
     c.T_cand_cur_base_pred = it->second.inverse() * T_world_base_cur;
     const Eigen::Isometry3d T_cur_cand_cam =
         T_cam_base_ * c.T_cand_cur_base_pred.inverse() * T_base_cam_;
-    c.overlap = Overlap(r.samples, T_cur_cand_cam, z_cur, c.bound_m);
+    c.overlap =
+        MayOverlap(r, T_cur_cand_cam) ? Overlap(r.samples, T_cur_cand_cam, z_cur, c.bound_m) : 0.0;
     if (c.overlap >= config_.min_search_overlap) out.push_back(c);
   }
   std::sort(out.begin(), out.end(),

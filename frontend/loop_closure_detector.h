@@ -125,7 +125,12 @@ class LoopClosureDetector {
     double path_m = 0.0;
     std::vector<uint16_t> depth_mm;        // grid_width x grid_height, z in millimetres, 0 = none
     std::vector<Eigen::Vector3f> samples;  // camera frame
+    Eigen::Vector3f centre = Eigen::Vector3f::Zero();  // of the samples' bounding sphere
+    float radius_m = 0.0f;
   };
+  // False only when no sample can project into the current grid within range: the samples'
+  // bounding sphere lies outside the view frustum (an exact shortcut of Overlap's zero).
+  bool MayOverlap(const Record& r, const Eigen::Isometry3d& T_cur_other) const;
   double Overlap(const std::vector<Eigen::Vector3f>& samples, const Eigen::Isometry3d& T_cur_other,
                  const std::vector<float>& z_cur, double tolerance_m) const;
   PointCloud Rebuild(const Record& r) const;
