@@ -34,9 +34,10 @@
 
 namespace tofslam::frontend {
 
-// When a depth frame becomes a keyframe (measured against the last keyframe).
+// When a depth frame becomes a keyframe (measured against the last keyframe). 0.15 m: with tags
+// off, 19 of 20 corridor seeds within 0.08 m against 10 of 20 at 0.2 m (docs/experiments.md).
 struct KeyframePolicy {
-  double min_translation_m = 0.20;
+  double min_translation_m = 0.15;
   double min_rotation_deg = 10.0;
   double max_interval_s = 1.0;
   std::string Validate() const;
