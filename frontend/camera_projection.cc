@@ -53,4 +53,19 @@ Eigen::Vector2d UndistortPixel(const CameraIntrinsics& k, const Eigen::Vector2d&
   return xy;
 }
 
+// Each image edge is a plane through the camera centre, u = -0.5: fx x + (cx + 0.5) z = 0, and
+// u = width - 0.5; 1 mm of margin for the caller's float arithmetic.
+bool BallMayProjectInto(const CameraIntrinsics& k, double min_z, double max_z,
+                        const Eigen::Vector3d& centre, double radius) {
+  const double reach = radius + 1e-3;
+  if (centre.z() + reach <= min_z || centre.z() - reach >= max_z) return false;
+  const auto inside = [&](double f, double a, double x) {  // half-space f x + a z >= 0
+    return (f * x + a * centre.z()) / std::hypot(f, a) >= -reach;
+  };
+  return inside(k.fx_px, k.cx_px + 0.5, centre.x()) &&
+         inside(-k.fx_px, k.width_px - 0.5 - k.cx_px, centre.x()) &&
+         inside(k.fy_px, k.cy_px + 0.5, centre.y()) &&
+         inside(-k.fy_px, k.height_px - 0.5 - k.cy_px, centre.y());
+}
+
 }  // namespace tofslam::frontend

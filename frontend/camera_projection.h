@@ -24,4 +24,10 @@ bool UndistortCoordinates(const std::array<double, 5>& d, const Eigen::Vector2d&
 // UndistortCoordinates does not converge.
 Eigen::Vector2d UndistortPixel(const CameraIntrinsics& k, const Eigen::Vector2d& px);
 
+// Whether a point of the ball (centre, radius; camera frame) can land in the image as the loop
+// search projects (no distortion): floor(fx x / z + cx + 0.5) in [0, width), likewise v, and
+// min_z < z < max_z. False only when no point can: the ball lies outside the frustum's planes.
+bool BallMayProjectInto(const CameraIntrinsics& k, double min_z, double max_z,
+                        const Eigen::Vector3d& centre, double radius);
+
 }  // namespace tofslam::frontend

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "frontend/camera_projection.h"
 #include "sensors/geometry.h"
 
 namespace tofslam::frontend {
@@ -123,23 +124,10 @@ void LoopClosureDetector::AddKeyframe(int64_t id, double path_m, const PointClou
   records_[id] = std::move(r);
 }
 
-// Overlap counts a sample when floor(fx x / z + cx + 0.5) is in [0, width) (likewise v) and
-// min_range < z < max_range: the sphere must reach into each of those half-spaces. The planes
-// u = -0.5 and u = width - 0.5 through the camera centre; 1 mm of margin for float rounding.
 bool LoopClosureDetector::MayOverlap(const Record& r, const Eigen::Isometry3d& T_cur_other) const {
-  if (r.samples.empty()) return false;
-  const CameraIntrinsics& k = grid_tof_.intrinsics;
-  const Eigen::Vector3d c = T_cur_other * r.centre.cast<double>();
-  const double reach = r.radius_m + 1e-3;
-  if (c.z() + reach <= grid_tof_.min_range_m || c.z() - reach >= grid_tof_.max_range_m)
-    return false;
-  const auto inside = [&](double f, double a, double x) {  // half-space f x + a z >= 0
-    return (f * x + a * c.z()) / std::hypot(f, a) >= -reach;
-  };
-  return inside(k.fx_px, k.cx_px + 0.5, c.x()) &&
-         inside(-k.fx_px, k.width_px - 0.5 - k.cx_px, c.x()) &&
-         inside(k.fy_px, k.cy_px + 0.5, c.y()) &&
-         inside(-k.fy_px, k.height_px - 0.5 - k.cy_px, c.y());
+  return !r.samples.empty() &&
+         BallMayProjectInto(grid_tof_.intrinsics, grid_tof_.min_range_m, grid_tof_.max_range_m,
+                            T_cur_other * r.centre.cast<double>(), r.radius_m);
 }
 
 double LoopClosureDetector::Overlap(const std::vector<Eigen::Vector3f>& samples,

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <random>
 #include <vector>
@@ -60,6 +61,50 @@ TEST(CameraProjection, UndistortionReportsWhereItDoesNotConverge) {
   // Without distortion it is the identity.
   EXPECT_TRUE(UndistortCoordinates({0, 0, 0, 0, 0}, {1.5, -0.7}, &xy));
   EXPECT_EQ(xy, Eigen::Vector2d(1.5, -0.7));
+}
+
+// The loop search's shortcut must never drop a ball with a point inside the image: points
+// sampled in random balls (inside, at the edges, behind, beyond range) that project into the
+// 64x48 grid as the search counts them imply a true answer; balls wholly outside give false.
+TEST(CameraProjection, BallMayProjectIntoNeverMissesAPointInTheImage) {
+  CameraIntrinsics k;
+  k.width_px = 64;
+  k.height_px = 48;
+  k.fx_px = k.fy_px = 87.9;
+  k.cx_px = 31.5;
+  k.cy_px = 23.5;
+  const double min_z = 0.1, max_z = 7.5;
+  const auto lands = [&](const Eigen::Vector3d& p) {
+    if (!(p.z() > min_z && p.z() < max_z)) return false;
+    const int u = static_cast<int>(std::floor(k.fx_px * p.x() / p.z() + k.cx_px + 0.5));
+    const int v = static_cast<int>(std::floor(k.fy_px * p.y() / p.z() + k.cy_px + 0.5));
+    return u >= 0 && v >= 0 && u < k.width_px && v < k.height_px;
+  };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> centre_xy(-6.0, 6.0), centre_z(-2.0, 10.0),
+      radius(0.01, 1.5), unit(-1.0, 1.0);
+  int with_point = 0, refused = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const Eigen::Vector3d c(centre_xy(rng), centre_xy(rng), centre_z(rng));
+    const double r = radius(rng);
+    const bool may = BallMayProjectInto(k, min_z, max_z, c, r);
+    refused += !may;
+    for (int i = 0; i < 400; ++i) {
+      Eigen::Vector3d d(unit(rng), unit(rng), unit(rng));
+      if (d.norm() > 1.0) continue;
+      if (i % 4 == 0) d.normalize();  // the surface too, where the test is tight
+      if (lands(c + r * d)) {
+        ++with_point;
+        ASSERT_TRUE(may) << "centre " << c.transpose() << " radius " << r;
+        break;
+      }
+    }
+  }
+  EXPECT_GT(with_point, 300);  // the sampling reaches the image
+  EXPECT_GT(refused, 1000);    // and the shortcut does refuse most balls outside it
+  EXPECT_FALSE(BallMayProjectInto(k, min_z, max_z, Eigen::Vector3d(0, 0, -1), 0.5));  // behind
+  EXPECT_FALSE(BallMayProjectInto(k, min_z, max_z, Eigen::Vector3d(3, 0, 1), 0.5));   // beside
+  EXPECT_TRUE(BallMayProjectInto(k, min_z, max_z, Eigen::Vector3d(0, 0, 1), 0.01));   // ahead
 }
 
 }  // namespace
