@@ -59,15 +59,21 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
   poses_[m.keyframe_id] = T_world_cur;
   stamps_[m.keyframe_id] = m.stamp;
   order_.push_back(m.keyframe_id);
+  const int index = static_cast<int>(order_.size()) - 1;
   int accepted_now = 0;
   {
     ScopedStage whole(nullptr, "");
-    const std::vector<frontend::LoopCandidate> candidates = detector_.FindCandidates(
-        m.keyframe_id, path_m_, T_world_cur, icp_cloud, poses_, search_from_keyframe_);
+    std::vector<frontend::LoopCandidate> candidates;
+    const bool search = index - last_closure_index_ >= config_.min_keyframes_between_closures;
+    if (search) {
+      candidates = detector_.FindCandidates(m.keyframe_id, path_m_, T_world_cur, icp_cloud, poses_,
+                                            search_from_keyframe_);
+    }
     for (const frontend::LoopCandidate& c : candidates) accepted_now += TryClosure(m, c, icp_cloud);
+    if (accepted_now > 0) last_closure_index_ = index;
     detector_.AddKeyframe(m.keyframe_id, path_m_, icp_cloud);
-    search_ms_.push_back(whole.ElapsedMs());
-    if (times) times->Add("loop_search", search_ms_.back());
+    if (search) search_ms_.push_back(whole.ElapsedMs());  // the figure per keyframe searched
+    if (times) times->Add("loop_search", whole.ElapsedMs());
   }
   bool reanchored = false;
   if (appearance_ && color.rgb) {
@@ -75,7 +81,6 @@ bool LoopClosing::OnKeyframe(const KeyframeMeasurements& m, const PointCloud& ic
     accepted_now += n;
     reanchored = n > 0;
   }
-  const int index = static_cast<int>(order_.size()) - 1;
   if (index == config_.inject_false_loop_at_keyframe) {
     InjectFalseLoop(m);
     ++accepted_now;

@@ -10,6 +10,8 @@ std::string LoopClosingConfig::Validate() const {
   if (inject_false_loop_gap < 1) return "inject_false_loop_gap: must be >= 1";
   if (min_keyframes_between_solves < 1 || min_keyframes_between_solves > 100000)
     return "min_keyframes_between_solves: must be in [1, 100000]";
+  if (min_keyframes_between_closures < 1 || min_keyframes_between_closures > 100000)
+    return "min_keyframes_between_closures: must be in [1, 100000]";
   return "";
 }
 

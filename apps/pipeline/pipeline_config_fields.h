@@ -18,6 +18,7 @@ void VisitFields(V& v, LoopClosingConfig& c) {
   v.Field("inject_false_loop_gap", c.inject_false_loop_gap);
   v.Field("solve_in_background", c.solve_in_background);
   v.Field("min_keyframes_between_solves", c.min_keyframes_between_solves);
+  v.Field("min_keyframes_between_closures", c.min_keyframes_between_closures);
   v.Section("graph", c.graph);
   v.Section("appearance", c.appearance);
 }
