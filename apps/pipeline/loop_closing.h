@@ -119,7 +119,7 @@ class LoopClosing {
   std::map<std::string, int64_t> reasons_;
   int accepted_ = 0;
   int unsolved_closures_ = 0;  // accepted since the last solve started
-  int last_solve_index_ = std::numeric_limits<int>::min() / 2;  // keyframe index of that solve
+  int last_solve_index_ = std::numeric_limits<int>::min() / 2;    // keyframe index of that solve
   int last_closure_index_ = std::numeric_limits<int>::min() / 2;  // of the last geometric one
   int odometry_faults_ = 0;  // relocalizations' odometry faults marked in the graph
   // A keyframe without any relative measurement to the one before (sensors off: the robot may

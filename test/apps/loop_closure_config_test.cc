@@ -20,6 +20,7 @@ std::string WriteYaml(const std::string& text) {
 TEST(LoopClosureConfig, DefaultsOnAndEveryKeyRead) {
   PipelineConfig c;
   EXPECT_TRUE(c.loop_closure.detector.enabled);
+  EXPECT_EQ(c.loop_closure.min_keyframes_between_closures, 10);
   EXPECT_EQ(c.Validate(), "");
   LoadPipelineConfig(
       WriteYaml("loop_closure:\n"
@@ -27,6 +28,7 @@ TEST(LoopClosureConfig, DefaultsOnAndEveryKeyRead) {
                 "  min_overlap: 0.6\n"
                 "  stage_max_correspondence_m: [0.5, 0.1]\n"
                 "  inject_false_loop_at_keyframe: 30\n"
+                "  min_keyframes_between_closures: 4\n"
                 "  graph: {switch_prior_sigma: 2.0}\n"
                 "  appearance: {enabled: false, max_features: 500, shortlist_size: 0,\n"
                 "               shortlist_max_distance_bits: 40}\n"),
@@ -35,6 +37,7 @@ TEST(LoopClosureConfig, DefaultsOnAndEveryKeyRead) {
   EXPECT_DOUBLE_EQ(c.loop_closure.detector.min_overlap, 0.6);
   EXPECT_EQ(c.loop_closure.detector.stage_max_correspondence_m, (std::vector<double>{0.5, 0.1}));
   EXPECT_EQ(c.loop_closure.inject_false_loop_at_keyframe, 30);
+  EXPECT_EQ(c.loop_closure.min_keyframes_between_closures, 4);
   EXPECT_DOUBLE_EQ(c.loop_closure.graph.switch_prior_sigma, 2.0);
   EXPECT_FALSE(c.loop_closure.appearance.enabled);
   EXPECT_EQ(c.loop_closure.appearance.max_features, 500);
@@ -63,6 +66,8 @@ TEST(LoopClosureConfig, BadValuesNameFileLineAndField) {
               "loop_closure.graph.switch_prior_sigma");
   ExpectError("loop_closure:\n  inject_false_loop_at_keyframe: -5\n", "2",
               "loop_closure.inject_false_loop_at_keyframe");
+  ExpectError("loop_closure:\n  min_keyframes_between_closures: 0\n", "2",
+              "loop_closure.min_keyframes_between_closures");
   ExpectError("loop_closure:\n  no_such_key: 1\n", "2", "no_such_key");
   ExpectError("loop_closure:\n  appearance:\n    max_ratio: 2\n", "3",
               "loop_closure.appearance.max_ratio");

@@ -427,6 +427,57 @@ TEST(SlamOffline, CalibratedIcpGuessRecoversTheWheelScaleWithoutTags) {
   EXPECT_EQ(report[true]["loop_closure"]["false_accepted"].get<int>(), 0);
 }
 
+// Tags off, the corridor driven once and then half again: the revisit would give a closure at
+// nearly every keyframe. Counted as independent, those closures (ICP holding its weak directions
+// at the same prediction) held the global graph's wheel scale near nominal; one closure every
+// loop_closure.min_keyframes_between_closures keyframes (default 10) lets it follow the truth.
+// Measured: scale 1.0170 and ATE 0.022 m with the default, 1.0116 and 0.056 m with 1 (truth
+// 1.0163).
+TEST(SlamOffline, SpacedClosuresLetARevisitKeepTheWheelScaleWithoutTags) {
+  const std::string run = TempDir("revisit") + "/run";
+  sim::SimOptions so;
+  so.seed = 1;
+  so.out_dir = run;
+  so.laps = 2;
+  so.duration_s = 120.0;
+  so.write_rgb = false;
+  const sim::Scenario sc = sim::LoadScenario(sim::ResolveScenarioPath("corridor_loop"));
+  sim::Simulate(sc, so);
+  const double true_scale =
+      (sc.wheels.truth.left_wheel_radius_m + sc.wheels.truth.right_wheel_radius_m) /
+      (sc.wheels_nominal.left_wheel_radius_m + sc.wheels_nominal.right_wheel_radius_m);
+  std::map<int, nlohmann::json> report;
+  for (int spacing : {10, 1}) {
+    pipeline::OfflineOptions o;
+    o.run_dir = run;
+    o.out_dir = TempDir("revisit-" + std::to_string(spacing));
+    o.progress = false;
+    o.write_pngs = false;
+    o.build_map = false;
+    o.overrides = {"use_landmarks=false"};
+    if (spacing != 10) {
+      o.overrides.push_back("loop_closure.min_keyframes_between_closures=" +
+                            std::to_string(spacing));
+    }
+    report[spacing] = pipeline::RunOffline(o).report;
+    EXPECT_EQ(report[spacing]["loop_closure"]["false_accepted"].get<int>(), 0) << spacing;
+  }
+  auto scale = [&](int spacing) {
+    return report[spacing]["odometry_calibration"]["global_graph"]["wheel_radius_scale"]
+        .get<double>();
+  };
+  EXPECT_NEAR(scale(10), true_scale, 0.003);
+  EXPECT_LT(scale(1), true_scale - 0.003);
+  // Far fewer closures (measured 18 against 161), and a better trajectory.
+  std::vector<int64_t> accepted;
+  for (const nlohmann::json& c : report[10]["loop_closure"]["closures"]) {
+    if (c["accepted"].get<bool>() && c["by"] == "geometry") accepted.push_back(c["keyframe"]);
+  }
+  ASSERT_GE(accepted.size(), 5u);
+  EXPECT_LT(accepted.size() * 3, report[1]["loop_closure"]["accepted"].get<size_t>());
+  EXPECT_LT(report[10]["ate_rmse_m"].get<double>(), 0.6 * report[1]["ate_rmse_m"].get<double>());
+}
+
 // ICP odometry without tags over 40 s of the corridor: the default tracking ICP against the same
 // without its three defences at depth edges, which all tilt the keyframes' yaw when missing: the
 // gross-outlier cutoff (IcpConfig::kernel_cutoff_widths; pairs across a door recess's depth
