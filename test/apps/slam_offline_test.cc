@@ -234,8 +234,10 @@ TEST(SlamOffline, TwoThreadsGiveTheSameResultsAsOne) {
     o.out_dir = TempDir("threads" + std::to_string(threads));
     o.progress = false;
     o.threads = threads;
+    // The window's solves stop at a time budget (0.05 s), which a loaded machine can reach on
+    // one run and not the other; this test is about the threads, so the budget is out of reach.
     o.overrides = {"loop_closure.inject_false_loop_at_keyframe=20",
-                   "loop_closure.inject_false_loop_gap=10"};
+                   "loop_closure.inject_false_loop_gap=10", "window.max_solve_time_s=10"};
     const pipeline::OfflineResult r = pipeline::RunOffline(o);
     EXPECT_GE(r.report["loop_closure"]["global_solves"].get<int>(), 2);
     trajectory[threads] = ReadTumFile(o.out_dir + "/trajectory.tum");
