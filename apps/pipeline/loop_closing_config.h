@@ -33,9 +33,9 @@ struct LoopClosingConfig {
   // After a keyframe with an accepted closure the geometric search waits this many keyframes. A
   // revisit would give a closure at nearly every keyframe, and those are not independent: the
   // same walls from nearly the same poses, ICP holding its weak directions at the same
-  // prediction. Counted as independent, their information adds up; on two laps of the corridor,
-  // tags off, 938 closures held the graph's wheel scale at 1.0014 (truth 1.0163; ATE 0.184 m,
-  // 0.021 m with 10). The appearance search after a break is not held back. 1: every keyframe.
+  // prediction. Counted as independent, their information adds up and holds the graph (the wheel
+  // scale on a revisited corridor: docs/experiments.md, "One closure per 10 keyframes"). The
+  // appearance search after a break is not held back. 1: every keyframe.
   int min_keyframes_between_closures = 10;
   std::string Validate() const;  // "" when valid, else "field: problem"
 };
