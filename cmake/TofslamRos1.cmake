@@ -12,7 +12,7 @@ find_path(ROS_CLASS_LOADER_DIR class_loader/class_loader.hpp PATH_SUFFIXES class
 find_path(ROS_RCPPUTILS_DIR rcpputils/shared_library.hpp PATH_SUFFIXES rcpputils)
 find_path(ROS_RCUTILS_DIR rcutils/types.h PATH_SUFFIXES rcutils)
 find_path(ROS_AMENT_INDEX_DIR ament_index_cpp/get_package_prefix.hpp PATH_SUFFIXES ament_index_cpp)
-set(ROSBAG_LIB_NAMES rosbag_storage roscpp_serialization rostime cpp_common console_bridge roslz4)
+set(ROSBAG_LIB_NAMES rosbag_storage roscpp_serialization rostime cpp_common console_bridge roslz4 bz2)
 set(ROSBAG_LIBRARIES "")
 set(ROSBAG_FOUND ON)
 foreach(name ${ROSBAG_LIB_NAMES})

@@ -436,6 +436,12 @@ class RosbagImportTest(unittest.TestCase):
         with open(huge, 'wb') as f:
             f.write(data[:13] + b'\xf0\xff\xff\xff' + data[17:])
         self.assert_clear_error(huge, os.path.join(TMP, 'out-huge'), 'byte 13:', 'runs past the end')
+        # A damaged record inside an lz4 chunk (a fuzzer's find: librosbag read past its buffer):
+        # the check decompresses the chunk and walks its records too.
+        lz4_damaged = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'fuzz', 'corpus',
+                                   'rosbag', 'lz4-chunk-damaged-record.bag')
+        self.assert_clear_error(lz4_damaged, os.path.join(TMP, 'out-lz4-damaged'), 'byte 10596:',
+                                'points outside its chunk')
 
         no_depth = write_bag(RUN, os.path.join(TMP, 'no-depth.bag'),
                              mutate=lambda topic, m, i: None if topic == '/tof/depth' else m)

@@ -1,5 +1,8 @@
 #include "sensors/io/rosbag/rosbag_record_check.h"
 
+#include <bzlib.h>
+#include <roslz4/lz4s.h>
+
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -45,10 +48,22 @@ class RecordWalker {
   using Fields = std::map<std::string, std::string>;
 
   [[noreturn]] void Fail(uint64_t at, const std::string& what) const {
+    if (plain_) {  // inside a compressed chunk: its byte, and where in its uncompressed data
+      throw InputError(path_, 0,
+                       "byte " + std::to_string(plain_record_) + ": in the compressed chunk, at " +
+                           "uncompressed byte " + std::to_string(at - plain_base_) + ": " + what);
+    }
     throw InputError(path_, 0, "byte " + std::to_string(at) + ": " + what);
   }
 
+  // Bytes [at, at + n) of the bag, or of the uncompressed chunk being walked.
   std::vector<uint8_t> Read(uint64_t at, uint64_t n) const {
+    if (plain_) {
+      if (at < plain_base_ || at - plain_base_ + n > plain_->size())
+        Fail(at, "cannot read the chunk here");
+      const auto begin = plain_->begin() + static_cast<std::ptrdiff_t>(at - plain_base_);
+      return std::vector<uint8_t>(begin, begin + static_cast<std::ptrdiff_t>(n));
+    }
     std::vector<uint8_t> out(n);
     if (fseeko(file_, static_cast<off_t>(at), SEEK_SET) != 0 ||
         std::fread(out.data(), 1, n, file_) != n) {
@@ -137,17 +152,46 @@ class RecordWalker {
       Fail(record,
            "a chunk announces " + std::to_string(size) + " bytes uncompressed (more than 512 MiB)");
     chunk_starts_.insert(record);
-    chunk_ = Chunk{size, compression->second == "none", {}};
-    if (chunk_.uncompressed) {
+    chunk_ = Chunk{size, {}};
+    if (compression->second == "none") {
       if (size != data_len) Fail(record, "an uncompressed chunk's size differs from its data");
       WalkRecords(data, data + data_len, data);
-    } else if (compression->second != "lz4" && compression->second != "bz2") {
-      Fail(record, "unknown chunk compression '" + compression->second + "'");
+      return;
     }
+    // librosbag reads the records of the data it decompresses as trustingly as the file's.
+    const std::vector<uint8_t> plain =
+        Decompress(record, compression->second, data, data_len, size);
+    plain_ = &plain;
+    plain_base_ = data;
+    plain_record_ = record;
+    WalkRecords(data, data + size, data);
+    plain_ = nullptr;
+  }
+
+  // A chunk's data decompressed; it must come to exactly `size` bytes.
+  std::vector<uint8_t> Decompress(uint64_t record, const std::string& compression, uint64_t data,
+                                  uint32_t data_len, uint64_t size) const {
+    std::vector<uint8_t> in = Read(data, data_len);
+    std::vector<uint8_t> out(size + 1);  // + 1: more data than announced shows
+    unsigned int out_len = static_cast<unsigned int>(out.size());
+    char* src = reinterpret_cast<char*>(in.data());
+    char* dst = reinterpret_cast<char*>(out.data());
+    bool ok = false;
+    if (compression == "lz4") {
+      ok = roslz4_buffToBuffDecompress(src, data_len, dst, &out_len) == ROSLZ4_OK;
+    } else if (compression == "bz2") {
+      ok = BZ2_bzBuffToBuffDecompress(dst, &out_len, src, data_len, 0, 0) == BZ_OK;
+    } else {
+      Fail(record, "unknown chunk compression '" + compression + "'");
+    }
+    if (!ok || out_len != size)
+      Fail(record, "a " + compression + " chunk that does not decompress to its announced size");
+    out.resize(size);
+    return out;
   }
 
   // Version 1 entries (time: 8 bytes, offset into the chunk: 4) of the chunk just walked: each
-  // offset must be inside it, and in an uncompressed chunk the start of a record.
+  // offset must be the start of one of its records.
   void CheckIndex(uint64_t record, const Fields& fields, uint64_t data, uint32_t data_len) const {
     CheckCount(record, fields, data_len, 12, "index");
     if (chunk_starts_.empty()) Fail(record, "an index record before any chunk");
@@ -156,9 +200,7 @@ class RecordWalker {
     for (uint64_t i = 0; i < count; ++i) {
       uint32_t offset;
       std::memcpy(&offset, entries.data() + 12 * i + 8, 4);
-      const bool inside =
-          chunk_.uncompressed ? chunk_.record_starts.count(offset) > 0 : offset < chunk_.size;
-      if (!inside)
+      if (!chunk_.record_starts.count(offset))
         Fail(record, "index entry " + std::to_string(i) + " points outside its chunk's records");
     }
   }
@@ -186,8 +228,7 @@ class RecordWalker {
 
   struct Chunk {
     uint64_t size = 0;
-    bool uncompressed = false;
-    std::set<uint64_t> record_starts;  // offsets inside the chunk's data (uncompressed only)
+    std::set<uint64_t> record_starts;  // offsets inside the chunk's uncompressed data
   };
 
   std::string path_;
@@ -197,6 +238,10 @@ class RecordWalker {
   std::vector<std::pair<uint64_t, uint64_t>> chunk_positions_;  // (chunk info record, chunk_pos)
   uint64_t index_pos_ = 0;
   Chunk chunk_;  // the last chunk walked
+  // While a compressed chunk is walked: its uncompressed data, the bag offset its records are
+  // numbered from, and the chunk record's own offset.
+  const std::vector<uint8_t>* plain_ = nullptr;
+  uint64_t plain_base_ = 0, plain_record_ = 0;
 };
 
 }  // namespace
