@@ -152,7 +152,7 @@ class RecordWalker {
       Fail(record,
            "a chunk announces " + std::to_string(size) + " bytes uncompressed (more than 512 MiB)");
     chunk_starts_.insert(record);
-    chunk_ = Chunk{size, {}};
+    chunk_ = Chunk{};
     if (compression->second == "none") {
       if (size != data_len) Fail(record, "an uncompressed chunk's size differs from its data");
       WalkRecords(data, data + data_len, data);
@@ -227,7 +227,6 @@ class RecordWalker {
   }
 
   struct Chunk {
-    uint64_t size = 0;
     std::set<uint64_t> record_starts;  // offsets inside the chunk's uncompressed data
   };
 
