@@ -1,11 +1,13 @@
 // trajectory_eval GT.tum EST.tum: ATE and RPE with the TUM RGB-D benchmark definitions
-// (apps/eval/trajectory_metrics.h), printed as "key value" lines; --plot writes the top-down and
+// (apps/eval/trajectory_metrics.h), printed as "key value" lines; --steps adds each step's error
+// split into bias and noise (apps/eval/step_errors.h); --plot writes the top-down and
 // error-over-time pictures.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 
+#include "apps/eval/step_errors.h"
 #include "apps/eval/trajectory_metrics.h"
 #include "apps/eval/trajectory_plots.h"
 #include "sensors/interrupt_cleanup.h"
@@ -15,10 +17,13 @@ namespace {
 struct Options {
   std::string gt_path, est_path, plot_path;
   tofslam::eval::TrajectoryErrorOptions eval;
+  bool steps = false;
+  tofslam::eval::StepErrorOptions step_options;
 };
 
 int Run(const Options& o) {
-  const std::string invalid = o.eval.Validate();
+  std::string invalid = o.eval.Validate();
+  if (invalid.empty() && o.steps) invalid = o.step_options.Validate();
   if (!invalid.empty()) {
     std::cerr << "trajectory_eval: " << invalid << "\n";
     return 2;
@@ -39,6 +44,16 @@ int Run(const Options& o) {
     return 1;
   }
   std::cout << errors.Summary();
+  if (o.steps) {
+    tofslam::eval::StepErrorOptions so = o.step_options;
+    so.max_dt_s = o.eval.max_dt_s;
+    const tofslam::eval::StepErrors steps = tofslam::eval::EvaluateSteps(gt, est, so);
+    if (steps.steps == 0) {
+      std::cerr << "trajectory_eval: --steps: " << steps.failure << "\n";
+      return 1;
+    }
+    std::cout << steps.Summary();
+  }
   if (!o.plot_path.empty()) {
     const std::string label = std::filesystem::path(o.est_path).stem().string();
     tofslam::plot::TrajectoryPlotsPng(o.plot_path, errors, label);
@@ -63,6 +78,12 @@ int main(int argc, char** argv) {
   app.add_option("--delta", o.eval.rpe_delta_s, "RPE time offset in seconds")
       ->capture_default_str();
   app.add_option("--delta-m", o.eval.rpe_delta_m, "RPE-per-metre segment length in metres")
+      ->capture_default_str();
+  app.add_flag("--steps", o.steps,
+               "also each step's error between consecutive poses: along-track, lateral and "
+               "heading bias and spread");
+  app.add_option("--steps-max-turn-deg", o.step_options.max_turn_deg,
+                 "--steps: only steps whose true rotation is at most this (1: the straights)")
       ->capture_default_str();
   app.add_option("--plot", o.plot_path, "write OUT.png (top-down) and OUT_error.png");
   CLI11_PARSE(app, argc, argv);

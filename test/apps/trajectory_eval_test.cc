@@ -84,6 +84,22 @@ TEST_F(TrajectoryEvalApp, PrintsTheMetricsAndWritesPlots) {
   EXPECT_TRUE(fs::exists(dir_ + "/p_error.png"));
 }
 
+TEST_F(TrajectoryEvalApp, StepsPrintTheAlongTrackBias) {
+  // The estimate's x is 1 % long: the steps' along-track bias is +1 % of their x component.
+  Output o = RunEval(dir_ + "/gt.tum " + dir_ + "/est.tum --steps");
+  ASSERT_EQ(o.status, 0) << o.out;
+  const auto v = Values(o.out);
+  EXPECT_EQ(v.at("steps"), "399");
+  EXPECT_GT(std::stod(v.at("step_along_bias_m")), 0.0);
+  for (const char* key : {"step_length_mean_m", "step_along_bias_fraction", "step_heading_bias_deg",
+                          "step_heading_std_deg", "step_heading_lag1_autocorrelation"}) {
+    EXPECT_TRUE(v.count(key)) << key;
+  }
+  o = RunEval(dir_ + "/gt.tum " + dir_ + "/est.tum --steps --steps-max-turn-deg 200");
+  EXPECT_NE(o.status, 0);
+  EXPECT_NE(o.out.find("max_turn_deg must be in [0, 180]"), std::string::npos) << o.out;
+}
+
 TEST_F(TrajectoryEvalApp, BadFilesGiveFileLineErrors) {
   {
     std::ofstream bad(dir_ + "/bad.tum");
