@@ -1,7 +1,6 @@
 #include "apps/eval/step_errors.h"
 
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 #include <stdexcept>
 
@@ -29,12 +28,6 @@ double Lag1Autocorrelation(const std::vector<double>& v) {
     if (i + 1 < v.size()) num += (v[i] - m) * (v[i + 1] - m);
   }
   return den > 0 ? num / den : 0.0;
-}
-
-std::string Format(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
-  return buf;
 }
 
 }  // namespace
@@ -103,14 +96,14 @@ std::string StepErrors::Summary() const {
     s += std::string(key) + " " + value + "\n";
   };
   line("steps", std::to_string(steps));
-  line("step_length_mean_m", Format(step_length_mean_m));
-  line("step_along_bias_m", Format(along_bias_m));
-  line("step_along_std_m", Format(along_std_m));
-  line("step_along_bias_fraction", Format(along_bias_fraction));
-  line("step_lateral_rms_m", Format(lateral_rms_m));
-  line("step_heading_bias_deg", Format(heading_bias_deg));
-  line("step_heading_std_deg", Format(heading_std_deg));
-  line("step_heading_lag1_autocorrelation", Format(heading_lag1_autocorrelation));
+  line("step_length_mean_m", FormatValue(step_length_mean_m));
+  line("step_along_bias_m", FormatValue(along_bias_m));
+  line("step_along_std_m", FormatValue(along_std_m));
+  line("step_along_bias_fraction", FormatValue(along_bias_fraction));
+  line("step_lateral_rms_m", FormatValue(lateral_rms_m));
+  line("step_heading_bias_deg", FormatValue(heading_bias_deg));
+  line("step_heading_std_deg", FormatValue(heading_std_deg));
+  line("step_heading_lag1_autocorrelation", FormatValue(heading_lag1_autocorrelation));
   return s;
 }
 

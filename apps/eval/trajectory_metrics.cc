@@ -55,14 +55,14 @@ Eigen::Isometry3d RelativeError(const Eigen::Isometry3d& Q_i, const Eigen::Isome
   return (Q_i.inverse() * Q_j).inverse() * (P_i.inverse() * P_j);
 }
 
+}  // namespace
+
 std::string FormatValue(double v) {
   if (std::isnan(v)) return "nan";
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.9g", v);
   return buf;
 }
-
-}  // namespace
 
 std::string TrajectoryErrorOptions::Validate() const {
   if (!(std::isfinite(max_dt_s) && max_dt_s > 0.0)) return "max_dt_s must be > 0";

@@ -72,6 +72,9 @@ struct TrajectoryErrors {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 };
 
+// A metric's value as the "key value" summaries print it: %.9g, "nan" for NaN.
+std::string FormatValue(double v);
+
 // Index pairs (gt index, est index), sorted by stamp, as TUM's associate.py chooses them.
 std::vector<std::pair<size_t, size_t>> AssociateByStamp(const std::vector<StampedPose>& gt,
                                                         const std::vector<StampedPose>& est,
