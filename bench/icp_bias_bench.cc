@@ -2,9 +2,10 @@
 // 0.25 s apart (0.2 m, a keyframe step), rendered with independent noise per seed, registered
 // with the frontend's tracking ICP from the true motion (or one off along the track by --guess-mm,
 // as the wheels are). Prints the mean and spread of the yaw error and of the error along the
-// wall's normal, for the tracking config and for each variant asked for: a bias of the same sign on
-// every step is what turns into heading drift over a loop, and the spread alone cannot show it.
-//   build/bin/icp_bias_bench [--from S --to S] [--seeds N] [--guess-mm MM] [--no-noise]
+// wall's normal, and of the step along the path, for the tracking config and for each variant
+// asked for: a bias of the same sign on every step is what turns into heading drift (or a scale
+// error) over a loop, and the spread alone cannot show it.
+//   build/bin/icp_bias_bench [--from S --to S] [--step S] [--seeds N] [--guess-mm MM] [--no-noise]
 //                            [--set FIELD=VALUE]...   (frontend config fields, as slam_offline)
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -34,7 +35,7 @@ struct Options {
 
 struct Stats {
   int n = 0, failed = 0;
-  double yaw = 0, yaw2 = 0, normal = 0;  // deg, deg^2, m
+  double yaw = 0, yaw2 = 0, normal = 0, along = 0, along2 = 0;  // deg, deg^2, m, m, m^2
 };
 
 // The tracking ICP of the pipeline config with the --set overrides, its footprint window resolved
@@ -84,6 +85,13 @@ Stats Measure(const Options& o, const frontend::KeyframeFrontendConfig& fc) {
       st.yaw += yaw_deg;
       st.yaw2 += yaw_deg * yaw_deg;
       st.normal += E.translation().dot(T_world_a.linear().col(2));
+      // The relative translation's error along the robot's path (not E's: that one carries the
+      // yaw error times the distance from the world origin).
+      const Eigen::Vector3d dp_world =
+          T_world_a.linear() * (r.T_target_source.translation() - truth.translation());
+      const double along = dp_world.dot(path.T_world_base(t).linear().col(0));
+      st.along += along;
+      st.along2 += along * along;
       ++st.n;
     }
   }
@@ -94,9 +102,12 @@ void Print(const std::string& name, const Stats& s) {
   const double mean = s.yaw / std::max(1, s.n);
   const double sd = std::sqrt(std::max(0.0, s.yaw2 / std::max(1, s.n) - mean * mean));
   std::printf(
-      "%-40s pairs %4d failed %2d  yaw mean %+.4f deg (sem %.4f) sd %.4f  normal %+.2f mm\n",
+      "%-40s pairs %4d failed %2d  yaw mean %+.4f deg (sem %.4f) sd %.4f  normal %+.2f mm"
+      "  along %+.3f mm (sd %.3f)\n",
       name.c_str(), s.n, s.failed, mean, sd / std::sqrt(std::max(1, s.n)), sd,
-      1000.0 * s.normal / std::max(1, s.n));
+      1000.0 * s.normal / std::max(1, s.n), 1000.0 * s.along / std::max(1, s.n),
+      1000.0 * std::sqrt(std::max(
+                   0.0, s.along2 / std::max(1, s.n) - std::pow(s.along / std::max(1, s.n), 2))));
 }
 
 }  // namespace
@@ -106,6 +117,8 @@ int main(int argc, char** argv) {
   CLI::App app{"signed ICP yaw bias per keyframe step on simulated corridor pairs"};
   app.add_option("--from", o.from_s, "first pair's stamp, s (default: the east wall's flat part)");
   app.add_option("--to", o.to_s, "last stamp, s");
+  app.add_option("--step", o.step_s, "time between the pair's frames, s")
+      ->check(CLI::PositiveNumber);
   app.add_option("--seeds", o.seeds, "noise seeds")->check(CLI::Range(1, 1000));
   app.add_option("--guess-mm", o.guess_mm, "guess error along the robot's forward axis, mm");
   bool no_noise = false;

@@ -42,8 +42,12 @@ struct ArcMotion {
 };
 
 // Rear-axle centre on an arc of radius L / tan(delta) (bicycle model, no slip), delta the
-// interval's steering angle.
-ArcMotion AckermannMotion(double dl, double dr, double delta, const WheelParameters& p) {
+// interval's steering angle. A steering reading's white noise (steering_noise_rad) holds for its
+// whole sample interval of arc length D: over a part d of it, the heading error
+// d sigma / (L cos^2 delta) has the variance (sigma / (L cos^2 delta))^2 d D, linear in d, so that
+// the parts of a split interval add up to the whole.
+ArcMotion AckermannMotion(double dl, double dr, double delta, double sample_arc_m,
+                          const WheelParameters& p) {
   ArcMotion m;
   const double L = p.wheelbase_m;
   m.d = 0.5 * (dl + dr);
@@ -52,7 +56,7 @@ ArcMotion AckermannMotion(double dl, double dr, double delta, const WheelParamet
   m.J_u << 0.5, 0.5, 0.0, 0.5 * tan_d / L, 0.5 * tan_d / L, 1.0;
   const double cos2 = std::cos(delta) * std::cos(delta);
   const double sig = p.steering_noise_rad / (L * cos2);
-  m.var_heading = sig * sig * std::abs(m.d);
+  m.var_heading = sig * sig * std::abs(m.d) * std::abs(sample_arc_m);
   m.J_bias(1, 0) = m.d / (L * cos2);  // d phi / d steering offset
   return m;
 }
@@ -155,6 +159,12 @@ WheelOdometry::State WheelOdometry::StateAt(size_t i, double t) const {
   return s;
 }
 
+double WheelOdometry::SampleArc(size_t i) const {
+  if (i + 1 >= samples_.size()) return 0.0;
+  const State a = StateAt(i, samples_[i].stamp), b = StateAt(i, samples_[i + 1].stamp);
+  return 0.5 * ((b.left_m - a.left_m) + (b.right_m - a.right_m));
+}
+
 WheelOdometry::Result WheelOdometry::Integrate(double t0, double t1) const {
   return t1 >= t0 ? IntegrateForward(t0, t1) : Reversed(IntegrateForward(t1, t0));
 }
@@ -184,12 +194,11 @@ WheelOdometry::Result WheelOdometry::IntegrateForward(double t0, double t1) cons
     const double dl = s1.left_m - s0.left_m, dr = s1.right_m - s0.right_m;
     // Ackermann: one steering angle per sample interval (the mean of its two samples), also for
     // a part of an interval, so that integrating a split interval composes exactly to the whole.
+    const size_t j = std::min(i + 1, samples_.size() - 1);
     const ArcMotion m =
         params_.model == WheelModelType::kAckermann
-            ? AckermannMotion(dl, dr,
-                              0.5 * (samples_[i].steering_rad +
-                                     samples_[std::min(i + 1, samples_.size() - 1)].steering_rad),
-                              params_)
+            ? AckermannMotion(dl, dr, 0.5 * (samples_[i].steering_rad + samples_[j].steering_rad),
+                              SampleArc(i), params_)
             : DifferentialMotion(dl, dr, params_);
     Propagate(m, dl, dr, k2, &T, &P, &G);
     r.distance_m += std::abs(m.d);

@@ -10,9 +10,12 @@
 //   variance  sigma_w^2 = noise_fraction^2 * |d_w| * (1 m)   (a random walk in distance: sigma
 //   grows with sqrt(distance), noise_fraction metres after 1 m). Because variances add, the
 //   covariance does not depend on the encoder rate, and integrating [t0, t2] equals composing
-//   [t0, t1] and [t1, t2]. For Ackermann the steering angle adds a heading random walk of
-//   variance (steering_noise_rad / (L cos^2 delta))^2 * |d| * (1 m) -- the first-order effect
-//   of a steering error on dphi = d tan(delta) / L, again rate independent.
+//   [t0, t1] and [t1, t2]. For Ackermann, steering_noise_rad is the white noise of one steering
+//   reading (a slowly varying steering error is the calibrated steering offset below): over a
+//   sample interval of arc length D it adds the heading variance
+//   (steering_noise_rad / (L cos^2 delta))^2 * D^2 -- the first-order effect of a steering error on
+//   dphi = d tan(delta) / L -- and over a part d of it the share d / D of that, so a split interval
+//   still composes to the whole. This one falls with the encoder rate: readings average out.
 // * Covariance: 6x6 in the tangent order of sensors/geometry.h ([dp, dtheta], right
 //   perturbation: T_a_b_true = T_a_b * Exp(delta), expressed in frame b), propagated per
 //   interval as  Sigma <- Ad(dT^-1) Sigma Ad(dT^-1)^T + J Sigma_wheels J^T.  z, roll and pitch
@@ -78,6 +81,7 @@ class WheelOdometry : public OdometryModel {
   };
   State StateAt(size_t i, double t) const;
   Result IntegrateForward(double t0, double t1) const;
+  double SampleArc(size_t i) const;  // arc length of sample interval [i, i + 1], m
   void AddCalibrationAndFloors(const Eigen::Matrix<double, 6, 3>& G, Result* r) const;
 
   WheelParameters params_;

@@ -72,6 +72,7 @@ struct WheelParameters {
   // Noise model: the standard deviation of each wheel's travelled distance is
   // noise_fraction * |distance| (+ a floor), i.e. variance proportional to distance (see odometry).
   double noise_fraction = 0.02;
+  // Standard deviation of one steering reading (white; frontend/wheel_odometry.h), rad.
   double steering_noise_rad = 0.005;
   // Width of the encoder boards' tick counters: 16 or 32 for counters that wrap around (their
   // ticks are unwrapped, sensors/encoder_ticks.h), 64 for counters that never do.

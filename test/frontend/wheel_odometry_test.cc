@@ -191,26 +191,20 @@ TEST(WheelOdometry, CovarianceMatchesMonteCarlo) {
     auto run = [&](std::mt19937* rng) {
       std::normal_distribution<double> z(0.0, 1.0);
       WheelOdometry odo(p);
-      double L = 0, R = 0, s_bias = 0;
+      double L = 0, R = 0;
       for (int k = 0; k <= n; ++k) {
         EncoderSample s;
         s.stamp = k * 0.1;
         s.left_ticks = std::llround(L / p.MetresPerTickLeft());
         s.right_ticks = std::llround(R / p.MetresPerTickRight());
-        s.steering_rad = delta + s_bias;
+        // The documented steering noise: white, independent per reading (as the simulator draws
+        // it); each interval uses the mean of its two readings.
+        s.steering_rad = delta + ((ackermann && rng) ? z(*rng) * p.steering_noise_rad : 0.0);
         odo.AddSample(s);
         const double nl = rng ? z(*rng) * p.noise_fraction * std::sqrt(dl) : 0.0;
         const double nr = rng ? z(*rng) * p.noise_fraction * std::sqrt(dr) : 0.0;
         L += dl + nl;
         R += dr + nr;
-        // Heading random walk of the documented variance, injected through the steering.
-        const double d = 0.5 * (dl + dr);
-        const double c2 = std::cos(delta) * std::cos(delta);
-        const double sig_phi = p.steering_noise_rad / (p.wheelbase_m * c2) * std::sqrt(d);
-        const double nphi = (ackermann && rng) ? z(*rng) * sig_phi : 0.0;
-        // One interval uses the mean of its end steering values; solve for the next value.
-        const double want_delta = std::atan(std::tan(delta) + nphi * p.wheelbase_m / d);
-        s_bias = 2.0 * (want_delta - delta) - s_bias;
       }
       return odo.Integrate(0.0, n * 0.1);
     };
@@ -233,6 +227,44 @@ TEST(WheelOdometry, CovarianceMatchesMonteCarlo) {
       EXPECT_NEAR(S(a, a) / P(a, a), 1.0, 0.12) << "ackermann " << ackermann << " axis " << a;
     }
   }
+}
+
+// The steering term alone: white noise per reading averages out along the path, so the same 1 m
+// arc sampled twice as often has half the heading variance, and the propagated variance follows.
+TEST(WheelOdometry, SteeringNoiseIsWhitePerReading) {
+  WheelParameters p = AckParams();
+  p.ticks_per_revolution = 2.0 * M_PI * 1e7;
+  p.noise_fraction = 0.0;
+  const double delta = 0.2;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> z(0.0, 1.0);
+  double model_var[2] = {0, 0};
+  for (const int n : {40, 80}) {
+    const double step = 1.0 / n;  // arc per sample interval, m
+    auto run = [&](bool noisy) {
+      WheelOdometry odo(p);
+      for (int k = 0; k <= n; ++k) {
+        EncoderSample s;
+        s.stamp = k * 0.01;
+        s.left_ticks = s.right_ticks = std::llround(k * step / p.MetresPerTickLeft());
+        s.steering_rad = delta + (noisy ? z(rng) * p.steering_noise_rad : 0.0);
+        odo.AddSample(s);
+      }
+      return odo.Integrate(0.0, n * 0.01);
+    };
+    const auto nominal = run(false);
+    ASSERT_TRUE(nominal.ok);
+    double var = 0;
+    const int trials = 4000;
+    for (int i = 0; i < trials; ++i) {
+      const double e = LogSE3(nominal.T_a_b.inverse() * run(true).T_a_b)(5);
+      var += e * e / trials;
+    }
+    const double floor = 1e-8;  // sigma_floor_yaw_rad^2
+    EXPECT_NEAR(var / (nominal.covariance(5, 5) - floor), 1.0, 0.08) << n << " samples";
+    model_var[n == 80] = nominal.covariance(5, 5) - floor;
+  }
+  EXPECT_NEAR(model_var[1] / model_var[0], 0.5, 0.01);
 }
 
 // The systematic terms: a constant steering offset, wheel-radius scale and right/left ratio,
