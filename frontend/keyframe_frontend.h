@@ -81,9 +81,10 @@ struct KeyframeFrontendConfig {
   bool use_icp = true;        // ICP between keyframes
   bool use_landmarks = true;  // AprilTag observations
   OdometrySource odometry_source = OdometrySource::kAuto;
-  // Wheel odometry covariance: besides the random walks of run.yaml (noise_fraction,
-  // steering_noise_rad), the residual calibration uncertainty of a robot measured by hand: a
-  // steering zero known to 0.3 deg, wheel radii to 2 % (common) and 0.5 % (right vs left).
+  // Wheel odometry covariance: besides run.yaml's noise (noise_fraction, a random walk of each
+  // wheel's distance; steering_noise_rad, per reading), the residual calibration uncertainty of a
+  // robot measured by hand: a steering zero known to 0.3 deg, wheel radii to 2 % (common) and
+  // 0.5 % (right vs left).
   WheelOdometryConfig wheel_odometry = [] {
     WheelOdometryConfig w;
     w.steering_offset_sigma_rad = 0.3 * M_PI / 180.0;
