@@ -98,16 +98,20 @@ Stats Measure(const Options& o, const frontend::KeyframeFrontendConfig& fc) {
   return st;
 }
 
+// Standard deviation from a sum and a sum of squares over n samples.
+double Spread(double sum, double sum2, int n) {
+  const double mean = sum / std::max(1, n);
+  return std::sqrt(std::max(0.0, sum2 / std::max(1, n) - mean * mean));
+}
+
 void Print(const std::string& name, const Stats& s) {
-  const double mean = s.yaw / std::max(1, s.n);
-  const double sd = std::sqrt(std::max(0.0, s.yaw2 / std::max(1, s.n) - mean * mean));
+  const int n = std::max(1, s.n);
+  const double sd = Spread(s.yaw, s.yaw2, s.n);
   std::printf(
       "%-40s pairs %4d failed %2d  yaw mean %+.4f deg (sem %.4f) sd %.4f  normal %+.2f mm"
       "  along %+.3f mm (sd %.3f)\n",
-      name.c_str(), s.n, s.failed, mean, sd / std::sqrt(std::max(1, s.n)), sd,
-      1000.0 * s.normal / std::max(1, s.n), 1000.0 * s.along / std::max(1, s.n),
-      1000.0 * std::sqrt(std::max(
-                   0.0, s.along2 / std::max(1, s.n) - std::pow(s.along / std::max(1, s.n), 2))));
+      name.c_str(), s.n, s.failed, s.yaw / n, sd / std::sqrt(n), sd, 1000.0 * s.normal / n,
+      1000.0 * s.along / n, 1000.0 * Spread(s.along, s.along2, s.n));
 }
 
 }  // namespace

@@ -260,7 +260,7 @@ TEST(WheelOdometry, SteeringNoiseIsWhitePerReading) {
       const double e = LogSE3(nominal.T_a_b.inverse() * run(true).T_a_b)(5);
       var += e * e / trials;
     }
-    const double floor = 1e-8;  // sigma_floor_yaw_rad^2
+    const double floor = std::pow(WheelOdometryConfig{}.sigma_floor_yaw_rad, 2);
     EXPECT_NEAR(var / (nominal.covariance(5, 5) - floor), 1.0, 0.08) << n << " samples";
     model_var[n == 80] = nominal.covariance(5, 5) - floor;
   }
