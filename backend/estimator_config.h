@@ -70,7 +70,7 @@ struct WindowConfig {
   // Estimate the odometry's calibration offsets (wheel-radius scale, steering zero, right/left
   // ratio) with the poses, as one error shared by every increment, when the odometry carries
   // their Jacobians (wheel encoders); off: each increment counts them as its own noise. Also
-  // used by the global keyframe graph.
+  // used by the global keyframe graph and the Kalman filter (as three more states).
   bool estimate_odometry_calibration = true;
   std::string Validate() const;
 };

@@ -23,6 +23,13 @@ Eigen::Matrix3d WorldCovariance(const Eigen::Matrix3d& base_cov, double yaw) {
   return G * base_cov * G.transpose();
 }
 
+// Planar rows (δx, δy, δyaw) of a base-frame tangent Jacobian.
+Eigen::Matrix3d PlanarRows(const Eigen::Matrix<double, 6, 3>& J) {
+  Eigen::Matrix3d out;
+  out << J.row(0), J.row(1), J.row(5);
+  return out;
+}
+
 }  // namespace
 
 KalmanFilter::KalmanFilter(const EstimatorOptions& options)
@@ -32,7 +39,7 @@ Eigen::Isometry3d KalmanFilter::LatestPose() const { return Se2ToSe3(x_); }
 
 template <int M>
 bool KalmanFilter::Update(const Eigen::Matrix<double, M, 1>& y,
-                          const Eigen::Matrix<double, M, 6>& H,
+                          const Eigen::Matrix<double, M, 9>& H,
                           const Eigen::Matrix<double, M, M>& R, double gate_chi2,
                           const std::string& kind, bool* passed) {
   Eigen::Matrix<double, M, M> S = H * Pa_ * H.transpose() + R;
@@ -46,11 +53,11 @@ bool KalmanFilter::Update(const Eigen::Matrix<double, M, 1>& y,
     S *= chi2 / gate_chi2;
   }
   // Standard EKF update (Joseph form for symmetry): K = P H^T S^-1.
-  const Eigen::Matrix<double, 6, M> K = Pa_ * H.transpose() * S.inverse();
+  const Eigen::Matrix<double, 9, M> K = Pa_ * H.transpose() * S.inverse();
   xa_ += K * y;
   xa_(2) = WrapAngle(xa_(2));
   xa_(5) = WrapAngle(xa_(5));
-  const Matrix6 I_KH = Matrix6::Identity() - K * H;
+  const Matrix9 I_KH = Matrix9::Identity() - K * H;
   const Eigen::Matrix<double, M, M> R_eff = S - H * Pa_ * H.transpose();
   Pa_ = I_KH * Pa_ * I_KH.transpose() + K * R_eff * K.transpose();
   Pa_ = 0.5 * (Pa_ + Pa_.transpose());
@@ -74,10 +81,10 @@ bool KalmanFilter::CorrectWithTag(const LandmarkObservation& obs, int64_t keyfra
   const Eigen::Vector3d z = Se3ToSe2(T_world_base);
   const Eigen::Matrix3d R = WorldCovariance(
       PlanarBlock(BasePoseFromTagCovariance(options_.T_base_cam, obs.T_cam_tag, cov_tag)), z.z());
-  Eigen::Vector3d y = z - xa_.tail<3>();
+  Eigen::Vector3d y = z - xa_.segment<3>(3);
   y.z() = WrapAngle(y.z());
-  Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
-  H.rightCols<3>().setIdentity();
+  Eigen::Matrix<double, 3, 9> H = Eigen::Matrix<double, 3, 9>::Zero();
+  H.middleCols<3>(3).setIdentity();
   bool passed = false;
   if (Update<3>(y, H, R, options_.kf.tag_gate_chi2, "landmark", &passed))
     ++stats_.factors["landmark"];
@@ -94,7 +101,7 @@ void KalmanFilter::UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
   if (rejected.empty()) return;
   for (const RejectedFix& f : rejected) streak_.Add(f);
   std::map<int64_t, Eigen::Isometry3d> poses = poses_;
-  poses[m.keyframe_id] = Se2ToSe3(xa_.tail<3>());
+  poses[m.keyframe_id] = Se2ToSe3(xa_.segment<3>(3));
   const std::optional<RelocalizationFix> fix = streak_.Check(poses, m.keyframe_id);
   if (!fix) return;
   // Reset the current state onto the agreeing fixes, with the covariance of the most certain one
@@ -113,10 +120,11 @@ void KalmanFilter::UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
       R = Rf;
     }
   }
-  xa_.tail<3>() = Se3ToSe2(fix->T_world_base_newest);
-  Pa_.bottomRightCorner<3, 3>() = R;
-  Pa_.topRightCorner<3, 3>().setZero();
-  Pa_.bottomLeftCorner<3, 3>().setZero();
+  // (and none with the offsets: the fix says nothing about them).
+  xa_.segment<3>(3) = Se3ToSe2(fix->T_world_base_newest);
+  Pa_.middleRows<3>(3).setZero();
+  Pa_.middleCols<3>(3).setZero();
+  Pa_.block<3, 3>(3, 3) = R;
   streak_.Clear();
   gate_.Reset();
   ++stats_.factors["relocalization"];
@@ -136,7 +144,7 @@ void KalmanFilter::CorrectWithRangeBearing(const RangeBearingObservation& obs) {
     return;
   }
   Eigen::Vector2d y(obs.range_m - r, WrapAngle(obs.bearing_rad - (std::atan2(dy, dx) - xa_(5))));
-  Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
+  Eigen::Matrix<double, 2, 9> H = Eigen::Matrix<double, 2, 9>::Zero();
   H(0, 3) = -dx / r;
   H(0, 4) = -dy / r;
   H(1, 3) = dy / q;
@@ -163,9 +171,11 @@ void KalmanFilter::AddKeyframe(const KeyframeMeasurements& m) {
     any_passed |= CorrectWithTag(obs, m.keyframe_id, m.stamp, &rejected);
   UpdateStreak(m, any_passed, rejected);
   for (const RangeBearingObservation& obs : m.range_bearing) CorrectWithRangeBearing(obs);
-  // 5. Marginalize the clone: keep the current block.
-  x_ = xa_.tail<3>();
-  P_ = Pa_.bottomRightCorner<3, 3>();
+  // 5. Marginalize the clone: keep the current block and the offsets.
+  x_ = xa_.segment<3>(3);
+  c_ = xa_.tail<3>();
+  P_ = Pa_.bottomRightCorner<6, 6>();
+  if (calibration_observed_) stats_.odometry_calibration = {c_(0), c_(1), c_(2)};
   const Eigen::Isometry3d T = Se2ToSe3(x_);
   poses_[m.keyframe_id] = T;
   pending_.push_back({m.keyframe_id, m.stamp, T});
@@ -178,59 +188,81 @@ void KalmanFilter::Initialize(const KeyframeMeasurements& m) {
   x_ = Se3ToSe2(InitialPose(options_, m, &from_landmark));
   const double sm = from_landmark ? 1.0 : options_.kf.initial_sigma_m;
   const double sr = from_landmark ? 1.0 : options_.kf.initial_sigma_rad;
-  P_ = Eigen::Vector3d(sm * sm, sm * sm, sr * sr).asDiagonal();
+  P_.setIdentity();  // the offsets' prior N(0, I)
+  P_.topLeftCorner<3, 3>() = Eigen::Vector3d(sm * sm, sm * sm, sr * sr).asDiagonal();
   initialized_ = true;
 }
 
-// 1. Delayed state: xa = [x_prev; x_curr] with x_curr = x_prev (fully correlated).
-// 2. Prediction x_curr = x_prev (+) u; the noise of u is in the current base tangent, so in the
-//    world it is rotated by the predicted yaw: Q_w = G(yaw_curr) Q G^T. F = d(x (+) u)/dx.
+// 1. Delayed state: xa = [x_prev; x_curr; c] with x_curr = x_prev (fully correlated).
+// 2. Prediction x_curr = x_prev (+) u(c), u(c) = u0 (+) J_c c the odometry calibrated by the
+//    offsets (its first-order model, sensors/measurements.h); the noise of u is in the current
+//    base tangent, so in the world it is rotated by the predicted yaw: Q_w = G(yaw_curr) Q G^T.
+//    With [x_prev; c] -> [x_prev; x_curr; c] linearized as A = [I 0; F F_c; 0 I],
+//    Pa = A P A^T + diag(0, Q_w, 0), F = d(x (+) u)/dx and F_c = G(yaw_curr) J_c.
 const RelativePoseMeasurement* KalmanFilter::Predict(const KeyframeMeasurements& m) {
-  xa_ << x_, x_;
-  Pa_ << P_, P_, P_, P_;
-  const RelativePoseMeasurement* predict = nullptr;
-  if (m.odometry.has_value()) {
-    predict = &*m.odometry;
-    ++stats_.factors["odometry"];
-  } else if (m.icp.has_value()) {
-    predict = &*m.icp;
-    ++stats_.factors["icp"];
-  } else if (poses_.size() > 0) {
+  const RelativePoseMeasurement* predict = SelectPrediction(m);
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d F = Eigen::Matrix3d::Identity(), F_c = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();
+  if (predict != nullptr) {
+    const bool calibrated =
+        options_.window.estimate_odometry_calibration && predict->HasCalibration();
+    const Eigen::Matrix3d J_c =
+        calibrated ? PlanarRows(predict->calibration_jacobian) : Eigen::Matrix3d::Zero();
+    u = PlanarCompose(Se3ToSe2(predict->T_a_b), J_c * c_);
+    const double c = std::cos(x_.z()), s = std::sin(x_.z());
+    F(0, 2) = -s * u.x() - c * u.y();
+    F(1, 2) = c * u.x() - s * u.y();
+    const double yaw_curr = PlanarCompose(x_, u).z();
+    F_c = PlanarRotation(yaw_curr) * J_c;
+    const Matrix6d& information =
+        calibrated ? predict->information_given_calibration : predict->information;
+    Q = WorldCovariance(
+        PlanarBlock(RegularizedInverse(information, options_.kf.min_information_eigenvalue)),
+        yaw_curr);
+    calibration_observed_ |= calibrated;
+  } else if (!poses_.empty()) {
     // Nothing says how the robot moved (a kidnap, sensors off): the state is held with a
     // covariance grown by 1 m and 1 rad, as the window's weak identity factor, so the next tag
     // fix can bring it back.
     ++stats_.rejections["no_relative_measurement"];
-    Pa_.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity();
+    Q = Eigen::Matrix3d::Identity();
   }
-  if (predict == nullptr) return nullptr;
-  const Eigen::Vector3d u = Se3ToSe2(predict->T_a_b);
-  const Eigen::Vector3d xp = xa_.head<3>();
-  const Eigen::Vector3d xc = PlanarCompose(xp, u);
-  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-  const double c = std::cos(xp.z()), s = std::sin(xp.z());
-  F(0, 2) = -s * u.x() - c * u.y();
-  F(1, 2) = c * u.x() - s * u.y();
-  const Eigen::Matrix3d Q = WorldCovariance(
-      PlanarBlock(RegularizedInverse(predict->information, options_.kf.min_information_eigenvalue)),
-      xc.z());
-  xa_.tail<3>() = xc;
-  Pa_.bottomRightCorner<3, 3>() = F * P_ * F.transpose() + Q;
-  Pa_.topRightCorner<3, 3>() = P_ * F.transpose();
-  Pa_.bottomLeftCorner<3, 3>() = F * P_;
+  Eigen::Matrix<double, 9, 6> A = Eigen::Matrix<double, 9, 6>::Zero();
+  A.topLeftCorner<3, 3>().setIdentity();
+  A.block<3, 3>(3, 0) = F;
+  A.block<3, 3>(3, 3) = F_c;
+  A.bottomRightCorner<3, 3>().setIdentity();
+  xa_ << x_, PlanarCompose(x_, u), c_;
+  Pa_ = A * P_ * A.transpose();
+  Pa_.block<3, 3>(3, 3) += Q;
   return predict;
+}
+
+// What predicts the current state: the odometry, else ICP, else nothing.
+const RelativePoseMeasurement* KalmanFilter::SelectPrediction(const KeyframeMeasurements& m) {
+  if (m.odometry.has_value()) {
+    ++stats_.factors["odometry"];
+    return &*m.odometry;
+  }
+  if (m.icp.has_value()) {
+    ++stats_.factors["icp"];
+    return &*m.icp;
+  }
+  return nullptr;
 }
 
 // The ICP displacement as a measurement of both states: h = x_prev (-) x_curr (in x_prev's
 // frame).
 void KalmanFilter::CorrectWithIcp(const RelativePoseMeasurement& icp) {
   const Eigen::Vector3d z = Se3ToSe2(icp.T_a_b);
-  const Eigen::Vector3d xp = xa_.head<3>(), xc = xa_.tail<3>();
+  const Eigen::Vector3d xp = xa_.head<3>(), xc = xa_.segment<3>(3);
   const Eigen::Vector3d h = PlanarBetween(xp, xc);
   Eigen::Vector3d y = z - h;
   y.z() = WrapAngle(y.z());
   const double c = std::cos(xp.z()), s = std::sin(xp.z());
   const Eigen::Vector2d d = xc.head<2>() - xp.head<2>();
-  Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
+  Eigen::Matrix<double, 3, 9> H = Eigen::Matrix<double, 3, 9>::Zero();
   H.block<2, 2>(0, 0) << -c, -s, s, -c;
   H(0, 2) = -s * d.x() + c * d.y();
   H(1, 2) = -c * d.x() - s * d.y();

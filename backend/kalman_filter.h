@@ -1,9 +1,13 @@
 // The baseline of the paper (section 3.3): a planar extended Kalman filter over x = (x, y, yaw) of
-// the base. Per keyframe:
+// the base and the odometry's calibration offsets c (steering zero, wheel-radius scale,
+// right/left ratio, in prior sigmas: sensors/measurements.h), the "failure between the wheel
+// encoder data and the image vectors" the paper's filter estimates. Per keyframe:
 //   1. clone the previous state (delayed state, so ICP's displacement between the previous and
 //      the current keyframe is a measurement of both, not of the current state alone);
-//   2. predict the current state with the encoder odometry (ICP when a robot has no odometry);
-//   3. correct with the ICP displacement (when odometry was the prediction);
+//   2. predict the current state with the encoder odometry, calibrated by the current c (ICP when
+//      a robot has no odometry);
+//   3. correct with the ICP displacement (when odometry was the prediction): through the
+//      prediction's dependence on c, this also corrects c;
 //   4. correct with absolute landmark fixes: known tags through eq. (6), point landmarks through
 //      range and bearing; every correction is gated by its Mahalanobis distance;
 //   5. drop the clone.
@@ -35,16 +39,18 @@ class KalmanFilter : public Estimator {
 
   // Current planar state and covariance (for tests).
   const Eigen::Vector3d& state() const { return x_; }
-  const Eigen::Matrix3d& covariance() const { return P_; }
+  Eigen::Matrix3d covariance() const { return P_.topLeftCorner<3, 3>(); }
 
  private:
   using Vector6 = Eigen::Matrix<double, 6, 1>;
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
-  // Gated EKF update of the augmented state xa = [x_prev; x_curr] with innovation y, Jacobian H
-  // (m x 6) and noise R; `kind` names the counters. Returns whether it was applied.
+  using Vector9 = Eigen::Matrix<double, 9, 1>;
+  using Matrix9 = Eigen::Matrix<double, 9, 9>;
+  // Gated EKF update of the augmented state xa = [x_prev; x_curr; c] with innovation y, Jacobian
+  // H (m x 9) and noise R; `kind` names the counters. Returns whether it was applied.
   // *passed (optional) tells whether the chi2 was inside the gate (not only reopened).
   template <int M>
-  bool Update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, 6>& H,
+  bool Update(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, 9>& H,
               const Eigen::Matrix<double, M, M>& R, double gate_chi2, const std::string& kind,
               bool* passed = nullptr);
   // Returns whether the fix passed its gate; a rejected known-tag fix is appended to *rejected.
@@ -57,14 +63,17 @@ class KalmanFilter : public Estimator {
   // relative measurement it used, if any) and the ICP displacement as a measurement of both.
   void Initialize(const KeyframeMeasurements& m);
   const RelativePoseMeasurement* Predict(const KeyframeMeasurements& m);
+  const RelativePoseMeasurement* SelectPrediction(const KeyframeMeasurements& m);
   void CorrectWithIcp(const RelativePoseMeasurement& icp);
 
   EstimatorOptions options_;
   bool initialized_ = false;
   Eigen::Vector3d x_ = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d P_ = Eigen::Matrix3d::Identity();
-  Vector6 xa_ = Vector6::Zero();  // augmented state during one keyframe
-  Matrix6 Pa_ = Matrix6::Identity();
+  Eigen::Vector3d c_ = Eigen::Vector3d::Zero();  // calibration offsets, prior N(0, I)
+  Matrix6 P_ = Matrix6::Identity();              // of [x; c]
+  bool calibration_observed_ = false;            // an odometry increment depended on c
+  Vector9 xa_ = Vector9::Zero();                 // augmented state during one keyframe
+  Matrix9 Pa_ = Matrix9::Identity();
   ReopeningGate gate_;
   RejectionStreak streak_;
   std::map<int64_t, Eigen::Isometry3d> poses_;

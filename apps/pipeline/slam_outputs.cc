@@ -35,9 +35,11 @@ double CpuSeconds() {
 
 namespace {
 
-// The estimated wheel calibration offsets (window and global graph), in physical units: the
-// estimate is in prior sigmas (sensors/measurements.h). null when nothing estimated them.
-json OdometryCalibrationReport(const std::vector<double>& window, const std::vector<double>& graph,
+// The estimated wheel calibration offsets (the estimator, keyed by its name, the global graph and
+// the frontend), in physical units: the estimate is in prior sigmas (sensors/measurements.h).
+// null when nothing estimated them.
+json OdometryCalibrationReport(const std::string& estimator, const std::vector<double>& window,
+                               const std::vector<double>& graph,
                                const std::vector<double>& frontend,
                                const frontend::WheelOdometryConfig& w) {
   auto physical = [&](const std::vector<double>& c) -> json {
@@ -48,7 +50,7 @@ json OdometryCalibrationReport(const std::vector<double>& window, const std::vec
             {"in_prior_sigmas", c}};
   };
   if (window.empty() && graph.empty() && frontend.empty()) return nullptr;
-  return {{"window", physical(window)},
+  return {{estimator, physical(window)},
           {"global_graph", physical(graph)},
           {"frontend_icp_guess", physical(frontend)}};
 }
@@ -151,7 +153,7 @@ json BuildReport(const SlamPipeline& pipeline, const map::ColorVoxelMap* map,
                    {"keyframes_refined", pipeline.counters().icp_refined},
                    {"keyframe_refinements_rejected", pipeline.counters().icp_refine_rejected}};
   report["odometry_calibration"] = OdometryCalibrationReport(
-      es.odometry_calibration,
+      pipeline.estimator().Name(), es.odometry_calibration,
       pipeline.loop_closing() ? pipeline.loop_closing()->OdometryCalibration()
                               : std::vector<double>{},
       pipeline.FrontendOdometryCalibration(), config.wheel_odometry);

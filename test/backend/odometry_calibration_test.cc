@@ -1,7 +1,8 @@
-// The window and the global keyframe graph estimate the odometry's calibration offsets (a wheel
-// scale and a steering zero, shared by every increment) from ICP, on a seeded synthetic corridor
-// run whose ICP is blind along the corridor except at the corners: the offsets are recovered and
-// the trajectory is closer to the truth than when each increment counts them as noise.
+// The window, the global keyframe graph and the Kalman filter estimate the odometry's calibration
+// offsets (a wheel scale and a steering zero, shared by every increment) from ICP, on a seeded
+// synthetic corridor run whose ICP is blind along the corridor except at the corners: the offsets
+// are recovered and the trajectory is closer to the truth than when each increment counts them as
+// noise.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -137,6 +138,30 @@ TEST(OdometryCalibration, GlobalGraphEstimatesTheOffsetsToo) {
     }
   }
   EXPECT_LT(rmse[true], 0.5 * rmse[false]) << rmse[true] << " vs " << rmse[false];
+}
+
+TEST(OdometryCalibration, KalmanFilterEstimatesTheOffsetsToo) {
+  const Eigen::Vector3d c_true(0.8, -0.9, 0.0);
+  const CalibrationRun run = MakeCorridorRun(c_true, 9);
+  std::map<bool, double> rmse;
+  for (const bool estimate : {false, true}) {
+    EstimatorOptions o = run.options;
+    o.window.estimate_odometry_calibration = estimate;
+    auto kf = CreateEstimator("kf", o);
+    for (const auto& m : run.keyframes) kf->AddKeyframe(m);
+    kf->Finish();
+    rmse[estimate] = PositionRmse(kf->Poses(), run.truth);
+    const std::vector<double> c = kf->Stats().odometry_calibration;
+    if (estimate) {
+      ASSERT_EQ(c.size(), 3u);
+      EXPECT_NEAR(c[0], c_true(0), 0.15);
+      EXPECT_NEAR(c[1], c_true(1), 0.15);
+      EXPECT_NEAR(c[2], 0.0, 1e-6);  // no increment depends on it: stays at its prior
+    } else {
+      EXPECT_TRUE(c.empty());
+    }
+  }
+  EXPECT_LT(rmse[true], 0.7 * rmse[false]) << rmse[true] << " vs " << rmse[false];
 }
 
 }  // namespace
