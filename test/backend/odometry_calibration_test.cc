@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "backend/estimator.h"
 #include "backend/global_keyframe_graph.h"
@@ -87,31 +89,45 @@ double PositionRmse(const std::map<int64_t, Eigen::Isometry3d>& est,
   return std::sqrt(sum / truth.size());
 }
 
+// One estimator ("window" or "kf") over the run, estimating the offsets or not.
+struct EstimatorRun {
+  double rmse = 0.0;
+  std::vector<double> offsets;
+};
+EstimatorRun RunEstimator(const std::string& mode, const CalibrationRun& run, bool estimate) {
+  EstimatorOptions o = run.options;
+  o.window.estimate_odometry_calibration = estimate;
+  o.window.max_solve_time_s = 10.0;
+  auto estimator = CreateEstimator(mode, o);
+  for (const auto& m : run.keyframes) estimator->AddKeyframe(m);
+  estimator->Finish();
+  return {PositionRmse(estimator->Poses(), run.truth), estimator->Stats().odometry_calibration};
+}
+
+// The offsets within 0.15 prior sigmas of the truth; the right/left ratio, which no increment
+// depends on, stays at its prior.
+void ExpectOffsets(const std::vector<double>& c, const Eigen::Vector3d& c_true) {
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_NEAR(c[0], c_true(0), 0.15);
+  EXPECT_NEAR(c[1], c_true(1), 0.15);
+  EXPECT_NEAR(c[2], 0.0, 1e-6);
+}
+
+// With the offsets estimated, the estimator recovers them and its trajectory is closer to the
+// truth than when each increment counts them as noise.
+void ExpectCalibrationHelps(const std::string& mode, const Eigen::Vector3d& c_true, uint32_t seed) {
+  const CalibrationRun run = MakeCorridorRun(c_true, seed);
+  const EstimatorRun off = RunEstimator(mode, run, false);
+  const EstimatorRun on = RunEstimator(mode, run, true);
+  EXPECT_TRUE(off.offsets.empty());
+  ExpectOffsets(on.offsets, c_true);
+  EXPECT_LT(on.rmse, 0.7 * off.rmse) << mode << ": " << on.rmse << " vs " << off.rmse;
+}
+
+// A fixed-lag window cannot undo the drift it finalized before the offsets were learned, so its
+// gain is smaller than the graph's below (0.11 against 0.20 m at this seed).
 TEST(OdometryCalibration, WindowRecoversTheOffsetsAndTheTrajectory) {
-  const Eigen::Vector3d c_true(0.9, 0.8, 0.0);  // 0.26 deg steering zero, wheels 1.6 % larger
-  const CalibrationRun run = MakeCorridorRun(c_true, 7);
-  std::map<bool, double> rmse;
-  for (const bool estimate : {false, true}) {
-    EstimatorOptions o = run.options;
-    o.window.estimate_odometry_calibration = estimate;
-    o.window.max_solve_time_s = 10.0;
-    auto window = CreateEstimator("window", o);
-    for (const auto& m : run.keyframes) window->AddKeyframe(m);
-    window->Finish();
-    rmse[estimate] = PositionRmse(window->Poses(), run.truth);
-    const std::vector<double> c = window->Stats().odometry_calibration;
-    if (estimate) {
-      ASSERT_EQ(c.size(), 3u);
-      EXPECT_NEAR(c[0], c_true(0), 0.15);
-      EXPECT_NEAR(c[1], c_true(1), 0.15);
-      EXPECT_NEAR(c[2], 0.0, 1e-6);  // no increment depends on it: stays at its prior
-    } else {
-      EXPECT_TRUE(c.empty());
-    }
-  }
-  // A fixed-lag window cannot undo the drift it finalized before the offsets were learned, so
-  // its gain is smaller than the graph's below (0.11 against 0.20 m at this seed).
-  EXPECT_LT(rmse[true], 0.7 * rmse[false]) << rmse[true] << " vs " << rmse[false];
+  ExpectCalibrationHelps("window", {0.9, 0.8, 0.0}, 7);  // 0.26 deg steering zero, wheels +1.6 %
 }
 
 TEST(OdometryCalibration, GlobalGraphEstimatesTheOffsetsToo) {
@@ -141,27 +157,7 @@ TEST(OdometryCalibration, GlobalGraphEstimatesTheOffsetsToo) {
 }
 
 TEST(OdometryCalibration, KalmanFilterEstimatesTheOffsetsToo) {
-  const Eigen::Vector3d c_true(0.8, -0.9, 0.0);
-  const CalibrationRun run = MakeCorridorRun(c_true, 9);
-  std::map<bool, double> rmse;
-  for (const bool estimate : {false, true}) {
-    EstimatorOptions o = run.options;
-    o.window.estimate_odometry_calibration = estimate;
-    auto kf = CreateEstimator("kf", o);
-    for (const auto& m : run.keyframes) kf->AddKeyframe(m);
-    kf->Finish();
-    rmse[estimate] = PositionRmse(kf->Poses(), run.truth);
-    const std::vector<double> c = kf->Stats().odometry_calibration;
-    if (estimate) {
-      ASSERT_EQ(c.size(), 3u);
-      EXPECT_NEAR(c[0], c_true(0), 0.15);
-      EXPECT_NEAR(c[1], c_true(1), 0.15);
-      EXPECT_NEAR(c[2], 0.0, 1e-6);  // no increment depends on it: stays at its prior
-    } else {
-      EXPECT_TRUE(c.empty());
-    }
-  }
-  EXPECT_LT(rmse[true], 0.7 * rmse[false]) << rmse[true] << " vs " << rmse[false];
+  ExpectCalibrationHelps("kf", {0.8, -0.9, 0.0}, 9);
 }
 
 }  // namespace
