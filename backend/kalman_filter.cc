@@ -105,7 +105,8 @@ void KalmanFilter::UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
   const std::optional<RelocalizationFix> fix = streak_.Check(poses, m.keyframe_id);
   if (!fix) return;
   // Reset the current state onto the agreeing fixes, with the covariance of the most certain one
-  // (their mean is at least as good) and no correlation with the previous state.
+  // (their mean is at least as good) and no correlation with the previous state or the offsets
+  // (the fix says nothing about them).
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   double best_trace = std::numeric_limits<double>::infinity();
   for (const RejectedFix& f : fix->agreeing) {
@@ -120,7 +121,6 @@ void KalmanFilter::UpdateStreak(const KeyframeMeasurements& m, bool any_passed,
       R = Rf;
     }
   }
-  // (and none with the offsets: the fix says nothing about them).
   xa_.segment<3>(3) = Se3ToSe2(fix->T_world_base_newest);
   Pa_.middleRows<3>(3).setZero();
   Pa_.middleCols<3>(3).setZero();

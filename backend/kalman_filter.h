@@ -42,7 +42,6 @@ class KalmanFilter : public Estimator {
   Eigen::Matrix3d covariance() const { return P_.topLeftCorner<3, 3>(); }
 
  private:
-  using Vector6 = Eigen::Matrix<double, 6, 1>;
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
   using Vector9 = Eigen::Matrix<double, 9, 1>;
   using Matrix9 = Eigen::Matrix<double, 9, 9>;
