@@ -201,7 +201,7 @@ void KalmanFilter::Initialize(const KeyframeMeasurements& m) {
 //    Pa = A P A^T + diag(0, Q_w, 0), F = d(x (+) u)/dx and F_c = G(yaw_curr) J_c.
 const RelativePoseMeasurement* KalmanFilter::Predict(const KeyframeMeasurements& m) {
   const RelativePoseMeasurement* predict = SelectPrediction(m);
-  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  Eigen::Vector3d x_curr = x_;
   Eigen::Matrix3d F = Eigen::Matrix3d::Identity(), F_c = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();
   if (predict != nullptr) {
@@ -209,17 +209,17 @@ const RelativePoseMeasurement* KalmanFilter::Predict(const KeyframeMeasurements&
         options_.window.estimate_odometry_calibration && predict->HasCalibration();
     const Eigen::Matrix3d J_c =
         calibrated ? PlanarRows(predict->calibration_jacobian) : Eigen::Matrix3d::Zero();
-    u = PlanarCompose(Se3ToSe2(predict->T_a_b), J_c * c_);
+    const Eigen::Vector3d u = PlanarCompose(Se3ToSe2(predict->T_a_b), J_c * c_);
+    x_curr = PlanarCompose(x_, u);
     const double c = std::cos(x_.z()), s = std::sin(x_.z());
     F(0, 2) = -s * u.x() - c * u.y();
     F(1, 2) = c * u.x() - s * u.y();
-    const double yaw_curr = PlanarCompose(x_, u).z();
-    F_c = PlanarRotation(yaw_curr) * J_c;
+    F_c = PlanarRotation(x_curr.z()) * J_c;
     const Matrix6d& information =
         calibrated ? predict->information_given_calibration : predict->information;
     Q = WorldCovariance(
         PlanarBlock(RegularizedInverse(information, options_.kf.min_information_eigenvalue)),
-        yaw_curr);
+        x_curr.z());
     calibration_observed_ |= calibrated;
   } else if (!poses_.empty()) {
     // Nothing says how the robot moved (a kidnap, sensors off): the state is held with a
@@ -233,7 +233,7 @@ const RelativePoseMeasurement* KalmanFilter::Predict(const KeyframeMeasurements&
   A.block<3, 3>(3, 0) = F;
   A.block<3, 3>(3, 3) = F_c;
   A.bottomRightCorner<3, 3>().setIdentity();
-  xa_ << x_, PlanarCompose(x_, u), c_;
+  xa_ << x_, x_curr, c_;
   Pa_ = A * P_ * A.transpose();
   Pa_.block<3, 3>(3, 3) += Q;
   return predict;

@@ -38,7 +38,7 @@ namespace {
 // The estimated wheel calibration offsets (the estimator, keyed by its name, the global graph and
 // the frontend), in physical units: the estimate is in prior sigmas (sensors/measurements.h).
 // null when nothing estimated them.
-json OdometryCalibrationReport(const std::string& estimator, const std::vector<double>& window,
+json OdometryCalibrationReport(const std::string& estimator, const std::vector<double>& offsets,
                                const std::vector<double>& graph,
                                const std::vector<double>& frontend,
                                const frontend::WheelOdometryConfig& w) {
@@ -49,8 +49,8 @@ json OdometryCalibrationReport(const std::string& estimator, const std::vector<d
             {"right_left_radius_ratio", 1.0 + c[2] * w.differential_scale_sigma},
             {"in_prior_sigmas", c}};
   };
-  if (window.empty() && graph.empty() && frontend.empty()) return nullptr;
-  return {{estimator, physical(window)},
+  if (offsets.empty() && graph.empty() && frontend.empty()) return nullptr;
+  return {{estimator, physical(offsets)},
           {"global_graph", physical(graph)},
           {"frontend_icp_guess", physical(frontend)}};
 }
